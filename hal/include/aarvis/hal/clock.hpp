@@ -1,0 +1,17 @@
+#pragma once
+// Clock interface: monotonic time in nanoseconds and an absolute-time sleep,
+// so the executive's deadlines never drift. Implementations: POSIX
+// clock_nanosleep(TIMER_ABSTIME) (hal/linux), real-time and lock-step (hal/sim).
+#include <cstdint>
+
+namespace aarvis::hal {
+
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual std::int64_t now_ns() const noexcept = 0;
+  // Returns at or after the absolute monotonic time t_ns.
+  virtual void sleep_until(std::int64_t t_ns) noexcept = 0;
+};
+
+}  // namespace aarvis::hal

@@ -1,0 +1,38 @@
+# Test support shared by every test executable: CppUTest main + allocation guard.
+add_library(aarvis_test_support STATIC support/test_main.cpp support/alloc_guard.cpp)
+add_library(aarvis::test_support ALIAS aarvis_test_support)
+target_include_directories(aarvis_test_support PUBLIC support)
+target_link_libraries(aarvis_test_support PUBLIC aarvis_cpputest ${CMAKE_DL_LIBS})
+if(AARVIS_STATIC_EXECUTABLES)
+  target_compile_definitions(aarvis_test_support PRIVATE AARVIS_ALLOC_GUARD_WRAP)
+  foreach(sym malloc calloc realloc free aligned_alloc memalign posix_memalign valloc pvalloc)
+    target_link_options(aarvis_test_support INTERFACE "LINKER:--wrap=${sym}")
+  endforeach()
+endif()
+set(AARVIS_NEW_SYMBOLS _Znwm _Znam _ZnwmRKSt9nothrow_t _ZnamRKSt9nothrow_t
+    _ZnwmSt11align_val_t _ZnamSt11align_val_t)
+foreach(sym IN LISTS AARVIS_NEW_SYMBOLS)
+  target_link_options(aarvis_test_support INTERFACE "LINKER:--wrap=${sym}")
+endforeach()
+# The guard's own code is built without the optimisation that would fold a
+# malloc/free pair away.
+target_compile_options(aarvis_test_support PRIVATE -fno-builtin)
+# The interposed malloc runs before the sanitizer runtime has set up its
+# shadow memory (it is called from inside the runtime's own start-up), so the
+# guard itself must not be instrumented.
+set_source_files_properties(support/alloc_guard.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-sanitize=all")
+
+aarvis_add_test(alloc_guard_tests SOURCES support/alloc_guard_test.cpp)
+target_compile_options(alloc_guard_tests PRIVATE -fno-builtin)
+
+add_subdirectory(flight_rules)
+
+# Static checks of the flight sources: always (cheap).
+add_test(NAME lint_flight_path_grep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/flight_path_grep.sh)
+set_tests_properties(lint_flight_path_grep PROPERTIES LABELS "lint")
+if(AARVIS_LINT)
+  add_test(NAME lint_clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/clang_tidy.sh ${CMAKE_BINARY_DIR})
+  add_test(NAME lint_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/cppcheck.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(lint_clang_tidy lint_cppcheck PROPERTIES LABELS "lint" TIMEOUT 1200)
+endif()

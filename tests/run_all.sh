@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The whole test suite, as the README's Quick start and CI run it:
+#   bootstrap (if packages are missing), then
+#   host (Debug + ASan/UBSan): build, every test incl. lint and scenarios,
+#   host-release: build, the scenario/end-to-end tests that need speed,
+#   aarch64: cross build, unit tests under qemu-aarch64.
+# Stops at the first failing stage and exits non-zero.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=${AARVIS_JOBS:-$(nproc)}
+
+./toolchains/bootstrap-debian12.sh
+
+stage() { echo; echo "==== $*"; }
+
+stage "host: configure + build (Debug, ASan/UBSan)"
+cmake --preset host >/dev/null
+cmake --build --preset host -j "$jobs"
+stage "host: tests"
+ctest --preset host -j "$jobs" --label-exclude "scenario|release-only"
+
+stage "host-release: configure + build"
+cmake --preset host-release >/dev/null
+cmake --build --preset host-release -j "$jobs"
+stage "host-release: scenario and end-to-end tests"
+ctest --preset host-release -j "$jobs" --label-regex 'scenario|e2e|release-only' --no-tests=ignore
+
+stage "aarch64: configure + cross build"
+cmake --preset aarch64 >/dev/null
+cmake --build --preset aarch64 -j "$jobs"
+stage "aarch64: unit tests under qemu-aarch64"
+ctest --preset aarch64 -j "$jobs"
+
+echo
+echo "all test stages passed"
