@@ -1,0 +1,86 @@
+#include "aarvis/imaging/downsample.hpp"
+
+namespace aarvis::imaging {
+
+namespace {
+template <typename S, typename D>
+bool sizes_ok(ImageView<S> src, ImageView<D> dst) noexcept {
+  return !src.empty() && !dst.empty() && dst.width() == src.width() / 2 &&
+         dst.height() == src.height() / 2;
+}
+}  // namespace
+
+bool downsample_by_2(ConstImageU8 src, ImageU8 dst) noexcept {
+  if (!sizes_ok(src, dst)) return false;
+  for (int y = 0; y < dst.height(); ++y) {
+    const std::uint8_t* a = src.row(2 * y);
+    const std::uint8_t* b = src.row(2 * y + 1);
+    std::uint8_t* d = dst.row(y);
+    for (int x = 0; x < dst.width(); ++x, a += 2, b += 2) {
+      const int s = a[0] + a[1] + b[0] + b[1];
+      d[x] = static_cast<std::uint8_t>((s + 2) / 4);
+    }
+  }
+  return true;
+}
+
+bool downsample_by_2(ConstImageF src, ImageF dst) noexcept {
+  if (!sizes_ok(src, dst)) return false;
+  for (int y = 0; y < dst.height(); ++y) {
+    const float* a = src.row(2 * y);
+    const float* b = src.row(2 * y + 1);
+    float* d = dst.row(y);
+    for (int x = 0; x < dst.width(); ++x, a += 2, b += 2) {
+      d[x] = 0.25f * ((a[0] + a[1]) + (b[0] + b[1]));
+    }
+  }
+  return true;
+}
+
+bool downsample_block(ConstImageU8 src, int log2_factor, ImageF dst) noexcept {
+  if (log2_factor < 0 || log2_factor > 7 || src.empty() || dst.empty()) return false;
+  if (dst.width() != (src.width() >> log2_factor) || dst.height() != (src.height() >> log2_factor))
+    return false;
+  const int f = 1 << log2_factor;
+  if (f == 1) {
+    for (int y = 0; y < dst.height(); ++y) {
+      const std::uint8_t* s = src.row(y);
+      float* d = dst.row(y);
+      for (int x = 0; x < dst.width(); ++x) d[x] = static_cast<float>(s[x]);
+    }
+    return true;
+  }
+  const float inv = 1.0f / static_cast<float>(f * f);
+  for (int y = 0; y < dst.height(); ++y) {
+    float* d = dst.row(y);
+    for (int x = 0; x < dst.width(); ++x) d[x] = 0.0f;
+    // Integer row sums are exact (at most 128 * 255 per block row).
+    for (int r = 0; r < f; ++r) {
+      const std::uint8_t* s = src.row(y * f + r);
+      const std::uint8_t* b = s;
+      for (int x = 0; x < dst.width(); ++x, b += f) {
+        int acc = 0;
+        for (int k = 0; k < f; ++k) acc += b[k];
+        d[x] += static_cast<float>(acc);
+      }
+    }
+    for (int x = 0; x < dst.width(); ++x) d[x] *= inv;
+  }
+  return true;
+}
+
+bool downsample_max_by_2(ConstImageU8 src, ImageU8 dst) noexcept {
+  if (!sizes_ok(src, dst)) return false;
+  for (int y = 0; y < dst.height(); ++y) {
+    const std::uint8_t* a = src.row(2 * y);
+    const std::uint8_t* b = src.row(2 * y + 1);
+    std::uint8_t* d = dst.row(y);
+    for (int x = 0; x < dst.width(); ++x, a += 2, b += 2) {
+      const bool any = (a[0] | a[1] | b[0] | b[1]) != 0;
+      d[x] = any ? std::uint8_t{255} : std::uint8_t{0};
+    }
+  }
+  return true;
+}
+
+}  // namespace aarvis::imaging
