@@ -13,6 +13,12 @@ host_pkgs=(
   clang-tidy cppcheck clang-format
 )
 arm64_pkgs=(libcpputest-dev:arm64 libyaml-dev:arm64)
+# node + npm run the third-party DBC check (tests/dbc). Debian's nodejs/npm
+# only if no node is installed yet (a NodeSource nodejs bundles npm and
+# conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then
+  host_pkgs+=(nodejs npm)
+fi
 
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=sudo; else sudo_cmd=; fi
 

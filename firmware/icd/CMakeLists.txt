@@ -1,0 +1,21 @@
+# icd: the aarvis CAN interface (docs/icd.md, docs/aarvis.dbc): E2E protection
+# (CRC-8H2F + data ID + alive counter), encoders/decoders of every message,
+# the receiver-side E2E checker and the COMMAND validator. Flight path: no
+# heap, no exceptions. Sources and tests are globbed.
+file(GLOB icd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(aarvis_icd STATIC ${icd_sources})
+add_library(aarvis::icd ALIAS aarvis_icd)
+target_include_directories(aarvis_icd PUBLIC include)
+target_link_libraries(aarvis_icd PUBLIC aarvis::hal)
+aarvis_flight_rules(aarvis_icd)
+
+if(AARVIS_BUILD_TESTS)
+  file(GLOB icd_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
+  aarvis_add_test(icd_tests SOURCES ${icd_tests} LIBS aarvis::icd)
+
+  # The DBC check against a third-party decoder (npm `candied`) runs node, so
+  # it is registered in host builds only (label dbc).
+  if(NOT CMAKE_CROSSCOMPILING AND AARVIS_HOST_TOOLS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/dbc/CMakeLists.txt)
+    add_subdirectory(${PROJECT_SOURCE_DIR}/tests/dbc ${CMAKE_BINARY_DIR}/tests/dbc)
+  endif()
+endif()

@@ -1,0 +1,32 @@
+# Third-party DBC check (issue 7): docs/aarvis.dbc must load in an independent
+# DBC decoder from the npm registry (candied, pinned by package-lock.json) and
+# decode the frames aarvis::icd encodes to the values aarvis::icd decodes.
+# Host builds only (node does not run in the aarch64 test stage); added by
+# firmware/icd/CMakeLists.txt. Tests (label dbc), as CTest fixtures:
+#   dbc_npm_install  npm ci into <build>/tests/dbc/npm (skipped when current)
+#   dbc_vectors      icd_dbc_vectors writes the encoded frames + decoded values
+#   dbc_candied      node check_dbc.js compares
+add_executable(icd_dbc_vectors dbc_vectors.cpp)
+target_link_libraries(icd_dbc_vectors PRIVATE aarvis::icd)
+aarvis_host_rules(icd_dbc_vectors)
+
+set(dbc_npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
+set(dbc_vectors_file ${CMAKE_CURRENT_BINARY_DIR}/icd_vectors.jsonl)
+find_program(AARVIS_NODE node)
+
+add_test(NAME dbc_npm_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/npm_setup.sh ${dbc_npm_dir})
+add_test(NAME dbc_vectors COMMAND icd_dbc_vectors ${dbc_vectors_file})
+if(AARVIS_NODE)
+  add_test(NAME dbc_candied
+           COMMAND ${AARVIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc.js
+                   ${PROJECT_SOURCE_DIR}/docs/aarvis.dbc ${dbc_vectors_file} ${dbc_npm_dir})
+else()
+  # Fail loudly rather than skip: the DBC check is part of the suite.
+  add_test(NAME dbc_candied COMMAND ${CMAKE_COMMAND} -E echo
+           "dbc_candied: node not found; run toolchains/bootstrap-debian12.sh")
+  set_tests_properties(dbc_candied PROPERTIES WILL_FAIL TRUE)
+endif()
+set_tests_properties(dbc_npm_install PROPERTIES LABELS dbc FIXTURES_SETUP dbc_npm TIMEOUT 300)
+set_tests_properties(dbc_vectors PROPERTIES LABELS dbc FIXTURES_SETUP dbc_vec)
+set_tests_properties(dbc_candied PROPERTIES LABELS dbc FIXTURES_REQUIRED "dbc_npm;dbc_vec")

@@ -1,0 +1,238 @@
+// Writes test vectors for the third-party DBC check (check_dbc.js): frames
+// encoded by aarvis::icd, each with the physical values aarvis::icd decodes
+// from it, keyed by the DBC signal names. One JSON object per line:
+//   {"message":"DROGUE_POS","id":768,"data":[...],"values":{"X":1.234,...},
+//    "names":{"State":"tracking"}}
+// Usage: icd_dbc_vectors OUTPUT_FILE
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "aarvis/icd/messages.hpp"
+
+using namespace aarvis::icd;
+using aarvis::hal::CanFrame;
+
+namespace {
+
+struct Vector {
+  CanFrame frame;
+  std::vector<std::pair<std::string, double>> values;
+  std::vector<std::pair<std::string, std::string>> names;
+};
+
+std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string json(const Vector& v) {
+  std::ostringstream o;
+  MessageType type{};
+  IdMap{}.lookup(v.frame.id, type);
+  o << "{\"message\":\"" << to_string(type) << "\",\"id\":" << v.frame.id << ",\"data\":[";
+  for (int i = 0; i < 8; ++i) {
+    o << (i ? "," : "") << static_cast<int>(v.frame.data[i]);
+  }
+  o << "],\"values\":{";
+  for (std::size_t i = 0; i < v.values.size(); ++i) {
+    o << (i ? "," : "") << '"' << v.values[i].first << "\":" << number(v.values[i].second);
+  }
+  o << "},\"names\":{";
+  for (std::size_t i = 0; i < v.names.size(); ++i) {
+    o << (i ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
+  }
+  o << "}}";
+  return o.str();
+}
+
+Vector header(const CanFrame& f) {
+  Vector v;
+  v.frame = f;
+  v.values.emplace_back("CRC", f.data[0]);
+  v.values.emplace_back("Counter", e2e_counter(f));
+  return v;
+}
+
+// Deterministic pseudo-random doubles in [lo, hi] (LCG; reproducible vectors).
+struct Lcg {
+  std::uint64_t s = 0x2545F4914F6CDD1DULL;
+  double uniform(double lo, double hi) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(s >> 11U) / 9007199254740992.0;
+  }
+};
+
+bool failed = false;
+void require_ok(DecodeStatus s, const char* what) {
+  if (s != DecodeStatus::Ok) {
+    std::cerr << "icd_dbc_vectors: decode of " << what << " failed: " << to_string(s) << "\n";
+    failed = true;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: icd_dbc_vectors OUTPUT_FILE\n";
+    return 2;
+  }
+  const IdMap ids{};
+  std::vector<Vector> out;
+  Lcg rng;
+  const double edges[] = {0.0, 0.0005, -0.0005, 1.2345, -1.2345, 32.767, -32.768, 40.0, -40.0};
+  for (int i = 0; i < 40; ++i) {
+    const auto counter = static_cast<std::uint8_t>(i & 15);
+    const bool edge = i < 9;
+    const double e = edge ? edges[i] : 0.0;
+
+    DroguePos p;
+    p.x_m = edge ? e : rng.uniform(-35.0, 35.0);
+    p.y_m = edge ? -e : rng.uniform(-3.0, 3.0);
+    p.z_m = edge ? e / 3.0 : rng.uniform(-3.0, 3.0);
+    p.state = static_cast<TrackState>(i % kTrackStateCount);
+    p.valid = p.state == TrackState::Tracking || p.state == TrackState::Coasting;
+    CanFrame f;
+    encode(p, counter, ids, f);
+    DroguePos dp;
+    require_ok(decode(f, dp), "DROGUE_POS");
+    Vector v = header(f);
+    v.values.emplace_back("State", static_cast<double>(dp.state));
+    v.values.emplace_back("Valid", dp.valid ? 1 : 0);
+    v.values.emplace_back("X", dp.x_m);
+    v.values.emplace_back("Y", dp.y_m);
+    v.values.emplace_back("Z", dp.z_m);
+    v.names.emplace_back("State", to_string(dp.state));
+    out.push_back(v);
+
+    DrogueQuality q;
+    q.sigma_x_m = edge ? e : rng.uniform(0.0, 0.5);
+    q.sigma_y_m = edge ? -e : rng.uniform(0.0, 0.1);
+    q.sigma_z_m = edge ? e * 3.0 : rng.uniform(0.0, 70.0);
+    encode(q, counter, ids, f);
+    DrogueQuality dq;
+    require_ok(decode(f, dq), "DROGUE_QUALITY");
+    v = header(f);
+    v.values.emplace_back("SigmaX", dq.sigma_x_m);
+    v.values.emplace_back("SigmaY", dq.sigma_y_m);
+    v.values.emplace_back("SigmaZ", dq.sigma_z_m);
+    out.push_back(v);
+
+    DrogueCriteria c;
+    c.mae_coarse = rng.uniform(0.0, 140.0);
+    c.roi_jump_xy_px = rng.uniform(0.0, 30.0);
+    c.roi_jump_w_px = rng.uniform(0.0, 30.0);
+    c.in_image_pct = rng.uniform(-5.0, 105.0);
+    c.latency_ms = edge ? e * 1000.0 : rng.uniform(0.0, 700.0);
+    c.fired_mae = (i & 1) != 0;
+    c.fired_jump = (i & 2) != 0;
+    c.fired_in_image = (i & 4) != 0;
+    encode(c, counter, ids, f);
+    DrogueCriteria dc;
+    require_ok(decode(f, dc), "DROGUE_CRITERIA");
+    v = header(f);
+    v.values.emplace_back("FiredMae", dc.fired_mae ? 1 : 0);
+    v.values.emplace_back("FiredJump", dc.fired_jump ? 1 : 0);
+    v.values.emplace_back("FiredInImage", dc.fired_in_image ? 1 : 0);
+    v.values.emplace_back("MaeCoarse", dc.mae_coarse);
+    v.values.emplace_back("RoiJumpXY", dc.roi_jump_xy_px);
+    v.values.emplace_back("RoiJumpW", dc.roi_jump_w_px);
+    v.values.emplace_back("InImage", dc.in_image_pct);
+    v.values.emplace_back("Latency", dc.latency_ms);
+    out.push_back(v);
+
+    DrogueRaw r;
+    r.x_m = edge ? -e : rng.uniform(-35.0, 35.0);
+    r.y_m = edge ? e : rng.uniform(-3.0, 3.0);
+    r.z_m = edge ? e : rng.uniform(-3.0, 3.0);
+    r.source = static_cast<RawSource>(i % kRawSourceCount);
+    r.valid = r.source != RawSource::None;
+    encode(r, counter, ids, f);
+    DrogueRaw dr;
+    require_ok(decode(f, dr), "DROGUE_RAW");
+    v = header(f);
+    v.values.emplace_back("Source", static_cast<double>(dr.source));
+    v.values.emplace_back("Valid", dr.valid ? 1 : 0);
+    v.values.emplace_back("X", dr.x_m);
+    v.values.emplace_back("Y", dr.y_m);
+    v.values.emplace_back("Z", dr.z_m);
+    v.names.emplace_back("Source", to_string(dr.source));
+    out.push_back(v);
+
+    StatusA a;
+    a.tracking_enabled = (i & 1) != 0;
+    a.health = static_cast<std::uint8_t>((i * 37) & health::kDefinedMask);
+    a.overruns = static_cast<std::uint32_t>(i * 1777);
+    a.dropped_frames = static_cast<std::uint32_t>(i * 3001);
+    a.cycle_time_max_ms = rng.uniform(0.0, 30.0);
+    encode(a, counter, ids, f);
+    StatusA da;
+    require_ok(decode(f, da), "STATUS_A");
+    v = header(f);
+    v.values.emplace_back("TrackingEnabled", da.tracking_enabled ? 1 : 0);
+    const char* health_names[] = {"CameraFault", "FrameStale",    "Overrun",
+                                  "CanDegraded", "CommandReject", "PipelineFault"};
+    for (unsigned b = 0; b < 6; ++b) {
+      v.values.emplace_back(health_names[b], (da.health >> b) & 1U);
+    }
+    v.values.emplace_back("Overruns", da.overruns);
+    v.values.emplace_back("DroppedFrames", da.dropped_frames);
+    v.values.emplace_back("CycleTimeMax", da.cycle_time_max_ms);
+    out.push_back(v);
+
+    StatusB b;
+    b.can_errors = static_cast<std::uint32_t>(i * 2003);
+    b.commands_accepted = static_cast<std::uint32_t>(i * 11);
+    b.commands_rejected = static_cast<std::uint32_t>(65535 - i);
+    encode(b, counter, ids, f);
+    StatusB db;
+    require_ok(decode(f, db), "STATUS_B");
+    v = header(f);
+    v.values.emplace_back("CanErrors", db.can_errors);
+    v.values.emplace_back("CommandsAccepted", db.commands_accepted);
+    v.values.emplace_back("CommandsRejected", db.commands_rejected);
+    out.push_back(v);
+
+    StatusC s;
+    s.version_major = static_cast<std::uint8_t>(i);
+    s.version_minor = static_cast<std::uint8_t>(255 - i);
+    s.version_patch = static_cast<std::uint8_t>(i * 7);
+    s.uptime_s = static_cast<std::uint32_t>(i) * 419430U + 1U;
+    encode(s, counter, ids, f);
+    StatusC ds;
+    require_ok(decode(f, ds), "STATUS_C");
+    v = header(f);
+    v.values.emplace_back("VersionMajor", ds.version_major);
+    v.values.emplace_back("VersionMinor", ds.version_minor);
+    v.values.emplace_back("VersionPatch", ds.version_patch);
+    v.values.emplace_back("Uptime", ds.uptime_s);
+    out.push_back(v);
+
+    const auto cmd = static_cast<Command>(1 + i % 3);
+    encode(cmd, counter, ids, f);
+    Command dcmd{};
+    require_ok(decode(f, dcmd), "COMMAND");
+    v = header(f);
+    v.values.emplace_back("Command", static_cast<double>(dcmd));
+    v.names.emplace_back("Command", to_string(dcmd));
+    out.push_back(v);
+  }
+  std::ofstream file(argv[1]);
+  for (const Vector& v : out) {
+    file << json(v) << "\n";
+  }
+  file.close();
+  if (!file || failed) {
+    std::cerr << "icd_dbc_vectors: cannot write " << argv[1] << "\n";
+    return 1;
+  }
+  std::cout << "icd_dbc_vectors: " << out.size() << " frames -> " << argv[1] << "\n";
+  return 0;
+}
