@@ -28,7 +28,7 @@ struct Vector {
 
 std::string number(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  (void)std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
@@ -38,15 +38,15 @@ std::string json(const Vector& v) {
   IdMap{}.lookup(v.frame.id, type);
   o << "{\"message\":\"" << to_string(type) << "\",\"id\":" << v.frame.id << ",\"data\":[";
   for (int i = 0; i < 8; ++i) {
-    o << (i ? "," : "") << static_cast<int>(v.frame.data[i]);
+    o << (i > 0 ? "," : "") << static_cast<int>(v.frame.data[i]);
   }
   o << "],\"values\":{";
   for (std::size_t i = 0; i < v.values.size(); ++i) {
-    o << (i ? "," : "") << '"' << v.values[i].first << "\":" << number(v.values[i].second);
+    o << (i > 0 ? "," : "") << '"' << v.values[i].first << "\":" << number(v.values[i].second);
   }
   o << "},\"names\":{";
   for (std::size_t i = 0; i < v.names.size(); ++i) {
-    o << (i ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
+    o << (i > 0 ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
   }
   o << "}}";
   return o.str();

@@ -1,0 +1,16 @@
+# aarvis-canmon: host ground-test CAN monitor. Decodes candump logs / stdin /
+# SocketCAN with the firmware's own ICD code (aarvis::icd), checks E2E and
+# counts lost / repeated / corrupt frames per message. Host only (gse/).
+add_library(aarvis_canmon_core STATIC src/candump.cpp src/monitor.cpp src/live.cpp)
+target_include_directories(aarvis_canmon_core PUBLIC src)
+target_link_libraries(aarvis_canmon_core PUBLIC aarvis::icd)
+aarvis_host_rules(aarvis_canmon_core)
+
+add_executable(aarvis-canmon src/main.cpp)
+target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
+aarvis_host_rules(aarvis-canmon)
+
+if(AARVIS_BUILD_TESTS)
+  aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core)
+  target_compile_definitions(canmon_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
