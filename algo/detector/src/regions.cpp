@@ -1,0 +1,278 @@
+#include "aarvis/detector/regions.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace aarvis::detector {
+
+namespace {
+
+constexpr int kDx[4] = {1, -1, 0, 0};
+constexpr int kDy[4] = {0, 0, 1, -1};
+
+// Visits the free and occluded contour points of region `label`: for each
+// region pixel and each 4-neighbour outside the region, calls
+// f(mx, my, occluded) with the midpoint of the two pixels.
+template <typename F>
+std::int64_t visit_contour(const Region& r, int label, LabelImage labels,
+                           imaging::ConstImageU8 mask, const imaging::Rect& area, int image_w,
+                           int image_h, F&& f) noexcept {
+  const bool use_mask = !mask.empty();
+  std::int64_t scanned = 0;
+  for (int y = r.min_y; y <= r.max_y; ++y) {
+    const std::uint16_t* row = labels.row(y);
+    for (int x = r.min_x; x <= r.max_x; ++x) {
+      ++scanned;
+      if (row[x] != label) continue;
+      for (int d = 0; d < 4; ++d) {
+        const int qx = x + kDx[d];
+        const int qy = y + kDy[d];
+        const float mx = static_cast<float>(x) + 0.5F * static_cast<float>(kDx[d]);
+        const float my = static_cast<float>(y) + 0.5F * static_cast<float>(kDy[d]);
+        // Outside the image or on the probe: occluded. Outside the labelled
+        // area or another label: free contour. Same region: no point.
+        const bool off_image = qx < 0 || qy < 0 || qx >= image_w || qy >= image_h;
+        const bool off_area =
+            !off_image && (qx < area.x || qy < area.y || qx >= area.right() || qy >= area.bottom());
+        const bool probe = !off_image && !off_area && use_mask && mask.at(qx, qy) != 0;
+        if (off_image || probe) {
+          f(mx, my, true);
+        } else if (off_area || labels.at(qx, qy) != label) {
+          f(mx, my, false);
+        }
+      }
+    }
+  }
+  return scanned;
+}
+
+}  // namespace
+
+std::uint16_t RegionTable::find(std::uint16_t a) noexcept {
+  for (int i = 0; i < kMaxLabels && parent_[a] != a; ++i) {
+    parent_[a] = parent_[parent_[a]];
+    a = parent_[a];
+  }
+  return a;
+}
+
+int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
+                       const imaging::Rect& area, int threshold, LabelImage labels) noexcept {
+  count_ = 0;
+  overflow_ = false;
+  area_ = intersect(area, grey.bounds());
+  image_w_ = grey.width();
+  image_h_ = grey.height();
+  if (area_.empty() || labels.width() != grey.width() || labels.height() != grey.height()) {
+    area_ = imaging::Rect{};
+    return 0;
+  }
+  const bool use_mask =
+      !mask.empty() && mask.width() == grey.width() && mask.height() == grey.height();
+  const int x0 = area_.x;
+  const int x1 = area_.right();
+  int next = 1;
+  parent_[0] = 0;
+
+  // Pass 1: provisional labels, equivalences in the union-find table.
+  for (int y = area_.y; y < area_.bottom(); ++y) {
+    const std::uint8_t* g = grey.row(y);
+    const std::uint8_t* m = use_mask ? mask.row(y) : nullptr;
+    std::uint16_t* l = labels.row(y);
+    const std::uint16_t* up = y > area_.y ? labels.row(y - 1) : nullptr;
+    for (int x = x0; x < x1; ++x) {
+      if (g[x] >= threshold || (m != nullptr && m[x] != 0)) {
+        l[x] = 0;
+        continue;
+      }
+      std::uint16_t best = 0;
+      std::uint16_t nb[4] = {0, 0, 0, 0};
+      if (x > x0) nb[0] = l[x - 1];
+      if (up != nullptr) {
+        if (x > x0) nb[1] = up[x - 1];
+        nb[2] = up[x];
+        if (x + 1 < x1) nb[3] = up[x + 1];
+      }
+      for (const std::uint16_t n : nb) {
+        if (n == 0) continue;
+        const std::uint16_t rn = find(n);
+        if (best == 0) {
+          best = rn;
+        } else if (rn != best) {
+          // Union: the smaller label is the root, so roots precede members.
+          if (rn < best) {
+            parent_[best] = rn;
+            best = rn;
+          } else {
+            parent_[rn] = best;
+          }
+        }
+      }
+      if (best == 0) {
+        if (next < kMaxLabels) {
+          best = static_cast<std::uint16_t>(next);
+          parent_[next] = best;
+          ++next;
+        } else {
+          overflow_ = true;
+        }
+      }
+      l[x] = best;
+    }
+  }
+
+  // Resolve: consecutive final labels, roots first (a root is smaller than
+  // every member of its set).
+  final_[0] = 0;
+  for (int i = 1; i < next; ++i) {
+    const std::uint16_t root = find(static_cast<std::uint16_t>(i));
+    if (root == i) {
+      ++count_;
+      final_[i] = static_cast<std::uint16_t>(count_);
+      Region& r = regions_[count_];
+      r = Region{};
+      r.min_x = image_w_;
+      r.min_y = image_h_;
+      r.max_x = -1;
+      r.max_y = -1;
+    } else {
+      final_[i] = final_[root];
+    }
+  }
+
+  // Pass 2: final labels and region statistics.
+  for (int y = area_.y; y < area_.bottom(); ++y) {
+    std::uint16_t* l = labels.row(y);
+    for (int x = x0; x < x1; ++x) {
+      if (l[x] == 0) continue;
+      const std::uint16_t f = final_[l[x]];
+      l[x] = f;
+      Region& r = regions_[f];
+      ++r.area;
+      r.sum_x += x;
+      r.sum_y += y;
+      if (x < r.min_x) r.min_x = x;
+      if (x > r.max_x) r.max_x = x;
+      if (y < r.min_y) r.min_y = y;
+      if (y > r.max_y) r.max_y = y;
+    }
+  }
+  return count_;
+}
+
+Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mask) const noexcept {
+  Shape s;
+  if (label < 1 || label > count_) return s;
+  const Region& r = regions_[label];
+  if (r.area <= 0) return s;
+  const bool mask_ok = !mask.empty() && mask.width() == image_w_ && mask.height() == image_h_;
+  const imaging::ConstImageU8 m = mask_ok ? mask : imaging::ConstImageU8{};
+  const int bw = r.box_width();
+  const int bh = r.box_height();
+  s.aspect = static_cast<float>(bw > bh ? bw : bh) / static_cast<float>(bw > bh ? bh : bw);
+  s.fill = static_cast<float>(r.area) / static_cast<float>(bw * bh);
+
+  // Circle fit (Kasa) of the free contour, in coordinates relative to the
+  // centroid for conditioning.
+  const double ox = static_cast<double>(r.sum_x) / r.area;
+  const double oy = static_cast<double>(r.sum_y) / r.area;
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  int free_points = 0;
+  int occluded = 0;
+  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                             [&](float mx, float my, bool occ) {
+                               if (occ) {
+                                 ++occluded;
+                                 return;
+                               }
+                               ++free_points;
+                               const double x = static_cast<double>(mx) - ox;
+                               const double y = static_cast<double>(my) - oy;
+                               const double z = x * x + y * y;
+                               const Eigen::Vector3d v(x, y, 1.0);
+                               a += v * v.transpose();
+                               b -= z * v;
+                             });
+  s.free_points = free_points;
+  s.occluded_points = occluded;
+  if (free_points < 8) return s;
+  const Eigen::Vector3d sol = a.ldlt().solve(b);
+  const double ccx = -sol(0) / 2.0;
+  const double ccy = -sol(1) / 2.0;
+  const double r2 = ccx * ccx + ccy * ccy - sol(2);
+  if (!(r2 > 0.25) || !std::isfinite(r2)) return s;
+  const double rad = std::sqrt(r2);
+  // The disc must stay near the region (a wild fit is not a circle); this
+  // also bounds the disc scan below to (2 extent + 2)^2 pixels.
+  const double extent = static_cast<double>(bw > bh ? bw : bh);
+  if (rad > extent || std::fabs(ccx) > extent || std::fabs(ccy) > extent) {
+    return s;
+  }
+  double sq = 0.0;
+  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                             [&](float mx, float my, bool occ) {
+                               if (occ) return;
+                               const double dx = static_cast<double>(mx) - ox - ccx;
+                               const double dy = static_cast<double>(my) - oy - ccy;
+                               const double e = std::sqrt(dx * dx + dy * dy) - rad;
+                               sq += e * e;
+                             });
+  s.fit_ok = true;
+  s.cx = static_cast<float>(ox + ccx);
+  s.cy = static_cast<float>(oy + ccy);
+  s.radius = static_cast<float>(rad);
+  s.residual = static_cast<float>(std::sqrt(sq / free_points) / rad);
+
+  // Fill of the fitted disc: region pixels / pixels that could be seen.
+  const imaging::Rect disc{
+      static_cast<int>(std::floor(s.cx - s.radius)), static_cast<int>(std::floor(s.cy - s.radius)),
+      static_cast<int>(2.0F * s.radius) + 2, static_cast<int>(2.0F * s.radius) + 2};
+  const imaging::Rect c = intersect(disc, area_);
+  int visible = 0;
+  int inside = 0;
+  for (int y = c.y; y < c.bottom(); ++y) {
+    const std::uint16_t* l = labels.row(y);
+    for (int x = c.x; x < c.right(); ++x) {
+      ++s.scanned;
+      const float dx = static_cast<float>(x) - s.cx;
+      const float dy = static_cast<float>(y) - s.cy;
+      if (dx * dx + dy * dy > s.radius * s.radius) continue;
+      if (!m.empty() && m.at(x, y) != 0) continue;
+      ++visible;
+      if (l[x] == label) ++inside;
+    }
+  }
+  s.disc_fill = visible > 0 ? static_cast<float>(inside) / static_cast<float>(visible) : 0.0F;
+  return s;
+}
+
+int RegionTable::contour(int label, LabelImage labels, imaging::ConstImageU8 mask, float scale,
+                         float offset, ContourPoint* out, int capacity) const noexcept {
+  if (label < 1 || label > count_ || out == nullptr || capacity <= 0) return 0;
+  const Region& r = regions_[label];
+  const bool mask_ok = !mask.empty() && mask.width() == image_w_ && mask.height() == image_h_;
+  const imaging::ConstImageU8 m = mask_ok ? mask : imaging::ConstImageU8{};
+  std::int64_t n = 0;
+  (void)visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                      [&](float, float, bool occ) { n += occ ? 0 : 1; });
+  if (n == 0) return 0;
+  const std::int64_t cap = capacity;
+  std::int64_t i = 0;
+  int written = 0;
+  (void)visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                      [&](float mx, float my, bool occ) {
+                        if (occ) return;
+                        // Keep point i when floor((i + 1) c / n) steps: exactly
+                        // min(c, n) points, evenly spread.
+                        const bool keep = n <= cap || ((i + 1) * cap) / n > (i * cap) / n;
+                        if (keep && written < capacity) {
+                          out[written] = ContourPoint{scale * mx + offset, scale * my + offset};
+                          ++written;
+                        }
+                        ++i;
+                      });
+  return written;
+}
+
+}  // namespace aarvis::detector
