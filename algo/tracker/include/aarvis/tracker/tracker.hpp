@@ -1,0 +1,222 @@
+#pragma once
+// HMPMR-ICIA drogue tracker (paper sections 4.2 and 4.4).
+//
+// Hierarchical multi-parametric, multi-resolution inverse compositional image
+// alignment of a template T (the drogue ROI handed over by detection) in each
+// incoming frame. Warp, in frame pixels (pixel-corner coordinates):
+//   x' = (1 + p1) * (x - c0) + c0 + (p2, p3),
+// where c0 is the centre of the template's ROI and x a template point at its
+// initial position in the frame: W = [[1+p1, 0, p2], [0, 1+p1, p3], [0, 0, 1]]
+// acting on coordinates centred at c0 (centring decouples scale from
+// translation; W = identity right after init, as in the paper).
+//
+// Levels j = L-1 .. 1 estimate (p2, p3), level 0 estimates (p1, p2, p3);
+// parameters pass between levels by eq. 10 (p1 kept, p2, p3 doubled: exact
+// here because the 2x2 box pyramid halves pixel-corner coordinates exactly).
+// Memory is fixed: a Tracker holds every buffer (see kTrackerBytes), so the
+// firmware creates one static instance. No heap, no exceptions, every loop
+// bounded: a step does at most levels x max_iterations iterations, each over
+// at most kMaxTemplatePixels pixels.
+#include <cstdint>
+
+#include "aarvis/imaging/image.hpp"
+#include "aarvis/imaging/pyramid.hpp"
+
+namespace aarvis::tracker {
+
+inline constexpr int kMaxLevels = 4;
+// Template cap: the template is built at pyramid base level b, the smallest
+// b (0..kMaxBaseLog2) at which max(ROI width, height) / 2^b <= this side. A
+// 300 px drogue is tracked from the half-resolution level, a 1000 px one from
+// 1/8. Precision in frame pixels is then 2^b times the base-level precision.
+inline constexpr int kMaxTemplateSide = 160;
+inline constexpr int kMaxBaseLog2 = 3;
+// Template pyramid capacity (base level): the cap plus the origin alignment.
+inline constexpr int kTemplateCapacitySide = kMaxTemplateSide + 8;
+inline constexpr int kMaxTemplatePixels = kTemplateCapacitySide * kTemplateCapacitySide;
+// Image pyramid capacity (base level) over the predicted ROI neighbourhood.
+inline constexpr int kMaxRegionSide = 512;
+// The coarsest level keeps at least this many template pixels per side; the
+// level count is reduced at init for small ROIs (reported as levels_used).
+inline constexpr int kMinCoarseSide = 8;
+
+struct RoiF {
+  float x = 0;  // top-left, frame pixels (pixel-corner convention)
+  float y = 0;
+  float width = 0;
+  float height = 0;
+};
+
+enum class Criterion : std::uint8_t {
+  None = 0,
+  MaeCoarse,       // MAE at the coarsest level > thr_mae (thrA)
+  RoiJump,         // |dx| or |dy| of the ROI position > thr_jump_px (thrB)
+  RoiScaleJump,    // |d width| of the ROI > thr_jump_width_px (thrB, scale)
+  InImageShare,    // share of template pixels used < thr_in_image (thrC)
+  Diverged,        // non-finite or absurd warp (scale outside [1/4, 4] of init)
+  NotInitialised,  // step() without a successful init (or after a loss)
+  InitFailed,      // init() refused the frame or ROI
+  BadFrame,        // step() frame empty or not the size given at init
+};
+// Bit (1 << Criterion) of every criterion that fired, in TrackResult::fired.
+constexpr std::uint8_t criterion_bit(Criterion c) noexcept {
+  return static_cast<std::uint8_t>(1u << static_cast<unsigned>(c));
+}
+
+enum class StopReason : std::uint8_t {
+  NotRun = 0,
+  SmallStep,      // ||dp|| <= eps
+  MaeStalled,     // MAE did not decrease for mae_patience iterations (best p kept)
+  MaxIterations,  // max_iterations reached
+  TooFewPixels,   // fewer usable pixels than kMinPixels (out of view, occluded)
+  Singular,       // Hessian of the used pixels not invertible
+};
+
+enum class Illumination : std::uint8_t {
+  None = 0,  // plain brightness constancy (the paper)
+  GainBias,  // per-iteration gain and bias fitted over the used pixels
+};
+
+enum class InitStatus : std::uint8_t { Ok = 0, BadConfig, BadFrame, BadRoi, TooSmall, TooFlat };
+
+struct TrackerConfig {
+  int levels = 3;                  // pL
+  float thr_mae = 50.0f;           // thrA, grey levels
+  float thr_jump_px = 8.0f;        // thrB, x / y
+  float thr_jump_width_px = 5.0f;  // thrB, width
+  float thr_in_image = 0.15f;      // thrC
+  float eps = 1e-5f;               // ||dp|| stopping threshold (level units)
+  int max_iterations = 100;        // per level, 1..100
+  int mae_patience = 10;           // iterations without MAE decrease
+  bool use_drogue_mask = true;     // M (false: all ROI pixels, weight 1)
+  bool use_probe_mask = true;      // P (needs set_probe_mask)
+  Illumination illumination = Illumination::GainBias;
+  // Hessian from the pixels used in each iteration (true) or the template's
+  // precomputed one (false: cheaper, biased when P or the border cut pixels).
+  bool hessian_from_used_pixels = true;
+  float mask_sigma = 0.5f;     // Gaussian of M: sigma = mask_sigma * max(w, h)
+  float search_margin = 0.5f;  // image pyramid over ROI +- margin * max(w, h)
+};
+
+struct TrackResult {
+  bool lost = true;                                 // L
+  Criterion criterion = Criterion::NotInitialised;  // first that fired
+  std::uint8_t fired = 0;                           // criterion_bit() of all that fired
+  RoiF roi{};                                       // ROI in the frame (valid iff !lost)
+  float p[3] = {0, 0, 0};                           // p1 (scale - 1), p2, p3 (frame px)
+  float mae[kMaxLevels] = {};                       // final MAE per level (grey levels)
+  float mae_coarse = 0;                             // MAE^jmax
+  float in_image_share = 0;                         // template pixels inside image and outside P
+  int iterations[kMaxLevels] = {};
+  StopReason stop[kMaxLevels] = {};
+  int levels_used = 0;
+  int base_log2 = 0;  // pyramid level of tracker level 0
+  float gain = 1;     // illumination at level 0 (GainBias)
+  float bias = 0;
+};
+
+class Tracker {
+ public:
+  explicit Tracker(const TrackerConfig& config) noexcept;
+
+  // Replaces the configuration (takes effect at the next init()).
+  bool configure(const TrackerConfig& config) noexcept;
+  const TrackerConfig& config() const noexcept { return config_; }
+
+  // Probe mask P: nonzero = probe pixel; same size as the frames. An empty
+  // view clears it. False (mask cleared) if larger than kMaxFrame*.
+  bool set_probe_mask(imaging::ConstImageU8 mask) noexcept;
+
+  // Template init from frame and ROI (detection hand-over): crops T, builds M,
+  // the pyramids and per level the steepest-descent images and Hessians.
+  InitStatus init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept;
+
+  // One tracking step on the next frame. After a loss, the tracker waits for
+  // init() (step() reports NotInitialised).
+  TrackResult step(imaging::ConstImageU8 frame) noexcept;
+
+  bool tracking() const noexcept { return tracking_; }
+  int levels_used() const noexcept { return levels_; }
+  int base_log2() const noexcept { return base_log2_; }
+  int template_pixels(int level) const noexcept;  // active pixels (M > 0)
+
+  // Test hook (also used by the benchmark): sets the current warp (p in
+  // frame pixels, as in TrackResult::p), as if the previous frame had ended
+  // there, and makes that the previous ROI of the jump criterion.
+  void set_warp(float p1, float p2, float p3) noexcept;
+
+  // Eq. 10: parameters of level j (p1, p2, p3 in level-j pixels) to level j-1.
+  static void propagate_to_finer(const double in[3], double out[3]) noexcept;
+
+  static constexpr int kMinPixels = 16;
+
+ private:
+  struct LevelTemplate {
+    int offset = 0;  // into the flat pixel arrays
+    int count = 0;
+    double h[6] = {};  // precomputed Hessian (upper triangle of (p1, p2, p3))
+    double m_sum = 0;
+  };
+  struct LevelRun {
+    float mae = 0;
+    int iterations = 0;
+    StopReason stop = StopReason::NotRun;
+    int used = 0;
+    float gain = 1;
+    float bias = 0;
+  };
+
+  // Runs ICIA at level j on pl (level-j parameters), in place.
+  LevelRun run_level(int j, double pl[3]) noexcept;
+  // Warps the template with pl, samples the level image, fits gain and bias if
+  // enabled and accumulates the Gauss-Newton system. Returns the used count.
+  int evaluate(int j, const double pl[3], LevelRun* run, double h[6], double rhs[3]) noexcept;
+  RoiF roi_of(double s, double tx, double ty) const noexcept;
+  bool probe_active() const noexcept;
+
+  TrackerConfig config_;
+  bool tracking_ = false;
+  bool probe_set_ = false;
+  int levels_ = 0;
+  int base_log2_ = 0;
+  // Template geometry (frame pixels).
+  float roi_w_ = 0;
+  float roi_h_ = 0;
+  double c0x_ = 0;
+  double c0y_ = 0;
+  int frame_w_ = 0;
+  int frame_h_ = 0;
+  int probe_w_ = 0;
+  int probe_h_ = 0;
+  // Current warp in frame pixels: p1 (scale - 1), p2, p3 (centre shift).
+  double p_[3] = {0, 0, 0};
+  RoiF last_roi_{};
+  LevelTemplate lt_[kMaxLevels];
+
+  // Flat per-pixel template arrays over all levels (structure of arrays):
+  // centred coordinates in level pixels, T, M, gradient and scale SD image.
+  static constexpr int kPixelCapacity = static_cast<int>(
+      imaging::detail::pyramid_capacity(kTemplateCapacitySide, kTemplateCapacitySide, kMaxLevels));
+  float px_[kPixelCapacity] = {};
+  float py_[kPixelCapacity] = {};
+  float pt_[kPixelCapacity] = {};
+  float pm_[kPixelCapacity] = {};
+  float pgx_[kPixelCapacity] = {};
+  float pgy_[kPixelCapacity] = {};
+  float pgs_[kPixelCapacity] = {};
+  // Per-iteration scratch: warped image values, usable flag.
+  float warped_[kMaxTemplatePixels] = {};
+  std::uint8_t used_[kMaxTemplatePixels] = {};
+
+  imaging::PyramidF<kTemplateCapacitySide, kTemplateCapacitySide, kMaxLevels> tpl_;
+  imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide> mask_a_;
+  imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide> mask_b_;
+  imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide> grad_x_;
+  imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide> grad_y_;
+  imaging::PyramidF<kMaxRegionSide, kMaxRegionSide, kMaxLevels> img_;
+  imaging::MaskPyramidU8<imaging::kMaxFrameWidth, imaging::kMaxFrameHeight,
+                         kMaxBaseLog2 + kMaxLevels>
+      probe_;
+};
+
+}  // namespace aarvis::tracker

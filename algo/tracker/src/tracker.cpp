@@ -1,0 +1,582 @@
+#include "aarvis/tracker/tracker.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+#include "aarvis/imaging/downsample.hpp"
+#include "aarvis/imaging/gradient.hpp"
+
+namespace aarvis::tracker {
+
+namespace {
+
+constexpr double kInf = 1e300;
+
+bool finite(double v) noexcept { return std::isfinite(v); }
+bool finite(float v) noexcept { return std::isfinite(v); }
+
+double clampd(double v, double lo, double hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
+
+// Bilinear sample of a float level image in pixel-centre coordinates; the
+// inline twin of imaging::sample_bilinear for the inner loop.
+inline bool sample(const float* base, std::ptrdiff_t stride_px, int w, int h, float x, float y,
+                   float* v) noexcept {
+  if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(w - 1) && y <= static_cast<float>(h - 1)))
+    return false;
+  int x0 = static_cast<int>(x);
+  int y0 = static_cast<int>(y);
+  if (x0 > w - 2) x0 = w - 2;
+  if (y0 > h - 2) y0 = h - 2;
+  const float ax = x - static_cast<float>(x0);
+  const float ay = y - static_cast<float>(y0);
+  const float* r0 = base + static_cast<std::ptrdiff_t>(y0) * stride_px + x0;
+  const float* r1 = r0 + stride_px;
+  const float top = r0[0] + ax * (r0[1] - r0[0]);
+  const float bot = r1[0] + ax * (r1[1] - r1[0]);
+  *v = top + ay * (bot - top);
+  return true;
+}
+
+// Solves the symmetric n x n system (n = 2: the translation block of h, n = 3:
+// all of it) by Cramer's rule. h = (ss, sx, sy, xx, xy, yy) over (p1, p2, p3).
+bool solve(int n, const double h[6], const double rhs[3], double dp[3]) noexcept {
+  dp[0] = dp[1] = dp[2] = 0.0;
+  if (n == 2) {
+    const double a = h[3];
+    const double b = h[4];
+    const double d = h[5];
+    const double det = a * d - b * b;
+    const double tr = a + d;
+    if (!(tr > 0.0) || !(det > 1e-12 * tr * tr)) return false;
+    dp[1] = (d * rhs[1] - b * rhs[2]) / det;
+    dp[2] = (a * rhs[2] - b * rhs[1]) / det;
+    return true;
+  }
+  const double a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5];
+  const double c00 = d * f - e * e;
+  const double c01 = c * e - b * f;
+  const double c02 = b * e - c * d;
+  const double det = a * c00 + b * c01 + c * c02;
+  const double tr = a + d + f;
+  if (!(tr > 0.0) || !(det > 1e-15 * tr * tr * tr)) return false;
+  const double c11 = a * f - c * c;
+  const double c12 = b * c - a * e;
+  const double c22 = a * d - b * b;
+  dp[0] = (c00 * rhs[0] + c01 * rhs[1] + c02 * rhs[2]) / det;
+  dp[1] = (c01 * rhs[0] + c11 * rhs[1] + c12 * rhs[2]) / det;
+  dp[2] = (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) / det;
+  return true;
+}
+
+bool config_ok(const TrackerConfig& c) noexcept {
+  return c.levels >= 1 && c.levels <= kMaxLevels && c.max_iterations >= 1 &&
+         c.max_iterations <= 100 && c.mae_patience >= 1 && c.eps >= 0.0f && finite(c.eps) &&
+         finite(c.thr_mae) && finite(c.thr_jump_px) && finite(c.thr_jump_width_px) &&
+         finite(c.thr_in_image) && c.mask_sigma > 0.0f && finite(c.mask_sigma) &&
+         c.search_margin >= 0.0f && c.search_margin <= 4.0f;
+}
+
+}  // namespace
+
+Tracker::Tracker(const TrackerConfig& config) noexcept { configure(config); }
+
+bool Tracker::configure(const TrackerConfig& config) noexcept {
+  if (!config_ok(config)) return false;
+  config_ = config;
+  return true;
+}
+
+bool Tracker::set_probe_mask(imaging::ConstImageU8 mask) noexcept {
+  probe_set_ = false;
+  probe_w_ = probe_h_ = 0;
+  if (mask.empty()) return true;
+  if (mask.width() > imaging::kMaxFrameWidth || mask.height() > imaging::kMaxFrameHeight)
+    return false;
+  // As many levels as the mask allows (each at least 1 pixel), up to the most
+  // any base level plus levels can need.
+  int levels = 1;
+  while (levels < kMaxBaseLog2 + kMaxLevels && (mask.width() >> levels) >= 1 &&
+         (mask.height() >> levels) >= 1)
+    ++levels;
+  if (!probe_.build(mask, levels)) return false;
+  probe_set_ = true;
+  probe_w_ = mask.width();
+  probe_h_ = mask.height();
+  return true;
+}
+
+bool Tracker::probe_active() const noexcept {
+  return config_.use_probe_mask && probe_set_ && probe_w_ == frame_w_ && probe_h_ == frame_h_ &&
+         base_log2_ + levels_ <= probe_.levels();
+}
+
+int Tracker::template_pixels(int level) const noexcept {
+  if (level < 0 || level >= levels_) return 0;
+  return lt_[level].count;
+}
+
+void Tracker::propagate_to_finer(const double in[3], double out[3]) noexcept {
+  out[0] = in[0];
+  out[1] = 2.0 * in[1];
+  out[2] = 2.0 * in[2];
+}
+
+void Tracker::set_warp(float p1, float p2, float p3) noexcept {
+  p_[0] = static_cast<double>(p1);
+  p_[1] = static_cast<double>(p2);
+  p_[2] = static_cast<double>(p3);
+  last_roi_ = roi_of(1.0 + p_[0], c0x_ + p_[1], c0y_ + p_[2]);
+}
+
+RoiF Tracker::roi_of(double s, double tx, double ty) const noexcept {
+  const double w = s * static_cast<double>(roi_w_);
+  const double h = s * static_cast<double>(roi_h_);
+  return RoiF{static_cast<float>(tx - 0.5 * w), static_cast<float>(ty - 0.5 * h),
+              static_cast<float>(w), static_cast<float>(h)};
+}
+
+InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept {
+  tracking_ = false;
+  levels_ = 0;
+  if (!config_ok(config_)) return InitStatus::BadConfig;
+  if (frame.empty() || frame.width() > imaging::kMaxFrameWidth ||
+      frame.height() > imaging::kMaxFrameHeight || frame.width() < 2 || frame.height() < 2)
+    return InitStatus::BadFrame;
+  if (!finite(static_cast<double>(roi.x)) || !finite(static_cast<double>(roi.y)) ||
+      !(roi.width >= 1.0f) || !(roi.height >= 1.0f) ||
+      !(roi.width <= static_cast<float>(4 * imaging::kMaxFrameWidth)) ||
+      !(roi.height <= static_cast<float>(4 * imaging::kMaxFrameHeight)))
+    return InitStatus::BadRoi;
+
+  const double rw = static_cast<double>(roi.width);
+  const double rh = static_cast<double>(roi.height);
+  const double side = rw > rh ? rw : rh;
+  int b = 0;
+  while (b < kMaxBaseLog2 && side > static_cast<double>(kMaxTemplateSide << b)) ++b;
+  int levels = config_.levels;
+  const double min_side = rw < rh ? rw : rh;
+  while (levels > 1 && min_side / static_cast<double>(1 << (b + levels - 1)) <
+                           static_cast<double>(kMinCoarseSide))
+    --levels;
+  if (min_side / static_cast<double>(1 << b) < static_cast<double>(kMinCoarseSide))
+    return InitStatus::TooSmall;
+
+  const double fx0 = std::floor(static_cast<double>(roi.x));
+  const double fy0 = std::floor(static_cast<double>(roi.y));
+  const double fx1 = std::ceil(static_cast<double>(roi.x) + rw);
+  const double fy1 = std::ceil(static_cast<double>(roi.y) + rh);
+  const double fw = static_cast<double>(frame.width());
+  const double fh = static_cast<double>(frame.height());
+  if (fx1 <= 0.0 || fy1 <= 0.0 || fx0 >= fw || fy0 >= fh) return InitStatus::BadRoi;
+  const imaging::Rect crop{static_cast<int>(fx0), static_cast<int>(fy0),
+                           static_cast<int>(fx1 - fx0), static_cast<int>(fy1 - fy0)};
+  if (!tpl_.build(frame, crop, b, levels)) return InitStatus::TooSmall;
+
+  base_log2_ = b;
+  levels_ = levels;
+  frame_w_ = frame.width();
+  frame_h_ = frame.height();
+  roi_w_ = roi.width;
+  roi_h_ = roi.height;
+  c0x_ = static_cast<double>(roi.x) + 0.5 * rw;
+  c0y_ = static_cast<double>(roi.y) + 0.5 * rh;
+  const imaging::Rect reg = tpl_.region();
+
+  // Mask M at the base level: circle of diameter max(w, h) around the ROI
+  // centre, times a Gaussian, restricted to the ROI (T is the ROI crop).
+  const double radius = 0.5 * side;
+  const double sigma = static_cast<double>(config_.mask_sigma) * side;
+  const double f0 = static_cast<double>(1 << b);
+  {
+    const imaging::ConstImageF t0 = tpl_.level(0);
+    if (!mask_a_.resize(t0.width(), t0.height())) return InitStatus::TooSmall;
+    imaging::ImageF m = mask_a_.view();
+    for (int yy = 0; yy < m.height(); ++yy) {
+      const double uy = static_cast<double>(reg.y) + f0 * (yy + 0.5);
+      float* row = m.row(yy);
+      for (int xx = 0; xx < m.width(); ++xx) {
+        const double ux = static_cast<double>(reg.x) + f0 * (xx + 0.5);
+        const bool in_roi =
+            ux >= static_cast<double>(roi.x) && ux <= static_cast<double>(roi.x) + rw &&
+            uy >= static_cast<double>(roi.y) && uy <= static_cast<double>(roi.y) + rh;
+        const double dx = ux - c0x_;
+        const double dy = uy - c0y_;
+        const double r2 = dx * dx + dy * dy;
+        double w = 0.0;
+        if (in_roi) {
+          if (!config_.use_drogue_mask) {
+            w = 1.0;
+          } else if (r2 <= radius * radius) {
+            w = std::exp(-r2 / (2.0 * sigma * sigma));
+          }
+        }
+        row[xx] = static_cast<float>(w);
+      }
+    }
+  }
+
+  int offset = 0;
+  for (int j = 0; j < levels; ++j) {
+    const imaging::ConstImageF t = tpl_.level(j);
+    imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide>& mcur =
+        (j % 2 == 0) ? mask_a_ : mask_b_;
+    if (mcur.width() != t.width() || mcur.height() != t.height()) return InitStatus::TooSmall;
+    if (!grad_x_.resize(t.width(), t.height()) || !grad_y_.resize(t.width(), t.height()) ||
+        !imaging::gradient_central(t, grad_x_.view(), grad_y_.view()))
+      return InitStatus::TooSmall;
+    const double k = static_cast<double>(1 << (b + j));
+    const double ox = (static_cast<double>(reg.x) - c0x_) / k + 0.5;
+    const double oy = (static_cast<double>(reg.y) - c0y_) / k + 0.5;
+    LevelTemplate& lt = lt_[j];
+    lt = LevelTemplate{};
+    lt.offset = offset;
+    const imaging::ConstImageF m = mcur.view();
+    // Border pixels are left out: their gradient is one-sided.
+    for (int yy = 1; yy < t.height() - 1; ++yy) {
+      const float* tr = t.row(yy);
+      const float* mr = m.row(yy);
+      const float* gxr = static_cast<imaging::ConstImageF>(grad_x_.view()).row(yy);
+      const float* gyr = static_cast<imaging::ConstImageF>(grad_y_.view()).row(yy);
+      for (int xx = 1; xx < t.width() - 1; ++xx) {
+        if (!(mr[xx] > 1e-4f)) continue;
+        if (offset >= kPixelCapacity) return InitStatus::TooSmall;
+        const auto i = static_cast<std::size_t>(offset);
+        const double xc = ox + xx;
+        const double yc = oy + yy;
+        px_[i] = static_cast<float>(xc);
+        py_[i] = static_cast<float>(yc);
+        pt_[i] = tr[xx];
+        pm_[i] = mr[xx];
+        pgx_[i] = gxr[xx];
+        pgy_[i] = gyr[xx];
+        pgs_[i] = static_cast<float>(xc * static_cast<double>(gxr[xx]) +
+                                     yc * static_cast<double>(gyr[xx]));
+        const double w = static_cast<double>(mr[xx]);
+        const double gs = static_cast<double>(pgs_[i]);
+        const double gx = static_cast<double>(gxr[xx]);
+        const double gy = static_cast<double>(gyr[xx]);
+        lt.h[0] += w * gs * gs;
+        lt.h[1] += w * gs * gx;
+        lt.h[2] += w * gs * gy;
+        lt.h[3] += w * gx * gx;
+        lt.h[4] += w * gx * gy;
+        lt.h[5] += w * gy * gy;
+        lt.m_sum += w;
+        ++offset;
+        ++lt.count;
+      }
+    }
+    if (lt.count < kMinPixels || lt.count > kMaxTemplatePixels) return InitStatus::TooSmall;
+    const double zero[3] = {0, 0, 0};
+    double dp[3];
+    if (!solve(j == 0 ? 3 : 2, lt.h, zero, dp)) return InitStatus::TooFlat;
+    if (j + 1 < levels) {
+      imaging::FixedImage<float, kTemplateCapacitySide, kTemplateCapacitySide>& mnext =
+          (j % 2 == 0) ? mask_b_ : mask_a_;
+      if (!mnext.resize(t.width() / 2, t.height() / 2) ||
+          !imaging::downsample_by_2(m, mnext.view()))
+        return InitStatus::TooSmall;
+    }
+  }
+
+  p_[0] = p_[1] = p_[2] = 0.0;
+  last_roi_ = roi;
+  tracking_ = true;
+  return InitStatus::Ok;
+}
+
+int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
+                      double rhs[3]) noexcept {
+  const LevelTemplate& lt = lt_[j];
+  const imaging::ConstImageF img = img_.level(j);
+  const int n = lt.count;
+  for (int q = 0; q < 6; ++q) h[q] = 0.0;
+  rhs[0] = rhs[1] = rhs[2] = 0.0;
+  run->used = 0;
+  if (img.width() < 2 || img.height() < 2) return 0;
+  const double k = static_cast<double>(1 << (base_log2_ + j));
+  const float s = static_cast<float>(1.0 + pl[0]);
+  // Template centre in level-j pixel-centre coordinates: of the region image
+  // and of the whole frame (for the probe mask).
+  const double cx = c0x_ / k + pl[1];
+  const double cy = c0y_ / k + pl[2];
+  const float rx = static_cast<float>(cx - static_cast<double>(img_.origin_x(j)) - 0.5);
+  const float ry = static_cast<float>(cy - static_cast<double>(img_.origin_y(j)) - 0.5);
+  const float* base = img.data();
+  const std::ptrdiff_t stride = img.stride_bytes() / static_cast<std::ptrdiff_t>(sizeof(float));
+  const int w = img.width();
+  const int hh = img.height();
+  const float* xs = &px_[static_cast<std::size_t>(lt.offset)];
+  const float* ys = &py_[static_cast<std::size_t>(lt.offset)];
+  const bool probe = probe_active();
+  const imaging::ConstImageU8 pm = probe ? probe_.level(base_log2_ + j) : imaging::ConstImageU8{};
+  const float pdx = static_cast<float>(cx - 0.5) + 0.5f;  // + 0.5: round half up below
+  const float pdy = static_cast<float>(cy - 0.5) + 0.5f;
+
+  int used = 0;
+  for (int i = 0; i < n; ++i) {
+    const float sx = s * xs[i];
+    const float sy = s * ys[i];
+    float v = 0.0f;
+    bool ok = sample(base, stride, w, hh, sx + rx, sy + ry, &v);
+    if (ok && probe) {
+      const float mx = sx + pdx;
+      const float my = sy + pdy;
+      if (mx >= 0.0f && my >= 0.0f && mx < static_cast<float>(pm.width()) &&
+          my < static_cast<float>(pm.height()))
+        ok = pm.at(static_cast<int>(mx), static_cast<int>(my)) == 0;
+    }
+    warped_[static_cast<std::size_t>(i)] = v;
+    used_[static_cast<std::size_t>(i)] = ok ? 1 : 0;
+    used += ok ? 1 : 0;
+  }
+  run->used = used;
+  if (used < kMinPixels) return used;
+
+  const float* ts = &pt_[static_cast<std::size_t>(lt.offset)];
+  const float* ms = &pm_[static_cast<std::size_t>(lt.offset)];
+  // Illumination (GainBias): T ~ a * I + c fitted over the used pixels by
+  // weighted least squares, so the residual e = a * I + c - T is the one the
+  // geometric step minimises too (one objective in template grey levels; the
+  // degenerate a -> 0 leaves the template's own contrast as the error).
+  double a = 1.0;
+  double c = 0.0;
+  if (config_.illumination == Illumination::GainBias) {
+    double sw = 0, st = 0, si = 0, sii = 0, sti = 0;
+    for (int i = 0; i < n; ++i) {
+      if (used_[static_cast<std::size_t>(i)] == 0) continue;
+      const double m = static_cast<double>(ms[i]);
+      const double t = static_cast<double>(ts[i]);
+      const double v = static_cast<double>(warped_[static_cast<std::size_t>(i)]);
+      sw += m;
+      st += m * t;
+      si += m * v;
+      sii += m * v * v;
+      sti += m * t * v;
+    }
+    if (sw > 0.0) {
+      const double mt = st / sw;
+      const double mi = si / sw;
+      const double vi = sii / sw - mi * mi;
+      const double ct = sti / sw - mt * mi;
+      a = vi > 1e-3 ? clampd(ct / vi, 0.125, 8.0) : 1.0;
+      c = mt - a * mi;
+    }
+  }
+  run->gain = static_cast<float>(1.0 / a);  // I ~ gain * T + bias
+  run->bias = static_cast<float>(-c / a);
+  const float fa = static_cast<float>(a);
+  const float fc = static_cast<float>(c);
+
+  const float* gxs = &pgx_[static_cast<std::size_t>(lt.offset)];
+  const float* gys = &pgy_[static_cast<std::size_t>(lt.offset)];
+  const float* gss = &pgs_[static_cast<std::size_t>(lt.offset)];
+  const bool full = j == 0;
+  const bool own_h = config_.hessian_from_used_pixels;
+  double abs_sum = 0.0;
+  double r0 = 0, r1 = 0, r2 = 0;
+  double h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0;
+  for (int i = 0; i < n; ++i) {
+    if (used_[static_cast<std::size_t>(i)] == 0) continue;
+    const float e = fa * warped_[static_cast<std::size_t>(i)] + fc - ts[i];
+    abs_sum += static_cast<double>(std::fabs(e));
+    const float me = ms[i] * e;
+    r1 += static_cast<double>(me * gxs[i]);
+    r2 += static_cast<double>(me * gys[i]);
+    if (full) r0 += static_cast<double>(me * gss[i]);
+    if (own_h) {
+      const float m = ms[i];
+      const float gx = gxs[i];
+      const float gy = gys[i];
+      h3 += static_cast<double>(m * gx * gx);
+      h4 += static_cast<double>(m * gx * gy);
+      h5 += static_cast<double>(m * gy * gy);
+      if (full) {
+        const float gs = gss[i];
+        h0 += static_cast<double>(m * gs * gs);
+        h1 += static_cast<double>(m * gs * gx);
+        h2 += static_cast<double>(m * gs * gy);
+      }
+    }
+  }
+  rhs[0] = r0;
+  rhs[1] = r1;
+  rhs[2] = r2;
+  if (own_h) {
+    h[0] = h0;
+    h[1] = h1;
+    h[2] = h2;
+    h[3] = h3;
+    h[4] = h4;
+    h[5] = h5;
+  } else {
+    for (int q = 0; q < 6; ++q) h[q] = lt.h[q];
+  }
+  run->mae = static_cast<float>(abs_sum / used);
+  return used;
+}
+
+Tracker::LevelRun Tracker::run_level(int j, double pl[3]) noexcept {
+  LevelRun run;
+  const int nparams = j == 0 ? 3 : 2;
+  double best_mae = kInf;
+  double best[3] = {pl[0], pl[1], pl[2]};
+  float best_gain = 1.0f;
+  float best_bias = 0.0f;
+  int stall = 0;
+  run.stop = StopReason::MaxIterations;
+  for (int it = 0; it < config_.max_iterations; ++it) {
+    double h[6];
+    double rhs[3];
+    run.iterations = it + 1;
+    const int used = evaluate(j, pl, &run, h, rhs);
+    if (used < kMinPixels) {
+      run.stop = StopReason::TooFewPixels;
+      break;
+    }
+    const double mae = static_cast<double>(run.mae);
+    if (mae < best_mae) {
+      best_mae = mae;
+      best[0] = pl[0];
+      best[1] = pl[1];
+      best[2] = pl[2];
+      best_gain = run.gain;
+      best_bias = run.bias;
+      stall = 0;
+    } else if (++stall >= config_.mae_patience) {
+      pl[0] = best[0];
+      pl[1] = best[1];
+      pl[2] = best[2];
+      run.mae = static_cast<float>(best_mae);
+      run.gain = best_gain;
+      run.bias = best_bias;
+      run.stop = StopReason::MaeStalled;
+      break;
+    }
+    double dp[3];
+    if (!solve(nparams, h, rhs, dp) || !(1.0 + dp[0] > 0.5) || !finite(dp[1]) || !finite(dp[2])) {
+      run.stop = StopReason::Singular;
+      break;
+    }
+    // Inverse compositional update, closed form: W <- W o W(dp)^-1, i.e.
+    // s' = s / (1 + dp1), c' = c - s * (dp2, dp3) / (1 + dp1).
+    const double s = 1.0 + pl[0];
+    const double inv = 1.0 / (1.0 + dp[0]);
+    pl[0] = s * inv - 1.0;
+    pl[1] -= s * dp[1] * inv;
+    pl[2] -= s * dp[2] * inv;
+    const double norm = std::sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]);
+    if (norm <= static_cast<double>(config_.eps)) {
+      run.stop = StopReason::SmallStep;
+      break;
+    }
+  }
+  return run;
+}
+
+TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
+  TrackResult r;
+  r.levels_used = levels_;
+  r.base_log2 = base_log2_;
+  if (!tracking_) {
+    r.criterion = Criterion::NotInitialised;
+    r.fired = criterion_bit(Criterion::NotInitialised);
+    return r;
+  }
+  if (frame.empty() || frame.width() != frame_w_ || frame.height() != frame_h_) {
+    tracking_ = false;
+    r.criterion = Criterion::BadFrame;
+    r.fired = criterion_bit(Criterion::BadFrame);
+    return r;
+  }
+
+  // Image pyramid over the predicted ROI neighbourhood only.
+  const RoiF pred = roi_of(1.0 + p_[0], c0x_ + p_[1], c0y_ + p_[2]);
+  const double side = static_cast<double>(pred.width > pred.height ? pred.width : pred.height);
+  const double margin = static_cast<double>(config_.search_margin) * side +
+                        4.0 * static_cast<double>(1 << (base_log2_ + levels_ - 1));
+  const double x0 = clampd(std::floor(static_cast<double>(pred.x) - margin), -1e6, 1e6);
+  const double y0 = clampd(std::floor(static_cast<double>(pred.y) - margin), -1e6, 1e6);
+  const double x1 = clampd(std::ceil(static_cast<double>(pred.x + pred.width) + margin), -1e6, 1e6);
+  const double y1 =
+      clampd(std::ceil(static_cast<double>(pred.y + pred.height) + margin), -1e6, 1e6);
+  const imaging::Rect region{static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0),
+                             static_cast<int>(y1 - y0)};
+  const bool have_img = finite(side) && img_.build(frame, region, base_log2_, levels_);
+
+  double pl[3];
+  // Frame-pixel parameters to the coarsest level (inverse of eq. 10 applied
+  // levels-1 times, and the base level factor).
+  const double kc = static_cast<double>(1 << (base_log2_ + levels_ - 1));
+  pl[0] = p_[0];
+  pl[1] = p_[1] / kc;
+  pl[2] = p_[2] / kc;
+  int used0 = 0;
+  for (int j = levels_ - 1; j >= 0; --j) {
+    LevelRun run;
+    if (have_img) {
+      run = run_level(j, pl);
+    } else {
+      run.stop = StopReason::TooFewPixels;
+    }
+    r.mae[j] = run.mae;
+    r.iterations[j] = run.iterations;
+    r.stop[j] = run.stop;
+    if (j == 0) {
+      used0 = run.used;
+      r.gain = run.gain;
+      r.bias = run.bias;
+    }
+    if (j > 0) {
+      double next[3];
+      propagate_to_finer(pl, next);
+      pl[0] = next[0];
+      pl[1] = next[1];
+      pl[2] = next[2];
+    }
+  }
+  const double k0 = static_cast<double>(1 << base_log2_);
+  const double np1 = pl[0];
+  const double np2 = pl[1] * k0;
+  const double np3 = pl[2] * k0;
+  r.p[0] = static_cast<float>(np1);
+  r.p[1] = static_cast<float>(np2);
+  r.p[2] = static_cast<float>(np3);
+  r.mae_coarse = r.mae[levels_ - 1];
+  r.in_image_share =
+      lt_[0].count > 0 ? static_cast<float>(used0) / static_cast<float>(lt_[0].count) : 0.0f;
+  r.roi = roi_of(1.0 + np1, c0x_ + np2, c0y_ + np3);
+
+  // Switching criteria (paper section 4.1 / 5.1.2), all evaluated.
+  std::uint8_t fired = 0;
+  const bool finite_warp = finite(np1) && finite(np2) && finite(np3);
+  if (!finite_warp || !(1.0 + np1 >= 0.25 && 1.0 + np1 <= 4.0))
+    fired |= criterion_bit(Criterion::Diverged);
+  if (!(r.in_image_share >= config_.thr_in_image)) fired |= criterion_bit(Criterion::InImageShare);
+  if (!(r.mae_coarse <= config_.thr_mae)) fired |= criterion_bit(Criterion::MaeCoarse);
+  if (!(std::fabs(r.roi.x - last_roi_.x) <= config_.thr_jump_px) ||
+      !(std::fabs(r.roi.y - last_roi_.y) <= config_.thr_jump_px))
+    fired |= criterion_bit(Criterion::RoiJump);
+  if (!(std::fabs(r.roi.width - last_roi_.width) <= config_.thr_jump_width_px))
+    fired |= criterion_bit(Criterion::RoiScaleJump);
+  r.fired = fired;
+  // The first that fired, in order of severity.
+  r.criterion = Criterion::None;
+  const Criterion order[] = {Criterion::Diverged, Criterion::InImageShare, Criterion::MaeCoarse,
+                             Criterion::RoiJump, Criterion::RoiScaleJump};
+  for (int q = 4; q >= 0; --q) {
+    if ((fired & criterion_bit(order[q])) != 0) r.criterion = order[q];
+  }
+  r.lost = fired != 0;
+  if (r.lost) {
+    tracking_ = false;
+  } else {
+    p_[0] = np1;
+    p_[1] = np2;
+    p_[2] = np3;
+    last_roi_ = r.roi;
+  }
+  return r;
+}
+
+}  // namespace aarvis::tracker
