@@ -9,6 +9,11 @@ if(AARVIS_BUILD_TESTS)
   aarvis_add_test(tracker_tests
     SOURCES test/tracker_test.cpp test/drogue_render.cpp
     LIBS aarvis::tracker)
+  target_include_directories(tracker_tests PRIVATE test)
+  # 640x480 scenarios: host-release only.
+  aarvis_add_test(tracker_scenario_tests
+    SOURCES test/tracker_scenario_test.cpp test/drogue_render.cpp
+    LIBS aarvis::tracker LABELS scenario TIMEOUT 600)
 endif()
 
 # Benchmark (not a test): convergence frequency and per-frame time.
