@@ -21,7 +21,8 @@ include(AarvisRules)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 if(AARVIS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+  # vptr checking needs RTTI, which the flight targets do not have.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

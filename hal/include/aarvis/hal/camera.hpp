@@ -46,6 +46,16 @@ struct CameraCounters {
 class Camera {
  public:
   virtual ~Camera() = default;
+  // Interfaces are used through references to one board-owned object.
+  Camera(const Camera&) = delete;
+  Camera& operator=(const Camera&) = delete;
+  Camera(Camera&&) = delete;
+  Camera& operator=(Camera&&) = delete;
+
+ protected:
+  Camera() = default;
+
+ public:
   virtual CameraStatus start() noexcept = 0;
   virtual void stop() noexcept = 0;
   // Waits at most timeout_ns for a frame and returns the newest one; frames

@@ -29,12 +29,24 @@ struct CanStatus {
   std::uint32_t tx_dropped = 0; // frames dropped for a full queue or bus-off
   std::uint32_t rx_frames = 0;
   std::uint32_t error_frames = 0;
+  bool link_up = true;               // the interface is up (SocketCAN: IFF_UP)
+  std::uint32_t link_down_errors = 0;  // sends refused because the link was down
 };
 
 
 class CanBus {
  public:
   virtual ~CanBus() = default;
+  // Interfaces are used through references to one board-owned object.
+  CanBus(const CanBus&) = delete;
+  CanBus& operator=(const CanBus&) = delete;
+  CanBus(CanBus&&) = delete;
+  CanBus& operator=(CanBus&&) = delete;
+
+ protected:
+  CanBus() = default;
+
+ public:
   virtual CanTxResult send(const CanFrame& frame) noexcept = 0;
   // Returns true and fills `out` if a frame was waiting; never blocks.
   virtual bool receive(CanFrame& out) noexcept = 0;
