@@ -17,7 +17,7 @@ if(AARVIS_BUILD_TESTS)
 endif()
 
 # Benchmark (not a test): convergence frequency and per-frame time.
-add_executable(bench_tracker bench/bench_tracker.cpp test/drogue_render.cpp)
+add_executable(bench_tracker tools/bench_tracker.cpp test/drogue_render.cpp)
 target_include_directories(bench_tracker PRIVATE test)
 target_link_libraries(bench_tracker PRIVATE aarvis::tracker)
 aarvis_host_rules(bench_tracker)

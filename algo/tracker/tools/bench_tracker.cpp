@@ -1,6 +1,7 @@
 // bench_tracker: convergence frequency (Baker & Matthews protocol) and
 // per-frame tracking time at 640x480. Prints figures; asserts nothing.
-// Run on host-release: build/<dir>/algo/tracker/bench_tracker [trials]
+// Host-only tool (tools/: exempt from the flight-path grep; it uses the heap).
+// Run on host-release: build/<dir>/algo/tracker/bench_tracker [trials] [frames]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -170,8 +171,8 @@ void timing(Tracker& t, double radius, const char* label, int frames, const Trac
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int trials = argc > 1 ? std::atoi(argv[1]) : 200;
-  const int frames = argc > 2 ? std::atoi(argv[2]) : 300;
+  const int trials = argc > 1 ? static_cast<int>(std::strtol(argv[1], nullptr, 10)) : 200;
+  const int frames = argc > 2 ? static_cast<int>(std::strtol(argv[2], nullptr, 10)) : 300;
   auto t = std::make_unique<Tracker>(TrackerConfig{});
   std::printf("# bench_tracker (sizeof(Tracker) = %zu bytes)\n", sizeof(Tracker));
   convergence(*t, trials);
