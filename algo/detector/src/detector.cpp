@@ -490,7 +490,9 @@ Detector::RegionVerdict Detector::test_region(int label, const imaging::Rect& ar
   work_.region_scan_pixels += s.scanned;
   // Fitted rectangle (paper), and a circle fit of the contour: a square
   // passes the rectangle test but not the fit (its radius varies by ~20 %).
-  const bool fit_ok = s.free_points < 8 || (s.fit_ok && s.residual <= config_.max_fit_residual);
+  const float max_res = std::fmax(config_.max_fit_residual,
+                                  s.radius > 0.0F ? config_.min_fit_residual_px / s.radius : 0.0F);
+  const bool fit_ok = s.free_points < 8 || (s.fit_ok && s.residual <= max_res);
   const bool rect_ok = s.aspect <= config_.max_aspect && s.fill >= config_.min_fill &&
                        s.fill <= config_.max_fill && fit_ok;
   if (rect_ok && s.occluded_points * 10 <= s.free_points) {
@@ -503,7 +505,7 @@ Detector::RegionVerdict Detector::test_region(int label, const imaging::Rect& ar
     }
   } else if (s.occluded_points > 0) {
     // Partial contour: the centre is cut by the probe or the image border.
-    if (!s.fit_ok || s.residual > config_.max_fit_residual || s.disc_fill < config_.min_disc_fill) {
+    if (!s.fit_ok || s.residual > max_res || s.disc_fill < config_.min_disc_fill) {
       v.reason = Reject::NotCircular;
       return v;
     }
@@ -544,8 +546,21 @@ Detector::RegionVerdict Detector::test_region(int label, const imaging::Rect& ar
 }
 
 Detector::RegionVerdict Detector::verify_area(const imaging::Rect& area, bool tm) noexcept {
+  // Threshold ladder: the configured threshold, then the low one (a dim
+  // drogue's struts may fall below the first and join the centre).
+  const RegionVerdict first = verify_area_at(area, tm, config_.dark_threshold);
+  if (first.ok || config_.dark_threshold_low <= 0 ||
+      config_.dark_threshold_low >= config_.dark_threshold) {
+    return first;
+  }
+  const RegionVerdict second = verify_area_at(area, tm, config_.dark_threshold_low);
+  return second.ok ? second : first;
+}
+
+Detector::RegionVerdict Detector::verify_area_at(const imaging::Rect& area, bool tm,
+                                                 int threshold) noexcept {
   const imaging::ConstImageU8 m = use_mask_ ? mask_half_.view() : imaging::ConstImageU8{};
-  const int n = regions_.label(grey_half_.view(), m, area, config_.dark_threshold, labels_.view());
+  const int n = regions_.label(grey_half_.view(), m, area, threshold, labels_.view());
   const imaging::Rect a = regions_.area();
   work_.segmented_pixels += static_cast<std::int64_t>(a.width) * a.height;
   work_.regions += n;

@@ -55,6 +55,8 @@ struct DetectorConfig {
   int max_verify = 3;               // candidates above cc_thr verified, best first
   // --- dark-centre verification
   int dark_threshold = 60;              // dark centre: grey < this (paper: fixed)
+  int dark_threshold_low = 38;          // second try if the first fails (0: none), for
+                                        // dim scenes where struts fall below the first
   float drogue_to_centre_ratio = 2.5F;  // drogue diameter / dark-centre diameter
   float area_min_ratio = 0.35F;         // TM: centre area / expected, lower bound
   float area_max_ratio = 2.2F;          //     upper bound (expected from ROI side)
@@ -63,6 +65,7 @@ struct DetectorConfig {
   float max_fill = 0.88F;
   float centre_tolerance = 0.15F;     // TM: |centre - ROI centre| / ROI side
   float max_fit_residual = 0.08F;     // circle fit: RMS radial residual / radius
+  float min_fit_residual_px = 0.5F;   //   ... or this many pixels for small centres
   float min_visible_fraction = 0.5F;  // occluded: visible / fitted disc area
   float min_disc_fill = 0.8F;         // occluded: dark / unmasked pixels in disc
   float min_rim_coverage = 0.7F;      // share of rim directions with a radial edge
@@ -211,6 +214,7 @@ class Detector {
   float ncc_at(const Template& t, int level, int x, int y) noexcept;
   void search_template(int k) noexcept;
   RegionVerdict verify_area(const imaging::Rect& area, bool tm) noexcept;
+  RegionVerdict verify_area_at(const imaging::Rect& area, bool tm, int threshold) noexcept;
   RegionVerdict test_region(int label, const imaging::Rect& area, bool tm) noexcept;
   float rim_coverage(float cx, float cy, float radius) const noexcept;
   std::int64_t template_macs(const Template& t, int w, int h) const noexcept;
