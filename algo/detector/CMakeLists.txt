@@ -16,7 +16,7 @@ if(AARVIS_BUILD_TESTS)
 endif()
 
 # Benchmark (not a test): worst-case and median detection time.
-add_executable(bench_detector bench/bench_detector.cpp test/synth.cpp)
+add_executable(bench_detector tools/bench_detector.cpp test/synth.cpp)
 target_include_directories(bench_detector PRIVATE test)
 target_link_libraries(bench_detector PRIVATE aarvis::detector)
 aarvis_host_rules(bench_detector)

@@ -5,7 +5,7 @@
 //
 // Labelling: pixels with grey < threshold that are not probe pixels, inside a
 // rectangle of the image, 8-connected. Two passes with a union-find table of
-// kMaxLabels provisional labels; when the table is full, further new regions
+// kMaxLabels provisional labels; when the table is full, regions that would need a fresh label
 // are left unlabelled and overflow() is set (a frame that fragmented is not
 // trusted). Cost O(area pixels); find() is path-halving, bounded by the table.
 //
