@@ -6,7 +6,29 @@ foreach(part io icd calibration config executive gse)
   endif()
 endforeach()
 
+# aarvis-fw: the application (firmware/app): options, init, the 60 Hz loop of
+# the executive, the CAN link (ICD), the summary. The app library is what the
+# end-to-end tests drive; the host-sim board is linked where it is built.
+add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/can_link.cpp)
+target_include_directories(aarvis_fw_app PUBLIC app/src)
+target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::icd aarvis::io
+                                            aarvis::algo aarvis::hal)
+target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"
+                                                 AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET aarvis::sim_board)
+  target_link_libraries(aarvis_fw_app PUBLIC aarvis::sim_board)
+  target_compile_definitions(aarvis_fw_app PUBLIC AARVIS_HAVE_SIM_BOARD)
+endif()
+aarvis_flight_rules(aarvis_fw_app)
+
 add_executable(aarvis-fw app/main.cpp)
-target_link_libraries(aarvis-fw PRIVATE aarvis::algo aarvis::hal)
-target_compile_definitions(aarvis-fw PRIVATE AARVIS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(aarvis-fw PRIVATE aarvis_fw_app)
 aarvis_flight_rules(aarvis-fw)
+
+if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
+  aarvis_add_test(firmware_e2e_tests SOURCES app/test/firmware_e2e_test.cpp
+                  LIBS aarvis_fw_app aarvis::sim_board)
+  target_link_libraries(firmware_e2e_tests PRIVATE aarvis::test_support)
+  target_compile_definitions(firmware_e2e_tests PRIVATE
+    AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}" AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

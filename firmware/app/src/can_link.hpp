@@ -1,0 +1,50 @@
+#pragma once
+// The firmware's CAN link: executive reports -> aarvis::icd frames on a
+// hal::CanBus (DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW every
+// cycle; STATUS_A/B/C at the status rate), and COMMAND frames -> validated
+// commands (aarvis::icd::CommandReceiver: bad CRC, counter or value is
+// counted and never acted on). This is the one file that knows the ICD.
+#include <cstdint>
+
+#include "aarvis/executive/link.hpp"
+#include "aarvis/hal/can_bus.hpp"
+#include "aarvis/icd/messages.hpp"
+
+namespace aarvis::app {
+
+struct CanLinkConfig {
+  std::uint32_t base_id = icd::kDefaultBaseId;
+  double thr_a = 50.0;  // for the criteria's "fired" bits
+  double thr_b_xy_px = 8.0;
+  double thr_b_width_px = 5.0;
+  double thr_c_percent = 15.0;
+  std::uint8_t version[3] = {0, 1, 0};
+};
+
+class CanLink final : public executive::Link {
+ public:
+  CanLink(const CanLinkConfig& config, hal::CanBus& bus) noexcept;
+
+  void publish_position(const executive::PositionReport& r) noexcept override;
+  void publish_status(const executive::StatusReport& s) noexcept override;
+  bool poll_command(executive::Command& out) noexcept override;
+  executive::LinkCounters counters() const noexcept override;
+
+  const icd::CommandCounters& command_counters() const noexcept { return receiver_.counters(); }
+  const icd::IdMap& ids() const noexcept { return ids_; }
+
+ private:
+  void send(hal::CanFrame& f, std::int64_t t_ns) noexcept;
+
+  CanLinkConfig config_;
+  hal::CanBus& bus_;
+  icd::IdMap ids_;
+  icd::AliveCounters alive_;
+  icd::CommandReceiver receiver_;
+  executive::LinkCounters counters_;
+  std::uint32_t rejected_at_last_status_ = 0;
+};
+
+icd::TrackState to_icd(executive::OutputState s) noexcept;
+
+}  // namespace aarvis::app

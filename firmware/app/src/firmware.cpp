@@ -1,0 +1,552 @@
+#include "firmware.hpp"
+
+#include <dirent.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cinttypes>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+
+#include "aarvis/executive/placeholder_pipeline.hpp"
+#include "aarvis/imaging/image.hpp"
+#include "aarvis/io/pgm.hpp"
+#include "can_link.hpp"
+
+#ifdef AARVIS_HAVE_SIM_BOARD
+#include "aarvis/sim/board/candump_can.hpp"
+#include "aarvis/sim/board/clocks.hpp"
+#include "aarvis/sim/board/scenario_camera.hpp"
+#include "aarvis/sim/board/truth.hpp"
+#endif
+
+#ifndef AARVIS_VERSION
+#define AARVIS_VERSION "0.0.0"
+#endif
+#ifndef AARVIS_SOURCE_DIR
+#define AARVIS_SOURCE_DIR "."
+#endif
+
+extern "C" char** environ;  // NOLINT(readability-redundant-declaration)
+
+namespace aarvis::app {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int /*sig*/) { g_stop = 1; }
+
+constexpr int kMaxTemplates = 10;
+constexpr int kTemplateMax = 256;  // px, per side
+using TemplateImage = imaging::FixedImage<std::uint8_t, kTemplateMax, kTemplateMax>;
+using MaskImage =
+    imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight>;
+
+bool is_dir(const char* p) noexcept {
+  struct stat st {};
+  return ::stat(p, &st) == 0 && S_ISDIR(st.st_mode);
+}
+bool is_file(const char* p) noexcept {
+  struct stat st {};
+  return ::stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+void usage() noexcept {
+  std::printf(
+      "usage: aarvis-fw --board host-sim --scenario DIR|NAME [--config FILE] [--lockstep]\n"
+      "                 [--can-log FILE] [--can-in FILE] [--duration SECONDS] [--quiet]\n"
+      "  --scenario  an aarvis-sim scenario directory, or a name (light, moderate, ...)\n"
+      "              rendered with aarvis-sim into build/scenarios/NAME if not there yet\n"
+      "  --config    board configuration (default bsp/<board>/config.toml)\n"
+      "  --lockstep  virtual time: run as fast as possible, deterministically\n"
+      "  --can-log   where the candump -l log of every sent frame goes\n"
+      "              (default aarvis-fw.candump.log)\n"
+      "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
+      "  --duration  stop after this many seconds of (board) time\n");
+}
+
+}  // namespace
+
+int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noexcept {
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    const bool has_value = i + 1 < argc;
+    auto value = [&](const char*& dst) -> bool {
+      if (!has_value) {
+        error.set("%s needs a value", a);
+        return false;
+      }
+      dst = argv[++i];
+      return true;
+    };
+    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
+      usage();
+      return 2;
+    }
+    if (std::strcmp(a, "--version") == 0) {
+      std::printf("aarvis-fw %s\n", AARVIS_VERSION);
+      return 2;
+    }
+    if (std::strcmp(a, "--lockstep") == 0) {
+      out.lockstep = true;
+    } else if (std::strcmp(a, "--quiet") == 0) {
+      out.quiet = true;
+    } else if (std::strcmp(a, "--board") == 0) {
+      if (!value(out.board)) return 1;
+    } else if (std::strcmp(a, "--scenario") == 0) {
+      if (!value(out.scenario)) return 1;
+    } else if (std::strcmp(a, "--config") == 0) {
+      if (!value(out.config)) return 1;
+    } else if (std::strcmp(a, "--can-log") == 0) {
+      if (!value(out.can_log)) return 1;
+    } else if (std::strcmp(a, "--can-in") == 0) {
+      if (!value(out.can_in)) return 1;
+    } else if (std::strcmp(a, "--duration") == 0) {
+      const char* v = nullptr;
+      if (!value(v)) return 1;
+      char* end = nullptr;
+      out.duration_s = std::strtod(v, &end);
+      if (end == v || *end != '\0' || !std::isfinite(out.duration_s) || out.duration_s <= 0.0) {
+        error.set("--duration: '%s' is not a positive number of seconds", v);
+        return 1;
+      }
+    } else {
+      error.set("unknown option '%s' (see --help)", a);
+      return 1;
+    }
+  }
+  if (out.scenario == nullptr && std::strcmp(out.board, "host-sim") == 0) {
+    error.set("--scenario DIR|NAME is required on the host-sim board");
+    return 1;
+  }
+  return 0;
+}
+
+struct Firmware::Impl {
+  Options options;
+  config::Config config;
+  char config_path[config::kPathCapacity] = {};
+  char scenario_dir[config::kPathCapacity] = {};
+  MaskImage mask;
+  TemplateImage templates[kMaxTemplates];
+  int template_count = 0;
+  std::optional<executive::PlaceholderPipeline> pipeline;  // TODO(pipeline): firmware/pipeline
+  std::optional<CanLink> link;
+  std::optional<executive::Executive> exec;
+  hal::Camera* camera = nullptr;
+  std::int64_t max_cycles = 0;
+  Summary summary;
+  Firmware::Observer observer = nullptr;
+  void* observer_context = nullptr;
+  double sq_f[3] = {};
+  double sq_r[3] = {};
+#ifdef AARVIS_HAVE_SIM_BOARD
+  std::optional<sim::RealTimeClock> rt_clock;
+  std::optional<sim::LockStepClock> ls_clock;
+  std::optional<sim::ScenarioCamera> sim_camera;
+  std::optional<sim::CandumpCanBus> sim_can;
+  sim::TruthTable truth;
+  bool have_truth = false;
+#endif
+
+  bool resolve_scenario(io::ErrorText& error) noexcept;
+  bool load_assets(io::ErrorText& error) noexcept;
+  void account(const executive::CycleRecord& r) noexcept;
+  void live_line(const executive::CycleRecord& r, std::uint32_t fresh_last_s) const noexcept;
+};
+
+Firmware::Firmware() : impl_(new Impl) {}  // flight-ok: init, once per process
+Firmware::~Firmware() = default;
+
+void Firmware::request_stop() noexcept { g_stop = 1; }
+void Firmware::set_observer(Observer fn, void* context) noexcept {
+  impl_->observer = fn;
+  impl_->observer_context = context;
+}
+const Summary& Firmware::summary() const noexcept { return impl_->summary; }
+const executive::Executive& Firmware::executive() const noexcept { return *impl_->exec; }
+
+bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
+  const char* s = options.scenario;
+  if (is_dir(s)) {
+    (void)std::snprintf(scenario_dir, sizeof scenario_dir, "%s", s);
+    return true;
+  }
+  if (std::strchr(s, '/') != nullptr) {
+    error.set("%s: scenario directory not found", s);
+    return false;
+  }
+  // A scenario name: render it with aarvis-sim unless it is already there.
+  (void)std::snprintf(scenario_dir, sizeof scenario_dir, "build/scenarios/%s", s);
+  char first[config::kPathCapacity + 32];
+  (void)std::snprintf(first, sizeof first, "%s/frames/000000.pgm", scenario_dir);
+  if (is_file(first)) {
+    std::printf("aarvis-fw: scenario '%s': using %s\n", s, scenario_dir);
+    return true;
+  }
+  char exe[config::kPathCapacity] = {};
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  char sim[config::kPathCapacity + 64] = {};
+  bool found = false;
+  if (n > 0) {
+    exe[n] = '\0';
+    char* slash = std::strrchr(exe, '/');
+    if (slash != nullptr) *slash = '\0';
+    const char* rel[] = {"/../hal/sim/scene/aarvis-sim", "/aarvis-sim"};
+    for (const char* r : rel) {
+      (void)std::snprintf(sim, sizeof sim, "%s%s", exe, r);
+      if (!found && ::access(sim, X_OK) == 0) found = true;
+      if (found) break;
+    }
+  }
+  if (!found) {
+    error.set(
+        "--scenario %s: not a directory, and aarvis-sim (to render it) is not built "
+        "next to aarvis-fw",
+        s);
+    return false;
+  }
+  std::printf("aarvis-fw: rendering scenario '%s' with %s into %s\n", s, sim, scenario_dir);
+  (void)std::fflush(stdout);
+  char name_arg[config::kPathCapacity];
+  char out_flag[] = "--out";
+  (void)std::snprintf(name_arg, sizeof name_arg, "%s", s);
+  char* args[] = {sim, name_arg, out_flag, scenario_dir, nullptr};
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, sim, nullptr, nullptr, args, environ) != 0) {
+    error.set("%s: cannot start", sim);
+    return false;
+  }
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    error.set("aarvis-sim %s --out %s failed", s, scenario_dir);
+    return false;
+  }
+  return true;
+}
+
+bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
+  // TODO(calibration): parse with aarvis::calibration once it lands; until
+  // then the path must be readable and the placeholder pipeline uses a
+  // default pinhole camera (fx = fy = width, centred principal point).
+  std::FILE* f = std::fopen(config.paths.calibration, "rb");
+  if (f == nullptr) {
+    error.set("%s: calibration (paths.calibration in %s) cannot be read", config.paths.calibration,
+              config.file);
+    return false;
+  }
+  (void)std::fclose(f);
+
+  if (io::read_pgm(config.paths.probe_mask, mask, error) != io::PgmStatus::Ok) return false;
+  if (mask.width() != config.camera.width || mask.height() != config.camera.height) {
+    error.set("%s: probe mask is %dx%d, the camera is %dx%d", config.paths.probe_mask, mask.width(),
+              mask.height(), config.camera.width, config.camera.height);
+    return false;
+  }
+
+  DIR* d = ::opendir(config.paths.templates);
+  if (d == nullptr) {
+    error.set("%s: template directory cannot be read", config.paths.templates);
+    return false;
+  }
+  char names[kMaxTemplates + 1][256] = {};
+  int count = 0;
+  for (int guard = 0; guard < 100000; ++guard) {
+    const dirent* e = ::readdir(d);
+    if (e == nullptr) break;
+    const std::size_t len = std::strlen(e->d_name);
+    if (len < 5 || std::strcmp(e->d_name + len - 4, ".pgm") != 0) continue;
+    if (count == kMaxTemplates + 1) {
+      ++count;
+      break;
+    }
+    (void)std::snprintf(names[count], sizeof names[count], "%s", e->d_name);
+    ++count;
+  }
+  (void)::closedir(d);
+  if (count == 0) {
+    error.set("%s: no templates (*.pgm)", config.paths.templates);
+    return false;
+  }
+  if (count > config.detector.max_templates) {
+    error.set("%s: more than detector.max_templates = %d templates", config.paths.templates,
+              config.detector.max_templates);
+    return false;
+  }
+  // Sorted by name (insertion sort, at most 10).
+  for (int i = 1; i < count; ++i) {
+    for (int j = i; j > 0 && std::strcmp(names[j - 1], names[j]) > 0; --j) {
+      char tmp[256];
+      std::memcpy(tmp, names[j], sizeof tmp);
+      std::memcpy(names[j], names[j - 1], sizeof tmp);
+      std::memcpy(names[j - 1], tmp, sizeof tmp);
+    }
+  }
+  for (int i = 0; i < count; ++i) {
+    char path[config::kPathCapacity + 260];
+    const int len = std::snprintf(path, sizeof path, "%s/%s", config.paths.templates, names[i]);
+    if (len < 0 || static_cast<std::size_t>(len) >= sizeof path) {
+      error.set("%s: template path too long", config.paths.templates);
+      return false;
+    }
+    if (io::read_pgm(path, templates[i], error) != io::PgmStatus::Ok) return false;
+  }
+  template_count = count;
+  return true;
+}
+
+bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
+  Impl& m = *impl_;
+  m.options = options;
+  if (std::strcmp(options.board, "host-sim") != 0) {
+    error.set("--board %s: this build only has the host-sim board", options.board);
+    return false;
+  }
+#ifndef AARVIS_HAVE_SIM_BOARD
+  error.set("--board host-sim: this build has no simulator (AARVIS_HOST_TOOLS=OFF)");
+  return false;
+#else
+  if (!m.resolve_scenario(error)) return false;
+  if (options.config != nullptr) {
+    (void)std::snprintf(m.config_path, sizeof m.config_path, "%s", options.config);
+  } else {
+    (void)std::snprintf(m.config_path, sizeof m.config_path, "%s/bsp/%s/config.toml",
+                        AARVIS_SOURCE_DIR, options.board);
+  }
+  if (!config::load(m.config_path, m.scenario_dir, m.config, error)) return false;
+  if (std::strcmp(m.config.board, options.board) != 0) {
+    error.set("%s: board.name is \"%s\", but --board is %s", m.config_path, m.config.board,
+              options.board);
+    return false;
+  }
+  if (!m.load_assets(error)) return false;
+
+  const config::Config& c = m.config;
+  hal::Clock* clock = nullptr;
+  if (options.lockstep) {
+    m.ls_clock.emplace(1'000'000'000, true);
+    clock = &*m.ls_clock;
+  } else {
+    m.rt_clock.emplace();
+    clock = &*m.rt_clock;
+  }
+  m.sim_camera.emplace(*clock);
+  sim::ScenarioCameraConfig cc;
+  cc.scenario_dir = m.scenario_dir;
+  cc.frame_rate_hz = c.camera.frame_rate_hz;
+  cc.readout_ns = c.camera.sim_readout_ns;
+  cc.width = c.camera.width;
+  cc.height = c.camera.height;
+  if (!m.sim_camera->open(cc, error)) return false;
+  m.camera = &*m.sim_camera;
+  m.sim_can.emplace(*clock);
+  if (!m.sim_can->open(c.can.interface, options.can_log, options.can_in, error)) return false;
+
+  char truth_path[config::kPathCapacity + 16];
+  (void)std::snprintf(truth_path, sizeof truth_path, "%s/truth.csv", m.scenario_dir);
+  if (is_file(truth_path)) {
+    io::ErrorText terr;
+    m.have_truth = m.truth.load(truth_path, terr);
+    if (!m.have_truth) std::printf("aarvis-fw: warning: no RMSE: %s\n", terr.c_str());
+  }
+
+  executive::PlaceholderPipelineConfig pc;
+  pc.fx = pc.fy = static_cast<double>(c.camera.width);
+  pc.cx = static_cast<double>(c.camera.width) / 2.0;
+  pc.cy = static_cast<double>(c.camera.height) / 2.0;
+  pc.dark_threshold = c.detector.dark_threshold;
+  m.pipeline.emplace(pc, m.mask.view());
+
+  CanLinkConfig lc;
+  lc.base_id = c.can.base_id;
+  lc.thr_a = c.tracker.thr_a;
+  lc.thr_b_xy_px = c.tracker.thr_b_xy_px;
+  lc.thr_b_width_px = c.tracker.thr_b_width_px;
+  lc.thr_c_percent = c.tracker.thr_c_percent;
+  unsigned v[3] = {0, 0, 0};
+  (void)std::sscanf(AARVIS_VERSION, "%u.%u.%u", &v[0], &v[1], &v[2]);  // NOLINT(cert-err34-c)
+  for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
+  m.link.emplace(lc, *m.sim_can);
+
+  executive::ExecutiveConfig ec;
+  ec.period_ns = c.loop.period_ns;
+  ec.late_wakeup_ns = c.loop.late_wakeup_ns;
+  ec.stage_budget_ns[executive::kAcquire] = c.loop.acquire_budget_ns;
+  ec.stage_budget_ns[executive::kDetectTrack] = c.loop.detect_track_budget_ns;
+  ec.stage_budget_ns[executive::kPose] = c.loop.pose_budget_ns;
+  ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
+  ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
+  ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
+  const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
+  ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
+  ec.filter.accel_noise = c.filter.accel_noise;
+  ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
+  ec.filter.coast_time_ns = c.filter.coast_time_ns;
+  m.exec.emplace(ec, *clock, *m.camera, *m.pipeline, *m.link, nullptr);
+
+  const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
+  const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
+  m.max_cycles = static_cast<std::int64_t>(std::ceil(run_s * rate));
+
+  std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
+  std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock\n",
+              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.template_count,
+              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time");
+  std::printf("  vision work: PLACEHOLDER dark-blob pipeline (until firmware/pipeline lands)\n");
+  std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
+              c.can.base_id);
+  (void)std::fflush(stdout);
+  return true;
+#endif
+}
+
+void Firmware::Impl::account(const executive::CycleRecord& r) noexcept {
+  const executive::PositionReport& p = r.report;
+  if (p.state == executive::OutputState::Lost) ++summary.lost_cycles;
+#ifdef AARVIS_HAVE_SIM_BOARD
+  if (!have_truth) return;
+  const std::int64_t t0 = sim_camera->exposure_ns(0);
+  double xyz[3];
+  if (p.filtered_valid && truth.at_time(static_cast<double>(p.send_ns - t0) * 1e-9, xyz)) {
+    for (int a = 0; a < 3; ++a) {
+      const double e = p.filtered_m[a] - xyz[a];
+      sq_f[a] += e * e;
+    }
+    ++summary.truth_samples;
+  }
+  if (p.raw_valid && truth.row(r.frame_sequence, xyz)) {
+    for (int a = 0; a < 3; ++a) {
+      const double e = p.raw_m[a] - xyz[a];
+      sq_r[a] += e * e;
+    }
+    ++summary.raw_samples;
+  }
+#else
+  (void)r;
+#endif
+}
+
+void Firmware::Impl::live_line(const executive::CycleRecord& r,
+                               std::uint32_t fresh_last_s) const noexcept {
+  const executive::ExecutiveCounters& c = exec->counters();
+  const executive::PositionReport& p = r.report;
+  const double t = static_cast<double>(r.deadline_ns - exec->start_ns()) * 1e-9;
+  std::printf(
+      "[%7.2f s] %-9s pos=(%+7.3f %+7.3f %+7.3f) m  fps=%2u  overruns=%u skipped=%u "
+      "late=%u\n",
+      t, executive::to_string(p.state), p.filtered_m[0], p.filtered_m[1], p.filtered_m[2],
+      fresh_last_s, c.cycle_overruns, c.skipped_periods, c.late_wakeups);
+  (void)std::fflush(stdout);
+}
+
+void Firmware::run_loop() noexcept {
+  Impl& m = *impl_;
+  (void)std::signal(SIGINT, on_signal);
+  (void)std::signal(SIGTERM, on_signal);
+  (void)m.camera->start();
+  m.exec->start();
+  const double rate = 1e9 / static_cast<double>(m.config.loop.period_ns);
+  const auto per_second = static_cast<std::int64_t>(std::lround(rate));
+  std::uint32_t fresh_mark = 0;
+  for (std::int64_t i = 0; i < m.max_cycles && g_stop == 0; ++i) {
+    const executive::CycleRecord& r = m.exec->step();
+    m.account(r);
+    if (m.observer != nullptr) m.observer(r, m.observer_context);
+    if (!m.options.quiet && (i + 1) % per_second == 0) {
+      const std::uint32_t fresh = m.exec->counters().fresh_frames;
+      m.live_line(r, fresh - fresh_mark);
+      fresh_mark = fresh;
+    }
+#ifdef AARVIS_HAVE_SIM_BOARD
+    if (m.sim_camera->finished() && r.frame != executive::FrameCondition::Fresh) break;
+#endif
+  }
+  m.camera->stop();
+#ifdef AARVIS_HAVE_SIM_BOARD
+  m.sim_can->flush();
+#endif
+  const executive::ExecutiveCounters& c = m.exec->counters();
+  Summary& s = m.summary;
+  s.cycles = c.cycles;
+  s.frames = c.fresh_frames;
+  s.measurements = c.measurements;
+  s.detections = c.detections;
+  s.track_losses = c.track_losses;
+  s.coasting_cycles = c.coasting_cycles;
+  for (int a = 0; a < 3; ++a) {
+    s.rmse_filtered_m[a] =
+        s.truth_samples > 0 ? std::sqrt(m.sq_f[a] / static_cast<double>(s.truth_samples)) : 0.0;
+    s.rmse_raw_m[a] =
+        s.raw_samples > 0 ? std::sqrt(m.sq_r[a] / static_cast<double>(s.raw_samples)) : 0.0;
+  }
+}
+
+void Firmware::print_summary() const noexcept {
+  const Impl& m = *impl_;
+  const executive::ExecutiveCounters& c = m.exec->counters();
+  const Summary& s = m.summary;
+  auto ms = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-6; };
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  std::printf("\n== aarvis-fw summary ==\n");
+  std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
+              c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
+              m.camera->counters().stale_skipped);
+  std::printf(
+      "measurements %u   detections %u   track losses %u   coasting cycles %u   "
+      "lost cycles %u\n",
+      c.measurements, c.detections, c.track_losses, c.coasting_cycles, s.lost_cycles);
+  std::printf("cycle time   p50 %.3f  p99 %.3f  max %.3f ms\n", ms(c.cycle_time.quantile(0.5)),
+              ms(c.cycle_time.quantile(0.99)), ms(c.cycle_time.max()));
+  for (int st = 0; st < executive::kStageCount; ++st) {
+    std::printf("  %-16s max %.3f ms, budget overruns %u\n", executive::stage_name(st),
+                ms(c.max_stage_ns[st]), c.budget_overruns[st]);
+  }
+  std::printf("wake-up latency p50 %.1f  p99 %.1f  max %.1f us   late wake-ups %u\n",
+              us(c.wake_latency.quantile(0.5)), us(c.wake_latency.quantile(0.99)),
+              us(c.wake_latency.max()), c.late_wakeups);
+  std::printf("overruns %u   skipped periods %u\n", c.cycle_overruns, c.skipped_periods);
+  std::printf("exposure-to-send latency p50 %.2f  p99 %.2f  max %.2f ms\n",
+              ms(c.send_latency.quantile(0.5)), ms(c.send_latency.quantile(0.99)),
+              ms(c.send_latency.max()));
+  const executive::LinkCounters lc = m.link->counters();
+  std::printf("CAN frames sent %u, send failures %u; commands accepted %u, rejected %u\n", lc.sent,
+              lc.send_failures, lc.commands_accepted, lc.commands_rejected);
+  if (s.truth_samples > 0) {
+    std::printf("RMSE filtered (at send time, %u samples): x %.2f  y %.2f  z %.2f cm\n",
+                s.truth_samples, 100.0 * s.rmse_filtered_m[0], 100.0 * s.rmse_filtered_m[1],
+                100.0 * s.rmse_filtered_m[2]);
+    std::printf("RMSE raw (at exposure, %u samples):       x %.2f  y %.2f  z %.2f cm\n",
+                s.raw_samples, 100.0 * s.rmse_raw_m[0], 100.0 * s.rmse_raw_m[1],
+                100.0 * s.rmse_raw_m[2]);
+  } else {
+    std::printf("RMSE: no truth.csv, or no valid estimate\n");
+  }
+  std::printf("CAN log written to %s\n", m.options.can_log);
+}
+
+int run(int argc, char** argv) noexcept {
+  Options opt;
+  io::ErrorText error;
+  const int p = parse_options(argc, argv, opt, error);
+  if (p == 2) return 0;
+  if (p != 0) {
+    (void)std::fprintf(stderr, "aarvis-fw: %s\n", error.c_str());
+    return 2;
+  }
+  static Firmware fw;  // init-time storage, lives for the process
+  if (!fw.init(opt, error)) {
+    (void)std::fprintf(stderr, "aarvis-fw: error: %s\n", error.c_str());
+    return 1;
+  }
+  fw.run_loop();
+  fw.print_summary();
+  return 0;
+}
+
+}  // namespace aarvis::app

@@ -1,0 +1,107 @@
+#pragma once
+// The board configuration: one TOML file per board (bsp/<board>/config.toml),
+// read once at init with toml++ (exceptions off: the parse_result API).
+//
+// Strict: every key below must be present (no silent defaults), no other key
+// is allowed, each has a type and a range, and NaN/inf are refused. The
+// first problem gives an error naming the file, the key and the line.
+// Relative paths are resolved against the config file's folder; a path that
+// starts with "{scenario}/" is resolved against the scenario directory given
+// to load() (host-sim). Every key is documented in docs/configuration.md.
+//
+// Plain fixed-size data: no heap after load() returns.
+#include <cstdint>
+
+#include "aarvis/io/error_text.hpp"
+
+namespace aarvis::config {
+
+inline constexpr int kPathCapacity = 512;
+inline constexpr int kNameCapacity = 32;
+
+enum class PoseEstimator : std::uint8_t { Homography, Ellipse };
+
+struct LoopConfig {
+  std::int64_t period_ns = 16'666'667;
+  std::int64_t late_wakeup_ns = 500'000;
+  std::int64_t acquire_budget_ns = 2'000'000;
+  std::int64_t detect_track_budget_ns = 10'000'000;
+  std::int64_t pose_budget_ns = 1'000'000;
+  std::int64_t publish_budget_ns = 1'000'000;
+  std::int64_t acquire_timeout_ns = 2'000'000;
+  std::int64_t stale_frame_age_ns = 50'000'000;
+  int status_rate_hz = 5;
+};
+
+struct CameraConfig {
+  char device[kPathCapacity] = "scenario";
+  int width = 640;
+  int height = 480;
+  double frame_rate_hz = 60.0;
+  std::int64_t sim_readout_ns = 4'000'000;
+};
+
+struct PathsConfig {
+  char calibration[kPathCapacity] = {};
+  char probe_mask[kPathCapacity] = {};
+  char templates[kPathCapacity] = {};
+};
+
+struct CanConfig {
+  char interface[kNameCapacity] = "vcan0";
+  std::uint32_t base_id = 0x300;  // 11-bit; the ICD uses base_id .. base_id + 7
+};
+
+struct PoseConfig {
+  PoseEstimator estimator = PoseEstimator::Homography;
+  double drogue_diameter_m = 0.6;
+};
+
+struct FilterSettings {
+  double accel_noise = 2.0;             // m/s^2/sqrt(Hz)
+  double initial_velocity_sigma = 2.0;  // m/s
+  std::int64_t coast_time_ns = 500'000'000;
+};
+
+struct TrackerSettings {
+  double thr_a = 50.0;  // MAE, grey levels
+  double thr_b_xy_px = 8.0;
+  double thr_b_width_px = 5.0;
+  double thr_c_percent = 15.0;
+  int pyramid_levels = 3;
+  double epsilon = 1e-5;
+  int max_iterations = 100;
+  int patience = 10;
+};
+
+struct DetectorSettings {
+  double ncc_threshold = 0.6;  // ccThr
+  int dark_threshold = 40;     // grey level of the dark centre
+  int max_templates = 10;      // K
+};
+
+struct Config {
+  char file[kPathCapacity] = {};  // the file it was read from
+  char board[kNameCapacity] = {};
+  LoopConfig loop;
+  CameraConfig camera;
+  PathsConfig paths;
+  CanConfig can;
+  PoseConfig pose;
+  FilterSettings filter;
+  TrackerSettings tracker;
+  DetectorSettings detector;
+};
+
+// Reads and validates `path`. scenario_dir may be null (then a
+// "{scenario}/" path is an error). On failure returns false with the error.
+bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText& error) noexcept;
+
+// Same, from text (tests); `name` stands for the file in messages and
+// relative paths are resolved against base_dir.
+bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
+           Config& out, io::ErrorText& error) noexcept;
+
+const char* to_string(PoseEstimator e) noexcept;
+
+}  // namespace aarvis::config

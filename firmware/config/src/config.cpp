@@ -1,0 +1,386 @@
+// toml++ is built without exceptions (TOML_EXCEPTIONS 0: toml::parse_result)
+// so this init-only library keeps the flight rules; toml++ itself allocates
+// while parsing, which is allowed at init (nothing here runs in the loop).
+#define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
+
+#include "aarvis/config/config.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+
+namespace aarvis::config {
+
+const char* to_string(PoseEstimator e) noexcept {
+  return e == PoseEstimator::Homography ? "homography" : "ellipse";
+}
+
+namespace {
+
+int line_of(const toml::node& n) noexcept { return static_cast<int>(n.source().begin.line); }
+
+const char* type_name(toml::node_type t) noexcept {
+  switch (t) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date/time";
+  }
+}
+
+class Reader {
+ public:
+  Reader(const char* file, io::ErrorText& err) noexcept : file_(file), err_(err) {}
+  bool ok() const noexcept { return ok_; }
+
+  const toml::table* table(const toml::table& root, const char* name) noexcept {
+    if (!ok_) return nullptr;
+    const toml::node* n = root.get(std::string_view(name));
+    if (n == nullptr) {
+      fail("%s: missing table [%s]", file_, name);
+      return nullptr;
+    }
+    if (!n->is_table()) {
+      fail("%s:%d: '%s' must be a table, got %s", file_, line_of(*n), name, type_name(n->type()));
+      return nullptr;
+    }
+    return n->as_table();
+  }
+
+  // Only the listed keys may appear in table `name` (root if name is null).
+  void only(const toml::table& t, const char* name, const char* const* keys, int n) noexcept {
+    if (!ok_) return;
+    for (const auto& kv : t) {
+      bool known = false;
+      for (int i = 0; i < n && !known; ++i) known = kv.first.str() == keys[i];
+      if (!known) {
+        const int line = static_cast<int>(kv.first.source().begin.line);
+        if (name == nullptr) {
+          fail("%s:%d: unknown table or key '%.*s'", file_, line,
+               static_cast<int>(kv.first.str().size()), kv.first.str().data());
+        } else {
+          fail("%s:%d: unknown key '%s.%.*s'", file_, line, name,
+               static_cast<int>(kv.first.str().size()), kv.first.str().data());
+        }
+        return;
+      }
+    }
+  }
+
+  bool integer(const toml::table& t, const char* tn, const char* key, std::int64_t lo,
+               std::int64_t hi, const char* unit, std::int64_t& out) noexcept {
+    const toml::node* n = find(t, tn, key, "an integer");
+    if (n == nullptr) return false;
+    if (!n->is_integer()) return wrong(*n, tn, key, "an integer");
+    const std::int64_t v = n->as_integer()->get();
+    if (v < lo || v > hi) {
+      return fail("%s:%d: '%s.%s' = %lld is out of range [%lld, %lld] %s", file_, line_of(*n), tn,
+                  key, static_cast<long long>(v), static_cast<long long>(lo),
+                  static_cast<long long>(hi), unit);
+    }
+    out = v;
+    return true;
+  }
+  bool integer(const toml::table& t, const char* tn, const char* key, int lo, int hi,
+               const char* unit, int& out) noexcept {
+    std::int64_t v = 0;
+    if (!integer(t, tn, key, lo, hi, unit, v)) return false;
+    out = static_cast<int>(v);
+    return true;
+  }
+  // Accepts a float or an integer (60 means 60.0); refuses nan and inf.
+  bool real(const toml::table& t, const char* tn, const char* key, double lo, double hi,
+            const char* unit, double& out) noexcept {
+    const toml::node* n = find(t, tn, key, "a number");
+    if (n == nullptr) return false;
+    double v = 0.0;
+    if (n->is_floating_point()) {
+      v = n->as_floating_point()->get();
+    } else if (n->is_integer()) {
+      v = static_cast<double>(n->as_integer()->get());
+    } else {
+      return wrong(*n, tn, key, "a number");
+    }
+    if (!std::isfinite(v)) {
+      return fail("%s:%d: '%s.%s' must be a finite number, got %g", file_, line_of(*n), tn, key, v);
+    }
+    if (v < lo || v > hi) {
+      return fail("%s:%d: '%s.%s' = %g is out of range [%g, %g] %s", file_, line_of(*n), tn, key, v,
+                  lo, hi, unit);
+    }
+    out = v;
+    return true;
+  }
+  bool boolean(const toml::table& t, const char* tn, const char* key, bool& out) noexcept {
+    const toml::node* n = find(t, tn, key, "a boolean");
+    if (n == nullptr) return false;
+    if (!n->is_boolean()) return wrong(*n, tn, key, "a boolean");
+    out = n->as_boolean()->get();
+    return true;
+  }
+  bool string(const toml::table& t, const char* tn, const char* key, char* out, int cap,
+              int* line = nullptr) noexcept {
+    const toml::node* n = find(t, tn, key, "a string");
+    if (n == nullptr) return false;
+    if (!n->is_string()) return wrong(*n, tn, key, "a string");
+    const std::string_view s = n->as_string()->get();
+    if (s.empty()) return fail("%s:%d: '%s.%s' must not be empty", file_, line_of(*n), tn, key);
+    if (s.size() >= static_cast<std::size_t>(cap)) {
+      return fail("%s:%d: '%s.%s' is longer than %d characters", file_, line_of(*n), tn, key,
+                  cap - 1);
+    }
+    std::memcpy(out, s.data(), s.size());
+    out[s.size()] = '\0';
+    if (line != nullptr) *line = line_of(*n);
+    return true;
+  }
+
+  // C varargs for the format attribute (compile-time checked formats).
+  // NOLINTNEXTLINE(cert-dcl50-cpp)
+  __attribute__((format(printf, 2, 3))) bool fail(const char* fmt, ...) noexcept {
+    if (!ok_) return false;
+    ok_ = false;
+    char buf[io::ErrorText::kCapacity];
+    va_list args;
+    va_start(args, fmt);
+    (void)std::vsnprintf(buf, sizeof buf, fmt, args);
+    va_end(args);
+    err_.set("%s", buf);
+    return false;
+  }
+
+ private:
+  const toml::node* find(const toml::table& t, const char* tn, const char* key,
+                         const char* what) noexcept {
+    if (!ok_) return nullptr;
+    const toml::node* n = t.get(std::string_view(key));
+    if (n == nullptr) {
+      fail("%s:%d: [%s] is missing key '%s' (%s)", file_, line_of(t), tn, key, what);
+    }
+    return n;
+  }
+  bool wrong(const toml::node& n, const char* tn, const char* key, const char* want) noexcept {
+    return fail("%s:%d: '%s.%s' must be %s, got %s", file_, line_of(n), tn, key, want,
+                type_name(n.type()));
+  }
+
+  const char* file_;
+  io::ErrorText& err_;
+  bool ok_ = true;
+};
+
+bool resolve(const char* file, int line, const char* key, const char* value, const char* base_dir,
+             const char* scenario_dir, char* out, io::ErrorText& error) noexcept {
+  constexpr const char kScenario[] = "{scenario}/";
+  int n = 0;
+  if (std::strncmp(value, kScenario, sizeof kScenario - 1) == 0) {
+    if (scenario_dir == nullptr || scenario_dir[0] == '\0') {
+      error.set("%s:%d: 'paths.%s' uses {scenario} but no scenario directory was given", file, line,
+                key);
+      return false;
+    }
+    n = std::snprintf(out, kPathCapacity, "%s/%s", scenario_dir, value + sizeof kScenario - 1);
+  } else if (value[0] == '/') {
+    n = std::snprintf(out, kPathCapacity, "%s", value);
+  } else {
+    n = std::snprintf(out, kPathCapacity, "%s/%s", base_dir, value);
+  }
+  if (n < 0 || n >= kPathCapacity) {
+    error.set("%s:%d: 'paths.%s' resolves to a path longer than %d characters", file, line, key,
+              kPathCapacity - 1);
+    return false;
+  }
+  return true;
+}
+
+bool read_all(const toml::table& root, const char* name, const char* base_dir,
+              const char* scenario_dir, Config& c, io::ErrorText& error) noexcept {
+  Reader r(name, error);
+  static const char* const kTables[] = {"board", "loop",   "camera",  "paths",   "can",
+                                        "pose",  "filter", "tracker", "detector"};
+  r.only(root, nullptr, kTables, 9);
+
+  if (const toml::table* t = r.table(root, "board")) {
+    static const char* const k[] = {"name"};
+    r.only(*t, "board", k, 1);
+    int line = 0;
+    if (r.string(*t, "board", "name", c.board, kNameCapacity, &line) &&
+        std::strcmp(c.board, "host-sim") != 0 && std::strcmp(c.board, "arm64-mc") != 0) {
+      r.fail("%s:%d: 'board.name' = \"%s\" is not one of host-sim, arm64-mc", name, line, c.board);
+    }
+  }
+  if (const toml::table* t = r.table(root, "loop")) {
+    static const char* const k[] = {
+        "period_ns",      "late_wakeup_us",    "acquire_budget_us",  "detect_track_budget_us",
+        "pose_budget_us", "publish_budget_us", "acquire_timeout_us", "stale_frame_age_ms",
+        "status_rate_hz"};
+    r.only(*t, "loop", k, 9);
+    LoopConfig& l = c.loop;
+    std::int64_t v = 0;
+    (void)r.integer(*t, "loop", "period_ns", 1'000'000, 1'000'000'000, "ns", l.period_ns);
+    const std::int64_t period_us = l.period_ns / 1000;
+    if (r.integer(*t, "loop", "late_wakeup_us", 1, period_us, "us", v)) l.late_wakeup_ns = v * 1000;
+    if (r.integer(*t, "loop", "acquire_budget_us", 1, period_us, "us", v))
+      l.acquire_budget_ns = v * 1000;
+    if (r.integer(*t, "loop", "detect_track_budget_us", 1, period_us, "us", v))
+      l.detect_track_budget_ns = v * 1000;
+    if (r.integer(*t, "loop", "pose_budget_us", 1, period_us, "us", v)) l.pose_budget_ns = v * 1000;
+    if (r.integer(*t, "loop", "publish_budget_us", 1, period_us, "us", v))
+      l.publish_budget_ns = v * 1000;
+    if (r.integer(*t, "loop", "acquire_timeout_us", 0, period_us, "us", v))
+      l.acquire_timeout_ns = v * 1000;
+    if (r.integer(*t, "loop", "stale_frame_age_ms", 1, 1000, "ms", v))
+      l.stale_frame_age_ns = v * 1'000'000;
+    (void)r.integer(*t, "loop", "status_rate_hz", 1, 10, "Hz", l.status_rate_hz);
+  }
+  if (const toml::table* t = r.table(root, "camera")) {
+    static const char* const k[] = {"device", "width", "height", "frame_rate_hz", "sim_readout_ms"};
+    r.only(*t, "camera", k, 5);
+    CameraConfig& cam = c.camera;
+    (void)r.string(*t, "camera", "device", cam.device, kPathCapacity);
+    (void)r.integer(*t, "camera", "width", 16, 1280, "px", cam.width);
+    (void)r.integer(*t, "camera", "height", 16, 1024, "px", cam.height);
+    (void)r.real(*t, "camera", "frame_rate_hz", 1.0, 240.0, "Hz", cam.frame_rate_hz);
+    double ms = 0.0;
+    if (r.real(*t, "camera", "sim_readout_ms", 0.0, 100.0, "ms", ms)) {
+      cam.sim_readout_ns = static_cast<std::int64_t>(std::llround(ms * 1e6));
+    }
+  }
+  if (const toml::table* t = r.table(root, "paths")) {
+    static const char* const k[] = {"calibration", "probe_mask", "templates"};
+    r.only(*t, "paths", k, 3);
+    char* outs[] = {c.paths.calibration, c.paths.probe_mask, c.paths.templates};
+    for (int i = 0; i < 3; ++i) {
+      char raw[kPathCapacity];
+      int line = 0;
+      if (r.string(*t, "paths", k[i], raw, kPathCapacity, &line) &&
+          !resolve(name, line, k[i], raw, base_dir, scenario_dir, outs[i], error)) {
+        return false;
+      }
+    }
+  }
+  if (const toml::table* t = r.table(root, "can")) {
+    static const char* const k[] = {"interface", "base_id"};
+    r.only(*t, "can", k, 2);
+    (void)r.string(*t, "can", "interface", c.can.interface, kNameCapacity);
+    std::int64_t id = 0;
+    // The ICD's 8 messages use the 11-bit IDs base_id .. base_id + 7.
+    if (r.integer(*t, "can", "base_id", 0, 0x7F8, "(11-bit CAN ID)", id)) {
+      c.can.base_id = static_cast<std::uint32_t>(id);
+    }
+  }
+  if (const toml::table* t = r.table(root, "pose")) {
+    static const char* const k[] = {"estimator", "drogue_diameter_m"};
+    r.only(*t, "pose", k, 2);
+    char est[kNameCapacity];
+    int line = 0;
+    if (r.string(*t, "pose", "estimator", est, kNameCapacity, &line)) {
+      if (std::strcmp(est, "homography") == 0) {
+        c.pose.estimator = PoseEstimator::Homography;
+      } else if (std::strcmp(est, "ellipse") == 0) {
+        c.pose.estimator = PoseEstimator::Ellipse;
+      } else {
+        r.fail("%s:%d: 'pose.estimator' = \"%s\" is not one of homography, ellipse", name, line,
+               est);
+      }
+    }
+    (void)r.real(*t, "pose", "drogue_diameter_m", 0.1, 3.0, "m", c.pose.drogue_diameter_m);
+  }
+  if (const toml::table* t = r.table(root, "filter")) {
+    static const char* const k[] = {"accel_noise", "initial_velocity_sigma", "coast_time_ms"};
+    r.only(*t, "filter", k, 3);
+    (void)r.real(*t, "filter", "accel_noise", 1e-3, 100.0, "m/s^2/sqrt(Hz)", c.filter.accel_noise);
+    (void)r.real(*t, "filter", "initial_velocity_sigma", 1e-3, 100.0, "m/s",
+                 c.filter.initial_velocity_sigma);
+    std::int64_t ms = 0;
+    if (r.integer(*t, "filter", "coast_time_ms", 0, 10'000, "ms", ms)) {
+      c.filter.coast_time_ns = ms * 1'000'000;
+    }
+  }
+  if (const toml::table* t = r.table(root, "tracker")) {
+    static const char* const k[] = {"thr_a",          "thr_b_xy_px",    "thr_b_width_px",
+                                    "thr_c_percent",  "pyramid_levels", "epsilon",
+                                    "max_iterations", "patience"};
+    r.only(*t, "tracker", k, 8);
+    TrackerSettings& s = c.tracker;
+    (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
+    (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
+    (void)r.real(*t, "tracker", "thr_b_width_px", 0.0, 1000.0, "px", s.thr_b_width_px);
+    (void)r.real(*t, "tracker", "thr_c_percent", 0.0, 100.0, "%", s.thr_c_percent);
+    (void)r.integer(*t, "tracker", "pyramid_levels", 1, 5, "levels", s.pyramid_levels);
+    (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
+    (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
+    (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
+  }
+  if (const toml::table* t = r.table(root, "detector")) {
+    static const char* const k[] = {"ncc_threshold", "dark_threshold", "max_templates"};
+    r.only(*t, "detector", k, 3);
+    (void)r.real(*t, "detector", "ncc_threshold", 0.0, 1.0, "(NCC)", c.detector.ncc_threshold);
+    (void)r.integer(*t, "detector", "dark_threshold", 0, 255, "grey levels",
+                    c.detector.dark_threshold);
+    (void)r.integer(*t, "detector", "max_templates", 1, 10, "templates", c.detector.max_templates);
+  }
+  return r.ok();
+}
+
+void dirname_of(const char* path, char* out, int cap) noexcept {
+  const char* slash = std::strrchr(path, '/');
+  if (slash == nullptr) {
+    (void)std::snprintf(out, static_cast<std::size_t>(cap), ".");
+  } else if (slash == path) {
+    (void)std::snprintf(out, static_cast<std::size_t>(cap), "/");
+  } else {
+    (void)std::snprintf(out, static_cast<std::size_t>(cap), "%.*s", static_cast<int>(slash - path),
+                        path);
+  }
+}
+
+bool finish(toml::parse_result& result, const char* name, const char* base_dir,
+            const char* scenario_dir, Config& out, io::ErrorText& error) noexcept {
+  if (!result) {
+    const toml::parse_error& e = result.error();
+    error.set("%s:%d: TOML syntax error: %.*s", name, static_cast<int>(e.source().begin.line),
+              static_cast<int>(e.description().size()), e.description().data());
+    return false;
+  }
+  Config c;
+  (void)std::snprintf(c.file, sizeof c.file, "%s", name);
+  if (!read_all(result.table(), name, base_dir, scenario_dir, c, error)) return false;
+  out = c;
+  return true;
+}
+
+}  // namespace
+
+bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
+           Config& out, io::ErrorText& error) noexcept {
+  toml::parse_result result = toml::parse(std::string_view(text), std::string_view(name));
+  return finish(result, name, base_dir, scenario_dir, out, error);
+}
+
+bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText& error) noexcept {
+  std::FILE* f = std::fopen(path, "rb");
+  if (f == nullptr) {
+    error.set("%s: cannot open the configuration file", path);
+    return false;
+  }
+  (void)std::fclose(f);
+  char base[kPathCapacity];
+  dirname_of(path, base, kPathCapacity);
+  toml::parse_result result = toml::parse_file(std::string_view(path));
+  return finish(result, path, base, scenario_dir, out, error);
+}
+
+}  // namespace aarvis::config

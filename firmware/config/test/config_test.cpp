@@ -1,0 +1,137 @@
+#include "aarvis/config/config.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+using aarvis::config::Config;
+using aarvis::io::ErrorText;
+
+namespace {
+const std::string kBoardFile = std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml";
+
+std::string board_text() {
+  std::ifstream in(kBoardFile);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Replaces the first occurrence of `from` (must exist).
+std::string edit(const std::string& from, const std::string& to) {
+  std::string s = board_text();
+  const auto at = s.find(from);
+  CHECK_TEXT(at != std::string::npos, from.c_str());
+  return s.replace(at, from.size(), to);
+}
+
+bool parse(const std::string& text, Config& c, ErrorText& e) {
+  return aarvis::config::parse(text.c_str(), "board.toml", "/etc/aarvis", "/scn", c, e);
+}
+
+void expect_error(const std::string& text, const char* part1, const char* part2) {
+  Config c;
+  ErrorText e;
+  CHECK_FALSE_TEXT(parse(text, c, e), part1);
+  STRCMP_CONTAINS("board.toml", e.c_str());
+  STRCMP_CONTAINS(part1, e.c_str());
+  STRCMP_CONTAINS(part2, e.c_str());
+}
+}  // namespace
+
+TEST_GROUP(Config){};
+
+TEST(Config, TheHostSimBoardFileLoadsWithThePaperDefaults) {
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", c, e), e.c_str());
+  STRCMP_EQUAL("host-sim", c.board);
+  LONGS_EQUAL(16'666'667, c.loop.period_ns);
+  LONGS_EQUAL(50'000'000, c.loop.stale_frame_age_ns);
+  LONGS_EQUAL(500'000'000, c.filter.coast_time_ns);
+  LONGS_EQUAL(0x300, c.can.base_id);
+  STRCMP_EQUAL("vcan0", c.can.interface);
+  CHECK_TRUE(c.pose.estimator == aarvis::config::PoseEstimator::Homography);
+  DOUBLES_EQUAL(50.0, c.tracker.thr_a, 0.0);
+  DOUBLES_EQUAL(8.0, c.tracker.thr_b_xy_px, 0.0);
+  DOUBLES_EQUAL(5.0, c.tracker.thr_b_width_px, 0.0);
+  DOUBLES_EQUAL(15.0, c.tracker.thr_c_percent, 0.0);
+  LONGS_EQUAL(3, c.tracker.pyramid_levels);
+  DOUBLES_EQUAL(1e-5, c.tracker.epsilon, 0.0);
+  LONGS_EQUAL(100, c.tracker.max_iterations);
+  LONGS_EQUAL(10, c.tracker.patience);
+  LONGS_EQUAL(4'000'000, c.camera.sim_readout_ns);
+  STRCMP_EQUAL("/tmp/scn/calib.yaml", c.paths.calibration);
+  STRCMP_EQUAL("/tmp/scn/templates", c.paths.templates);
+}
+
+TEST(Config, RelativePathsResolveAgainstTheConfigFolder) {
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(edit("\"{scenario}/probe_mask.pgm\"", "\"masks/probe.pgm\""), c, e), e.c_str());
+  STRCMP_EQUAL("/etc/aarvis/masks/probe.pgm", c.paths.probe_mask);
+  CHECK_TEXT(parse(edit("\"{scenario}/probe_mask.pgm\"", "\"/abs/p.pgm\""), c, e), e.c_str());
+  STRCMP_EQUAL("/abs/p.pgm", c.paths.probe_mask);
+}
+
+TEST(Config, MissingKeyNamesTableKeyAndLine) {
+  expect_error(edit("coast_time_ms = 500", ""), "missing key 'coast_time_ms'", "[filter]");
+  expect_error(edit("coast_time_ms = 500", ""), "board.toml:", "(an integer)");
+}
+
+TEST(Config, MissingTable) {
+  expect_error(edit("[detector]", "[detectorx]"), "unknown table or key 'detectorx'", ":");
+  std::string t = board_text();
+  t = t.substr(0, t.find("[detector]"));
+  expect_error(t, "missing table [detector]", "board.toml");
+}
+
+TEST(Config, UnknownKeyNamesItsLine) {
+  // Inserted after "name" (line 7 of the file, under "[board]" on line 6).
+  expect_error(edit("name = \"host-sim\"", "name = \"host-sim\"\nnmae = 1"),
+               "unknown key 'board.nmae'", "board.toml:8:");
+}
+
+TEST(Config, WrongType) {
+  expect_error(edit("period_ns = 16666667", "period_ns = 16666667.0"),
+               "'loop.period_ns' must be an integer", "got a float");
+  expect_error(edit("interface = \"vcan0\"", "interface = false"),
+               "'can.interface' must be a string", "got a boolean");
+  expect_error(edit("estimator = \"homography\"", "estimator = 3"),
+               "'pose.estimator' must be a string", ":");
+}
+
+TEST(Config, NanAndInfAreRefused) {
+  expect_error(edit("thr_a = 50.0", "thr_a = nan"), "'tracker.thr_a' must be a finite number", ":");
+  expect_error(edit("accel_noise = 2.0", "accel_noise = inf"),
+               "'filter.accel_noise' must be a finite", ":");
+}
+
+TEST(Config, OutOfRange) {
+  expect_error(edit("thr_c_percent = 15.0", "thr_c_percent = 150.0"),
+               "'tracker.thr_c_percent' = 150", "out of range [0, 100]");
+  expect_error(edit("base_id = 0x300", "base_id = 0x7FF"), "'can.base_id' = 2047", "out of range");
+  expect_error(edit("status_rate_hz = 5", "status_rate_hz = 0"), "'loop.status_rate_hz' = 0",
+               "[1, 10] Hz");
+  expect_error(edit("late_wakeup_us = 500", "late_wakeup_us = 20000"), "'loop.late_wakeup_us'",
+               "out of range");
+  expect_error(edit("estimator = \"homography\"", "estimator = \"pnp\""),
+               "'pose.estimator' = \"pnp\"", "homography, ellipse");
+}
+
+TEST(Config, SyntaxErrorAndMissingFile) {
+  expect_error(edit("[loop]", "[loop"), "TOML syntax error", "board.toml:");
+  Config c;
+  ErrorText e;
+  CHECK_FALSE(aarvis::config::load("/nonexistent/aarvis.toml", nullptr, c, e));
+  STRCMP_CONTAINS("/nonexistent/aarvis.toml", e.c_str());
+}
+
+TEST(Config, ScenarioPathWithoutAScenarioIsAnError) {
+  Config c;
+  ErrorText e;
+  CHECK_FALSE(aarvis::config::parse(board_text().c_str(), "board.toml", ".", nullptr, c, e));
+  STRCMP_CONTAINS("'paths.calibration' uses {scenario}", e.c_str());
+}

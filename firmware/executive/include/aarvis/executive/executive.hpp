@@ -1,0 +1,140 @@
+#pragma once
+// The deterministic rate group: one cycle every period_ns on absolute
+// deadlines of the monotonic clock (deadline k = start + k * period, computed,
+// never accumulated: no drift). Each cycle:
+//
+//   wake at the deadline -> acquire the newest frame -> detect-or-track ->
+//   pose -> filter + publish DROGUE_POS/QUALITY (STATUS every Nth cycle)
+//
+// Slips are counted the way F Prime's rate groups count them:
+//  - late wake-up: woke more than late_wakeup_ns after the deadline;
+//  - stage budget overrun: a stage took longer than its budget;
+//  - cycle overrun: the cycle ended after the next deadline. Overrun policy:
+//    the executive never runs cycles back to back to catch up; it skips to
+//    the first period boundary after the cycle's end, counts every boundary
+//    it passed as a skipped period, and sets the overrun flag in the next
+//    DROGUE_POS and the overrun health bit in the next STATUS.
+// No heap: everything is sized at construction.
+#include <cstdint>
+
+#include "aarvis/executive/cycle_work.hpp"
+#include "aarvis/executive/histogram.hpp"
+#include "aarvis/executive/kalman.hpp"
+#include "aarvis/executive/link.hpp"
+#include "aarvis/hal/camera.hpp"
+#include "aarvis/hal/clock.hpp"
+#include "aarvis/hal/health.hpp"
+
+namespace aarvis::executive {
+
+inline constexpr std::int64_t kDefaultPeriodNs = 16'666'667;
+
+enum Stage : int { kAcquire = 0, kDetectTrack = 1, kPose = 2, kPublish = 3, kStageCount = 4 };
+const char* stage_name(int stage) noexcept;
+
+struct ExecutiveConfig {
+  std::int64_t period_ns = kDefaultPeriodNs;
+  std::int64_t late_wakeup_ns = 500'000;
+  std::int64_t stage_budget_ns[kStageCount] = {2'000'000, 10'000'000, 1'000'000, 1'000'000};
+  std::int64_t acquire_timeout_ns = 2'000'000;   // how long acquire waits for a frame
+  std::int64_t stale_frame_age_ns = 50'000'000;  // older frames are not processed
+  int status_period_cycles = 12;                 // STATUS every 12th cycle: 5 Hz
+  FilterConfig filter;
+};
+
+struct StageTimes {
+  std::int64_t ns[kStageCount] = {};
+};
+
+struct ExecutiveCounters {
+  std::uint32_t cycles = 0;
+  std::uint32_t late_wakeups = 0;
+  std::uint32_t cycle_overruns = 0;
+  std::uint32_t skipped_periods = 0;
+  std::uint32_t budget_overruns[kStageCount] = {};
+  std::uint32_t fresh_frames = 0;
+  std::uint32_t stale_frames = 0;
+  std::uint32_t repeated_frames = 0;
+  std::uint32_t missing_frames = 0;  // no frame: timeout or camera error
+  std::uint32_t measurements = 0;    // valid pose measurements
+  std::uint32_t detections = 0;      // Detecting -> Tracking transitions
+  std::uint32_t track_losses = 0;    // Tracking -> Detecting transitions
+  std::uint32_t coasting_cycles = 0;
+  std::uint32_t commands = 0;
+  DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
+  DurationHistogram wake_latency{1'000};   // wake minus deadline, 1 us bins
+  DurationHistogram send_latency{20'000};  // exposure to send, 20 us bins
+  std::int64_t max_stage_ns[kStageCount] = {};
+};
+
+// What one cycle did (for the live line, the summary and the tests).
+struct CycleRecord {
+  std::uint64_t index = 0;  // period boundary number k
+  std::int64_t deadline_ns = 0;
+  std::int64_t wake_ns = 0;
+  std::int64_t end_ns = 0;
+  StageTimes stages;
+  FrameCondition frame = FrameCondition::Missing;
+  hal::CameraStatus camera = hal::CameraStatus::Ok;
+  std::uint32_t frame_sequence = 0;
+  bool overran = false;       // ended after the next deadline
+  std::uint32_t skipped = 0;  // period boundaries skipped after this cycle
+  Measurement measurement;
+  PositionReport report;
+};
+
+enum class Mode : std::uint8_t { Standby, Track };
+
+class Executive {
+ public:
+  // `health` may be null. All references must outlive the executive.
+  Executive(const ExecutiveConfig& config, hal::Clock& clock, hal::Camera& camera, CycleWork& work,
+            Link& link, hal::Health* health) noexcept;
+
+  // Anchors the deadline grid: deadline k = now + k * period (k >= 1).
+  void start() noexcept;
+  // Runs one cycle: sleeps until the next deadline, then does the work.
+  const CycleRecord& step() noexcept;
+
+  void set_mode(Mode m) noexcept { mode_ = m; }
+  Mode mode() const noexcept { return mode_; }
+  const ExecutiveCounters& counters() const noexcept { return counters_; }
+  const CycleRecord& last() const noexcept { return record_; }
+  std::int64_t start_ns() const noexcept { return start_ns_; }
+  std::int64_t next_deadline_ns() const noexcept { return deadline(next_k_); }
+  const DroguePositionFilter& filter() const noexcept { return filter_; }
+  StatusReport status() const noexcept;
+
+ private:
+  std::int64_t deadline(std::uint64_t k) const noexcept {
+    return start_ns_ + static_cast<std::int64_t>(k) * config_.period_ns;
+  }
+  void apply_commands() noexcept;
+  FrameCondition acquire(hal::Frame& frame, hal::CameraStatus& status, bool& held) noexcept;
+  void build_report(const Measurement& m, const CycleInput& in, std::int64_t send_ns) noexcept;
+
+  ExecutiveConfig config_;
+  hal::Clock& clock_;
+  hal::Camera& camera_;
+  CycleWork& work_;
+  Link& link_;
+  hal::Health* health_;
+  DroguePositionFilter filter_;
+  Mode mode_ = Mode::Track;
+  std::int64_t start_ns_ = 0;
+  std::uint64_t next_k_ = 1;
+  bool have_last_sequence_ = false;
+  std::uint32_t last_sequence_ = 0;
+  bool overrun_pending_ = false;       // for the next DROGUE_POS
+  bool overrun_since_status_ = false;  // for the next STATUS
+  bool stale_since_status_ = false;
+  bool last_tracking_ = false;
+  bool had_track_ = false;  // a track existed and coasted out: Lost, not Detecting
+  std::int64_t last_exposure_ns_ = 0;
+  std::uint32_t status_sequence_ = 0;
+  std::int64_t max_cycle_since_status_ = 0;
+  ExecutiveCounters counters_;
+  CycleRecord record_;
+};
+
+}  // namespace aarvis::executive

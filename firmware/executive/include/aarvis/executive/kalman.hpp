@@ -1,0 +1,70 @@
+#pragma once
+// Drogue position filter: a constant-velocity Kalman filter, one independent
+// [position, velocity] state per probe-frame axis (fixed-size Eigen, no heap).
+//
+//  - update(): a pose measurement at its exposure time, with the pose's
+//    1-sigma per axis as measurement noise; NaN/inf values, a sigma <= 0 or a
+//    time not after the previous one are rejected (and counted).
+//  - evaluate(): the estimate predicted to any later instant (the CAN send
+//    time), so the latency from exposure is compensated. Without a new
+//    measurement the filter coasts; once the newest measurement is older than
+//    coast_time_ns the estimate expires and the filter resets.
+//
+// Process model: white acceleration noise of spectral density q
+// (accel_noise^2, m^2/s^3) per axis.
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace aarvis::executive {
+
+struct FilterConfig {
+  double accel_noise = 2.0;                  // m/s^2/sqrt(Hz), sqrt of the PSD q
+  double initial_velocity_sigma = 2.0;       // m/s, velocity 1-sigma at start
+  std::int64_t coast_time_ns = 500'000'000;  // how long to predict without measurements
+};
+
+struct FilterEstimate {
+  bool valid = false;                                  // an estimate exists (tracking or coasting)
+  bool coasting = false;                               // no measurement in this evaluation's cycle
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, probe frame
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();     // m, position 1-sigma
+  std::int64_t age_ns = 0;  // evaluation time minus the newest measurement's exposure
+};
+
+class DroguePositionFilter {
+ public:
+  explicit DroguePositionFilter(const FilterConfig& config = FilterConfig{}) noexcept;
+
+  // Fuses a measurement taken at exposure time t_ns. Returns false (state
+  // unchanged) if rejected.
+  bool update(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma) noexcept;
+
+  // Estimate at t_ns (>= the last measurement time). `measured_now` says
+  // whether this cycle fused a measurement (else the output is coasting).
+  // Expires (and resets) the filter if the measurement is too old.
+  FilterEstimate evaluate(std::int64_t t_ns, bool measured_now) noexcept;
+
+  void reset() noexcept { initialized_ = false; }
+  bool initialized() const noexcept { return initialized_; }
+  std::uint32_t rejected() const noexcept { return rejected_; }
+  std::uint32_t expired() const noexcept { return expired_; }
+  const FilterConfig& config() const noexcept { return config_; }
+
+ private:
+  using Vec2 = Eigen::Matrix<double, 2, 1>;
+  using Mat2 = Eigen::Matrix<double, 2, 2>;
+  Mat2 transition(double dt) const noexcept;
+  Mat2 process_noise(double dt) const noexcept;
+
+  FilterConfig config_;
+  bool initialized_ = false;
+  std::int64_t t_ns_ = 0;  // time of the state (the newest measurement)
+  Vec2 x_[3];
+  Mat2 p_[3];
+  std::uint32_t rejected_ = 0;
+  std::uint32_t expired_ = 0;
+};
+
+}  // namespace aarvis::executive

@@ -1,0 +1,297 @@
+#include "aarvis/executive/executive.hpp"
+
+namespace aarvis::executive {
+
+const char* to_string(OutputState s) noexcept {
+  switch (s) {
+    case OutputState::Standby:
+      return "standby";
+    case OutputState::Detecting:
+      return "detecting";
+    case OutputState::Tracking:
+      return "tracking";
+    case OutputState::Coasting:
+      return "coasting";
+    case OutputState::Lost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+const char* stage_name(int stage) noexcept {
+  switch (stage) {
+    case kAcquire:
+      return "acquire";
+    case kDetectTrack:
+      return "detect-or-track";
+    case kPose:
+      return "pose";
+    case kPublish:
+      return "publish";
+    default:
+      return "unknown";
+  }
+}
+
+Executive::Executive(const ExecutiveConfig& config, hal::Clock& clock, hal::Camera& camera,
+                     CycleWork& work, Link& link, hal::Health* health) noexcept
+    : config_(config),
+      clock_(clock),
+      camera_(camera),
+      work_(work),
+      link_(link),
+      health_(health),
+      filter_(config.filter) {
+  if (config_.period_ns <= 0) config_.period_ns = kDefaultPeriodNs;
+  if (config_.status_period_cycles <= 0) config_.status_period_cycles = 1;
+}
+
+void Executive::start() noexcept {
+  start_ns_ = clock_.now_ns();
+  next_k_ = 1;
+}
+
+void Executive::apply_commands() noexcept {
+  // Bounded: at most a few commands per cycle; the rest wait for the next.
+  constexpr int kMaxCommandsPerCycle = 4;
+  for (int i = 0; i < kMaxCommandsPerCycle; ++i) {
+    Command c{};
+    if (!link_.poll_command(c)) break;
+    ++counters_.commands;
+    switch (c) {
+      case Command::Standby:
+        mode_ = Mode::Standby;
+        break;
+      case Command::Track:
+        if (mode_ == Mode::Standby) {
+          work_.reset();
+          filter_.reset();
+          had_track_ = false;
+        }
+        mode_ = Mode::Track;
+        break;
+      case Command::Reset:
+        work_.reset();
+        filter_.reset();
+        last_tracking_ = false;
+        had_track_ = false;
+        break;
+    }
+  }
+}
+
+FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
+                                  bool& held) noexcept {
+  held = false;
+  status = camera_.acquire_latest(frame, config_.acquire_timeout_ns);
+  if (status != hal::CameraStatus::Ok) return FrameCondition::Missing;
+  held = true;
+  if (have_last_sequence_ && frame.sequence == last_sequence_) return FrameCondition::Repeated;
+  have_last_sequence_ = true;
+  last_sequence_ = frame.sequence;
+  const std::int64_t age = clock_.now_ns() - frame.exposure_ns;
+  if (age > config_.stale_frame_age_ns) return FrameCondition::Stale;
+  return FrameCondition::Fresh;
+}
+
+void Executive::build_report(const Measurement& m, const CycleInput& in,
+                             std::int64_t send_ns) noexcept {
+  PositionReport& r = record_.report;
+  r = PositionReport{};
+  r.cycle = counters_.cycles;
+  r.send_ns = send_ns;
+  r.overrun_flag = overrun_pending_;
+  r.stale_flag = in.condition == FrameCondition::Stale;
+  overrun_pending_ = false;
+
+  bool measured = false;
+  if (mode_ == Mode::Track && m.valid) {
+    measured = filter_.update(m.exposure_ns, m.position_m, m.sigma_m);
+    if (measured) {
+      ++counters_.measurements;
+      last_exposure_ns_ = m.exposure_ns;
+    }
+  }
+  if (in.condition == FrameCondition::Fresh && in.frame != nullptr) {
+    r.exposure_ns = in.frame->exposure_ns;
+    r.latency_ns = send_ns - in.frame->exposure_ns;
+  } else {
+    r.exposure_ns = last_exposure_ns_;
+  }
+  r.raw_valid = measured;
+  if (measured) {
+    r.raw_m = m.position_m;
+    r.raw_sigma_m = m.sigma_m;
+  }
+  r.criteria = m.criteria;
+  r.raw_state = m.state;
+
+  if (mode_ == Mode::Standby) {
+    filter_.reset();
+    had_track_ = false;
+    r.state = OutputState::Standby;
+    return;
+  }
+  const FilterEstimate e = filter_.evaluate(send_ns, measured);
+  r.filtered_valid = e.valid;
+  if (e.valid) {
+    r.filtered_m = e.position;
+    r.filtered_sigma_m = e.sigma;
+  }
+  if (measured) {
+    r.state = OutputState::Tracking;
+  } else if (e.valid) {
+    r.state = OutputState::Coasting;
+    ++counters_.coasting_cycles;
+  } else if (had_track_) {
+    r.state = OutputState::Lost;  // the coast time ran out; back to Detecting on reset
+  } else {
+    r.state = OutputState::Detecting;
+  }
+  if (measured) had_track_ = true;
+}
+
+const CycleRecord& Executive::step() noexcept {
+  const std::uint64_t k = next_k_;
+  std::int64_t dl = deadline(k);
+  clock_.sleep_until(dl);
+  const std::int64_t wake = clock_.now_ns();
+
+  record_.index = k;
+  record_.deadline_ns = dl;
+  record_.wake_ns = wake;
+  record_.overran = false;
+  record_.skipped = 0;
+  const std::int64_t late = wake - dl;
+  counters_.wake_latency.add(late);
+  if (late > config_.late_wakeup_ns) ++counters_.late_wakeups;
+
+  apply_commands();
+
+  // Stage: acquire.
+  hal::Frame frame{};
+  hal::CameraStatus cam = hal::CameraStatus::Ok;
+  bool held = false;
+  const FrameCondition cond = acquire(frame, cam, held);
+  const std::int64_t t_acq = clock_.now_ns();
+  switch (cond) {
+    case FrameCondition::Fresh:
+      ++counters_.fresh_frames;
+      break;
+    case FrameCondition::Stale:
+      ++counters_.stale_frames;
+      stale_since_status_ = true;
+      break;
+    case FrameCondition::Repeated:
+      ++counters_.repeated_frames;
+      break;
+    case FrameCondition::Missing:
+      ++counters_.missing_frames;
+      break;
+  }
+
+  CycleInput in;
+  in.frame = cond == FrameCondition::Fresh ? &frame : nullptr;
+  in.camera = cam;
+  in.condition = cond;
+  in.now_ns = wake;
+  in.deadline_ns = dl;
+
+  // Stages: detect-or-track, pose.
+  Measurement m;
+  if (mode_ == Mode::Track) work_.detect_or_track(in);
+  const std::int64_t t_det = clock_.now_ns();
+  if (mode_ == Mode::Track) work_.estimate_pose(m);
+  const std::int64_t t_pose = clock_.now_ns();
+  if (held) camera_.release(frame);
+  if (cond != FrameCondition::Fresh) m.valid = false;  // never publish an unprocessed frame
+
+  const bool tracking = m.state == VisionState::Tracking;
+  if (mode_ == Mode::Track) {
+    if (tracking && !last_tracking_) ++counters_.detections;
+    if (!tracking && last_tracking_) ++counters_.track_losses;
+    last_tracking_ = tracking;
+  }
+
+  // Stage: filter + publish.
+  build_report(m, in, t_pose);
+  link_.publish_position(record_.report);
+  if (record_.report.latency_ns > 0) counters_.send_latency.add(record_.report.latency_ns);
+  ++counters_.cycles;
+  if (counters_.cycles % static_cast<std::uint32_t>(config_.status_period_cycles) == 0) {
+    link_.publish_status(status());
+    ++status_sequence_;
+    overrun_since_status_ = false;
+    stale_since_status_ = false;
+    max_cycle_since_status_ = 0;
+  }
+  const std::int64_t t_end = clock_.now_ns();
+
+  StageTimes& st = record_.stages;
+  st.ns[kAcquire] = t_acq - wake;
+  st.ns[kDetectTrack] = t_det - t_acq;
+  st.ns[kPose] = t_pose - t_det;
+  st.ns[kPublish] = t_end - t_pose;
+  for (int s = 0; s < kStageCount; ++s) {
+    if (st.ns[s] > config_.stage_budget_ns[s]) ++counters_.budget_overruns[s];
+    if (st.ns[s] > counters_.max_stage_ns[s]) counters_.max_stage_ns[s] = st.ns[s];
+  }
+  counters_.cycle_time.add(t_end - wake);
+  if (t_end - wake > max_cycle_since_status_) max_cycle_since_status_ = t_end - wake;
+
+  // Next deadline; overrun policy: skip to the first boundary after t_end.
+  std::uint64_t next = k + 1;
+  if (t_end > deadline(next)) {
+    record_.overran = true;
+    ++counters_.cycle_overruns;
+    overrun_pending_ = true;
+    overrun_since_status_ = true;
+    const std::int64_t past = t_end - start_ns_;
+    const std::uint64_t first_after = static_cast<std::uint64_t>(past / config_.period_ns) + 1U;
+    record_.skipped = static_cast<std::uint32_t>(first_after - next);
+    counters_.skipped_periods += record_.skipped;
+    next = first_after;
+  }
+  next_k_ = next;
+
+  record_.end_ns = t_end;
+  record_.frame = cond;
+  record_.camera = cam;
+  record_.frame_sequence = frame.sequence;
+  record_.measurement = m;
+  if (health_ != nullptr) {
+    health_->kick_watchdog();
+    health_->set_healthy(cam == hal::CameraStatus::Ok);
+  }
+  return record_;
+}
+
+StatusReport Executive::status() const noexcept {
+  StatusReport s;
+  s.sequence = status_sequence_;
+  s.cycles = counters_.cycles;
+  s.cycle_overruns = counters_.cycle_overruns;
+  s.skipped_periods = counters_.skipped_periods;
+  s.late_wakeups = counters_.late_wakeups;
+  for (int i = 0; i < kStageCount; ++i) s.budget_overruns += counters_.budget_overruns[i];
+  s.stale_frames = counters_.stale_frames;
+  s.missing_frames = counters_.missing_frames;
+  const hal::CameraCounters cc = camera_.counters();
+  s.dropped_frames = cc.dropped;
+  const LinkCounters lc = link_.counters();
+  s.can_errors = lc.send_failures;
+  s.commands_rejected = lc.commands_rejected;
+  s.max_cycle_ns = max_cycle_since_status_;
+  s.uptime_ns = clock_.now_ns() - start_ns_;
+  std::uint16_t h = 0;
+  if (record_.camera != hal::CameraStatus::Ok) h |= kHealthCameraFault;
+  if (stale_since_status_) h |= kHealthStaleFrames;
+  if (overrun_since_status_) h |= kHealthOverrun;
+  if (lc.send_failures > 0) h |= kHealthCanFault;
+  if (mode_ == Mode::Standby) h |= kHealthStandby;
+  if (record_.report.state == OutputState::Coasting) h |= kHealthCoasting;
+  s.health = h;
+  return s;
+}
+
+}  // namespace aarvis::executive

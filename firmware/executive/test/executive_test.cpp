@@ -1,0 +1,203 @@
+#include "aarvis/executive/executive.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <optional>
+
+#include "alloc_guard.hpp"
+#include "fakes.hpp"
+
+using namespace aarvis::executive;
+using aarvis::executive::test::FakeCamera;
+using aarvis::executive::test::FakeClock;
+using aarvis::executive::test::RecordingLink;
+using aarvis::executive::test::ScriptedWork;
+
+namespace {
+constexpr std::int64_t kP = 16'666'667;
+
+struct Rig {
+  FakeClock clock;
+  FakeCamera camera{clock};
+  ScriptedWork work{clock};
+  RecordingLink link;
+  ExecutiveConfig config;
+  std::optional<Executive> exec;
+  Executive& make() {
+    exec.emplace(config, clock, camera, work, link, nullptr);
+    exec->start();
+    return *exec;
+  }
+};
+}  // namespace
+
+TEST_GROUP(Executive){};
+
+TEST(Executive, DeadlinesDoNotDriftOver10000LockStepCycles) {
+  Rig rig;
+  Executive& e = rig.make();
+  const std::int64_t start = e.start_ns();
+  for (std::int64_t k = 1; k <= 10000; ++k) {
+    const CycleRecord& r = e.step();
+    LONGS_EQUAL(k, static_cast<long>(r.index));
+    CHECK_EQUAL(start + k * kP, r.deadline_ns);
+    CHECK_EQUAL(r.deadline_ns, r.wake_ns);
+  }
+  // 10000 periods of 16 666 667 ns: 166.66667 s exactly, no rounding carried.
+  CHECK_EQUAL(start + 166'666'670'000LL, e.last().deadline_ns);
+  const ExecutiveCounters& c = e.counters();
+  LONGS_EQUAL(10000, c.cycles);
+  LONGS_EQUAL(0, c.cycle_overruns);
+  LONGS_EQUAL(0, c.skipped_periods);
+  LONGS_EQUAL(0, c.late_wakeups);
+  LONGS_EQUAL(0, c.budget_overruns[kDetectTrack]);
+  LONGS_EQUAL(10000, c.fresh_frames);
+  LONGS_EQUAL(10000, c.measurements);
+  LONGS_EQUAL(0, rig.camera.held_);
+}
+
+TEST(Executive, SlowStageCountsOverrunsAndSkipsExactly) {
+  Rig rig;
+  rig.work.slow_cycle_ = 100;  // detect takes 3 + 40 ms: ends past two boundaries
+  rig.work.slow_cycle2_ = 200;
+  rig.work.slow_ns_ = 40'000'000;
+  Executive& e = rig.make();
+  const std::int64_t start = e.start_ns();
+  std::uint64_t last_index = 0;
+  for (int i = 1; i <= 300; ++i) {
+    const CycleRecord& r = e.step();
+    CHECK_TRUE(r.index > last_index);
+    CHECK_EQUAL(start + static_cast<std::int64_t>(r.index) * kP,
+                r.deadline_ns);  // still on the grid
+    if (i == 100 || i == 200) {
+      CHECK_TRUE(r.overran);
+      LONGS_EQUAL(2, r.skipped);  // ends at +43.2 ms: boundaries +16.7 and +33.3 skipped
+    } else {
+      CHECK_FALSE(r.overran);
+    }
+    if (i == 101 || i == 201) {
+      CHECK_TRUE(r.report.overrun_flag);
+      LONGS_EQUAL(last_index + 3, r.index);
+    } else {
+      CHECK_FALSE(r.report.overrun_flag);
+    }
+    last_index = r.index;
+  }
+  const ExecutiveCounters& c = e.counters();
+  LONGS_EQUAL(2, c.cycle_overruns);
+  LONGS_EQUAL(4, c.skipped_periods);
+  LONGS_EQUAL(2, c.budget_overruns[kDetectTrack]);
+  LONGS_EQUAL(0, c.budget_overruns[kPose]);
+  LONGS_EQUAL(0, c.late_wakeups);
+  LONGS_EQUAL(304, static_cast<long>(last_index));
+  CHECK_EQUAL(43'200'000, c.max_stage_ns[kDetectTrack] + c.max_stage_ns[kPose]);
+}
+
+TEST(Executive, BudgetOverrunWithinThePeriodIsNotACycleOverrun) {
+  Rig rig;
+  rig.work.slow_cycle_ = 5;
+  rig.work.slow_ns_ = 8'000'000;  // detect 11 ms > 10 ms budget, cycle 11.2 ms < period
+  Executive& e = rig.make();
+  for (int i = 0; i < 20; ++i) (void)e.step();
+  LONGS_EQUAL(1, e.counters().budget_overruns[kDetectTrack]);
+  LONGS_EQUAL(0, e.counters().cycle_overruns);
+  LONGS_EQUAL(0, e.counters().skipped_periods);
+}
+
+TEST(Executive, LateWakeupsAreCountedAndAPassedBoundaryIsSkipped) {
+  Rig rig;
+  Executive& e = rig.make();
+  (void)e.step();
+  rig.clock.oversleep_next_ = 700'000;  // 0.7 ms late > 0.5 ms threshold
+  (void)e.step();
+  rig.clock.oversleep_next_ = 100'000;  // 0.1 ms: within the threshold
+  (void)e.step();
+  rig.clock.oversleep_next_ = 15'000'000;  // 15 ms late: the cycle ends past the next boundary
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.overran);
+  LONGS_EQUAL(1, r.skipped);
+  const ExecutiveCounters& c = e.counters();
+  LONGS_EQUAL(2, c.late_wakeups);
+  LONGS_EQUAL(1, c.cycle_overruns);
+  LONGS_EQUAL(15'000'000, c.wake_latency.max());
+}
+
+TEST(Executive, StaleFramesAreReportedNotProcessed) {
+  Rig rig;
+  rig.camera.exposure_age_ns_ = 60'000'000;  // older than the 50 ms stale age
+  Executive& e = rig.make();
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.frame == FrameCondition::Stale);
+  CHECK_TRUE(r.report.stale_flag);
+  CHECK_FALSE(r.report.raw_valid);
+  CHECK_FALSE(r.report.filtered_valid);
+  CHECK_TRUE(r.report.state == OutputState::Detecting);
+  LONGS_EQUAL(1, rig.work.stale_seen_);
+  LONGS_EQUAL(0, rig.work.bad_input_);
+  LONGS_EQUAL(1, e.counters().stale_frames);
+  LONGS_EQUAL(0, e.counters().measurements);
+  LONGS_EQUAL(0, rig.camera.held_);
+}
+
+TEST(Executive, RepeatedAndMissingFramesCoastThenExpire) {
+  Rig rig;
+  rig.config.filter.coast_time_ns = 100'000'000;  // 6 cycles
+  Executive& e = rig.make();
+  for (int i = 0; i < 10; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  rig.camera.repeat_next_ = true;
+  CHECK_TRUE(e.step().frame == FrameCondition::Repeated);
+  CHECK_TRUE(e.last().report.state == OutputState::Coasting);
+  CHECK_TRUE(e.last().report.filtered_valid);
+  rig.camera.fail_next_ = 20;
+  int coasting = 0;
+  for (int i = 0; i < 20; ++i) {
+    if (e.step().report.state == OutputState::Coasting) ++coasting;
+  }
+  // Coasting while the newest exposure is at most 100 ms old at send time.
+  CHECK_TRUE(coasting >= 4 && coasting <= 6);
+  CHECK_TRUE(e.last().report.state == OutputState::Lost);
+  CHECK_FALSE(e.last().report.filtered_valid);
+  LONGS_EQUAL(1, e.counters().repeated_frames);
+  LONGS_EQUAL(20, e.counters().missing_frames);
+  LONGS_EQUAL(coasting + 1, e.counters().coasting_cycles);
+}
+
+TEST(Executive, StandbyAndTrackCommands) {
+  Rig rig;
+  Executive& e = rig.make();
+  (void)e.step();
+  LONGS_EQUAL(1, rig.work.calls_);
+  rig.link.has_command_ = true;
+  rig.link.command_ = Command::Standby;
+  CHECK_TRUE(e.step().report.state == OutputState::Standby);
+  LONGS_EQUAL(1, rig.work.calls_);
+  rig.link.has_command_ = true;
+  rig.link.command_ = Command::Track;
+  CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  LONGS_EQUAL(2, rig.work.calls_);
+  LONGS_EQUAL(1, rig.work.resets_);
+}
+
+TEST(Executive, StatusIsPublishedEveryNthCycleWithTheCounters) {
+  Rig rig;
+  rig.config.status_period_cycles = 12;
+  rig.work.slow_cycle_ = 30;
+  rig.work.slow_ns_ = 20'000'000;
+  Executive& e = rig.make();
+  for (int i = 0; i < 60; ++i) (void)e.step();
+  LONGS_EQUAL(60, rig.link.positions_);
+  LONGS_EQUAL(5, rig.link.statuses_);
+  LONGS_EQUAL(60, rig.link.status_.cycles);
+  LONGS_EQUAL(1, rig.link.status_.cycle_overruns);
+  LONGS_EQUAL(1, rig.link.status_.skipped_periods);
+}
+
+TEST(Executive, CyclesAllocateNothing) {
+  Rig rig;
+  rig.work.slow_cycle_ = 50;
+  rig.work.slow_ns_ = 30'000'000;
+  Executive& e = rig.make();
+  aarvis::test::AllocGuard g;
+  for (int i = 0; i < 1000; ++i) (void)e.step();
+  LONGS_EQUAL(0, g.allocations());
+}

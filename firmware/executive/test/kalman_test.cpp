@@ -1,0 +1,108 @@
+#include "aarvis/executive/kalman.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "alloc_guard.hpp"
+
+using aarvis::executive::DroguePositionFilter;
+using aarvis::executive::FilterConfig;
+using aarvis::executive::FilterEstimate;
+
+namespace {
+constexpr std::int64_t kPeriod = 16'666'667;
+const Eigen::Vector3d kP0(0.5, -0.3, 6.0);
+const Eigen::Vector3d kVel(0.2, 0.1, -1.0);  // m/s
+Eigen::Vector3d truth(std::int64_t t_ns) { return kP0 + kVel * (static_cast<double>(t_ns) * 1e-9); }
+}  // namespace
+
+TEST_GROUP(Kalman){};
+
+TEST(Kalman, ConvergesOnAConstantVelocityTrack) {
+  DroguePositionFilter f(FilterConfig{0.1, 2.0, 500'000'000});
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Eigen::Vector3d sigma(0.02, 0.02, 0.10);
+  double sq_raw = 0.0;
+  double sq_filt = 0.0;
+  int n = 0;
+  for (int k = 0; k < 600; ++k) {
+    const std::int64_t t = k * kPeriod;
+    Eigen::Vector3d z = truth(t);
+    for (int a = 0; a < 3; ++a) z[a] += sigma[a] * noise(rng);
+    CHECK_TRUE(f.update(t, z, sigma));
+    const FilterEstimate e = f.evaluate(t, true);
+    CHECK_TRUE(e.valid);
+    CHECK_FALSE(e.coasting);
+    if (k >= 300) {
+      sq_raw += (z - truth(t)).squaredNorm();
+      sq_filt += (e.position - truth(t)).squaredNorm();
+      ++n;
+    }
+  }
+  // Smoothing: the filtered error is well below the measurement noise.
+  CHECK_TRUE(std::sqrt(sq_filt / n) < 0.5 * std::sqrt(sq_raw / n));
+  const FilterEstimate e = f.evaluate(599 * kPeriod, true);
+  for (int a = 0; a < 3; ++a) DOUBLES_EQUAL(kVel[a], e.velocity[a], 0.1);
+}
+
+TEST(Kalman, PredictionCompensatesAKnownLatency) {
+  DroguePositionFilter f(FilterConfig{0.5, 2.0, 500'000'000});
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.01);
+  for (int k = 0; k < 120; ++k) CHECK_TRUE(f.update(k * kPeriod, truth(k * kPeriod), sigma));
+  const std::int64_t exposure = 119 * kPeriod;
+  const std::int64_t latency = 40'000'000;  // 40 ms exposure-to-send
+  const FilterEstimate e = f.evaluate(exposure + latency, true);
+  const double raw_error = (truth(exposure) - truth(exposure + latency)).norm();  // 4.1 cm
+  const double pred_error = (e.position - truth(exposure + latency)).norm();
+  CHECK_TRUE(raw_error > 0.04);
+  CHECK_TRUE(pred_error < 0.1 * raw_error);
+}
+
+TEST(Kalman, CoastsThenExpiresAfterTheConfiguredTime) {
+  const std::int64_t coast = 300'000'000;
+  DroguePositionFilter f(FilterConfig{0.5, 2.0, coast});
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.01);
+  for (int k = 0; k < 60; ++k) CHECK_TRUE(f.update(k * kPeriod, truth(k * kPeriod), sigma));
+  const std::int64_t last = 59 * kPeriod;
+  FilterEstimate e = f.evaluate(last + coast, false);  // exactly at the limit: still coasting
+  CHECK_TRUE(e.valid);
+  CHECK_TRUE(e.coasting);
+  CHECK_TRUE(e.sigma[0] > 0.01);  // uncertainty grows while coasting
+  e = f.evaluate(last + coast + 1, false);
+  CHECK_FALSE(e.valid);
+  CHECK_FALSE(f.initialized());
+  LONGS_EQUAL(1, f.expired());
+}
+
+TEST(Kalman, RejectsNanInfAndNonPositiveSigma) {
+  DroguePositionFilter f;
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.01);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(f.update(0, Eigen::Vector3d(nan, 0.0, 5.0), sigma));
+  CHECK_FALSE(f.initialized());
+  CHECK_TRUE(f.update(0, Eigen::Vector3d(0.0, 0.0, 5.0), sigma));
+  CHECK_FALSE(
+      f.update(kPeriod, Eigen::Vector3d(0.0, std::numeric_limits<double>::infinity(), 5.0), sigma));
+  CHECK_FALSE(f.update(kPeriod, Eigen::Vector3d(0.0, 0.0, 5.0), Eigen::Vector3d(0.01, 0.0, 0.01)));
+  CHECK_FALSE(f.update(kPeriod, Eigen::Vector3d(0.0, 0.0, 5.0), Eigen::Vector3d(0.01, nan, 0.01)));
+  CHECK_FALSE(f.update(0, Eigen::Vector3d(0.0, 0.0, 5.0), sigma));  // not after the last
+  LONGS_EQUAL(5, f.rejected());
+  const FilterEstimate e = f.evaluate(0, true);
+  CHECK_TRUE(e.valid);
+  DOUBLES_EQUAL(5.0, e.position[2], 1e-12);
+}
+
+TEST(Kalman, UpdateAndEvaluateAllocateNothing) {
+  DroguePositionFilter f;
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.01);
+  aarvis::test::AllocGuard g;
+  for (int k = 0; k < 100; ++k) {
+    (void)f.update(k * kPeriod, truth(k * kPeriod), sigma);
+    (void)f.evaluate(k * kPeriod + 1000, true);
+  }
+  LONGS_EQUAL(0, g.allocations());
+}
