@@ -12,6 +12,14 @@ namespace {
 
 constexpr float kPi = 3.14159265F;
 constexpr int kRimDirections = 32;
+// cos(2 pi a / 32); sin(t) = cos(t - pi / 2) is the entry 8 places earlier.
+constexpr float kRimCos[kRimDirections] = {
+    1.0F,         0.98078528F,  0.92387953F,  0.83146961F,  0.70710678F,  0.55557023F,
+    0.38268343F,  0.19509032F,  0.0F,         -0.19509032F, -0.38268343F, -0.55557023F,
+    -0.70710678F, -0.83146961F, -0.92387953F, -0.98078528F, -1.0F,        -0.98078528F,
+    -0.92387953F, -0.83146961F, -0.70710678F, -0.55557023F, -0.38268343F, -0.19509032F,
+    0.0F,         0.19509032F,  0.38268343F,  0.55557023F,  0.70710678F,  0.83146961F,
+    0.92387953F,  0.98078528F};
 constexpr int kMinRegionArea = 3;  // half-resolution pixels
 
 int clampi(int v, int lo, int hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
@@ -100,7 +108,13 @@ const char* to_string(Reject r) noexcept {
   return "?";
 }
 
-Detector::Detector(const DetectorConfig& config) noexcept : config_(config) {
+Detector::Detector(const DetectorConfig& config) noexcept { configure(config); }
+
+void Detector::configure(const DetectorConfig& config) noexcept {
+  config_ = config;
+  count_ = 0;
+  has_mask_ = false;
+  use_mask_ = false;
   config_.candidates_per_template =
       clampi(config_.candidates_per_template, 1, kMaxCandidatesPerTemplate);
   config_.refine_radius = clampi(config_.refine_radius, 0, kMaxRefineRadius);
@@ -209,23 +223,38 @@ void Detector::blur_edges(imaging::ImageU8 e) noexcept {
   const int h = e.height();
   if (!blur_tmp_.resize(w, h)) return;
   const imaging::ImageView<std::uint16_t> t = blur_tmp_.view();
-  // Horizontal box sums (clamped), then vertical, then the mean.
+  // Horizontal box sums (clamped at the ends), then vertical sums of 2r + 1
+  // rows (clamped row indices), then the rounded mean.
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = e.row(y);
     std::uint16_t* dst = t.row(y);
     for (int x = 0; x < w; ++x) {
-      int s = 0;
-      for (int d = -r; d <= r; ++d) s += src[clampi(x + d, 0, w - 1)];
-      dst[x] = static_cast<std::uint16_t>(s);
+      if (x >= r && x + r < w) {
+        int s = 0;
+        for (int d = -r; d <= r; ++d) s += src[x + d];
+        dst[x] = static_cast<std::uint16_t>(s);
+      } else {
+        int s = 0;
+        for (int d = -r; d <= r; ++d) s += src[clampi(x + d, 0, w - 1)];
+        dst[x] = static_cast<std::uint16_t>(s);
+      }
     }
   }
   const int n = (2 * r + 1) * (2 * r + 1);
   for (int y = 0; y < h; ++y) {
+    const std::uint16_t* rows[5] = {};
+    for (int d = -r; d <= r; ++d) rows[d + r] = t.row(clampi(y + d, 0, h - 1));
     std::uint8_t* dst = e.row(y);
-    for (int x = 0; x < w; ++x) {
-      int s = 0;
-      for (int d = -r; d <= r; ++d) s += t.at(x, clampi(y + d, 0, h - 1));
-      dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
+    if (r == 1) {
+      for (int x = 0; x < w; ++x) {
+        const int s = rows[0][x] + rows[1][x] + rows[2][x];
+        dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
+      }
+    } else {
+      for (int x = 0; x < w; ++x) {
+        const int s = rows[0][x] + rows[1][x] + rows[2][x] + rows[3][x] + rows[4][x];
+        dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
+      }
     }
   }
 }
@@ -416,9 +445,8 @@ float Detector::rim_coverage(float cx, float cy, float radius) const noexcept {
   int valid = 0;
   int hits = 0;
   for (int a = 0; a < kRimDirections; ++a) {
-    const float th = 2.0F * kPi * static_cast<float>(a) / static_cast<float>(kRimDirections);
-    const float ux = std::cos(th);
-    const float uy = std::sin(th);
+    const float ux = kRimCos[a];
+    const float uy = kRimCos[(a + kRimDirections - kRimDirections / 4) % kRimDirections];
     bool seen = false;
     bool hit = false;
     for (const float f : kBand) {
@@ -548,8 +576,13 @@ Detector::RegionVerdict Detector::test_region(int label, const imaging::Rect& ar
 Detector::RegionVerdict Detector::verify_area(const imaging::Rect& area, bool tm) noexcept {
   // Threshold ladder: the configured threshold, then the low one (a dim
   // drogue's struts may fall below the first and join the centre).
+  // Only a shape or area failure can be a merge; a lower threshold cannot
+  // add a rim, a dark region or centring.
   const RegionVerdict first = verify_area_at(area, tm, config_.dark_threshold);
-  if (first.ok || config_.dark_threshold_low <= 0 ||
+  const bool merge_suspect = first.reason == Reject::NotCircular ||
+                             first.reason == Reject::AreaOutOfRange ||
+                             first.reason == Reject::TooOccluded;
+  if (first.ok || !merge_suspect || config_.dark_threshold_low <= 0 ||
       config_.dark_threshold_low >= config_.dark_threshold) {
     return first;
   }

@@ -415,3 +415,19 @@ TEST(Detector, ContourOfDarkCentreLiesOnItsCircleAndSkipsProbeBoundary) {
     DOUBLES_EQUAL(r, std::hypot(pts[i].x - cx, pts[i].y - cy), 0.8);
   }
 }
+
+TEST(Detector, ConfigureInPlaceEmptiesTheBankAndAppliesClampedConfig) {
+  static Detector det{DetectorConfig{}};
+  CHECK(det.add_template(synth::render_template(60.0F)));
+  auto m = clear_mask();
+  CHECK(det.set_probe_mask(m));
+  DetectorConfig c;
+  c.cc_thr = 0.6F;
+  c.candidates_per_template = 99;  // clamped to the capacity
+  det.configure(c);
+  LONGS_EQUAL(0, det.template_count());
+  DOUBLES_EQUAL(0.6, det.config().cc_thr, 1e-6);
+  LONGS_EQUAL(aarvis::detector::kMaxCandidatesPerTemplate, det.config().candidates_per_template);
+  const Detection r = det.detect(frame());
+  CHECK(r.tm_reason == Reject::NoTemplates);
+}

@@ -66,6 +66,25 @@ const Input kInputs[] = {
     {"all white", [](aarvis::imaging::ImageU8 f) { synth::fill(f, 255); }},
     {"stripes 4 px", [](aarvis::imaging::ImageU8 f) { synth::stripes(f, 4); }},
     {"stripes 12 px", [](aarvis::imaging::ImageU8 f) { synth::stripes(f, 12); }},
+    {"grid of dark discs",
+     [](aarvis::imaging::ImageU8 f) {
+       synth::fill(f, 200);
+       for (int y = 16; y < f.height(); y += 32) {
+         for (int x = 16; x < f.width(); x += 32) {
+           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 12.0F, 10);
+         }
+       }
+     }},
+    {"grid of dark rings",
+     [](aarvis::imaging::ImageU8 f) {
+       synth::fill(f, 200);
+       for (int y = 20; y < f.height(); y += 40) {
+         for (int x = 20; x < f.width(); x += 40) {
+           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 18.0F, 10);
+           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 13.0F, 200);
+         }
+       }
+     }},
     {"dark checkerboard",
      [](aarvis::imaging::ImageU8 f) {
        for (int y = 0; y < f.height(); ++y) {
@@ -111,10 +130,11 @@ int main(int argc, char** argv) {
     all_cpu.insert(all_cpu.end(), c.begin(), c.end());
     std::sort(t.begin(), t.end());
     std::sort(c.begin(), c.end());
-    std::printf("%-24s %9.3f %9.3f %9.3f %9.3f %12lld %10lld %-15s\n", in.name, t[t.size() / 2],
-                t.back(), c[c.size() / 2], c.back(),
+    std::printf("%-24s %9.3f %9.3f %9.3f %9.3f %12lld %10lld %10lld %-15s\n", in.name,
+                t[t.size() / 2], t.back(), c[c.size() / 2], c.back(),
                 static_cast<long long>(g_det.last_work().ncc_macs),
                 static_cast<long long>(g_det.last_work().segmented_pixels),
+                static_cast<long long>(g_det.last_work().region_scan_pixels),
                 d.found ? to_string(d.method) : "none");
   }
   std::sort(all.begin(), all.end());

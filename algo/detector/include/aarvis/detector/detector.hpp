@@ -32,7 +32,7 @@
 // and the frame size, never on pixel values (worst_case_macs()); segmentation
 // and region tests are O(pixels) with fixed tables. See README.md.
 //
-// Memory: every buffer is a member with fixed capacity (a Detector is ~7 MB:
+// Memory: every buffer is a member with fixed capacity (a Detector is ~7.5 MB:
 // create one static instance at init). detect() allocates nothing.
 #include <cstddef>
 #include <cstdint>
@@ -139,6 +139,11 @@ constexpr std::size_t level_cells(int w, int h, int extra) noexcept {
 class Detector {
  public:
   explicit Detector(const DetectorConfig& config) noexcept;
+
+  // Re-configures in place (init time): applies config, empties the bank and
+  // clears the probe mask. Use this, not assignment from a temporary: a
+  // Detector is ~7.5 MB and a temporary would live on the stack.
+  void configure(const DetectorConfig& config) noexcept;
 
   const DetectorConfig& config() const noexcept { return config_; }
 
