@@ -37,6 +37,31 @@ bool downsample_by_2(ConstImageF src, ImageF dst) noexcept {
   return true;
 }
 
+bool downsample_by_2_smooth(ConstImageF src, ImageF dst) noexcept {
+  if (!sizes_ok(src, dst)) return false;
+  const int sw = src.width();
+  const int sh = src.height();
+  const auto clamp = [](int v, int hi) noexcept { return v < 0 ? 0 : (v > hi ? hi : v); };
+  for (int y = 0; y < dst.height(); ++y) {
+    const float* r0 = src.row(clamp(2 * y - 1, sh - 1));
+    const float* r1 = src.row(2 * y);
+    const float* r2 = src.row(2 * y + 1);
+    const float* r3 = src.row(clamp(2 * y + 2, sh - 1));
+    float* d = dst.row(y);
+    for (int x = 0; x < dst.width(); ++x) {
+      const int x0 = clamp(2 * x - 1, sw - 1);
+      const int x1 = 2 * x;
+      const int x2 = 2 * x + 1;
+      const int x3 = clamp(2 * x + 2, sw - 1);
+      const auto h = [&](const float* r) noexcept {
+        return (r[x0] + r[x3]) + 3.0f * (r[x1] + r[x2]);
+      };
+      d[x] = (1.0f / 64.0f) * ((h(r0) + h(r3)) + 3.0f * (h(r1) + h(r2)));
+    }
+  }
+  return true;
+}
+
 bool downsample_block(ConstImageU8 src, int log2_factor, ImageF dst) noexcept {
   if (log2_factor < 0 || log2_factor > 7 || src.empty() || dst.empty()) return false;
   if (dst.width() != (src.width() >> log2_factor) || dst.height() != (src.height() >> log2_factor))

@@ -189,3 +189,23 @@ TEST(Pyramid, MaskPyramidIsConservative) {
   LONGS_EQUAL(255, g_mask.level(2).at(12, 10));
   LONGS_EQUAL(0, g_mask.level(2).at(11, 10));
 }
+
+TEST(Downsample, SmoothFilterKeepsRampsAndConstantsAndTheHalvingGeometry) {
+  CHECK(g_f.resize(20, 16));
+  CHECK(g_f_half.resize(10, 8));
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 20; ++x)
+      g_f.view().at(x, y) = 2.0f * static_cast<float>(x) + 0.5f * static_cast<float>(y) + 7.0f;
+  CHECK(aarvis::imaging::downsample_by_2_smooth(g_f.view(), g_f_half.view()));
+  // Interior: dst pixel x is centred on src x = 2x + 0.5 (pixel-centre coords).
+  for (int y = 1; y < 7; ++y)
+    for (int x = 1; x < 9; ++x)
+      DOUBLES_EQUAL(2.0 * (2 * x + 0.5) + 0.5 * (2 * y + 0.5) + 7.0, g_f_half.view().at(x, y),
+                    1e-4);
+  g_f.fill(42.0f);
+  CHECK(aarvis::imaging::downsample_by_2_smooth(g_f.view(), g_f_half.view()));
+  DOUBLES_EQUAL(42.0, g_f_half.view().at(0, 0), 1e-5);
+  DOUBLES_EQUAL(42.0, g_f_half.view().at(9, 7), 1e-5);
+  CHECK(g_f_half.resize(9, 8));
+  CHECK_FALSE(aarvis::imaging::downsample_by_2_smooth(g_f.view(), g_f_half.view()));
+}

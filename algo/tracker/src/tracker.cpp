@@ -170,7 +170,7 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
   if (fx1 <= 0.0 || fy1 <= 0.0 || fx0 >= fw || fy0 >= fh) return InitStatus::BadRoi;
   const imaging::Rect crop{static_cast<int>(fx0), static_cast<int>(fy0),
                            static_cast<int>(fx1 - fx0), static_cast<int>(fy1 - fy0)};
-  if (!tpl_.build(frame, crop, b, levels)) return InitStatus::TooSmall;
+  if (!tpl_.build(frame, crop, b, levels, config_.smooth_pyramid)) return InitStatus::TooSmall;
 
   base_log2_ = b;
   levels_ = levels;
@@ -231,13 +231,16 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
     lt = LevelTemplate{};
     lt.offset = offset;
     const imaging::ConstImageF m = mcur.view();
-    // Border pixels are left out: their gradient is one-sided.
-    for (int yy = 1; yy < t.height() - 1; ++yy) {
+    // Border pixels are left out: their gradient is one-sided, and with the
+    // smooth filter the outer ring of levels > 0 saw replicated edge pixels
+    // (which the image pyramid, built over a larger region, does not).
+    const int ring = (config_.smooth_pyramid && j > 0) ? 2 : 1;
+    for (int yy = ring; yy < t.height() - ring; ++yy) {
       const float* tr = t.row(yy);
       const float* mr = m.row(yy);
       const float* gxr = static_cast<imaging::ConstImageF>(grad_x_.view()).row(yy);
       const float* gyr = static_cast<imaging::ConstImageF>(grad_y_.view()).row(yy);
-      for (int xx = 1; xx < t.width() - 1; ++xx) {
+      for (int xx = ring; xx < t.width() - ring; ++xx) {
         if (!(mr[xx] > 1e-4f)) continue;
         if (offset >= kPixelCapacity) return InitStatus::TooSmall;
         const auto i = static_cast<std::size_t>(offset);
@@ -502,7 +505,8 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
       clampd(std::ceil(static_cast<double>(pred.y + pred.height) + margin), -1e6, 1e6);
   const imaging::Rect region{static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0),
                              static_cast<int>(y1 - y0)};
-  const bool have_img = finite(side) && img_.build(frame, region, base_log2_, levels_);
+  const bool have_img =
+      finite(side) && img_.build(frame, region, base_log2_, levels_, config_.smooth_pyramid);
 
   double pl[3];
   // Frame-pixel parameters to the coarsest level (inverse of eq. 10 applied

@@ -50,11 +50,12 @@ TrackerConfig no_alarms(TrackerConfig c) {
 // ROI corners (sigma px): dx, dy of the centre and dr of the half-width, each
 // N(0, sigma); converged if the final RMS corner error is below 1 px.
 double convergence_rate(Tracker& t, Frame& f, const Scene& s, int levels, double sigma,
-                        bool with_scale, int trials, double* mean_iters) {
+                        bool with_scale, int trials, double* mean_iters, bool smooth = true) {
   std::mt19937 rng(1234u + static_cast<unsigned>(sigma * 10));
   std::normal_distribution<double> n(0.0, sigma);
   TrackerConfig c = no_alarms(TrackerConfig{});
   c.levels = levels;
+  c.smooth_pyramid = smooth;
   t.configure(c);
   int ok = 0;
   double iters = 0;
@@ -91,18 +92,22 @@ void convergence(Tracker& t, int trials) {
   std::printf("\n## Convergence frequency (%d trials per sigma, 100 px drogue, 640x480)\n\n",
               trials);
   std::printf(
-      "| sigma (px) | (a) 1 level | (a) 3 levels | (b) 1 level | (b) 3 levels | "
+      "| sigma (px) | (a) 1 level | (a) 3 levels, box | (a) 3 levels | (b) 1 level | "
+      "(b) 3 levels, box | (b) 3 levels | "
       "(b) 3 levels mean iterations |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   const double sigmas[] = {1, 2, 4, 6, 8, 10, 12, 15, 20};
   for (const double sigma : sigmas) {
     double it = 0;
-    const double a1 = convergence_rate(t, f, s, 1, sigma, true, trials, &it);
-    const double a3 = convergence_rate(t, f, s, 3, sigma, true, trials, &it);
-    const double b1 = convergence_rate(t, f, s, 1, sigma, false, trials, &it);
+    double unused = 0;
+    const double a1 = convergence_rate(t, f, s, 1, sigma, true, trials, &unused);
+    const double a3box = convergence_rate(t, f, s, 3, sigma, true, trials, &unused, false);
+    const double a3 = convergence_rate(t, f, s, 3, sigma, true, trials, &unused);
+    const double b1 = convergence_rate(t, f, s, 1, sigma, false, trials, &unused);
+    const double b3box = convergence_rate(t, f, s, 3, sigma, false, trials, &unused, false);
     const double b3 = convergence_rate(t, f, s, 3, sigma, false, trials, &it);
-    std::printf("| %.0f | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f |\n", sigma, a1, a3, b1, b3,
-                it);
+    std::printf("| %.0f | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f |\n",
+                sigma, a1, a3box, a3, b1, b3box, b3, it);
   }
 }
 

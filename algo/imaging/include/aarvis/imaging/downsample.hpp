@@ -20,6 +20,14 @@ bool downsample_by_2(ConstImageU8 src, ImageU8 dst) noexcept;
 // Float: the exact block mean. Same size rule.
 bool downsample_by_2(ConstImageF src, ImageF dst) noexcept;
 
+// Float with a wider low-pass: separable taps [1 3 3 1] / 8 over source
+// pixels 2x-1 .. 2x+2 (the 2x2 box convolved with [1 2 1] / 4), symmetric
+// about the same point as the box, so coordinates still halve exactly. Edge
+// pixels are replicated (clamped) outside src. Less aliasing than the box:
+// the tracker uses it between pyramid levels to widen the coarse levels'
+// basin of convergence. Same size rule.
+bool downsample_by_2_smooth(ConstImageF src, ImageF dst) noexcept;
+
 // 2^log2_factor x 2^log2_factor block mean of an 8-bit image into float, equal
 // (up to float rounding) to log2_factor repeated downsample_by_2 steps in
 // float. log2_factor = 0 converts to float. dst must be exactly

@@ -91,7 +91,10 @@ class PyramidF : public PyramidStorage<float, MaxW, MaxH, MaxLevels> {
   // it exceeds the capacity it is shrunk around the roi centre. Returns false
   // (levels() == 0) on an empty frame, a region outside the frame, a bad
   // level count or a region too small for the levels.
-  bool build(ConstImageU8 frame, Rect roi, int base_log2, int levels) noexcept {
+  // smooth: levels above 0 by downsample_by_2_smooth instead of the box (level
+  // 0 is the block mean either way).
+  bool build(ConstImageU8 frame, Rect roi, int base_log2, int levels,
+             bool smooth = false) noexcept {
     region_ = Rect{};
     if (frame.empty() || base_log2 < 0 || levels < 1 || levels > MaxLevels ||
         base_log2 + levels - 1 > 7) {
@@ -133,7 +136,9 @@ class PyramidF : public PyramidStorage<float, MaxW, MaxH, MaxLevels> {
       return false;
     }
     for (int k = 1; k < levels; ++k) {
-      if (!downsample_by_2(this->level(k - 1), this->mutable_level(k))) {
+      const bool ok = smooth ? downsample_by_2_smooth(this->level(k - 1), this->mutable_level(k))
+                             : downsample_by_2(this->level(k - 1), this->mutable_level(k));
+      if (!ok) {
         this->set_sizes(0, 0, 0);
         return false;
       }

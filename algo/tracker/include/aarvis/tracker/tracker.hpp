@@ -96,6 +96,9 @@ struct TrackerConfig {
   bool hessian_from_used_pixels = true;
   float mask_sigma = 0.5f;     // Gaussian of M: sigma = mask_sigma * max(w, h)
   float search_margin = 0.5f;  // image pyramid over ROI +- margin * max(w, h)
+  // Levels above the base by the [1 3 3 1] filter (imaging::downsample_by_2_smooth)
+  // instead of the 2x2 box: less aliasing, a wider coarse-level basin.
+  bool smooth_pyramid = true;
 };
 
 struct TrackResult {
