@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
                 synth::bank_diameter(i, 10, 30.0F, 400.0F), g_det.coarse_level(i),
                 g_det.final_level(i));
   }
-  std::printf("%-24s %9s %9s %9s %9s %12s %10s %-15s\n", "input", "wall med", "wall max", "cpu med",
-              "cpu max", "NCC MACs", "seg px", "result");
+  std::printf("%-24s %9s %9s %9s %9s %12s %10s %10s %-15s\n", "input", "wall med", "wall max",
+              "cpu med", "cpu max", "NCC MACs", "seg px", "shape px", "result");
   std::vector<double> all;
   std::vector<double> all_cpu;
   for (const Input& in : kInputs) {
