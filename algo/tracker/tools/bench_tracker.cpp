@@ -117,62 +117,92 @@ double thread_us() {
   return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
 }
 
-void timing(Tracker& t, double radius, const char* label, int frames, const TrackerConfig& cfg) {
-  std::vector<Frame> seq(static_cast<std::size_t>(frames));
+struct Sequence {
+  std::vector<Frame> frames;
+  std::vector<Scene> truth;
+};
+
+Sequence make_sequence(double radius, int frames, bool noise_after_first) {
+  Sequence q;
+  q.frames.resize(static_cast<std::size_t>(frames));
   Scene s;
   s.radius = radius;
-  std::vector<Scene> truth;
   for (int k = 0; k < frames; ++k) {
     // Turbulence-like motion: a few px per frame, slow approach.
     s.cx = 320.0 + 40.0 * std::sin(0.05 * k) + 3.0 * std::sin(0.4 * k);
     s.cy = 240.0 + 25.0 * std::cos(0.035 * k) + 2.0 * std::sin(0.5 * k + 1.0);
     s.radius = radius * (1.0 + 0.0005 * k);
-    aarvis::tracker::test::render(s, seq[static_cast<std::size_t>(k)].view());
-    truth.push_back(s);
+    Scene r = s;
+    if (noise_after_first && k > 0) {  // pathological: pure noise frames
+      r.gain = 0.0;
+      r.offset = 128;
+      r.noise = 127;
+      r.seed = static_cast<std::uint32_t>(k);
+    }
+    aarvis::tracker::test::render(r, q.frames[static_cast<std::size_t>(k)].view());
+    q.truth.push_back(s);
   }
-  t.configure(cfg);
-  t.init(seq[0].view(), box(truth[0]));
-  std::vector<double> us;
-  std::vector<double> cpu;
+  return q;
+}
+
+struct Stats {
+  std::vector<double> wall_all;  // every step of every round
+  std::vector<double> best_cpu;  // per frame, the minimum CPU time over the rounds
   std::vector<int> its;
   int lost = 0;
   double worst_err = 0;
-  for (int k = 1; k < frames; ++k) {
+  int base = 0;
+};
+
+// One round over the sequence; the first round also records iterations and errors.
+void run_round(Tracker& t, Sequence& q, const TrackerConfig& cfg, Stats& st, bool first) {
+  t.configure(cfg);
+  t.init(q.frames[0].view(), box(q.truth[0]));
+  st.base = t.base_log2();
+  const int n = static_cast<int>(q.frames.size());
+  if (first) st.best_cpu.assign(static_cast<std::size_t>(n - 1), 1e30);
+  for (int k = 1; k < n; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
     const double c0 = thread_us();
     const auto t0 = std::chrono::steady_clock::now();
-    const TrackResult r = t.step(seq[static_cast<std::size_t>(k)].view());
+    const TrackResult r = t.step(q.frames[ks].view());
     const auto t1 = std::chrono::steady_clock::now();
-    cpu.push_back(thread_us() - c0);
-    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    its.push_back(r.iterations[0] + r.iterations[1] + r.iterations[2] + r.iterations[3]);
-    if (r.lost) {
-      ++lost;
-      t.init(seq[static_cast<std::size_t>(k)].view(), box(truth[static_cast<std::size_t>(k)]));
-      continue;
+    const double c = thread_us() - c0;
+    st.best_cpu[ks - 1] = std::min(st.best_cpu[ks - 1], c);
+    st.wall_all.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (first) {
+      st.its.push_back(r.iterations[0] + r.iterations[1] + r.iterations[2] + r.iterations[3]);
+      if (!r.lost) {
+        const double ex = r.roi.x + 0.5 * r.roi.width - q.truth[ks].cx;
+        const double ey = r.roi.y + 0.5 * r.roi.height - q.truth[ks].cy;
+        st.worst_err = std::max(st.worst_err, std::hypot(ex, ey));
+      } else {
+        ++st.lost;
+      }
     }
-    const double ex = r.roi.x + 0.5 * r.roi.width - truth[static_cast<std::size_t>(k)].cx;
-    const double ey = r.roi.y + 0.5 * r.roi.height - truth[static_cast<std::size_t>(k)].cy;
-    worst_err = std::max(worst_err, std::hypot(ex, ey));
+    if (r.lost) t.init(q.frames[ks].view(), box(q.truth[ks]));
   }
-  std::vector<double> sorted = us;
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<double> csorted = cpu;
-  std::sort(csorted.begin(), csorted.end());
+}
+
+void print(const char* label, Stats& st) {
+  std::sort(st.wall_all.begin(), st.wall_all.end());
+  std::sort(st.best_cpu.begin(), st.best_cpu.end());
   const auto pct = [](const std::vector<double>& v, double q) {
     return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
   };
   double mean_it = 0;
   int max_it = 0;
-  for (int v : its) {
+  for (int v : st.its) {
     mean_it += v;
     max_it = std::max(max_it, v);
   }
-  mean_it /= static_cast<double>(its.size());
+  mean_it /= static_cast<double>(st.its.size());
   std::printf("| %s | %d | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f / %d | %d | %.3f |\n",
-              label, t.base_log2(), pct(sorted, 0.5), pct(sorted, 0.99), sorted.back(),
-              pct(csorted, 0.5), pct(csorted, 0.99), csorted.back(), mean_it, max_it, lost,
-              worst_err);
+              label, st.base, pct(st.best_cpu, 0.5), pct(st.best_cpu, 0.99), st.best_cpu.back(),
+              pct(st.wall_all, 0.5), pct(st.wall_all, 0.99), st.wall_all.back(), mean_it, max_it,
+              st.lost, st.worst_err);
 }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -181,20 +211,43 @@ int main(int argc, char** argv) {
   auto t = std::make_unique<Tracker>(TrackerConfig{});
   std::printf("# bench_tracker (sizeof(Tracker) = %zu bytes)\n", sizeof(Tracker));
   convergence(*t, trials);
-  std::printf("\n## Per-frame time, 640x480, %d frames (step() only, one core)\n\n", frames - 1);
+  const int rounds = argc > 3 ? static_cast<int>(std::strtol(argv[3], nullptr, 10)) : 5;
+  std::printf("\n## Per-frame time, 640x480, %d frames x %d rounds (step() only, one thread)\n\n",
+              frames - 1, rounds);
   std::printf(
-      "| case | base level | wall median (us) | wall p99 | wall max | CPU median (us) | CPU p99 | "
-      "CPU max | iterations mean / max | lost | worst centre error (px) |\n");
+      "| case | base level | CPU median (us) | CPU p99 | CPU max | wall median (us) | wall p99 | "
+      "wall max | iterations mean / max | lost | worst centre error (px) |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   TrackerConfig gb;
   TrackerConfig plain;
   plain.illumination = Illumination::None;
   TrackerConfig pre;
   pre.hessian_from_used_pixels = false;
-  timing(*t, 50, "100 px, gain-bias (default)", frames, gb);
-  timing(*t, 50, "100 px, plain", frames, plain);
-  timing(*t, 50, "100 px, gain-bias, precomputed Hessian", frames, pre);
-  timing(*t, 150, "300 px, gain-bias (default)", frames, gb);
-  timing(*t, 150, "300 px, plain", frames, plain);
+  TrackerConfig box_pyr;
+  box_pyr.smooth_pyramid = false;
+  TrackerConfig worst = no_alarms(TrackerConfig{});
+  worst.eps = 0.0f;
+  worst.mae_patience = 100;
+  Sequence s100 = make_sequence(50, frames, false);
+  Sequence s300 = make_sequence(150, frames, false);
+  Sequence sworst = make_sequence(80, std::min(frames, 40), true);
+  struct Case {
+    const char* label = nullptr;
+    Sequence* seq = nullptr;
+    const TrackerConfig* cfg = nullptr;
+    Stats st;
+  };
+  Case cases[] = {
+      {"100 px, gain-bias (default)", &s100, &gb, {}},
+      {"100 px, plain (paper)", &s100, &plain, {}},
+      {"100 px, gain-bias, precomputed Hessian", &s100, &pre, {}},
+      {"100 px, gain-bias, box pyramid", &s100, &box_pyr, {}},
+      {"300 px, gain-bias (default)", &s300, &gb, {}},
+      {"300 px, plain (paper)", &s300, &plain, {}},
+      {"worst case: 160 px template, noise frames, 3 x 100 iterations", &sworst, &worst, {}}};
+  // Rounds interleave the cases, so machine load affects them alike.
+  for (int round = 0; round < rounds; ++round)
+    for (Case& c : cases) run_round(*t, *c.seq, *c.cfg, c.st, round == 0);
+  for (Case& c : cases) print(c.label, c.st);
   return 0;
 }
