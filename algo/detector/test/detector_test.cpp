@@ -275,46 +275,66 @@ TEST(Detector, NothingFoundInClutterDarkRoundObjectOrBrightSky) {
   LONGS_EQUAL(0, found);
 }
 
-TEST(Detector, RecoversWithinTenFramesOfCentreHalfVisible) {
-  // The probe tip sits still; the drogue slides out from behind it, 1.5 px
-  // per frame, as after re-entering the field of view.
-  const float base_d = synth::bank_diameter(3, kBank, kDMin, kDMax);
-  const float rc = 0.5F * base_d / 2.5F;
+namespace {
+struct Recovery {
+  int half_frame = -1;   // first frame with the centre >= 50 % visible
+  int first_found = -1;  // first frame with a correct detection
+};
+
+// The probe tip sits still; a drogue of diameter d slides out from behind it,
+// 1.5 px per frame, as after re-entering the field of view.
+Recovery run_recovery(Detector& det, float d_px, bool use_mask, bool print_frames) {
+  const float rc = 0.5F * d_px / 2.5F;
   const float tip_x = 160.0F;
   const float tip_y = 120.0F;
-  int half_frame = -1;
-  int first_found = -1;
-  int first_found_no_mask = -1;
-  static Detector no_mask{DetectorConfig{}};
-  if (no_mask.template_count() == 0)
-    CHECK_EQUAL(kBank, synth::add_bank(no_mask, kBank, kDMin, kDMax));
+  Recovery out;
   for (int i = 0; i < 30; ++i) {
     auto f = frame();
     synth::sky(f, 170, 200);
     synth::Drogue d;
-    d.diameter = base_d;
+    d.diameter = d_px;
     d.cx = tip_x + 1.5F * static_cast<float>(i) - 5.0F;
     d.cy = tip_y - 4.0F;
     synth::draw_drogue(f, d);
     auto m = clear_mask();
     synth::probe(f, m, tip_x - 10.0F, tip_y, 0.9F * rc, 2.5F * rc, 150);
-    CHECK(g_det.set_probe_mask(m));
+    CHECK(det.set_probe_mask(use_mask ? aarvis::imaging::ConstImageU8(m)
+                                      : aarvis::imaging::ConstImageU8{}));
     const double vis = synth::visible_fraction(m, d.cx, d.cy, rc);
-    if (half_frame < 0 && vis >= 0.5) half_frame = i;
-    const Detection r = g_det.detect(f);
+    if (out.half_frame < 0 && vis >= 0.5) out.half_frame = i;
+    const Detection r = det.detect(f);
     const bool ok =
         r.found && std::fabs(r.centre_x - d.cx) < 2.5F && std::fabs(r.centre_y - d.cy) < 2.5F;
-    if (ok && first_found < 0) first_found = i;
-    const Detection r2 = no_mask.detect(f);
-    if (r2.found && first_found_no_mask < 0) first_found_no_mask = i;
-    std::printf("\n  frame %2d visible %.2f: %s%s %s/%s", i, vis, ok ? "found " : "",
-                to_string(r.method), to_string(r.tm_reason), to_string(r.fallback_reason));
+    if (ok && out.first_found < 0) out.first_found = i;
+    if (print_frames) {
+      std::printf("\n  frame %2d visible %.2f: %s%s %s/%s", i, vis, ok ? "found " : "",
+                  to_string(r.method), to_string(r.tm_reason), to_string(r.fallback_reason));
+    }
   }
-  std::printf("\n  half visible at frame %d, found at %d (without mask: %d)", half_frame,
-              first_found, first_found_no_mask);
-  CHECK(half_frame > 0);  // starts more than half hidden
-  CHECK(first_found >= 0);
-  CHECK(first_found - half_frame <= 10);
+  return out;
+}
+}  // namespace
+
+TEST(Detector, RecoversWithinTenFramesOfCentreHalfVisible) {
+  const float d = synth::bank_diameter(3, kBank, kDMin, kDMax);
+  const Recovery with_mask = run_recovery(g_det, d, true, true);
+  const Recovery without = run_recovery(g_det, d, false, false);
+  std::printf("\n  half visible at frame %d, found at %d (without the mask: %d)",
+              with_mask.half_frame, with_mask.first_found, without.first_found);
+  CHECK(with_mask.half_frame > 0);  // starts more than half hidden
+  CHECK(with_mask.first_found >= 0);
+  CHECK(with_mask.first_found - with_mask.half_frame <= 10);
+}
+
+TEST(Detector, FallbackAlsoRecoversAnOccludedCentre) {
+  // The 50 px bank cannot match this 100 px drogue: only the fallback's
+  // partial-contour test can find it while the probe cuts the centre.
+  const Recovery r = run_recovery(g_small_bank, 100.0F, true, false);
+  std::printf("\n  fallback: half visible at frame %d, found at %d", r.half_frame, r.first_found);
+  CHECK(r.half_frame > 0);
+  CHECK(r.first_found >= 0);
+  CHECK(r.first_found - r.half_frame <= 10);
+  (void)g_small_bank.set_probe_mask({});
 }
 
 TEST(Detector, DetectAllocatesNothing) {
