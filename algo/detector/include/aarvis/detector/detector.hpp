@@ -158,7 +158,8 @@ class Detector {
   int coarse_level(int k) const noexcept;
   int final_level(int k) const noexcept;
 
-  // Probe mask P, frame-sized, nonzero = probe pixel. Copied. An empty view
+  // Probe mask P, frame-sized, nonzero = probe pixel. Copied (max-downsampled
+  // to half resolution). Used on frames of the mask's size only. An empty view
   // clears it. Returns false if larger than the frame capacity.
   bool set_probe_mask(imaging::ConstImageU8 mask) noexcept;
 
