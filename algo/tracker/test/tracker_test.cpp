@@ -476,3 +476,34 @@ TEST(TrackerIllumination, PlainLosesOnARampAndAnExposureStepGainBiasKeepsIt) {
     CHECK(worst[1] < 0.2);
   }
 }
+
+TEST(TrackerMasks, HessianOfTheUsedPixelsConvergesFasterUnderOcclusion) {
+  // Half the drogue under P: the precomputed (all-pixel) Hessian overstates
+  // the curvature of the remaining half, so its Gauss-Newton steps are too
+  // short and skewed; the Hessian of the used pixels is exact for them.
+  make_probe(0, kW, 60);
+  int iters[2] = {0, 0};
+  double err[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    Scene s;
+    TrackerConfig c;
+    c.hessian_from_used_pixels = pass == 0;
+    init_on(s, c);
+    CHECK(g_tracker.set_probe_mask(g_probe.view()));
+    s.cx += 2.2;
+    s.cy -= 1.6;
+    s.radius *= 1.02;
+    render(s, g_frame);
+    paint_probe(g_frame);
+    const TrackResult r = g_tracker.step(g_frame.view());
+    CHECK_FALSE(r.lost);
+    iters[pass] = r.iterations[0] + r.iterations[1] + r.iterations[2];
+    err[pass] = centre_err(r, s);
+  }
+  std::printf(
+      "\n  half occluded: iterations %d (used-pixel Hessian) vs %d (precomputed); error "
+      "%.3f vs %.3f px",
+      iters[0], iters[1], err[0], err[1]);
+  CHECK(err[0] < 0.05);
+  CHECK(iters[0] < iters[1]);
+}
