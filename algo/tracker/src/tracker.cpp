@@ -547,6 +547,7 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   r.p[1] = static_cast<float>(np2);
   r.p[2] = static_cast<float>(np3);
   r.mae_coarse = r.mae[levels_ - 1];
+  r.probe_mask_applied = probe_active();
   r.in_image_share =
       lt_[0].count > 0 ? static_cast<float>(used0) / static_cast<float>(lt_[0].count) : 0.0f;
   r.roi = roi_of(1.0 + np1, c0x_ + np2, c0y_ + np3);

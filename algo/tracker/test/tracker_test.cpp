@@ -256,6 +256,7 @@ TEST(TrackerMasks, ProbeMaskKeepsTrackingThroughAnOcclusion) {
         break;
       }
       if (pass == 0) CHECK(r.in_image_share < 0.9f);
+      CHECK(r.probe_mask_applied == (pass == 0));
       const double e = centre_err(r, s);
       worst = e > worst ? e : worst;
     }

@@ -113,8 +113,9 @@ struct TrackResult {
   int iterations[kMaxLevels] = {};
   StopReason stop[kMaxLevels] = {};
   int levels_used = 0;
-  int base_log2 = 0;  // pyramid level of tracker level 0
-  float gain = 1;     // illumination at level 0 (GainBias)
+  int base_log2 = 0;                // pyramid level of tracker level 0
+  bool probe_mask_applied = false;  // P set, enabled and of the frame's size
+  float gain = 1;                   // illumination at level 0 (GainBias)
   float bias = 0;
 };
 
