@@ -1,6 +1,6 @@
 # firmware: the flight application (60 Hz executive, detect/track pipeline,
 # CAN ICD) and the ground-support programs (gse/).
-foreach(part io icd calibration config executive gse)
+foreach(part io icd calibration config executive pipeline gse)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -1,7 +1,9 @@
 #include "firmware.hpp"
 
 #include <dirent.h>
+#include <sched.h>
 #include <spawn.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -68,7 +70,8 @@ void usage() noexcept {
       "  --can-log   where the candump -l log of every sent frame goes\n"
       "              (default aarvis-fw.candump.log)\n"
       "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
-      "  --duration  stop after this many seconds of (board) time\n");
+      "  --duration  stop after this many seconds of (board) time\n"
+      "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");
 }
 
 }  // namespace
@@ -97,6 +100,8 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       out.lockstep = true;
     } else if (std::strcmp(a, "--quiet") == 0) {
       out.quiet = true;
+    } else if (std::strcmp(a, "--no-rt") == 0) {
+      out.realtime_priority = false;
     } else if (std::strcmp(a, "--board") == 0) {
       if (!value(out.board)) return 1;
     } else if (std::strcmp(a, "--scenario") == 0) {
@@ -330,11 +335,24 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   const config::Config& c = m.config;
   hal::Clock* clock = nullptr;
   if (options.lockstep) {
-    m.ls_clock.emplace(1'000'000'000, true);
+    m.ls_clock.emplace(1'000'000'000, options.lockstep_counts_compute);
     clock = &*m.ls_clock;
   } else {
     m.rt_clock.emplace();
     clock = &*m.rt_clock;
+  }
+  // Board RT settings (before the camera's loader thread starts, so it
+  // inherits them): SCHED_FIFO and locked memory, if the process may.
+  const char* rt = "normal scheduling";
+  if (!options.lockstep && options.realtime_priority) {
+    sched_param sp{};
+    sp.sched_priority = 50;
+    if (::sched_setscheduler(0, SCHED_FIFO, &sp) == 0) {
+      rt = ::mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? "SCHED_FIFO 50, memory locked"
+                                                     : "SCHED_FIFO 50 (mlockall refused)";
+    } else {
+      rt = "normal scheduling (SCHED_FIFO refused)";
+    }
   }
   m.sim_camera.emplace(*clock);
   sim::ScenarioCameraConfig cc;
@@ -343,6 +361,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   cc.readout_ns = c.camera.sim_readout_ns;
   cc.width = c.camera.width;
   cc.height = c.camera.height;
+  cc.wait_for_loader = options.lockstep;
   if (!m.sim_camera->open(cc, error)) return false;
   m.camera = &*m.sim_camera;
   m.sim_can.emplace(*clock);
@@ -395,9 +414,10 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   m.max_cycles = static_cast<std::int64_t>(std::ceil(run_s * rate));
 
   std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
-  std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock\n",
+  std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
               m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.template_count,
-              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time");
+              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time",
+              options.lockstep ? "virtual time" : rt);
   std::printf("  vision work: PLACEHOLDER dark-blob pipeline (until firmware/pipeline lands)\n");
   std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
               c.can.base_id);
@@ -450,7 +470,15 @@ void Firmware::run_loop() noexcept {
   (void)std::signal(SIGINT, on_signal);
   (void)std::signal(SIGTERM, on_signal);
   (void)m.camera->start();
+#ifdef AARVIS_HAVE_SIM_BOARD
+  // Phase the rate group to the camera: deadline k falls 0.5 ms after frame
+  // k becomes available, so each cycle gets the frame exposed one readout
+  // earlier (not one period earlier).
+  m.exec->start(m.sim_camera->exposure_ns(0) + m.config.camera.sim_readout_ns + 500'000 -
+                m.config.loop.period_ns);
+#else
   m.exec->start();
+#endif
   const double rate = 1e9 / static_cast<double>(m.config.loop.period_ns);
   const auto per_second = static_cast<std::int64_t>(std::lround(rate));
   std::uint32_t fresh_mark = 0;

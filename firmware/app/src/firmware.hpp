@@ -18,8 +18,10 @@ struct Options {
   const char* can_log = "aarvis-fw.candump.log";
   const char* can_in = nullptr;  // COMMAND frames (candump -l format), file or FIFO
   bool lockstep = false;
-  bool quiet = false;       // no live line
-  double duration_s = 0.0;  // 0: until the scenario ends
+  bool lockstep_counts_compute = true;  // false: pure virtual time (bit-reproducible tests)
+  bool quiet = false;             // no live line
+  bool realtime_priority = true;  // real-time clock: SCHED_FIFO + mlockall if permitted
+  double duration_s = 0.0;        // 0: until the scenario ends
 };
 
 // Parses argv. Returns 0 to go on, 1 for a usage error (message in error),

@@ -82,6 +82,7 @@ app::Options options_for(const std::string& dir, const std::string& log) {
   o.scenario = dir.c_str();
   o.can_log = log.c_str();
   o.lockstep = true;
+  o.lockstep_counts_compute = false;  // pure virtual time: independent of the machine's speed
   o.quiet = true;
   return o;
 }

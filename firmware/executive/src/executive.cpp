@@ -46,8 +46,10 @@ Executive::Executive(const ExecutiveConfig& config, hal::Clock& clock, hal::Came
   if (config_.status_period_cycles <= 0) config_.status_period_cycles = 1;
 }
 
-void Executive::start() noexcept {
-  start_ns_ = clock_.now_ns();
+void Executive::start() noexcept { start(clock_.now_ns()); }
+
+void Executive::start(std::int64_t anchor_ns) noexcept {
+  start_ns_ = anchor_ns;
   next_k_ = 1;
 }
 

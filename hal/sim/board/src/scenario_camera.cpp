@@ -15,7 +15,7 @@
 namespace aarvis::sim {
 
 namespace {
-constexpr int kRing = 4;
+constexpr int kRing = 32;  // ~0.5 s of read-ahead at 60 Hz absorbs file-system stalls
 constexpr std::uint32_t kMaxFrames = 10'000'000;
 
 std::string frame_path(const std::string& dir, std::uint32_t k) {
@@ -148,6 +148,10 @@ bool ScenarioCamera::open(const ScenarioCameraConfig& config, io::ErrorText& err
               config.width, config.height);
     return false;
   }
+  m.slots[0].index = 0;  // frame 0 is already in slot 0
+  m.slots[0].ok = true;
+  m.slots[0].width = w;
+  m.slots[0].height = h;
   m.loader = std::thread([&m] { m.loader_main(); });
   return true;
 }
@@ -201,10 +205,13 @@ hal::CameraStatus ScenarioCamera::acquire_latest(hal::Frame& out,
   m.want = k;
   m.cv.notify_all();
   Impl::Slot& s = m.slots[k % kRing];
-  // The loader is never more than a file read behind; bounded wait.
-  if (!m.cv.wait_for(lock, std::chrono::seconds(5), [&s, k] { return s.index == k; })) {
-    ++m.counters.errors;
-    return hal::CameraStatus::Error;
+  // Lock-step waits for the loader (determinism); real time waits at most
+  // the acquire timeout, like a camera whose frame is late.
+  const auto wait = m.config.wait_for_loader ? std::chrono::nanoseconds(5'000'000'000LL)
+                                             : std::chrono::nanoseconds(timeout_ns);
+  if (!m.cv.wait_for(lock, wait, [&s, k] { return s.index == k; })) {
+    ++m.counters.timeouts;
+    return hal::CameraStatus::Timeout;
   }
   m.last_given = k;
   if (k == n - 1) m.done = true;

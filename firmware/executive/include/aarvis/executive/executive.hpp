@@ -62,7 +62,7 @@ struct ExecutiveCounters {
   std::uint32_t coasting_cycles = 0;
   std::uint32_t commands = 0;
   DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
-  DurationHistogram wake_latency{1'000};   // wake minus deadline, 1 us bins
+  DurationHistogram wake_latency{2'000};   // wake minus deadline, 2 us bins (4 ms range)
   DurationHistogram send_latency{20'000};  // exposure to send, 20 us bins
   std::int64_t max_stage_ns[kStageCount] = {};
 };
@@ -91,8 +91,10 @@ class Executive {
   Executive(const ExecutiveConfig& config, hal::Clock& clock, hal::Camera& camera, CycleWork& work,
             Link& link, hal::Health* health) noexcept;
 
-  // Anchors the deadline grid: deadline k = now + k * period (k >= 1).
+  // Anchors the deadline grid: deadline k = anchor + k * period (k >= 1),
+  // anchor = now, or a given time (to phase the cycles to the camera).
   void start() noexcept;
+  void start(std::int64_t anchor_ns) noexcept;
   // Runs one cycle: sleeps until the next deadline, then does the work.
   const CycleRecord& step() noexcept;
 

@@ -20,11 +20,7 @@ class DurationHistogram {
     count_ += 1;
     if (count_ == 1 || v > max_) max_ = v;
   }
-  void clear() noexcept {
-    for (auto& c : counts_) c = 0;
-    count_ = 0;
-    max_ = 0;
-  }
+  void clear() noexcept { *this = DurationHistogram(bin_ns_); }
 
   std::uint64_t count() const noexcept { return count_; }
   std::int64_t max() const noexcept { return max_; }

@@ -9,7 +9,7 @@
 // the board clock, so lock-step time jumps) at most timeout_ns for the next.
 //
 // Buffers: a loader thread (the "DMA engine" of this board) reads frames
-// ahead with aarvis::io::read_pgm into a ring of buffers allocated at open();
+// ahead with aarvis::io::read_pgm into a ring of 32 buffers allocated at open();
 // the caller's thread does no file I/O and no allocation.
 #include <cstdint>
 #include <memory>
@@ -26,6 +26,10 @@ struct ScenarioCameraConfig {
   std::int64_t readout_ns = 4'000'000;
   int width = 640;  // expected frame size (WrongFormat otherwise)
   int height = 480;
+  // true (lock-step): acquire waits for the loader thread, so every run is
+  // identical; false (real time): a frame still being read when asked for is
+  // a Timeout after timeout_ns.
+  bool wait_for_loader = true;
 };
 
 // Faults a test can inject (issue 11 extends this).
