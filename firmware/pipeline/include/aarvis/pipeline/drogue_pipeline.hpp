@@ -1,0 +1,104 @@
+#pragma once
+// The vision pipeline of the paper's fig. 5, as one cycle's work for the
+// executive: detection while the drogue is lost (L = 1), template
+// initialisation on every new detection, HMPMR-ICIA tracking until one of the
+// switching criteria fires, and the 3D position of what was found.
+//
+//   Detecting --(detector found + tracker init ok)--> Tracking
+//   Tracking  --(tracker lost: thrA, thrB, thrC, diverged)--> Detecting
+//   any       --(reset())--> Detecting
+//
+// A detection is itself a measurement (its ROI gives a pose), so the frame
+// that finds the drogue is published as valid; tracking starts on the next
+// frame, as in the paper. After a loss the next frame runs detection.
+//
+// All buffers are members (several MB): create one static instance at init.
+// No heap, no exceptions; every stage bounded by its component's bound.
+#include <cstdint>
+
+#include "aarvis/detector/detector.hpp"
+#include "aarvis/executive/cycle_work.hpp"
+#include "aarvis/imaging/image.hpp"
+#include "aarvis/pose/pose.hpp"
+#include "aarvis/tracker/tracker.hpp"
+
+namespace aarvis::pipeline {
+
+struct PipelineConfig {
+  tracker::TrackerConfig tracker{};
+  detector::DetectorConfig detector{};
+  pose::PoseConfig pose{};
+  pose::Estimator estimator = pose::Estimator::Homography;
+  // Ellipse pose: at most this many dark-centre contour points are fitted.
+  int ellipse_max_points = 512;
+};
+
+enum class Mode : std::uint8_t { Detect, Track };
+
+// Pose source actually used this frame (the ellipse pose falls back to the
+// homography pose when its contour does not give an ellipse).
+enum class PoseSource : std::uint8_t { None, Homography, Ellipse };
+
+// Everything the pipeline knows about its last frame: for the replay tool,
+// the ground reports and tests.
+struct PipelineReport {
+  Mode mode = Mode::Detect;         // what ran on this frame
+  bool processed = false;           // a fresh frame was processed
+  bool found = false;               // detector found / tracker kept the drogue
+  tracker::RoiF roi{};              // drogue ROI (frame pixels, corner convention)
+  detector::Detection detection{};  // valid when mode == Detect
+  tracker::TrackResult track{};     // valid when mode == Track
+  tracker::InitStatus init = tracker::InitStatus::Ok;  // last template init
+  pose::PoseStatus pose_status = pose::PoseStatus::InvalidRoi;
+  PoseSource pose_source = PoseSource::None;
+  pose::PoseEstimate pose{};
+  std::uint32_t detections = 0;  // frames on which detection found the drogue
+  std::uint32_t losses = 0;      // Tracking -> Detecting transitions
+};
+
+class DroguePipeline final : public executive::CycleWork {
+ public:
+  DroguePipeline() noexcept;
+
+  // Init: configuration, camera and probe mask (frame-sized, nonzero = probe;
+  // may be empty). Returns false for a configuration a component refuses.
+  bool configure(const PipelineConfig& config, const pose::CameraModel& camera,
+                 imaging::ConstImageU8 probe_mask) noexcept;
+  // Init: one reference template (grey crop of the drogue's bounding square).
+  bool add_template(imaging::ConstImageU8 grey_template) noexcept;
+  int template_count() const noexcept { return detector_.template_count(); }
+
+  void detect_or_track(const executive::CycleInput& in) noexcept override;
+  void estimate_pose(executive::Measurement& out) noexcept override;
+  void reset() noexcept override;
+
+  Mode mode() const noexcept { return tracking_ ? Mode::Track : Mode::Detect; }
+  const PipelineReport& report() const noexcept { return report_; }
+
+ private:
+  // Returns a grey view of the frame: the frame itself, or its luma copied
+  // out of a YUYV buffer. Empty if the frame does not fit.
+  imaging::ConstImageU8 luma_view(const hal::Frame& frame) noexcept;
+  void run_detection(imaging::ConstImageU8 grey) noexcept;
+  void run_tracking(imaging::ConstImageU8 grey) noexcept;
+  bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
+
+  PipelineConfig config_{};
+  detector::Detector detector_;
+  tracker::Tracker tracker_;
+  pose::DroguePoseEstimator pose_{};
+  bool tracking_ = false;
+  bool have_previous_roi_ = false;
+  tracker::RoiF previous_roi_{};
+  imaging::ConstImageU8 grey_{};        // this cycle's frame, valid until the pose stage
+  imaging::ConstImageU8 probe_mask_{};  // caller-owned, lives as long as the pipeline
+  std::int64_t exposure_ns_ = 0;
+  std::uint32_t sequence_ = 0;
+  PipelineReport report_{};
+  imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> luma_;
+  static constexpr int kMaxContour = 1024;
+  detector::ContourPoint contour_[kMaxContour] = {};
+  Eigen::Vector2d contour_px_[kMaxContour];
+};
+
+}  // namespace aarvis::pipeline
