@@ -11,6 +11,10 @@ aarvis_flight_rules(aarvis_pose)
 if(AARVIS_BUILD_TESTS)
   file(GLOB pose_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
   aarvis_add_test(pose_tests SOURCES ${pose_tests} LIBS aarvis::pose)
+  # Monte-Carlo covariance checks and the inclination sweep's assertions:
+  # thousands of solves, so host-release only.
+  aarvis_add_test(pose_scenario_tests SOURCES test/pose_mc_scenario.cpp LIBS aarvis::pose
+                  LABELS scenario)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_pose.cpp)

@@ -25,7 +25,10 @@ bool intrinsics_valid(const CameraIntrinsics& k) noexcept {
   return k.fx > 0.0 && k.fy > 0.0 && k.width > 0 && k.height > 0;
 }
 
-CameraModel::CameraModel(const CameraIntrinsics& k) noexcept : k_(k), valid_(intrinsics_valid(k)) {}
+CameraModel::CameraModel(const CameraIntrinsics& k) noexcept
+    : k_(k),
+      valid_(intrinsics_valid(k)),
+      distorted_(k.k1 != 0.0 || k.k2 != 0.0 || k.p1 != 0.0 || k.p2 != 0.0 || k.k3 != 0.0) {}
 
 const CameraIntrinsics& CameraModel::intrinsics() const noexcept { return k_; }
 
@@ -75,8 +78,9 @@ Eigen::Vector2d CameraModel::project(const Eigen::Vector3d& p_cam) const noexcep
 
 Eigen::Vector2d CameraModel::undistort_to_normalized(const Eigen::Vector2d& px) const noexcept {
   if (!valid_) return Eigen::Vector2d::Zero();
-  const Eigen::Vector2d xd((px.x() - k_.cx) / k_.fx, (px.y() - k_.cy) / k_.fy);
+  Eigen::Vector2d xd((px.x() - k_.cx) / k_.fx, (px.y() - k_.cy) / k_.fy);
   if (!xd.allFinite()) return Eigen::Vector2d::Zero();
+  if (!distorted_) return xd;
   // Newton on distort(x) = xd from x = xd; a fixed number of steps, a step
   // is skipped where the Jacobian is singular (outside the monotonic region).
   Eigen::Vector2d x = xd;
@@ -101,11 +105,11 @@ Eigen::Vector2d CameraModel::undistort_pixel(const Eigen::Vector2d& px) const no
 
 Eigen::Matrix2d CameraModel::undistort_jacobian(const Eigen::Vector2d& px) const noexcept {
   // d xn / d px = (d distort / d xn)^-1 * diag(1/fx, 1/fy)
-  const Eigen::Vector2d x = undistort_to_normalized(px);
-  const Eigen::Matrix2d J = distortion_jacobian(x);
-  const double det = J.determinant();
   Eigen::Matrix2d Ji = Eigen::Matrix2d::Identity();
-  if (std::fabs(det) > 1e-12) {
+  const Eigen::Matrix2d J =
+      distorted_ ? distortion_jacobian(undistort_to_normalized(px)) : Eigen::Matrix2d::Identity();
+  const double det = J.determinant();
+  if (distorted_ && std::fabs(det) > 1e-12) {
     Ji << J(1, 1) / det, -J(0, 1) / det, -J(1, 0) / det, J(0, 0) / det;
   }
   if (!valid_) return Eigen::Matrix2d::Zero();

@@ -65,6 +65,7 @@ class CameraModel {
  private:
   CameraIntrinsics k_{};
   bool valid_ = false;
+  bool distorted_ = false;  // any distortion coefficient non-zero
 };
 
 }  // namespace aarvis::pose
