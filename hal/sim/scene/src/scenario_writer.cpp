@@ -1,0 +1,138 @@
+#include "aarvis/sim/scenario_writer.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "aarvis/io/pgm.hpp"
+#include "aarvis/sim/calib_yaml.hpp"
+
+namespace aarvis::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_pgm_or_throw(const fs::path& path, imaging::ConstImageU8 image) {
+  io::ErrorText err;
+  if (io::write_pgm(path.c_str(), image, err) != io::PgmStatus::Ok) {
+    throw std::runtime_error(err.empty() ? path.string() + ": cannot write" : err.c_str());
+  }
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(text.data(), static_cast<std::streamsize>(text.size()));
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+std::string approach_csv(const ApproachRun& run) {
+  std::ostringstream os;
+  os << "frame,t_s,tip_x_m,tip_y_m,tip_z_m,ref_x_m,ref_y_m,ref_z_m,roll_deg,pitch_deg,yaw_deg,"
+        "gust_u_mps,gust_v_mps,gust_w_mps,elevator_rad,aileron_rad,rudder_rad,throttle,"
+        "waypoint,contact\n";
+  char buf[512];
+  constexpr double kDeg = 180.0 / M_PI;
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    const ApproachSample& s = run.samples[i];
+    const int n = std::snprintf(
+        buf, sizeof buf,
+        "%zu,%.6f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,"
+        "%.5f,%d,%d\n",
+        i, s.t_s, s.tip_m.x(), s.tip_m.y(), s.tip_m.z(), s.reference_m.x(), s.reference_m.y(),
+        s.reference_m.z(), s.euler_rad(0) * kDeg, s.euler_rad(1) * kDeg, s.euler_rad(2) * kDeg,
+        s.gust_mps(0), s.gust_mps(1), s.gust_mps(2), s.input(0), s.input(1), s.input(2), s.input(3),
+        s.waypoint, s.contact ? 1 : 0);
+    os.write(buf, n > 0 ? n : 0);
+  }
+  return os.str();
+}
+
+}  // namespace
+
+WriteSummary write_scenario(Scenario& sc, const std::string& directory,
+                            const std::function<void(int, int)>& progress) {
+  const fs::path dir(directory);
+  std::error_code ec;
+  fs::create_directories(dir / "frames", ec);
+  if (ec) throw std::runtime_error(directory + ": cannot create the directory: " + ec.message());
+  fs::create_directories(dir / "templates", ec);
+  if (ec) throw std::runtime_error(directory + "/templates: cannot create: " + ec.message());
+
+  WriteSummary sum;
+  sum.directory = directory;
+  write_pgm_or_throw(dir / "probe_mask.pgm", sc.probe_mask());
+  write_calib_yaml((dir / "calib.yaml").string(), sc.intrinsics());
+
+  const std::vector<TemplateCrop> templates = sc.make_templates(10);
+  std::ostringstream index;
+  index << "file,width,height,range_m,exposure_gain,diameter_px\n";
+  for (std::size_t k = 0; k < templates.size(); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "t%02zu.pgm", k);
+    write_pgm_or_throw(dir / "templates" / name, templates[k].view());
+    char line[160];
+    std::snprintf(line, sizeof line, "%s,%d,%d,%.3f,%.3f,%.2f\n", name, templates[k].width,
+                  templates[k].height, templates[k].range_m, templates[k].exposure_gain,
+                  templates[k].diameter_px);
+    index << line;
+  }
+  write_text(dir / "templates" / "index.csv", index.str());
+  sum.templates = static_cast<int>(templates.size());
+
+  std::ofstream truth(dir / "truth.csv", std::ios::binary);
+  if (!truth) throw std::runtime_error((dir / "truth.csv").string() + ": cannot write");
+  truth << truth_csv_header() << '\n';
+  std::vector<std::uint8_t> frame(static_cast<std::size_t>(sc.width()) *
+                                  static_cast<std::size_t>(sc.height()));
+  const imaging::ImageU8 view(frame.data(), sc.width(), sc.height());
+  const int n = sc.frame_count();
+  std::chrono::duration<double> render_time{0.0};
+  for (int i = 0; i < n; ++i) {
+    TruthRow row;
+    const auto t0 = std::chrono::steady_clock::now();
+    sc.render(i, view, row);
+    render_time += std::chrono::steady_clock::now() - t0;
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.pgm", i);
+    write_pgm_or_throw(dir / "frames" / name, view);
+    write_truth_csv_row(truth, row);
+    truth << '\n';
+    if (progress) progress(i + 1, n);
+  }
+  truth.close();
+  if (!truth) throw std::runtime_error((dir / "truth.csv").string() + ": write failed");
+  sum.frames = n;
+  sum.render_seconds = render_time.count();
+  if (sc.approach() != nullptr) write_text(dir / "approach.csv", approach_csv(*sc.approach()));
+
+  std::ostringstream txt;
+  const pose::CameraIntrinsics& k = sc.intrinsics();
+  txt << "aarvis-sim scenario directory\n"
+      << "scenario: " << sc.name() << "\n"
+      << "description: " << sc.description() << "\n"
+      << "seed: " << sc.options().seed << "\n"
+      << "rate_hz: " << sc.rate_hz() << "\n"
+      << "frames: " << n << "\n"
+      << "duration_s: " << n / sc.rate_hz() << "\n"
+      << "image: " << k.width << "x" << k.height << " 8-bit grey (P5)\n"
+      << "background: " << to_string(sc.background()) << "\n"
+      << "camera_effects: " << (sc.options().camera_effects ? "on" : "off") << "\n"
+      << "camera: fx " << k.fx << " fy " << k.fy << " cx " << k.cx << " cy " << k.cy << " k1 "
+      << k.k1 << " (calib.yaml)\n"
+      << "drogue: outer diameter " << sc.renderer().setup().drogue.outer_diameter_m
+      << " m, dark centre diameter " << sc.renderer().setup().drogue.centre_diameter_m << " m\n"
+      << "probe tip: " << sc.renderer().setup().probe.tip_z_m << " m ahead of the camera\n";
+  if (sc.approach() != nullptr) {
+    txt << "contact_time_s: " << sc.approach()->contact_time_s << " (approach.csv: receiver)\n";
+  }
+  txt << "files: frames/NNNNNN.pgm truth.csv probe_mask.pgm calib.yaml templates/tNN.pgm "
+         "templates/index.csv scenario.txt\n"
+      << "columns: see docs/simulator.md\n";
+  write_text(dir / "scenario.txt", txt.str());
+  return sum;
+}
+
+}  // namespace aarvis::sim
