@@ -12,7 +12,8 @@ endforeach()
 add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/can_link.cpp)
 target_include_directories(aarvis_fw_app PUBLIC app/src)
 target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::icd aarvis::io
-                                            aarvis::algo aarvis::hal)
+                                            aarvis::calibration aarvis::pipeline aarvis::algo
+                                            aarvis::hal)
 target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"
                                                  AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET aarvis::sim_board)
@@ -27,7 +28,7 @@ aarvis_flight_rules(aarvis-fw)
 
 if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
   aarvis_add_test(firmware_e2e_tests SOURCES app/test/firmware_e2e_test.cpp
-                  LIBS aarvis_fw_app aarvis::sim_board)
+                  LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene)
   target_link_libraries(firmware_e2e_tests PRIVATE aarvis::test_support)
   target_compile_definitions(firmware_e2e_tests PRIVATE
     AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}" AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

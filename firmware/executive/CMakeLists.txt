@@ -1,10 +1,9 @@
 # executive: the 60 Hz rate group (absolute deadlines, slip counting, timing
 # histograms), the drogue position Kalman filter, the CycleWork interface the
-# vision pipeline implements, and a clearly named placeholder pipeline.
+# vision pipeline (firmware/pipeline) implements.
 add_library(aarvis_executive STATIC
   src/executive.cpp
   src/kalman.cpp
-  src/placeholder_pipeline.cpp)
 add_library(aarvis::executive ALIAS aarvis_executive)
 target_include_directories(aarvis_executive PUBLIC include)
 target_link_libraries(aarvis_executive PUBLIC aarvis::hal aarvis::imaging Eigen3::Eigen)

@@ -16,7 +16,9 @@
 #include <cstring>
 #include <optional>
 
-#include "aarvis/executive/placeholder_pipeline.hpp"
+#include "aarvis/calibration/calibration.hpp"
+#include "aarvis/io/template_bank.hpp"
+#include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "can_link.hpp"
@@ -44,9 +46,8 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int /*sig*/) { g_stop = 1; }
 
-constexpr int kMaxTemplates = 10;
-constexpr int kTemplateMax = 256;  // px, per side
-using TemplateImage = imaging::FixedImage<std::uint8_t, kTemplateMax, kTemplateMax>;
+// The vision pipeline holds ~13 MB of fixed buffers: one static instance.
+pipeline::DroguePipeline g_pipeline;
 using MaskImage =
     imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight>;
 
@@ -139,9 +140,9 @@ struct Firmware::Impl {
   char config_path[config::kPathCapacity] = {};
   char scenario_dir[config::kPathCapacity] = {};
   MaskImage mask;
-  TemplateImage templates[kMaxTemplates];
-  int template_count = 0;
-  std::optional<executive::PlaceholderPipeline> pipeline;  // TODO(pipeline): firmware/pipeline
+  io::TemplateBank templates;
+  pose::CameraIntrinsics intrinsics;  // from paths.calibration
+  pipeline::DroguePipeline* pipeline = nullptr;  // the static instance below
   std::optional<CanLink> link;
   std::optional<executive::Executive> exec;
   hal::Camera* camera = nullptr;
@@ -162,6 +163,7 @@ struct Firmware::Impl {
 
   bool resolve_scenario(io::ErrorText& error) noexcept;
   bool load_assets(io::ErrorText& error) noexcept;
+  bool configure_pipeline(io::ErrorText& error) noexcept;
   void account(const executive::CycleRecord& r) noexcept;
   void live_line(const executive::CycleRecord& r, std::uint32_t fresh_last_s) const noexcept;
 };
@@ -237,16 +239,18 @@ bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
 }
 
 bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
-  // TODO(calibration): parse with aarvis::calibration once it lands; until
-  // then the path must be readable and the placeholder pipeline uses a
-  // default pinhole camera (fx = fy = width, centred principal point).
-  std::FILE* f = std::fopen(config.paths.calibration, "rb");
-  if (f == nullptr) {
-    error.set("%s: calibration (paths.calibration in %s) cannot be read", config.paths.calibration,
-              config.file);
+  io::ErrorText why;
+  if (calibration::load_calibration(config.paths.calibration, intrinsics, why) !=
+      calibration::CalibrationStatus::Ok) {
+    error.set("calibration (paths.calibration in %s): %s", config.file, why.c_str());
     return false;
   }
-  (void)std::fclose(f);
+  if (intrinsics.width != config.camera.width || intrinsics.height != config.camera.height) {
+    error.set("%s: calibrated for %dx%d, the camera is %dx%d (camera.width/height in %s)",
+              config.paths.calibration, intrinsics.width, intrinsics.height, config.camera.width,
+              config.camera.height, config.file);
+    return false;
+  }
 
   if (io::read_pgm(config.paths.probe_mask, mask, error) != io::PgmStatus::Ok) return false;
   if (mask.width() != config.camera.width || mask.height() != config.camera.height) {
@@ -255,54 +259,55 @@ bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
     return false;
   }
 
-  DIR* d = ::opendir(config.paths.templates);
-  if (d == nullptr) {
-    error.set("%s: template directory cannot be read", config.paths.templates);
+  if (io::load_template_bank(config.paths.templates, templates, error) != io::BankStatus::Ok) {
     return false;
   }
-  char names[kMaxTemplates + 1][256] = {};
-  int count = 0;
-  for (int guard = 0; guard < 100000; ++guard) {
-    const dirent* e = ::readdir(d);
-    if (e == nullptr) break;
-    const std::size_t len = std::strlen(e->d_name);
-    if (len < 5 || std::strcmp(e->d_name + len - 4, ".pgm") != 0) continue;
-    if (count == kMaxTemplates + 1) {
-      ++count;
-      break;
-    }
-    (void)std::snprintf(names[count], sizeof names[count], "%s", e->d_name);
-    ++count;
-  }
-  (void)::closedir(d);
-  if (count == 0) {
-    error.set("%s: no templates (*.pgm)", config.paths.templates);
+  if (templates.count() > config.detector.max_templates) {
+    error.set("%s: %d templates, more than detector.max_templates = %d", config.paths.templates,
+              templates.count(), config.detector.max_templates);
     return false;
   }
-  if (count > config.detector.max_templates) {
-    error.set("%s: more than detector.max_templates = %d templates", config.paths.templates,
-              config.detector.max_templates);
+  return true;
+}
+
+// The paper's pipeline from the board configuration: every threshold comes
+// from the config file; what it does not name keeps the component default.
+bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
+  const config::Config& c = config;
+  pipeline::PipelineConfig pc;
+  pc.tracker.levels = c.tracker.pyramid_levels;
+  pc.tracker.thr_mae = static_cast<float>(c.tracker.thr_a);
+  pc.tracker.thr_jump_px = static_cast<float>(c.tracker.thr_b_xy_px);
+  pc.tracker.thr_jump_width_px = static_cast<float>(c.tracker.thr_b_width_px);
+  pc.tracker.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
+  pc.tracker.eps = static_cast<float>(c.tracker.epsilon);
+  pc.tracker.max_iterations = c.tracker.max_iterations;
+  pc.tracker.mae_patience = c.tracker.patience;
+  pc.tracker.illumination =
+      c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
+  pc.detector.cc_thr = static_cast<float>(c.detector.ncc_threshold);
+  pc.detector.dark_threshold = c.detector.dark_threshold;
+  pc.detector.drogue_to_centre_ratio =
+      static_cast<float>(c.pose.drogue_diameter_m / c.pose.centre_diameter_m);
+  pc.pose.drogue_diameter_m = c.pose.drogue_diameter_m;
+  pc.pose.centre_diameter_m = c.pose.centre_diameter_m;
+  pc.pose.pixel_sigma = c.pose.pixel_sigma;
+  pc.estimator = c.pose.estimator == config::PoseEstimator::Ellipse ? pose::Estimator::Ellipse
+                                                                    : pose::Estimator::Homography;
+  pipeline = &g_pipeline;
+  if (!pipeline->configure(pc, pose::CameraModel(intrinsics), mask.view())) {
+    error.set("%s: the tracker or detector refused the configuration (check [tracker], "
+              "[detector], [pose])",
+              config.file);
     return false;
   }
-  // Sorted by name (insertion sort, at most 10).
-  for (int i = 1; i < count; ++i) {
-    for (int j = i; j > 0 && std::strcmp(names[j - 1], names[j]) > 0; --j) {
-      char tmp[256];
-      std::memcpy(tmp, names[j], sizeof tmp);
-      std::memcpy(names[j], names[j - 1], sizeof tmp);
-      std::memcpy(names[j - 1], tmp, sizeof tmp);
-    }
-  }
-  for (int i = 0; i < count; ++i) {
-    char path[config::kPathCapacity + 260];
-    const int len = std::snprintf(path, sizeof path, "%s/%s", config.paths.templates, names[i]);
-    if (len < 0 || static_cast<std::size_t>(len) >= sizeof path) {
-      error.set("%s: template path too long", config.paths.templates);
+  for (int i = 0; i < templates.count(); ++i) {
+    if (!pipeline->add_template(templates.image(i))) {
+      error.set("%s/%s: template refused by the detector (too small, too large or flat)",
+                config.paths.templates, templates.name(i));
       return false;
     }
-    if (io::read_pgm(path, templates[i], error) != io::PgmStatus::Ok) return false;
   }
-  template_count = count;
   return true;
 }
 
@@ -375,12 +380,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
     if (!m.have_truth) std::printf("aarvis-fw: warning: no RMSE: %s\n", terr.c_str());
   }
 
-  executive::PlaceholderPipelineConfig pc;
-  pc.fx = pc.fy = static_cast<double>(c.camera.width);
-  pc.cx = static_cast<double>(c.camera.width) / 2.0;
-  pc.cy = static_cast<double>(c.camera.height) / 2.0;
-  pc.dark_threshold = c.detector.dark_threshold;
-  m.pipeline.emplace(pc, m.mask.view());
+  if (!m.configure_pipeline(error)) return false;
 
   CanLinkConfig lc;
   lc.base_id = c.can.base_id;
@@ -415,10 +415,12 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
 
   std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
   std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
-              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.template_count,
+              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.templates.count(),
               config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time",
               options.lockstep ? "virtual time" : rt);
-  std::printf("  vision work: PLACEHOLDER dark-blob pipeline (until firmware/pipeline lands)\n");
+  std::printf("  vision: detector (K = %d, ccThr %.2f) -> HMPMR-ICIA (%d levels, %s) -> %s pose\n",
+              m.pipeline->template_count(), c.detector.ncc_threshold, c.tracker.pyramid_levels,
+              c.tracker.gain_bias ? "gain-bias" : "plain", config::to_string(c.pose.estimator));
   std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
               c.can.base_id);
   (void)std::fflush(stdout);

@@ -10,9 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "aarvis/calibration/calibration.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/board/candump_can.hpp"
+#include "aarvis/sim/scenario.hpp"
+#include "aarvis/sim/scenario_writer.hpp"
 #include "alloc_guard.hpp"
 #include "can_link.hpp"
 #include "firmware.hpp"
@@ -34,37 +37,19 @@ void write_image(const std::string& path, const std::vector<std::uint8_t>& px, i
       err.c_str());
 }
 
-// A dark disc drifting right on a mid-grey background, with its truth.
+// A simulator scenario (a straight move towards the drogue at 400 mm/s, 60 Hz,
+// kFrames frames) written as aarvis-sim writes it.
 std::string make_scenario() {
   static bool done = false;
   std::string dir = std::string(AARVIS_TEST_TMP) + "/e2e_scenario";
   if (done) return dir;
   done = true;
-  ::mkdir(dir.c_str(), 0755);
-  ::mkdir((dir + "/frames").c_str(), 0755);
-  ::mkdir((dir + "/templates").c_str(), 0755);
-  std::vector<std::uint8_t> px(kW * kH);
-  std::ofstream truth(dir + "/truth.csv");
-  truth << "frame,t,x_probe,y_probe,z_probe\n";
-  for (int k = 0; k < kFrames; ++k) {
-    const double cx = 300.0 + k * 0.5;
-    const double cy = 240.0;
-    for (int y = 0; y < kH; ++y) {
-      for (int x = 0; x < kW; ++x) {
-        const double d = std::hypot(x - cx, y - cy);
-        px[y * kW + x] = d < 30.0 ? 10 : 128;
-      }
-    }
-    char name[64];
-    std::snprintf(name, sizeof name, "/frames/%06d.pgm", k);
-    write_image(dir + name, px, kW, kH);
-    truth << k << "," << k / 60.0 << ",0.0,0.0,6.0\n";
-  }
-  std::vector<std::uint8_t> mask(kW * kH, 0);
-  write_image(dir + "/probe_mask.pgm", mask, kW, kH);
-  std::vector<std::uint8_t> tpl(32 * 32, 60);
-  write_image(dir + "/templates/t00.pgm", tpl, 32, 32);
-  std::ofstream(dir + "/calib.yaml") << "%YAML:1.0\n";
+  sim::Options opt;
+  opt.rate_hz = 60.0;
+  opt.duration_s = kFrames / 60.0;
+  auto scenario = sim::Scenario::make("x-400", opt);
+  const sim::WriteSummary w = sim::write_scenario(*scenario, dir);
+  LONGS_EQUAL(kFrames, w.frames);
   return dir;
 }
 
@@ -193,7 +178,15 @@ TEST(FirmwareE2e, MissingCalibrationAndBadMaskAreNamed) {
   STRCMP_CONTAINS("calib.yaml", err.c_str());
   STRCMP_CONTAINS("calibration", err.c_str());
 
-  std::ofstream(dir + "/calib.yaml") << "%YAML:1.0\n";
+  pose::CameraIntrinsics k;
+  k.fx = k.fy = 1000.0;
+  k.cx = 320.0;
+  k.cy = 240.0;
+  k.width = kW;
+  k.height = kH;
+  CHECK_TEXT(calibration::write_opencv_calibration((dir + "/calib.yaml").c_str(), k, err) ==
+                 calibration::CalibrationStatus::Ok,
+             err.c_str());
   std::vector<std::uint8_t> small(64 * 48, 0);
   write_image(dir + "/probe_mask.pgm", small, 64, 48);
   auto fw2 = std::make_unique<app::Firmware>();
@@ -205,7 +198,7 @@ TEST(FirmwareE2e, MissingCalibrationAndBadMaskAreNamed) {
   ::mkdir((dir + "/templates").c_str(), 0755);
   auto fw3 = std::make_unique<app::Firmware>();
   CHECK_FALSE(fw3->init(options_for(dir, log), err));
-  STRCMP_CONTAINS("no templates", err.c_str());
+  STRCMP_CONTAINS("no .pgm template", err.c_str());
 }
 
 TEST(FirmwareE2e, OptionErrors) {

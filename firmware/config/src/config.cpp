@@ -102,9 +102,10 @@ class Reader {
   }
   // Accepts a float or an integer (60 means 60.0); refuses nan and inf.
   bool real(const toml::table& t, const char* tn, const char* key, double lo, double hi,
-            const char* unit, double& out) noexcept {
+            const char* unit, double& out, int* line = nullptr) noexcept {
     const toml::node* n = find(t, tn, key, "a number");
     if (n == nullptr) return false;
+    if (line != nullptr) *line = line_of(*n);
     double v = 0.0;
     if (n->is_floating_point()) {
       v = n->as_floating_point()->get();
@@ -282,8 +283,9 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
     }
   }
   if (const toml::table* t = r.table(root, "pose")) {
-    static const char* const k[] = {"estimator", "drogue_diameter_m"};
-    r.only(*t, "pose", k, 2);
+    static const char* const k[] = {"estimator", "drogue_diameter_m", "centre_diameter_m",
+                                    "pixel_sigma"};
+    r.only(*t, "pose", k, 4);
     char est[kNameCapacity];
     int line = 0;
     if (r.string(*t, "pose", "estimator", est, kNameCapacity, &line)) {
@@ -297,6 +299,13 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
       }
     }
     (void)r.real(*t, "pose", "drogue_diameter_m", 0.1, 3.0, "m", c.pose.drogue_diameter_m);
+    int cline = 0;
+    if (r.real(*t, "pose", "centre_diameter_m", 0.01, 3.0, "m", c.pose.centre_diameter_m, &cline) &&
+        c.pose.centre_diameter_m >= c.pose.drogue_diameter_m) {
+      r.fail("%s:%d: 'pose.centre_diameter_m' = %g must be less than drogue_diameter_m = %g", name,
+             cline, c.pose.centre_diameter_m, c.pose.drogue_diameter_m);
+    }
+    (void)r.real(*t, "pose", "pixel_sigma", 0.01, 10.0, "px", c.pose.pixel_sigma);
   }
   if (const toml::table* t = r.table(root, "filter")) {
     static const char* const k[] = {"accel_noise", "initial_velocity_sigma", "coast_time_ms"};
@@ -312,8 +321,8 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
   if (const toml::table* t = r.table(root, "tracker")) {
     static const char* const k[] = {"thr_a",          "thr_b_xy_px",    "thr_b_width_px",
                                     "thr_c_percent",  "pyramid_levels", "epsilon",
-                                    "max_iterations", "patience"};
-    r.only(*t, "tracker", k, 8);
+                                    "max_iterations", "patience",       "illumination"};
+    r.only(*t, "tracker", k, 9);
     TrackerSettings& s = c.tracker;
     (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
     (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
@@ -323,6 +332,18 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
     (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
     (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
     (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
+    char illum[kNameCapacity];
+    int iline = 0;
+    if (r.string(*t, "tracker", "illumination", illum, kNameCapacity, &iline)) {
+      if (std::strcmp(illum, "gain-bias") == 0) {
+        s.gain_bias = true;
+      } else if (std::strcmp(illum, "none") == 0) {
+        s.gain_bias = false;
+      } else {
+        r.fail("%s:%d: 'tracker.illumination' = \"%s\" is not one of gain-bias, none", name, iline,
+               illum);
+      }
+    }
   }
   if (const toml::table* t = r.table(root, "detector")) {
     static const char* const k[] = {"ncc_threshold", "dark_threshold", "max_templates"};

@@ -60,7 +60,10 @@ TEST(Config, TheHostSimBoardFileLoadsWithThePaperDefaults) {
   DOUBLES_EQUAL(15.0, c.tracker.thr_c_percent, 0.0);
   LONGS_EQUAL(3, c.tracker.pyramid_levels);
   DOUBLES_EQUAL(1e-5, c.tracker.epsilon, 0.0);
-  LONGS_EQUAL(100, c.tracker.max_iterations);
+  LONGS_EQUAL(30, c.tracker.max_iterations);  // 60 Hz worst case, not the paper's 100
+  CHECK_TRUE(c.tracker.gain_bias);
+  DOUBLES_EQUAL(0.20, c.pose.centre_diameter_m, 0.0);
+  DOUBLES_EQUAL(0.5, c.pose.pixel_sigma, 0.0);
   LONGS_EQUAL(10, c.tracker.patience);
   LONGS_EQUAL(4'000'000, c.camera.sim_readout_ns);
   STRCMP_EQUAL("/tmp/scn/calib.yaml", c.paths.calibration);
@@ -134,4 +137,19 @@ TEST(Config, ScenarioPathWithoutAScenarioIsAnError) {
   ErrorText e;
   CHECK_FALSE(aarvis::config::parse(board_text().c_str(), "board.toml", ".", nullptr, c, e));
   STRCMP_CONTAINS("'paths.calibration' uses {scenario}", e.c_str());
+}
+
+TEST(Config, CentreMustBeSmallerThanTheDrogue) {
+  expect_error(edit("centre_diameter_m = 0.20", "centre_diameter_m = 0.70"),
+               "'pose.centre_diameter_m' = 0.7 must be less than", "board.toml:");
+}
+
+TEST(Config, IlluminationModelIsOneOfTheKnownNames) {
+  expect_error(edit("illumination = \"gain-bias\"", "illumination = \"hdr\""),
+               "'tracker.illumination' = \"hdr\"", "gain-bias, none");
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(edit("illumination = \"gain-bias\"", "illumination = \"none\""), c, e),
+             e.c_str());
+  CHECK_FALSE(c.tracker.gain_bias);
 }

@@ -55,6 +55,8 @@ struct CanConfig {
 struct PoseConfig {
   PoseEstimator estimator = PoseEstimator::Homography;
   double drogue_diameter_m = 0.6;
+  double centre_diameter_m = 0.2;  // dark coupling centre (ellipse pose, detector ratio)
+  double pixel_sigma = 0.5;        // stated pixel noise of the covariance, px
 };
 
 struct FilterSettings {
@@ -72,6 +74,7 @@ struct TrackerSettings {
   double epsilon = 1e-5;
   int max_iterations = 100;
   int patience = 10;
+  bool gain_bias = true;  // illumination: "gain-bias" (robust) or "none" (paper)
 };
 
 struct DetectorSettings {
