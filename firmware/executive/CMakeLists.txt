@@ -3,7 +3,7 @@
 # vision pipeline (firmware/pipeline) implements.
 add_library(aarvis_executive STATIC
   src/executive.cpp
-  src/kalman.cpp
+  src/kalman.cpp)
 add_library(aarvis::executive ALIAS aarvis_executive)
 target_include_directories(aarvis_executive PUBLIC include)
 target_link_libraries(aarvis_executive PUBLIC aarvis::hal aarvis::imaging Eigen3::Eigen)
