@@ -12,17 +12,33 @@
 namespace {
 
 void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 30|60] [--duration S]\n"
-               "                  [--size WxH] [--background sky|tanker|hangar|flat] [--ideal]\n"
-               "       aarvis-sim --list\n"
-               "  --ideal   no camera effects (noise, blur, vignetting, exposure changes)\n");
+  (void)std::fprintf(
+      f,
+      "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 30|60] [--duration S]\n"
+      "                  [--size WxH] [--background sky|tanker|hangar|flat] [--ideal]\n"
+      "       aarvis-sim --list\n"
+      "  --ideal   no camera effects (noise, blur, vignetting, exposure changes)\n");
 }
 
 void list() {
   for (const aarvis::sim::ScenarioInfo& s : aarvis::sim::scenario_list()) {
     std::printf("%-10s %s\n", s.name.c_str(), s.description.c_str());
   }
+}
+
+// "WxH" with positive decimal integers.
+bool parse_size(const std::string& v, int& w, int& h) {
+  const std::size_t x = v.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 >= v.size()) return false;
+  const std::string ws = v.substr(0, x);
+  const std::string hs = v.substr(x + 1);
+  const auto digits = [](const std::string& s) {
+    return s.size() <= 5 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(ws) || !digits(hs)) return false;
+  w = std::stoi(ws);
+  h = std::stoi(hs);
+  return true;
 }
 
 double parse_number(const std::string& opt, const std::string& v) {
@@ -42,10 +58,10 @@ double parse_number(const std::string& opt, const std::string& v) {
 
 int main(int argc, char** argv) {
   using namespace aarvis::sim;
-  std::string name;
-  std::string out;
-  Options opt;
   try {
+    std::string name;
+    std::string out;
+    Options opt;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       const auto value = [&]() -> std::string {
@@ -78,14 +94,9 @@ int main(int argc, char** argv) {
         if (!(opt.duration_s > 0.0)) throw std::invalid_argument("--duration: must be > 0");
       } else if (a == "--size") {
         const std::string v = value();
-        int w = 0;
-        int h = 0;
-        char extra = 0;
-        if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &extra) != 2) {
+        if (!parse_size(v, opt.width, opt.height)) {
           throw std::invalid_argument("--size: expected WxH, got '" + v + "'");
         }
-        opt.width = w;
-        opt.height = h;
       } else if (a == "--background") {
         opt.background = parse_background(value());
       } else if (a == "--ideal") {
@@ -95,7 +106,12 @@ int main(int argc, char** argv) {
       } else if (name.empty()) {
         name = a;
       } else {
-        throw std::invalid_argument("more than one scenario given ('" + name + "', '" + a + "')");
+        std::string msg = "more than one scenario given ('";
+        msg += name;
+        msg += "', '";
+        msg += a;
+        msg += "')";
+        throw std::invalid_argument(msg);
       }
     }
     if (name.empty()) throw std::invalid_argument("no scenario given (--list shows them)");
@@ -111,8 +127,8 @@ int main(int argc, char** argv) {
     const WriteSummary s = write_scenario(*sc, out, [&](int done, int total) {
       const int pct = done * 100 / total;
       if (pct / 10 != last_pct / 10 || done == total) {
-        std::fprintf(stderr, "\raarvis-sim: rendering %d/%d (%d%%)", done, total, pct);
-        if (done == total) std::fprintf(stderr, "\n");
+        (void)std::fprintf(stderr, "\raarvis-sim: rendering %d/%d (%d%%)", done, total, pct);
+        if (done == total) (void)std::fprintf(stderr, "\n");
         last_pct = pct;
       }
     });
@@ -131,11 +147,11 @@ int main(int argc, char** argv) {
     std::printf("  scenario.txt                   description\n");
     return 0;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "aarvis-sim: %s\n", e.what());
+    (void)std::fprintf(stderr, "aarvis-sim: %s\n", e.what());
     usage(stderr);
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "aarvis-sim: error: %s\n", e.what());
+    (void)std::fprintf(stderr, "aarvis-sim: error: %s\n", e.what());
     return 1;
   }
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "aarvis/sim/scenario.hpp"
@@ -11,8 +12,13 @@
 int main(int argc, char** argv) {
   using namespace aarvis::sim;
   Options opt;
-  if (argc > 1 && std::sscanf(argv[1], "%dx%d", &opt.width, &opt.height) != 2) {
-    std::fprintf(stderr, "usage: bench_sim [WxH]\n");
+  char* end = nullptr;
+  if (argc > 1) {
+    opt.width = static_cast<int>(std::strtol(argv[1], &end, 10));
+    opt.height = *end == 'x' ? static_cast<int>(std::strtol(end + 1, &end, 10)) : 0;
+  }
+  if (argc > 1 && (*end != '\0' || opt.width <= 0 || opt.height <= 0)) {
+    (void)std::fprintf(stderr, "usage: bench_sim [WxH]\n");
     return 2;
   }
   std::printf("bench_sim: %dx%d, all frames of each scenario, one core\n", opt.width, opt.height);

@@ -55,7 +55,8 @@ class Canvas {
     const int gw = w_ / cell + 2;
     const int gh = h_ / cell + 2;
     std::vector<float> g(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh));
-    for (float& v : g) v = static_cast<float>(rng.uniform(-1.0, 1.0));
+    std::generate(g.begin(), g.end(),
+                  [&rng] { return static_cast<float>(rng.uniform(-1.0, 1.0)); });
     for (int y = 0; y < h_; ++y) {
       const int gy = y / cell;
       const float fy = static_cast<float>(y % cell) / static_cast<float>(cell);
@@ -159,8 +160,9 @@ void draw_hangar(Canvas& c, Rng& rng) {
     c.fill_rect(x, y, x + sx, y + sy, v);
     c.frame_rect(x, y, x + sx, y + sy, 2.0, v * 0.6F);
     // Shelves.
-    for (double yy = y + 25.0; yy < y + sy - 5.0; yy += 25.0)
-      c.fill_rect(x, yy, x + sx, yy + 3, v * 0.5F);
+    for (int s = 1; 25.0 * s < sy - 5.0; ++s) {
+      c.fill_rect(x, y + 25.0 * s, x + sx, y + 25.0 * s + 3, v * 0.5F);
+    }
   }
   // Pipes and a gantry.
   for (int k = 0; k < 6; ++k) {

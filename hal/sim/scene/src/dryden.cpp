@@ -60,8 +60,8 @@ DrydenAxis::DrydenAxis(Form form, double sigma, double length_m, double airspeed
   // Stationary covariance: P = Phi P Phi^T + Qd (fixed point, solved exactly
   // through the Kronecker form).
   Eigen::Matrix4d kron;
-  for (int i = 0; i < 2; ++i) {
-    for (int j = 0; j < 2; ++j) kron.block<2, 2>(2 * i, 2 * j) = phi_(i, j) * phi_;
+  for (Eigen::Index i = 0; i < 2; ++i) {
+    for (Eigen::Index j = 0; j < 2; ++j) kron.block<2, 2>(2 * i, 2 * j) = phi_(i, j) * phi_;
   }
   const Eigen::Vector4d q_vec(qd(0, 0), qd(1, 0), qd(0, 1), qd(1, 1));
   const Eigen::Vector4d p_vec = (Eigen::Matrix4d::Identity() - kron).fullPivLu().solve(q_vec);

@@ -1,6 +1,8 @@
 #include "aarvis/sim/random.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace aarvis::sim {
 namespace {
@@ -20,7 +22,7 @@ constexpr std::uint64_t rotl(std::uint64_t x, unsigned k) noexcept {
 
 Rng::Rng(std::uint64_t seed) noexcept : s_{} {
   std::uint64_t x = seed;
-  for (std::uint64_t& s : s_) s = splitmix64(x);
+  std::generate(std::begin(s_), std::end(s_), [&x] { return splitmix64(x); });
 }
 
 std::uint64_t Rng::next_u64() noexcept {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <stdexcept>
 
 namespace aarvis::sim {
@@ -41,16 +42,17 @@ std::vector<ScenarioInfo> scenario_list() {
   for (const char* axis : kAxes) {
     for (const Speed& s : kSpeeds) {
       char desc[160];
-      std::snprintf(desc, sizeof desc, "straight move along probe %c at %s mm/s (paper Test 2)",
-                    static_cast<char>(axis[0] - 'a' + 'A'), s.suffix);
+      (void)std::snprintf(desc, sizeof desc,
+                          "straight move along probe %c at %s mm/s (paper Test 2)",
+                          static_cast<char>(axis[0] - 'a' + 'A'), s.suffix);
       list.push_back({std::string(axis) + "-" + s.suffix, desc});
     }
   }
-  for (const int a : kWaves) {
-    list.push_back(
-        {"wave-" + std::to_string(a),
-         "vertical wave with drogue pitch +-" + std::to_string(a) + " deg at 4 m (paper Test 2)"});
-  }
+  std::transform(std::begin(kWaves), std::end(kWaves), std::back_inserter(list), [](int a) {
+    return ScenarioInfo{
+        "wave-" + std::to_string(a),
+        "vertical wave with drogue pitch +-" + std::to_string(a) + " deg at 4 m (paper Test 2)"};
+  });
   list.push_back(
       {"spiral",
        "spiral of the probe during a 6 m -> 2 m approach; the probe occludes the drogue"});
@@ -109,7 +111,7 @@ std::unique_ptr<Scenario> Scenario::make(const std::string& name, const Options&
       if (info.name == name) sc->description_ = info.description;
     }
   }
-  const double natural_s = sc->trajectory_.samples.size() / rate;
+  const double natural_s = static_cast<double>(sc->trajectory_.samples.size()) / rate;
   fit_duration(sc->trajectory_, options.duration_s);
 
   RenderSetup setup;

@@ -45,7 +45,7 @@ std::string approach_csv(const ApproachRun& run) {
         s.reference_m.z(), s.euler_rad(0) * kDeg, s.euler_rad(1) * kDeg, s.euler_rad(2) * kDeg,
         s.gust_mps(0), s.gust_mps(1), s.gust_mps(2), s.input(0), s.input(1), s.input(2), s.input(3),
         s.waypoint, s.contact ? 1 : 0);
-    os.write(buf, n > 0 ? n : 0);
+    if (n > 0) os.write(buf, n);
   }
   return os.str();
 }
@@ -71,12 +71,12 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
   index << "file,width,height,range_m,exposure_gain,diameter_px\n";
   for (std::size_t k = 0; k < templates.size(); ++k) {
     char name[32];
-    std::snprintf(name, sizeof name, "t%02zu.pgm", k);
+    (void)std::snprintf(name, sizeof name, "t%02zu.pgm", k);
     write_pgm_or_throw(dir / "templates" / name, templates[k].view());
     char line[160];
-    std::snprintf(line, sizeof line, "%s,%d,%d,%.3f,%.3f,%.2f\n", name, templates[k].width,
-                  templates[k].height, templates[k].range_m, templates[k].exposure_gain,
-                  templates[k].diameter_px);
+    (void)std::snprintf(line, sizeof line, "%s,%d,%d,%.3f,%.3f,%.2f\n", name, templates[k].width,
+                        templates[k].height, templates[k].range_m, templates[k].exposure_gain,
+                        templates[k].diameter_px);
     index << line;
   }
   write_text(dir / "templates" / "index.csv", index.str());
@@ -96,7 +96,7 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
     sc.render(i, view, row);
     render_time += std::chrono::steady_clock::now() - t0;
     char name[32];
-    std::snprintf(name, sizeof name, "%06d.pgm", i);
+    (void)std::snprintf(name, sizeof name, "%06d.pgm", i);
     write_pgm_or_throw(dir / "frames" / name, view);
     write_truth_csv_row(truth, row);
     truth << '\n';

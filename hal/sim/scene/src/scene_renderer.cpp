@@ -200,7 +200,7 @@ SceneRenderer::SceneRenderer(const RenderSetup& setup)
   }
   Rng rng(derive_seed(setup.seed, 11));
   noise_.resize(kNoiseTableSize);
-  for (float& v : noise_) v = static_cast<float>(rng.normal());
+  std::generate(noise_.begin(), noise_.end(), [&rng] { return static_cast<float>(rng.normal()); });
 }
 
 void SceneRenderer::render(const RelativePose& now, const RelativePose* previous, int frame_index,

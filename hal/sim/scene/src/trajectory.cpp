@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -28,11 +29,7 @@ class LegPath {
       ramps_.push_back(ramp);
     }
   }
-  double duration() const {
-    double t = 0.0;
-    for (const double d : durations_) t += d;
-    return t;
-  }
+  double duration() const { return std::accumulate(durations_.begin(), durations_.end(), 0.0); }
   double at(double t) const {
     for (std::size_t i = 0; i < durations_.size(); ++i) {
       if (t <= durations_[i]) {

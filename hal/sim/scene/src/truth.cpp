@@ -22,7 +22,7 @@ void write_truth_csv_row(std::ostream& os, const TruthRow& r) {
       r.normal_cam.y(), r.normal_cam.z(), r.u_px, r.v_px, r.diameter_px, r.bbox_x0, r.bbox_y0,
       r.bbox_x1, r.bbox_y1, r.frac_inside, r.frac_occluded, r.centre_visible ? 1 : 0,
       r.exposure_gain);
-  os.write(buf, n > 0 ? n : 0);
+  if (n > 0) os.write(buf, n);
 }
 
 }  // namespace aarvis::sim
