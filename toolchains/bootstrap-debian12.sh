@@ -12,6 +12,7 @@ host_pkgs=(
   g++-aarch64-linux-gnu qemu-user
   clang-tidy cppcheck clang-format
   qemu-system-arm kmod cpio
+  gnuplot-nox
 )
 arm64_pkgs=(libcpputest-dev:arm64 libyaml-dev:arm64)
 # node + npm run the third-party DBC check (tests/dbc). Debian's nodejs/npm

@@ -178,6 +178,9 @@ void Firmware::set_observer(Observer fn, void* context) noexcept {
 }
 const Summary& Firmware::summary() const noexcept { return impl_->summary; }
 const executive::Executive& Firmware::executive() const noexcept { return *impl_->exec; }
+const pipeline::PipelineReport& Firmware::pipeline_report() const noexcept {
+  return g_pipeline.report();
+}
 
 bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
   const char* s = options.scenario;

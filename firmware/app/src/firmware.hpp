@@ -8,6 +8,7 @@
 #include "aarvis/config/config.hpp"
 #include "aarvis/executive/executive.hpp"
 #include "aarvis/io/error_text.hpp"
+#include "aarvis/pipeline/drogue_pipeline.hpp"
 
 namespace aarvis::app {
 
@@ -62,6 +63,9 @@ class Firmware {
   // Called after every cycle (tests: compare the CAN log with the pipeline's output).
   using Observer = void (*)(const executive::CycleRecord& record, void* context);
   void set_observer(Observer fn, void* context) noexcept;
+  // The vision pipeline's report of the last cycle (aarvis-replay: MAE per
+  // level, criterion fired, ROI); valid after init().
+  const pipeline::PipelineReport& pipeline_report() const noexcept;
 
  private:
   struct Impl;

@@ -1,0 +1,134 @@
+// aarvis-replay: plays a recorded sequence through the flight firmware
+// (lock-step, the firmware's own configuration) and writes frames.csv,
+// overlays, plots and report.md. See docs/ground-test.md.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "replay.hpp"
+
+namespace {
+
+void usage() {
+  std::printf(
+      "usage: aarvis-replay DIR [options]\n"
+      "       aarvis-replay --raw FILE --width W --height H --rate HZ [options]\n"
+      "  DIR           a scenario directory (frames/000000.pgm ..., calib.yaml, probe_mask.pgm,\n"
+      "                templates/, truth.csv) or a directory of 8-bit PGM frames (sorted by name)\n"
+      "  --raw FILE    raw Y8/GREY stream as written by v4l2-ctl --stream-mmap --stream-to=FILE\n"
+      "  --calib FILE  --mask FILE  --templates DIR  --truth FILE\n"
+      "                assets (default: calib.yaml, probe_mask.pgm, templates/, truth.csv of DIR)\n"
+      "  --config FILE firmware configuration (default bsp/host-sim/config.toml); its\n"
+      "                \"{scenario}/...\" paths name the staged assets\n"
+      "  --out DIR     output folder (default replay-out)\n"
+      "  --overlay-every N   overlay every Nth frame (default 60; 0: state changes only)\n"
+      "  --max-overlays N    at most N overlay pictures (default 400)\n"
+      "  --no-pictures       frames.csv and the summary only\n"
+      "  --count-compute     lock-step clock counts compute time (default: pure virtual time)\n"
+      "  --quiet             no progress line\n");
+}
+
+bool to_int(const char* s, int& out) {
+  char* end = nullptr;
+  const long v = std::strtol(s, &end, 10);
+  if (end == s || *end != '\0' || v < 0 || v > 1000000) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  aarvis::replay::Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        (void)std::fprintf(stderr, "aarvis-replay: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    auto int_value = [&](int& dst) {
+      const char* v = value();
+      if (!to_int(v, dst)) {
+        (void)std::fprintf(stderr, "aarvis-replay: %s: '%s' is not a non-negative integer\n",
+                           a.c_str(), v);
+        std::exit(2);
+      }
+    };
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    }
+    if (a == "--raw") {
+      o.raw_file = value();
+    } else if (a == "--width") {
+      int_value(o.raw_width);
+    } else if (a == "--height") {
+      int_value(o.raw_height);
+    } else if (a == "--rate") {
+      const char* v = value();
+      char* end = nullptr;
+      o.raw_rate_hz = std::strtod(v, &end);
+      if (end == v || *end != '\0' || !(o.raw_rate_hz > 0)) {
+        (void)std::fprintf(stderr, "aarvis-replay: --rate: '%s' is not a positive rate\n", v);
+        return 2;
+      }
+    } else if (a == "--calib") {
+      o.calib = value();
+    } else if (a == "--mask") {
+      o.mask = value();
+    } else if (a == "--templates") {
+      o.templates = value();
+    } else if (a == "--truth") {
+      o.truth = value();
+    } else if (a == "--config") {
+      o.config = value();
+    } else if (a == "--out") {
+      o.out_dir = value();
+    } else if (a == "--overlay-every") {
+      int_value(o.overlay_every);
+    } else if (a == "--max-overlays") {
+      int_value(o.max_overlays);
+    } else if (a == "--no-pictures") {
+      o.pictures = false;
+    } else if (a == "--count-compute") {
+      o.count_compute = true;
+    } else if (a == "--quiet") {
+      o.progress = false;
+    } else if (!a.empty() && a[0] == '-') {
+      (void)std::fprintf(stderr, "aarvis-replay: unknown option '%s' (see --help)\n", a.c_str());
+      return 2;
+    } else if (o.input.empty()) {
+      o.input = a;
+    } else {
+      (void)std::fprintf(stderr, "aarvis-replay: one input only ('%s' and '%s')\n", o.input.c_str(),
+                         a.c_str());
+      return 2;
+    }
+  }
+  if (o.raw_file.empty() == o.input.empty()) {
+    (void)std::fprintf(stderr,
+                       "aarvis-replay: give a frame directory or --raw FILE (see --help)\n");
+    return 2;
+  }
+  try {
+    const aarvis::replay::Result r = aarvis::replay::run(o);
+    std::printf("\n== aarvis-replay summary ==\n%s",
+                aarvis::replay::format_summary(r.summary).c_str());
+    std::printf("wrote %s/frames.csv%s\n", o.out_dir.c_str(),
+                o.pictures ? (", " + o.out_dir + "/report.md and " +
+                              std::to_string(r.pictures.size()) + " pictures")
+                                 .c_str()
+                           : "");
+  } catch (const aarvis::replay::InputError& e) {
+    (void)std::fprintf(stderr, "aarvis-replay: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    (void)std::fprintf(stderr, "aarvis-replay: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,878 @@
+#include "replay.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "aarvis/config/config.hpp"
+#include "firmware.hpp"
+#include "png_writer.hpp"
+
+#ifndef AARVIS_SOURCE_DIR
+#define AARVIS_SOURCE_DIR "."
+#endif
+
+extern "C" char** environ;  // NOLINT(readability-redundant-declaration)
+
+namespace aarvis::replay {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string frame_name(std::uint32_t k) {
+  char b[32];
+  (void)std::snprintf(b, sizeof b, "%06u.pgm", k);
+  return b;
+}
+
+bool is_file(const std::string& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+// ---------------------------------------------------------------- PGM ----
+
+struct PgmHeader {
+  int width = 0;
+  int height = 0;
+  std::size_t data_offset = 0;
+};
+
+// Reads the P5 header: magic, width, height, maxval (comments allowed).
+PgmHeader read_pgm_header(const std::string& path, std::ifstream& in) {
+  std::string magic;
+  auto token = [&](const char* what) -> long {
+    std::string t;
+    while (true) {
+      int c = in.peek();
+      if (c == EOF) throw InputError(path + ": truncated PGM header (no " + what + ")");
+      if (c == '#') {
+        std::string comment;
+        std::getline(in, comment);
+        continue;
+      }
+      if (std::isspace(c) != 0) {
+        (void)in.get();
+        continue;
+      }
+      break;
+    }
+    in >> t;
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end != '\0' || v <= 0) {
+      throw InputError(path + ": bad PGM header: " + what + " '" + t + "'");
+    }
+    return v;
+  };
+  char m[2] = {0, 0};
+  in.read(m, 2);
+  if (!in || m[0] != 'P' || m[1] != '5') {
+    throw InputError(path + ": not an 8-bit binary PGM (P5) file");
+  }
+  PgmHeader h;
+  h.width = static_cast<int>(token("width"));
+  h.height = static_cast<int>(token("height"));
+  const long maxval = token("maxval");
+  if (maxval > 255) {
+    throw InputError(path + ": maxval " + std::to_string(maxval) + ": 16-bit PGM, need 8-bit");
+  }
+  (void)in.get();  // the single whitespace after maxval
+  h.data_offset = static_cast<std::size_t>(in.tellg());
+  return h;
+}
+
+std::vector<std::uint8_t> read_pgm_pixels(const std::string& path, int& w, int& h) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open");
+  const PgmHeader hd = read_pgm_header(path, in);
+  w = hd.width;
+  h = hd.height;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  in.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
+  if (in.gcount() != static_cast<std::streamsize>(px.size())) {
+    throw InputError(path + ": truncated PGM: " + std::to_string(in.gcount()) + " of " +
+                     std::to_string(px.size()) + " pixel bytes");
+  }
+  return px;
+}
+
+void write_pgm(const std::string& path, const std::uint8_t* px, int w, int h) {
+  std::ofstream out(path, std::ios::binary);
+  out << "P5\n" << w << " " << h << "\n255\n";
+  out.write(
+      reinterpret_cast<const char*>(px),
+      static_cast<std::streamsize>(static_cast<std::size_t>(w) * static_cast<std::size_t>(h)));
+  if (!out) throw InputError(path + ": cannot write");
+}
+
+// ---------------------------------------------------------------- truth ----
+
+struct TruthRow {
+  double t_s = 0, x = 0, y = 0, z = 0, u = 0, v = 0, frac_inside = 1.0;
+  int centre_visible = 1;
+};
+
+struct Truth {
+  std::map<std::uint32_t, TruthRow> rows;
+  bool at_time(double t, double out[3]) const {
+    if (rows.empty()) return false;
+    const TruthRow* prev = nullptr;
+    for (const auto& kv : rows) {
+      const TruthRow& r = kv.second;
+      if (r.t_s >= t) {
+        if (prev == nullptr) return false;
+        const double a = (t - prev->t_s) / (r.t_s - prev->t_s);
+        out[0] = prev->x + a * (r.x - prev->x);
+        out[1] = prev->y + a * (r.y - prev->y);
+        out[2] = prev->z + a * (r.z - prev->z);
+        return true;
+      }
+      prev = &r;
+    }
+    return false;
+  }
+};
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> f;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      f.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur.push_back(c);
+    }
+  }
+  f.push_back(cur);
+  return f;
+}
+
+Truth load_truth(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path + ":1: empty file (no header)");
+  const std::vector<std::string> header = split_csv(line);
+  auto col = [&](const char* name, bool required) -> int {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    if (required) throw InputError(path + ":1: no column '" + name + "' in the header");
+    return -1;
+  };
+  const int c_frame = col("frame", true);
+  const int c_t = col("t_s", true);
+  const int c_x = col("x_probe_m", true);
+  const int c_y = col("y_probe_m", true);
+  const int c_z = col("z_probe_m", true);
+  const int c_u = col("u_px", false);
+  const int c_v = col("v_px", false);
+  const int c_in = col("frac_inside", false);
+  const int c_cv = col("centre_visible", false);
+  Truth t;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> f = split_csv(line);
+    const std::string where = path + ":" + std::to_string(lineno) + ": ";
+    if (f.size() != header.size()) {
+      throw InputError(where + std::to_string(f.size()) + " fields, the header has " +
+                       std::to_string(header.size()));
+    }
+    auto num = [&](int c) -> double {
+      if (c < 0) return std::nan("");
+      const std::string& s = f[static_cast<std::size_t>(c)];
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0' || !std::isfinite(v)) {
+        std::string m = where;
+        m += "column '";
+        m += header[static_cast<std::size_t>(c)];
+        m += "': '";
+        m += s;
+        m += "' is not a number";
+        throw InputError(m);
+      }
+      return v;
+    };
+    TruthRow r;
+    const double fr = num(c_frame);
+    if (fr < 0 || fr != std::floor(fr)) {
+      throw InputError(where + "frame '" + f[static_cast<std::size_t>(c_frame)] +
+                       "' is not a frame index");
+    }
+    r.t_s = num(c_t);
+    r.x = num(c_x);
+    r.y = num(c_y);
+    r.z = num(c_z);
+    if (c_u >= 0) r.u = num(c_u);
+    if (c_v >= 0) r.v = num(c_v);
+    if (c_in >= 0) r.frac_inside = num(c_in);
+    if (c_cv >= 0) r.centre_visible = num(c_cv) != 0.0 ? 1 : 0;
+    t.rows[static_cast<std::uint32_t>(fr)] = r;
+  }
+  return t;
+}
+
+// ---------------------------------------------------------------- names ----
+
+const char* criterion_name(tracker::Criterion c) {
+  switch (c) {
+    case tracker::Criterion::None:
+      return "none";
+    case tracker::Criterion::MaeCoarse:
+      return "thrA_mae";
+    case tracker::Criterion::RoiJump:
+      return "thrB_jump";
+    case tracker::Criterion::RoiScaleJump:
+      return "thrB_scale";
+    case tracker::Criterion::InImageShare:
+      return "thrC_in_image";
+    case tracker::Criterion::Diverged:
+      return "diverged";
+    case tracker::Criterion::NotInitialised:
+      return "not_initialised";
+    case tracker::Criterion::InitFailed:
+      return "init_failed";
+    case tracker::Criterion::BadFrame:
+      return "bad_frame";
+  }
+  return "?";
+}
+
+const char* state_name(executive::OutputState s) {
+  switch (s) {
+    case executive::OutputState::Standby:
+      return "standby";
+    case executive::OutputState::Detecting:
+      return "detect";
+    case executive::OutputState::Tracking:
+      return "track";
+    case executive::OutputState::Coasting:
+      return "coast";
+    case executive::OutputState::Lost:
+      return "lost";
+  }
+  return "?";
+}
+
+struct ObserverContext {
+  app::Firmware* fw = nullptr;
+  std::vector<FrameRow>* rows = nullptr;
+  double rate_hz = 60.0;
+  const std::function<void(std::uint32_t)>* progress = nullptr;
+};
+
+void observe(const executive::CycleRecord& r, void* c) {
+  auto& ctx = *static_cast<ObserverContext*>(c);
+  if (r.frame != executive::FrameCondition::Fresh) return;
+  const pipeline::PipelineReport& pr = ctx.fw->pipeline_report();
+  if (!pr.processed) return;
+  FrameRow row;
+  row.frame = r.frame_sequence;
+  row.t_s = static_cast<double>(r.frame_sequence) / ctx.rate_hz;
+  row.cycle = r.report.cycle;
+  row.state = state_name(r.report.state);
+  row.ran = pr.mode == pipeline::Mode::Track ? "track" : "detect";
+  row.lost_flag = pr.found ? 0 : 1;
+  row.roi_valid = pr.found;
+  if (pr.found) {
+    row.roi[0] = static_cast<double>(pr.roi.x);
+    row.roi[1] = static_cast<double>(pr.roi.y);
+    row.roi[2] = static_cast<double>(pr.roi.width);
+    row.roi[3] = static_cast<double>(pr.roi.height);
+  }
+  if (pr.mode == pipeline::Mode::Track) {
+    row.levels = pr.track.levels_used;
+    for (int l = 0; l < pr.track.levels_used && l < 4; ++l) {
+      row.mae[l] = static_cast<double>(pr.track.mae[l]);
+    }
+    row.criterion = criterion_name(pr.track.criterion);
+  } else if (pr.detection.found) {
+    row.criterion = pr.init == tracker::InitStatus::Ok ? "detected" : "detected_init_refused";
+  } else {
+    row.criterion = "not_detected";
+  }
+  const executive::TrackCriteria& k = r.measurement.criteria;
+  row.mae_coarse = k.mae;
+  row.inside_percent = k.inside_percent;
+  row.jump_xy_px = k.jump_xy_px;
+  row.jump_w_px = k.jump_width_px;
+  row.raw_valid = r.measurement.valid;
+  if (r.measurement.valid) {
+    for (int a = 0; a < 3; ++a) {
+      row.cam_m[a] = pr.pose.t_cam[a];
+      row.raw_m[a] = r.measurement.position_m[a];
+      row.raw_sigma_m[a] = r.measurement.sigma_m[a];
+    }
+  }
+  row.filtered_valid = r.report.filtered_valid;
+  if (r.report.filtered_valid) {
+    for (int a = 0; a < 3; ++a) {
+      row.filt_m[a] = r.report.filtered_m[a];
+      row.filt_sigma_m[a] = r.report.filtered_sigma_m[a];
+    }
+  }
+  row.latency_s = static_cast<double>(r.report.latency_ns) * 1e-9;
+  ctx.rows->push_back(row);
+  if (*ctx.progress) (*ctx.progress)(r.frame_sequence);
+}
+
+// ---------------------------------------------------------------- staging ----
+
+std::vector<std::string> pgm_files(const std::string& dir) {
+  std::vector<std::string> v;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_regular_file() || e.is_symlink()) {
+      const std::string n = e.path().filename().string();
+      if (n.size() > 4 && n.compare(n.size() - 4, 4, ".pgm") == 0) v.push_back(e.path().string());
+    }
+  }
+  if (ec) throw InputError(dir + ": cannot read the directory: " + ec.message());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+void link_or_throw(const std::string& target, const std::string& link, const char* what) {
+  std::error_code ec;
+  if (!fs::exists(target, ec)) throw InputError(target + ": " + what + " not found");
+  fs::remove_all(link, ec);
+  fs::create_symlink(fs::absolute(target), link, ec);
+  if (ec) throw InputError(link + ": cannot link to " + target + ": " + ec.message());
+}
+
+std::string pick(const std::string& given, const std::string& dir, const char* name) {
+  if (!given.empty()) return given;
+  return dir.empty() ? std::string() : dir + "/" + name;
+}
+
+void run_gnuplot(const std::string& script, std::vector<std::string>& notes) {
+  std::string exe = "gnuplot";
+  std::string arg = script;
+  char* args[] = {exe.data(), arg.data(), nullptr};
+  pid_t pid = 0;
+  if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, args, environ) != 0) {
+    notes.push_back(
+        "gnuplot not found: plots skipped (toolchains/bootstrap-debian12.sh "
+        "installs gnuplot-nox)");
+    return;
+  }
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    notes.push_back("gnuplot " + script + " failed");
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  (void)std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// The drogue is "in view" when the truth says its centre is visible and the
+// share of it inside the image is at least the tracker's thrC.
+bool in_view(const FrameRow& r, double thr_c) {
+  return r.truth_valid && r.centre_visible != 0 && r.frac_inside >= thr_c;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- public ----
+
+void check_pgm(const std::string& path, int width, int height) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open");
+  const PgmHeader h = read_pgm_header(path, in);
+  if (h.width != width || h.height != height) {
+    throw InputError(path + ": frame is " + std::to_string(h.width) + "x" +
+                     std::to_string(h.height) + ", the configuration says " +
+                     std::to_string(width) + "x" + std::to_string(height));
+  }
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const std::size_t need =
+      h.data_offset + static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (ec || size < need) {
+    throw InputError(path + ": truncated PGM: " + std::to_string(ec ? 0 : size) + " bytes, a " +
+                     std::to_string(width) + "x" + std::to_string(height) + " frame needs " +
+                     std::to_string(need));
+  }
+}
+
+std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
+                          const std::string& dir) {
+  if (width <= 0 || height <= 0) throw InputError(raw_file + ": --width and --height are required");
+  std::error_code ec;
+  const auto size = fs::file_size(raw_file, ec);
+  if (ec) throw InputError(raw_file + ": cannot open: " + ec.message());
+  const std::size_t frame = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (size == 0 || size % frame != 0) {
+    char b[320];
+    (void)std::snprintf(b, sizeof b,
+                        ": %zu bytes is not a multiple of one %dx%d Y8 frame (%zu bytes; %.3f "
+                        "frames): wrong --width/--height, not GREY/Y8, or a cut recording",
+                        static_cast<std::size_t>(size), width, height, frame,
+                        static_cast<double>(size) / static_cast<double>(frame));
+    throw InputError(raw_file + b);
+  }
+  fs::create_directories(dir + "/frames");
+  std::ifstream in(raw_file, std::ios::binary);
+  std::vector<std::uint8_t> buf(frame);
+  const auto n = static_cast<std::uint32_t>(size / frame);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(frame));
+    if (!in) throw InputError(raw_file + ": read error at frame " + std::to_string(k));
+    write_pgm(dir + "/frames/" + frame_name(k), buf.data(), width, height);
+  }
+  return n;
+}
+
+std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::string& config,
+                                   const std::string& can_log, bool count_compute,
+                                   const std::function<void(std::uint32_t)>& progress) {
+  app::Options o;
+  o.scenario = scenario_dir.c_str();
+  o.config = config.empty() ? nullptr : config.c_str();
+  o.can_log = can_log.c_str();
+  o.lockstep = true;
+  o.lockstep_counts_compute = count_compute;
+  o.quiet = true;
+  app::Firmware fw;
+  io::ErrorText err;
+  if (!fw.init(o, err)) throw InputError(err.c_str());
+  // Frame rate for the row times: the firmware's own configuration.
+  config::Config cfg;
+  const std::string cpath =
+      config.empty() ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml" : config;
+  if (!config::load(cpath.c_str(), scenario_dir.c_str(), cfg, err)) throw InputError(err.c_str());
+  std::vector<FrameRow> rows;
+  ObserverContext ctx;
+  ctx.fw = &fw;
+  ctx.rows = &rows;
+  ctx.rate_hz = cfg.camera.frame_rate_hz;
+  ctx.progress = &progress;
+  fw.set_observer(observe, &ctx);
+  fw.run_loop();
+  fw.set_observer(nullptr, nullptr);
+  return rows;
+}
+
+void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
+  std::ofstream o(path);
+  if (!o) throw InputError(path + ": cannot write");
+  o << "frame,t_s,cycle,state,ran,L,roi_x,roi_y,roi_w,roi_h,levels,mae_l0,mae_l1,mae_l2,mae_l3,"
+       "mae_coarse,inside_pct,jump_xy_px,jump_w_px,criterion,raw_valid,cam_x_m,cam_y_m,cam_z_m,"
+       "probe_x_m,probe_y_m,probe_z_m,probe_sx_m,probe_sy_m,probe_sz_m,filt_valid,filt_x_m,"
+       "filt_y_m,filt_z_m,filt_sx_m,filt_sy_m,filt_sz_m,latency_s,true_x_m,true_y_m,true_z_m,"
+       "frac_inside,centre_visible\n";
+  char b[64];
+  auto num = [&](bool ok, double v) {
+    if (!ok) return std::string();
+    (void)std::snprintf(b, sizeof b, "%.9g", v);
+    return std::string(b);
+  };
+  for (const FrameRow& r : rows) {
+    const bool tr = r.ran == "track";
+    o << r.frame << ',' << num(true, r.t_s) << ',' << r.cycle << ',' << r.state << ',' << r.ran
+      << ',' << r.lost_flag;
+    for (double v : r.roi) o << ',' << num(r.roi_valid, v);
+    o << ',' << r.levels;
+    for (int l = 0; l < 4; ++l) o << ',' << num(tr && l < r.levels, r.mae[l]);
+    o << ',' << num(tr, r.mae_coarse) << ',' << num(tr, r.inside_percent) << ','
+      << num(tr, r.jump_xy_px) << ',' << num(tr, r.jump_w_px) << ',' << r.criterion << ','
+      << (r.raw_valid ? 1 : 0);
+    for (double v : r.cam_m) o << ',' << num(r.raw_valid, v);
+    for (double v : r.raw_m) o << ',' << num(r.raw_valid, v);
+    for (double v : r.raw_sigma_m) o << ',' << num(r.raw_valid, v);
+    o << ',' << (r.filtered_valid ? 1 : 0);
+    for (double v : r.filt_m) o << ',' << num(r.filtered_valid, v);
+    for (double v : r.filt_sigma_m) o << ',' << num(r.filtered_valid, v);
+    o << ',' << num(true, r.latency_s);
+    for (double v : r.truth_m) o << ',' << num(r.truth_valid, v);
+    o << ',' << num(r.truth_valid, r.frac_inside) << ',';
+    if (r.truth_valid) o << r.centre_visible;
+    o << '\n';
+  }
+  if (!o) throw InputError(path + ": write failed");
+}
+
+std::string format_summary(const Summary& s) {
+  std::ostringstream o;
+  char b[256];
+  o << "frames " << s.frames << ", processed " << s.processed << ", valid " << s.valid << ", lost "
+    << s.lost;
+  if (s.have_truth) o << " (" << s.lost_in_view << " lost while the drogue was in view)";
+  o << "\ndetections " << s.detections << ", track losses " << s.track_losses << "\n";
+  if (s.have_truth && s.rmse_samples > 0) {
+    (void)std::snprintf(b, sizeof b,
+                        "RMSE raw vs truth (%u valid frames): x %.2f  y %.2f  z %.2f cm\n",
+                        s.rmse_samples, 100 * s.rmse_m[0], 100 * s.rmse_m[1], 100 * s.rmse_m[2]);
+    o << b;
+    (void)std::snprintf(
+        b, sizeof b, "RMSE filtered vs truth at send time (%u frames): x %.2f  y %.2f  z %.2f cm\n",
+        s.rmse_filtered_samples, 100 * s.rmse_filtered_m[0], 100 * s.rmse_filtered_m[1],
+        100 * s.rmse_filtered_m[2]);
+    o << b;
+    (void)std::snprintf(b, sizeof b, "worst error while valid: %.2f cm at frame %u\n",
+                        100 * s.worst_error_m, s.worst_frame);
+    o << b;
+  } else {
+    o << "RMSE: no truth.csv, or no valid output\n";
+  }
+  o << "loss spells " << s.spells.size();
+  for (const LossSpell& l : s.spells) {
+    (void)std::snprintf(b, sizeof b, "\n  from frame %u: %u frames (%u in view), %s %.3f s",
+                        l.first_frame, l.frames, l.frames_in_view,
+                        l.recovered ? "recovered after" : "not recovered,", l.recovery_s);
+    o << b;
+  }
+  o << "\n";
+  return o.str();
+}
+
+Result run(const Options& opt) {
+  Result res;
+  Summary& s = res.summary;
+  const std::string out = opt.out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+
+  const std::string config_path = opt.config.empty()
+                                      ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
+                                      : opt.config;
+  // The configuration decides the frame size and rate (the firmware checks the
+  // same file again at init).
+  config::Config cfg;
+  io::ErrorText err;
+  const std::string staged = out + "/scenario";
+  if (!config::load(config_path.c_str(), staged.c_str(), cfg, err)) throw InputError(err.c_str());
+  const int w = cfg.camera.width;
+  const int h = cfg.camera.height;
+  s.rate_hz = cfg.camera.frame_rate_hz;
+  s.config = config_path;
+
+  // Stage the input as a scenario directory the host-sim camera plays.
+  std::string scenario = opt.input;
+  std::string asset_dir = opt.input;
+  const bool overrides =
+      !opt.calib.empty() || !opt.mask.empty() || !opt.templates.empty() || !opt.truth.empty();
+  if (!opt.raw_file.empty()) {
+    if (opt.raw_rate_hz <= 0) throw InputError(opt.raw_file + ": --rate is required");
+    if (std::fabs(opt.raw_rate_hz - s.rate_hz) > 1e-6) {
+      throw InputError(opt.raw_file + ": recorded at " + fmt("%g", opt.raw_rate_hz) + " Hz, but " +
+                       config_path + " says camera.frame_rate_hz = " + fmt("%g", s.rate_hz) +
+                       " (replay with a configuration of the recording's rate)");
+    }
+    if (opt.raw_width != w || opt.raw_height != h) {
+      throw InputError(opt.raw_file + ": " + std::to_string(opt.raw_width) + "x" +
+                       std::to_string(opt.raw_height) + ", but " + config_path + " says camera " +
+                       std::to_string(w) + "x" + std::to_string(h));
+    }
+    fs::remove_all(staged, ec);
+    s.frames = convert_raw(opt.raw_file, w, h, staged);
+    scenario = staged;
+  } else {
+    if (opt.input.empty()) throw InputError("no input: give a frame directory or --raw FILE");
+    if (!fs::is_directory(opt.input, ec)) throw InputError(opt.input + ": not a directory");
+    const bool scenario_form = is_file(opt.input + "/frames/000000.pgm");
+    const std::vector<std::string> files =
+        pgm_files(scenario_form ? opt.input + "/frames" : opt.input);
+    if (files.empty()) throw InputError(opt.input + ": no .pgm frames");
+    for (const std::string& f : files) check_pgm(f, w, h);
+    s.frames = static_cast<std::uint32_t>(files.size());
+    if (!scenario_form || overrides) {
+      fs::remove_all(staged, ec);
+      fs::create_directories(staged + "/frames");
+      for (std::size_t k = 0; k < files.size(); ++k) {
+        link_or_throw(files[k], staged + "/frames/" + frame_name(static_cast<std::uint32_t>(k)),
+                      "frame");
+      }
+      scenario = staged;
+    }
+  }
+  if (scenario == staged) {
+    link_or_throw(pick(opt.calib, asset_dir, "calib.yaml"), staged + "/calib.yaml", "calibration");
+    link_or_throw(pick(opt.mask, asset_dir, "probe_mask.pgm"), staged + "/probe_mask.pgm",
+                  "probe mask");
+    link_or_throw(pick(opt.templates, asset_dir, "templates"), staged + "/templates",
+                  "template directory");
+  }
+  s.scenario_dir = scenario;
+  std::string truth_path = pick(opt.truth, asset_dir, "truth.csv");
+  Truth truth;
+  if (!truth_path.empty() && (is_file(truth_path) || !opt.truth.empty())) {
+    truth = load_truth(truth_path);
+    s.have_truth = !truth.rows.empty();
+  }
+
+  // The flight firmware, lock-step.
+  auto last = std::chrono::steady_clock::now();
+  const std::uint32_t total = s.frames;
+  std::function<void(std::uint32_t)> progress;
+  if (opt.progress) {
+    progress = [&](std::uint32_t k) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::milliseconds(500) && k + 1 != total) return;
+      last = now;
+      (void)std::fprintf(stderr, "\raarvis-replay: frame %u/%u (%.0f %%)", k + 1, total,
+                         100.0 * (k + 1) / std::max<std::uint32_t>(total, 1));
+      (void)std::fflush(stderr);
+    };
+  }
+  res.rows =
+      run_firmware(scenario, opt.config, out + "/replay.candump.log", opt.count_compute, progress);
+  if (opt.progress) (void)std::fprintf(stderr, "\n");
+
+  // Truth per row, summary.
+  const double thr_c = cfg.tracker.thr_c_percent / 100.0;
+  double sq[3] = {}, sqf[3] = {};
+  bool prev_valid = true;
+  for (std::size_t i = 0; i < res.rows.size(); ++i) {
+    FrameRow& r = res.rows[i];
+    auto it = truth.rows.find(r.frame);
+    if (it != truth.rows.end()) {
+      r.truth_valid = true;
+      r.truth_m[0] = it->second.x;
+      r.truth_m[1] = it->second.y;
+      r.truth_m[2] = it->second.z;
+      r.truth_uv[0] = it->second.u;
+      r.truth_uv[1] = it->second.v;
+      r.frac_inside = it->second.frac_inside;
+      r.centre_visible = it->second.centre_visible;
+    }
+    ++s.processed;
+    if (r.ran == "detect" && r.roi_valid) ++s.detections;
+    if (r.ran == "track" && !r.roi_valid) ++s.track_losses;
+    if (r.raw_valid) {
+      ++s.valid;
+      if (r.truth_valid) {
+        double e2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double e = r.raw_m[a] - r.truth_m[a];
+          sq[a] += e * e;
+          e2 += e * e;
+        }
+        ++s.rmse_samples;
+        if (std::sqrt(e2) > s.worst_error_m) {
+          s.worst_error_m = std::sqrt(e2);
+          s.worst_frame = r.frame;
+        }
+      }
+      if (!prev_valid && !s.spells.empty()) {
+        LossSpell& l = s.spells.back();
+        l.recovered = true;
+        l.recovery_s = (r.t_s - static_cast<double>(l.first_frame) / s.rate_hz);
+      }
+    } else {
+      ++s.lost;
+      if (in_view(r, thr_c)) ++s.lost_in_view;
+      if (prev_valid) {
+        LossSpell l;
+        l.first_frame = r.frame;
+        s.spells.push_back(l);
+      }
+      LossSpell& l = s.spells.back();
+      ++l.frames;
+      if (in_view(r, thr_c)) ++l.frames_in_view;
+      l.recovery_s = r.t_s - static_cast<double>(l.first_frame) / s.rate_hz + 1.0 / s.rate_hz;
+    }
+    prev_valid = r.raw_valid;
+    double tf[3];
+    if (r.filtered_valid && s.have_truth && truth.at_time(r.t_s + r.latency_s, tf)) {
+      for (int a = 0; a < 3; ++a) {
+        const double e = r.filt_m[a] - tf[a];
+        sqf[a] += e * e;
+      }
+      ++s.rmse_filtered_samples;
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    s.rmse_m[a] = s.rmse_samples > 0 ? std::sqrt(sq[a] / s.rmse_samples) : 0.0;
+    s.rmse_filtered_m[a] =
+        s.rmse_filtered_samples > 0 ? std::sqrt(sqf[a] / s.rmse_filtered_samples) : 0.0;
+  }
+  write_csv(res.rows, out + "/frames.csv");
+  if (!opt.pictures) return res;
+
+  // Overlays: every Nth frame and every state change.
+  std::vector<std::string> notes;
+  fs::create_directories(out + "/overlays");
+  std::vector<std::pair<std::string, std::string>> overlays;  // file, caption
+  for (std::size_t i = 0; i < res.rows.size(); ++i) {
+    const FrameRow& r = res.rows[i];
+    const bool change = i > 0 && (res.rows[i - 1].state != r.state || res.rows[i - 1].ran != r.ran);
+    const bool nth =
+        opt.overlay_every > 0 && r.frame % static_cast<std::uint32_t>(opt.overlay_every) == 0;
+    if (!(change || nth)) continue;
+    if (static_cast<int>(overlays.size()) >= opt.max_overlays) {
+      notes.push_back("overlay cap (" + std::to_string(opt.max_overlays) + ") reached at frame " +
+                      std::to_string(r.frame));
+      break;
+    }
+    int fw = 0, fh = 0;
+    const std::vector<std::uint8_t> px =
+        read_pgm_pixels(scenario + "/frames/" + frame_name(r.frame), fw, fh);
+    Overlay ov(px.data(), fw, fh);
+    const Colour box = r.ran == "track" ? Colour::Green : Colour::Yellow;
+    if (r.roi_valid) {
+      ov.rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3], box);
+      ov.cross(r.roi[0] + 0.5 * r.roi[2], r.roi[1] + 0.5 * r.roi[3], 12, box);
+    }
+    if (r.truth_valid) ov.cross(r.truth_uv[0] + 0.5, r.truth_uv[1] + 0.5, 6, Colour::Red);
+    char name[96];
+    (void)std::snprintf(name, sizeof name, "overlays/%06u_%s_%s.png", r.frame, r.ran.c_str(),
+                        r.state.c_str());
+    ov.write_png(out + "/" + name);
+    res.pictures.emplace_back(name);
+    char cap[96];
+    (void)std::snprintf(cap, sizeof cap, "frame %u, t %.2f s, %s, %s%s", r.frame, r.t_s,
+                        r.ran.c_str(), r.state.c_str(), change ? " (state change)" : "");
+    overlays.emplace_back(name, cap);
+  }
+
+  // Plot data (NaN where undefined) and gnuplot scripts.
+  const std::string abs_out = fs::absolute(out).string();
+  {
+    std::ofstream d(out + "/plot.dat");
+    d << "# t frame L mae_coarse jump_xy jump_w inside raw_x raw_y raw_z filt_x filt_y filt_z "
+         "true_x true_y true_z\n";
+    auto v = [](bool ok, double x) { return ok ? fmt("%.9g", x) : std::string("NaN"); };
+    for (const FrameRow& r : res.rows) {
+      const bool tr = r.ran == "track";
+      d << v(true, r.t_s) << ' ' << r.frame << ' ' << r.lost_flag << ' ' << v(tr, r.mae_coarse)
+        << ' ' << v(tr, r.jump_xy_px) << ' ' << v(tr, r.jump_w_px) << ' '
+        << v(tr, r.inside_percent);
+      for (double x : r.raw_m) d << ' ' << v(r.raw_valid, x);
+      for (double x : r.filt_m) d << ' ' << v(r.filtered_valid, x);
+      for (double x : r.truth_m) d << ' ' << v(r.truth_valid, x);
+      d << '\n';
+    }
+  }
+  const std::string dat = "'" + abs_out + "/plot.dat'";
+  {
+    std::ofstream g(out + "/criteria.gp");
+    g << "set terminal pngcairo size 1100,1000 font ',9'\n"
+      << "set output '" << abs_out << "/criteria.png'\n"
+      << "set datafile missing 'NaN'\nset grid\nset key right top\n"
+      << "set multiplot layout 4,1 title 'Switching criteria (tracked frames) and L'\n"
+      << "set ylabel 'MAE^{jmax} (grey levels)'\n"
+      << "plot " << dat << " u 1:4 w l lw 1.5 t 'MAE, coarsest level', " << cfg.tracker.thr_a
+      << " w l dt 2 lw 2 lc rgb 'red' t 'thrA'\n"
+      << "set ylabel 'ROI change (px)'\n"
+      << "plot " << dat << " u 1:5 w l lw 1.5 t 'max(|dx|,|dy|)', " << dat
+      << " u 1:6 w l lw 1.5 t '|d width|', " << cfg.tracker.thr_b_xy_px
+      << " w l dt 2 lw 2 lc rgb 'red' t 'thrB (x/y)', " << cfg.tracker.thr_b_width_px
+      << " w l dt 3 lw 2 lc rgb 'orange' t 'thrB (width)'\n"
+      << "set ylabel 'template pixels used (%)'\nset yrange [0:105]\n"
+      << "plot " << dat << " u 1:7 w l lw 1.5 t 'in image, outside P', "
+      << cfg.tracker.thr_c_percent << " w l dt 2 lw 2 lc rgb 'red' t 'thrC'\n"
+      << "set ylabel 'L'\nset yrange [-0.1:1.1]\nset xlabel 't (s)'\n"
+      << "plot " << dat << " u 1:3 w steps lw 2 lc rgb 'black' t 'L (1 = drogue not found)'\n"
+      << "unset multiplot\n";
+  }
+  {
+    std::ofstream g(out + "/position.gp");
+    g << "set terminal pngcairo size 1100,1000 font ',9'\n"
+      << "set output '" << abs_out << "/position.png'\n"
+      << "set datafile missing 'NaN'\nset grid\nset key right top\n";
+    int obj = 1;
+    for (const LossSpell& l : s.spells) {
+      if (obj > 1000) break;
+      const double t0 = static_cast<double>(l.first_frame) / s.rate_hz;
+      const double t1 = t0 + static_cast<double>(l.frames) / s.rate_hz;
+      g << "set object " << obj++ << " rect from " << fmt("%.6f", t0) << ", graph 0 to "
+        << fmt("%.6f", t1) << ", graph 1 behind fc rgb '#ffc8c8' fs solid 0.6 noborder\n";
+    }
+    g << "set multiplot layout 3,1 title 'Estimated vs true drogue position, probe frame (shaded: "
+         "no valid output)'\n";
+    const char* axis[3] = {"X (forward)", "Y (right)", "Z (down)"};
+    for (int a = 0; a < 3; ++a) {
+      if (a == 2) g << "set xlabel 't (s)'\n";
+      g << "set ylabel '" << axis[a] << " (m)'\n"
+        << "plot " << dat << " u 1:" << 14 + a << " w l lw 2 lc rgb 'black' t 'truth', " << dat
+        << " u 1:" << 8 + a << " w p pt 7 ps 0.3 lc rgb '#1f77b4' t 'raw (vision)', " << dat
+        << " u 1:" << 11 + a << " w l lw 1 lc rgb '#2ca02c' t 'filtered'\n";
+    }
+    g << "unset multiplot\n";
+  }
+  run_gnuplot(out + "/criteria.gp", notes);
+  run_gnuplot(out + "/position.gp", notes);
+  for (const char* p : {"criteria.png", "position.png"}) {
+    if (is_file(out + "/" + p)) res.pictures.emplace_back(p);
+  }
+
+  // report.md
+  std::ofstream md(out + "/report.md");
+  md << "# aarvis-replay report\n\n"
+     << "| | |\n|---|---|\n"
+     << "| sequence | `" << (opt.raw_file.empty() ? opt.input : opt.raw_file) << "` |\n"
+     << "| played as | `" << scenario << "` |\n"
+     << "| configuration | `" << config_path << "` |\n"
+     << "| frames | " << s.frames << " at " << fmt("%g", s.rate_hz) << " Hz |\n"
+     << "| processed | " << s.processed << " |\n"
+     << "| valid output | " << s.valid << " |\n"
+     << "| lost (no valid output) | " << s.lost << " |\n";
+  if (s.have_truth) {
+    md << "| lost while the drogue was in view | " << s.lost_in_view
+       << " (truth: centre_visible = 1 and frac_inside >= thrC) |\n"
+       << "| RMSE raw vs truth, valid frames (" << s.rmse_samples << ") | x "
+       << fmt("%.2f", 100 * s.rmse_m[0]) << " cm, y " << fmt("%.2f", 100 * s.rmse_m[1]) << " cm, z "
+       << fmt("%.2f", 100 * s.rmse_m[2]) << " cm |\n"
+       << "| RMSE filtered vs truth at send time (" << s.rmse_filtered_samples << ") | x "
+       << fmt("%.2f", 100 * s.rmse_filtered_m[0]) << " cm, y "
+       << fmt("%.2f", 100 * s.rmse_filtered_m[1]) << " cm, z "
+       << fmt("%.2f", 100 * s.rmse_filtered_m[2]) << " cm |\n"
+       << "| worst error while valid | " << fmt("%.2f", 100 * s.worst_error_m) << " cm (frame "
+       << s.worst_frame << ") |\n";
+  } else {
+    md << "| truth | none given: no RMSE |\n";
+  }
+  md << "| detections / track losses | " << s.detections << " / " << s.track_losses << " |\n\n";
+  md << "## Loss spells and recovery\n\n";
+  if (s.spells.empty()) {
+    md << "None: every processed frame gave a valid output.\n";
+  } else {
+    md << "| first lost frame | t (s) | frames | in view | recovery (s) |\n|---|---|---|---|---|\n";
+    for (const LossSpell& l : s.spells) {
+      md << "| " << l.first_frame << " | " << fmt("%.3f", l.first_frame / s.rate_hz) << " | "
+         << l.frames << " | " << l.frames_in_view << " | "
+         << (l.recovered ? fmt("%.3f", l.recovery_s) : std::string("not recovered")) << " |\n";
+    }
+  }
+  md << "\n## Switching criteria and L (cf. paper figs. 16, 19)\n\n![criteria](criteria.png)\n\n"
+     << "## Position, estimated vs true (cf. paper figs. 17, 20)\n\n![position](position.png)\n\n"
+     << "## Overlays (cf. paper figs. 15, 18)\n\nGreen box: tracked ROI; yellow: detection; "
+        "cross: ROI centre; small red cross: true centre.\n\n";
+  for (const auto& o : overlays)
+    md << "![" << o.second << "](" << o.first << ")  \n" << o.second << "\n\n";
+  md << "## Files\n\n- `frames.csv`: one row per processed frame\n- `plot.dat`, `criteria.gp`, "
+        "`position.gp`: the plots' data and gnuplot scripts\n- `replay.candump.log`: every CAN "
+        "frame the firmware sent (read it with aarvis-canmon)\n";
+  if (!notes.empty()) {
+    md << "\n## Notes\n\n";
+    for (const std::string& n : notes) md << "- " << n << "\n";
+  }
+  md << "\n## Summary (as printed)\n\n```\n" << format_summary(s) << "```\n";
+  for (const std::string& n : notes)
+    (void)std::fprintf(stderr, "aarvis-replay: note: %s\n", n.c_str());
+  return res;
+}
+
+}  // namespace aarvis::replay

@@ -1,0 +1,132 @@
+#pragma once
+// aarvis-replay: the off-line mode. Plays a recorded sequence through the
+// flight firmware itself (aarvis::app::Firmware on the host-sim board, in
+// lock-step, with the firmware's configuration file), records one row per
+// frame from the firmware's cycle observer and the pipeline's report, and
+// writes a per-frame CSV, a summary against truth, overlay pictures, gnuplot
+// plots and report.md. Host only: the standard library and exceptions are
+// allowed here; every bad input raises replay::InputError naming the file
+// (and line for CSV files).
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace aarvis::replay {
+
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  // Input, one of:
+  std::string input;  // a scenario directory (frames/000000.pgm ...) or a directory of PGM frames
+  std::string raw_file;  // a raw Y8/GREY stream (v4l2-ctl --stream-to=FILE)
+  int raw_width = 0;
+  int raw_height = 0;
+  double raw_rate_hz = 0.0;
+  // Assets; empty: calib.yaml, probe_mask.pgm, templates/, truth.csv of the input directory.
+  std::string calib;
+  std::string mask;
+  std::string templates;
+  std::string truth;   // optional
+  std::string config;  // empty: bsp/host-sim/config.toml of the source tree
+  std::string out_dir = "replay-out";
+  int overlay_every = 60;      // overlay every Nth frame (and every state change); 0: none
+  int max_overlays = 400;      // cap on the number of overlay pictures
+  bool pictures = true;        // overlays, plots, report.md
+  bool progress = true;        // progress line on stderr
+  bool count_compute = false;  // lock-step clock counts compute time (default: pure virtual time)
+};
+
+// One row per processed frame.
+struct FrameRow {
+  std::uint32_t frame = 0;
+  double t_s = 0.0;  // frame / frame rate
+  std::uint32_t cycle = 0;
+  std::string state;  // output state: detecting, tracking, coasting, lost, standby
+  std::string ran;    // what the pipeline ran on the frame: detect | track
+  int lost_flag = 1;  // the paper's L: 1 = the drogue was not found/kept on this frame
+  bool roi_valid = false;
+  double roi[4] = {};  // x, y, w, h (px)
+  int levels = 0;
+  double mae[4] = {};  // final MAE per tracker level (grey levels), track frames
+  double mae_coarse = 0.0;
+  double inside_percent = 0.0;
+  double jump_xy_px = 0.0;
+  double jump_w_px = 0.0;
+  std::string
+      criterion;  // tracker criterion fired (none, mae, jump, ...), or the detector's outcome
+  bool raw_valid = false;
+  double cam_m[3] = {};
+  double raw_m[3] = {};
+  double raw_sigma_m[3] = {};
+  bool filtered_valid = false;
+  double filt_m[3] = {};
+  double filt_sigma_m[3] = {};
+  double latency_s = 0.0;
+  // Truth (when truth.csv is given)
+  bool truth_valid = false;
+  double truth_m[3] = {};
+  double truth_uv[2] = {};
+  double frac_inside = 0.0;
+  int centre_visible = 0;
+};
+
+struct LossSpell {
+  std::uint32_t first_frame = 0;  // first frame without a valid output
+  std::uint32_t frames = 0;
+  std::uint32_t frames_in_view = 0;
+  bool recovered = false;
+  double recovery_s = 0.0;  // from the first lost frame to the next valid one
+};
+
+struct Summary {
+  std::uint32_t frames = 0;        // frames in the sequence
+  std::uint32_t processed = 0;     // frames the pipeline processed (rows)
+  std::uint32_t valid = 0;         // frames with a valid measurement
+  std::uint32_t lost = 0;          // processed frames without one
+  std::uint32_t lost_in_view = 0;  // ... while the drogue was in view (truth)
+  std::uint32_t detections = 0;
+  std::uint32_t track_losses = 0;
+  bool have_truth = false;
+  std::uint32_t rmse_samples = 0;
+  double rmse_m[3] = {};  // raw output vs truth over valid frames (the paper's RMSE)
+  std::uint32_t rmse_filtered_samples = 0;
+  double rmse_filtered_m[3] = {};  // filtered vs truth at send time
+  double worst_error_m = 0.0;      // |raw - truth| while valid
+  std::uint32_t worst_frame = 0;
+  std::vector<LossSpell> spells;
+  double rate_hz = 0.0;
+  std::string scenario_dir;  // what the firmware played
+  std::string config;
+};
+
+struct Result {
+  std::vector<FrameRow> rows;
+  Summary summary;
+  std::vector<std::string> pictures;  // files written (relative to out_dir)
+};
+
+// Converts a raw Y8 stream into dir/frames/%06d.pgm; returns the frame count.
+// InputError if the size is not a multiple of width*height.
+std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
+                          const std::string& dir);
+
+// Checks a P5 frame's header and size; InputError naming the file otherwise.
+void check_pgm(const std::string& path, int width, int height);
+
+// Runs the whole replay (stage, firmware, CSV, summary, pictures, report).
+Result run(const Options& options);
+
+// Only the firmware run of an already staged scenario directory (tests).
+std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::string& config,
+                                   const std::string& can_log, bool count_compute,
+                                   const std::function<void(std::uint32_t)>& progress = {});
+
+void write_csv(const std::vector<FrameRow>& rows, const std::string& path);
+std::string format_summary(const Summary& s);
+
+}  // namespace aarvis::replay

@@ -1,0 +1,258 @@
+// aarvis-replay: replay == the firmware's own lock-step run, named errors for
+// bad inputs, the report with all its pictures.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "aarvis/sim/scenario.hpp"
+#include "aarvis/sim/scenario_writer.hpp"
+#include "firmware.hpp"
+#include "png_writer.hpp"
+#include "replay.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis;
+namespace fs = std::filesystem;
+
+namespace {
+constexpr int kFrames = 48;
+
+// A simulator scenario (straight move towards the drogue at 400 mm/s, 60 Hz).
+std::string scenario_dir() {
+  static bool done = false;
+  const std::string dir = std::string(AARVIS_TEST_TMP) + "/replay_scenario";
+  if (done) return dir;
+  done = true;
+  sim::Options opt;
+  opt.rate_hz = 60.0;
+  opt.duration_s = kFrames / 60.0;
+  auto scenario = sim::Scenario::make("x-400", opt);
+  const sim::WriteSummary w = sim::write_scenario(*scenario, dir);
+  LONGS_EQUAL(kFrames, w.frames);
+  return dir;
+}
+
+struct Recorded {
+  std::vector<executive::CycleRecord> cycles;
+};
+void record(const executive::CycleRecord& r, void* ctx) {
+  static_cast<Recorded*>(ctx)->cycles.push_back(r);
+}
+
+std::string tmp(const char* name) { return std::string(AARVIS_TEST_TMP) + "/" + name; }
+
+std::string error_of(const replay::Options& o) {
+  try {
+    (void)replay::run(o);
+  } catch (const replay::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+}  // namespace
+
+TEST_GROUP(Replay){};
+
+TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
+  const std::string dir = scenario_dir();
+  // The firmware's own lock-step run of the scenario.
+  Recorded fw_run;
+  {
+    app::Firmware fw;
+    app::Options o;
+    o.scenario = dir.c_str();
+    const std::string log = tmp("fw.candump.log");
+    o.can_log = log.c_str();
+    o.lockstep = true;
+    o.lockstep_counts_compute = false;
+    o.quiet = true;
+    io::ErrorText err;
+    CHECK_TEXT(fw.init(o, err), err.c_str());
+    fw.set_observer(record, &fw_run);
+    fw.run_loop();
+  }
+  // The replay, from a plain directory of PGM frames with the assets given apart.
+  const std::string plain = tmp("plain_frames");
+  fs::remove_all(plain);
+  fs::create_directories(plain);
+  for (int k = 0; k < kFrames; ++k) {
+    char n[32];
+    (void)std::snprintf(n, sizeof n, "/rec_%04d.pgm", k);
+    fs::copy_file(
+        dir + "/frames/" +
+            [&] {
+              char m[16];
+              (void)std::snprintf(m, sizeof m, "%06d.pgm", k);
+              return std::string(m);
+            }(),
+        plain + n);
+  }
+  replay::Options ro;
+  ro.input = plain;
+  ro.calib = dir + "/calib.yaml";
+  ro.mask = dir + "/probe_mask.pgm";
+  ro.templates = dir + "/templates";
+  ro.truth = dir + "/truth.csv";
+  ro.out_dir = tmp("replay_out_plain");
+  ro.pictures = false;
+  ro.progress = false;
+  const replay::Result res = replay::run(ro);
+
+  std::vector<const executive::CycleRecord*> fresh;
+  for (const auto& c : fw_run.cycles) {
+    if (c.frame == executive::FrameCondition::Fresh) fresh.push_back(&c);
+  }
+  LONGS_EQUAL(kFrames, static_cast<long>(fresh.size()));
+  LONGS_EQUAL(fresh.size(), res.rows.size());
+  int valid = 0;
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    const executive::CycleRecord& c = *fresh[i];
+    const replay::FrameRow& r = res.rows[i];
+    LONGS_EQUAL(c.frame_sequence, r.frame);
+    CHECK_EQUAL(c.measurement.valid, r.raw_valid);
+    CHECK_EQUAL(c.report.filtered_valid, r.filtered_valid);
+    for (int a = 0; a < 3; ++a) {
+      DOUBLES_EQUAL(c.measurement.position_m[a], r.raw_m[a], 0.0);
+      DOUBLES_EQUAL(c.measurement.sigma_m[a], r.raw_sigma_m[a], 0.0);
+      DOUBLES_EQUAL(c.report.filtered_m[a], r.filt_m[a], 0.0);
+      DOUBLES_EQUAL(c.report.filtered_sigma_m[a], r.filt_sigma_m[a], 0.0);
+    }
+    DOUBLES_EQUAL(c.measurement.criteria.mae, r.mae_coarse, 0.0);
+    DOUBLES_EQUAL(c.measurement.criteria.inside_percent, r.inside_percent, 0.0);
+    valid += r.raw_valid ? 1 : 0;
+  }
+  // The sequence is tracked (not a trivially all-lost comparison), and the
+  // summary counts what the rows say.
+  CHECK(valid > kFrames / 2);
+  LONGS_EQUAL(valid, res.summary.valid);
+  LONGS_EQUAL(kFrames - valid, res.summary.lost);
+  CHECK(res.summary.have_truth);
+  LONGS_EQUAL(valid, res.summary.rmse_samples);
+  CHECK(res.summary.rmse_m[0] > 0.0 && res.summary.rmse_m[0] < 0.5);
+  CHECK(fs::file_size(ro.out_dir + "/frames.csv") > 0);
+}
+
+TEST(Replay, ReportWithAllItsPictures) {
+  replay::Options ro;
+  ro.input = scenario_dir();
+  ro.out_dir = tmp("replay_out_report");
+  fs::remove_all(ro.out_dir);
+  ro.overlay_every = 16;
+  ro.progress = false;
+  const replay::Result res = replay::run(ro);
+  std::ifstream md(ro.out_dir + "/report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  CHECK(contains(text, "RMSE raw vs truth"));
+  CHECK(contains(text, "criteria.png"));
+  CHECK(contains(text, "position.png"));
+  // Every Nth frame (0, 16, 32) at least, plus state changes; all PNG files.
+  CHECK(res.pictures.size() >= 5);
+  int overlays = 0;
+  for (const std::string& p : res.pictures) {
+    const std::string path = ro.out_dir + "/" + p;
+    std::ifstream f(path, std::ios::binary);
+    char sig[8] = {};
+    f.read(sig, 8);
+    CHECK_TEXT(f && sig[1] == 'P' && sig[2] == 'N' && sig[3] == 'G', path.c_str());
+    CHECK_TEXT(contains(text, p), p.c_str());
+    overlays += contains(p, "overlays/") ? 1 : 0;
+  }
+  CHECK(overlays >= 3);
+  CHECK(fs::exists(ro.out_dir + "/criteria.png"));
+  CHECK(fs::exists(ro.out_dir + "/position.png"));
+  // The header's row count equals the rows (one per frame).
+  std::ifstream csv(ro.out_dir + "/frames.csv");
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  LONGS_EQUAL(kFrames + 1, lines);
+}
+
+TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
+  const std::string raw = tmp("stream.y8");
+  {
+    std::ofstream f(raw, std::ios::binary);
+    const std::string frame(static_cast<std::size_t>(640 * 480), '\x40');
+    f << frame << frame << frame;
+  }
+  const std::string out = tmp("raw_frames");
+  fs::remove_all(out);
+  LONGS_EQUAL(3, replay::convert_raw(raw, 640, 480, out));
+  replay::check_pgm(out + "/frames/000002.pgm", 640, 480);
+  {
+    std::ofstream f(raw, std::ios::binary | std::ios::app);
+    f << "xyz";
+  }
+  try {
+    (void)replay::convert_raw(raw, 640, 480, out);
+    FAIL("no error for a size that is not a multiple of the frame");
+  } catch (const replay::InputError& e) {
+    const std::string m = e.what();
+    CHECK_TEXT(contains(m, raw) && contains(m, "not a multiple"), m.c_str());
+  }
+  replay::Options o;
+  o.raw_file = raw;
+  o.raw_width = 640;
+  o.raw_height = 480;
+  o.raw_rate_hz = 30.0;
+  o.out_dir = tmp("raw_out");
+  const std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "30 Hz") && contains(m, "frame_rate_hz"), m.c_str());
+}
+
+TEST(Replay, TruncatedAndWrongSizeFramesAndABadCsvAreNamed) {
+  const std::string dir = scenario_dir();
+  const std::string bad = tmp("bad_frames");
+  fs::remove_all(bad);
+  fs::create_directories(bad);
+  fs::copy_file(dir + "/frames/000000.pgm", bad + "/a.pgm");
+  write_file(bad + "/b.pgm", "P5\n640 480\n255\n" + std::string(1000, '\0'));
+  replay::Options o;
+  o.input = bad;
+  o.calib = dir + "/calib.yaml";
+  o.mask = dir + "/probe_mask.pgm";
+  o.templates = dir + "/templates";
+  o.out_dir = tmp("bad_out");
+  o.progress = false;
+  std::string m = error_of(o);
+  CHECK_TEXT(contains(m, bad + "/b.pgm") && contains(m, "truncated"), m.c_str());
+
+  write_file(bad + "/b.pgm", "P5\n320 240\n255\n" + std::string(320 * 240, '\0'));
+  m = error_of(o);
+  CHECK_TEXT(contains(m, "b.pgm") && contains(m, "320x240"), m.c_str());
+
+  fs::copy_file(dir + "/frames/000001.pgm", bad + "/b.pgm", fs::copy_options::overwrite_existing);
+  const std::string csv = tmp("bad_truth.csv");
+  write_file(csv, "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n0,0,1,2,3\n1,0.016,1,2\n");
+  o.truth = csv;
+  m = error_of(o);
+  CHECK_TEXT(contains(m, csv + ":3:") && contains(m, "fields"), m.c_str());
+  write_file(csv, "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n0,0,1,2,abc\n");
+  m = error_of(o);
+  CHECK_TEXT(contains(m, csv + ":2:") && contains(m, "z_probe_m") && contains(m, "abc"), m.c_str());
+  write_file(csv, "frame,t_s,x_m\n");
+  m = error_of(o);
+  CHECK_TEXT(contains(m, csv + ":1:") && contains(m, "x_probe_m"), m.c_str());
+  o.truth.clear();
+  o.templates = bad + "/no_such";
+  m = error_of(o);
+  CHECK_TEXT(contains(m, "no_such") && contains(m, "template"), m.c_str());
+}
+
+TEST(Replay, PngChecksumsAreTheStandardOnes) {
+  const std::uint8_t text[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  LONGS_EQUAL(0xCBF43926UL, replay::crc32(text, 9));  // the CRC-32 check value
+  const std::uint8_t wiki[] = {'W', 'i', 'k', 'i', 'p', 'e', 'd', 'i', 'a'};
+  LONGS_EQUAL(0x11E60398UL, replay::adler32(wiki, 9));
+}
