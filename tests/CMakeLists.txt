@@ -36,3 +36,7 @@ if(AARVIS_LINT)
   add_test(NAME lint_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/cppcheck.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(lint_clang_tidy lint_cppcheck PROPERTIES LABELS "lint" TIMEOUT 1200)
 endif()
+
+# Issue 11: fuzzing (clang libFuzzer, host), stack bound (.su), valgrind memcheck.
+add_subdirectory(fuzz)
+add_subdirectory(stack)

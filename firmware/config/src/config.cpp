@@ -44,6 +44,7 @@ class Reader {
  public:
   Reader(const char* file, io::ErrorText& err) noexcept : file_(file), err_(err) {}
   bool ok() const noexcept { return ok_; }
+  bool ascii() const noexcept { return ascii_; }
 
   const toml::table* table(const toml::table& root, const char* name) noexcept {
     if (!ok_) return nullptr;
@@ -180,6 +181,7 @@ class Reader {
   const char* file_;
   io::ErrorText& err_;
   bool ok_ = true;
+  bool ascii_ = true;
 };
 
 bool resolve(const char* file, int line, const char* key, const char* value, const char* base_dir,
@@ -383,10 +385,108 @@ bool finish(toml::parse_result& result, const char* name, const char* base_dir,
   return true;
 }
 
+// toml++ 3.3 asserts (and, with NDEBUG, assumes) that a table header's key
+// starts with a bare-key character or a quote: "[!" or "[\n" at the start of a
+// line aborts (or is undefined behaviour) instead of returning a parse error
+// (found by tests/fuzz/fuzz_config; regression input in
+// tests/fuzz/corpus/fuzz_config/regress-table-header-bang). This scanner
+// refuses such headers before toml++ sees the text. It tracks just enough of
+// TOML (strings, comments, bracket depth of values) to tell a header from a
+// nested array that starts a line.
+class HeaderScan {
+ public:
+  // Scans the whole text.
+  void feed(const char* s, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n && ok_; ++i) step(s, n, i);
+  }
+  bool ok() const noexcept { return ok_; }
+  bool ascii() const noexcept { return ascii_; }
+  int line() const noexcept { return line_; }
+
+ private:
+  static bool bare(char c) noexcept {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  }
+  void step(const char* s, std::size_t n, std::size_t& i) noexcept {
+    const char c = s[i];
+    if (c == '\n') {
+      ++line_;
+      line_start_ = true;
+      comment_ = false;
+      if (quote_ != 0 && !multi_) quote_ = 0;  // unterminated: toml++ reports it
+      return;
+    }
+    if (comment_) return;
+    if (quote_ != 0) {
+      if (c == '\\' && quote_ == '"') {
+        ++i;
+        return;
+      }
+      if (c == quote_) {
+        if (!multi_) {
+          quote_ = 0;
+        } else if (i + 2 < n && s[i + 1] == quote_ && s[i + 2] == quote_) {
+          quote_ = 0;
+          i += 2;
+        }
+      }
+      return;
+    }
+    // Outside strings and comments a configuration is ASCII: a BOM or other
+    // bytes next to a '[' also reach the assertion (regress-table-header-bom).
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x7FU || (u < 0x20U && c != '\t' && c != '\r')) {
+      ok_ = false;
+      ascii_ = false;
+      return;
+    }
+    const bool first = line_start_ && c != ' ' && c != '\t' && c != '\r';
+    if (first) line_start_ = false;
+    if (c == '#') {
+      comment_ = true;
+    } else if (c == '"' || c == '\'') {
+      quote_ = c;
+      multi_ = i + 2 < n && s[i + 1] == c && s[i + 2] == c;
+      if (multi_) i += 2;
+    } else if (c == '[' && first && depth_ == 0) {
+      std::size_t j = i + 1;
+      if (j < n && s[j] == '[') ++j;
+      while (j < n && (s[j] == ' ' || s[j] == '\t')) ++j;
+      if (j >= n || !(bare(s[j]) || s[j] == '"' || s[j] == '\'' || s[j] == ']')) ok_ = false;
+      // The rest of the header line: skip to its end (keys are one line).
+      while (i + 1 < n && s[i + 1] != '\n') ++i;
+    } else if (c == '[' || c == '{') {
+      ++depth_;
+    } else if ((c == ']' || c == '}') && depth_ > 0) {
+      --depth_;
+    }
+  }
+  int line_ = 1;
+  int depth_ = 0;
+  char quote_ = 0;
+  bool multi_ = false;
+  bool comment_ = false;
+  bool line_start_ = true;
+  bool ok_ = true;
+  bool ascii_ = true;
+};
+
+bool headers_ok(const char* name, const char* text, std::size_t n, io::ErrorText& error) noexcept {
+  HeaderScan scan;
+  scan.feed(text, n);
+  if (scan.ok()) return true;
+  error.set("%s:%d: TOML syntax error: %s", name, scan.line(),
+            scan.ascii() ? "a table header must start with a key"
+                         : "a byte that is not ASCII text outside a string or comment");
+  return false;
+}
+
 }  // namespace
 
 bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
            Config& out, io::ErrorText& error) noexcept {
+  if (!headers_ok(name, text, std::strlen(text), error)) return false;
   toml::parse_result result = toml::parse(std::string_view(text), std::string_view(name));
   return finish(result, name, base_dir, scenario_dir, out, error);
 }
@@ -397,7 +497,15 @@ bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText
     error.set("%s: cannot open the configuration file", path);
     return false;
   }
+  // The header check needs the text: configurations are a few KiB.
+  static char text[1 << 16];
+  const std::size_t n = std::fread(text, 1, sizeof text, f);
   (void)std::fclose(f);
+  if (n == sizeof text) {
+    error.set("%s: larger than %zu bytes", path, sizeof text - 1);
+    return false;
+  }
+  if (!headers_ok(path, text, n, error)) return false;
   char base[kPathCapacity];
   dirname_of(path, base, kPathCapacity);
   toml::parse_result result = toml::parse_file(std::string_view(path));

@@ -69,6 +69,11 @@ bool parse_time(const std::string& tok, std::int64_t& ns, std::string& error) {
     }
     f = f * 10 + (c - '0');
   }
+  // 12 digits of seconds would overflow int64 nanoseconds (found by fuzz_candump).
+  if (s > (INT64_MAX - 999999999LL) / 1000000000LL) {
+    error = "timestamp '" + tok + "' out of range";
+    return false;
+  }
   ns = s * 1000000000LL + f;
   return true;
 }

@@ -24,7 +24,8 @@ bool parse_candump_line(const char* line, hal::CanFrame& frame, char* iface,
   std::int64_t sec = 0;
   int digits = 0;
   for (; *p >= '0' && *p <= '9' && digits < 12; ++p, ++digits) sec = sec * 10 + (*p - '0');
-  if (digits == 0 || *p != '.') return false;
+  // 12 digits of seconds would overflow int64 nanoseconds (found by fuzz_candump).
+  if (digits == 0 || *p != '.' || sec > (INT64_MAX - 999999999LL) / 1'000'000'000LL) return false;
   ++p;
   std::int64_t usec = 0;
   digits = 0;
