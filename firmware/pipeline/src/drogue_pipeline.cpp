@@ -94,6 +94,7 @@ void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
   report_.found = true;
   ++report_.detections;
   report_.roi = roi_from_rect(report_.detection.roi);
+  refine_roi_by_rim(grey);
   // A new template from this frame at the detected ROI (paper 4.2): tracking
   // starts on the next frame. A refused ROI (for example mostly outside the
   // image) keeps the pipeline detecting.
@@ -101,6 +102,20 @@ void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
   tracking_ = report_.init == tracker::InitStatus::Ok;
   previous_roi_ = report_.roi;
   have_previous_roi_ = true;
+}
+
+// The pose scales with the ROI side (the drogue diameter): give the tracker
+// the rim's measured size rather than the template's or the centre ratio's.
+void DroguePipeline::refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept {
+  const detector::Detection& d = report_.detection;
+  const float expected = 0.5F * static_cast<float>(d.roi.width);
+  const detector::RimFit rim =
+      detector::fit_rim_radius(grey, d.centre_x, d.centre_y, expected, probe_mask_);
+  report_.rim = rim;
+  if (!rim.ok) return;
+  // Corner convention: pixel i spans [i, i + 1], so its centre is i + 0.5.
+  report_.roi = tracker::RoiF{d.centre_x + 0.5F - rim.radius, d.centre_y + 0.5F - rim.radius,
+                              2.0F * rim.radius, 2.0F * rim.radius};
 }
 
 void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
@@ -122,8 +137,8 @@ bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {
                                                       config_.ellipse_max_points, probe_mask_);
   if (n < pose::kMinEllipsePoints) return false;
   for (int i = 0; i < n; ++i) {
-    contour_px_[i] = Eigen::Vector2d(static_cast<double>(contour_[i].x),
-                                     static_cast<double>(contour_[i].y));
+    contour_px_[i] =
+        Eigen::Vector2d(static_cast<double>(contour_[i].x), static_cast<double>(contour_[i].y));
   }
   pose::PoseInput input;
   input.ellipse.outer = pose::Contour{contour_px_, n};

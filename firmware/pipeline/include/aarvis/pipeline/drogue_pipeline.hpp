@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "aarvis/detector/detector.hpp"
+#include "aarvis/detector/rim_fit.hpp"
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/pose/pose.hpp"
@@ -47,6 +48,7 @@ struct PipelineReport {
   bool found = false;               // detector found / tracker kept the drogue
   tracker::RoiF roi{};              // drogue ROI (frame pixels, corner convention)
   detector::Detection detection{};  // valid when mode == Detect
+  detector::RimFit rim{};           // rim measured around a detection's centre
   tracker::TrackResult track{};     // valid when mode == Track
   tracker::InitStatus init = tracker::InitStatus::Ok;  // last template init
   pose::PoseStatus pose_status = pose::PoseStatus::InvalidRoi;
@@ -81,6 +83,7 @@ class DroguePipeline final : public executive::CycleWork {
   imaging::ConstImageU8 luma_view(const hal::Frame& frame) noexcept;
   void run_detection(imaging::ConstImageU8 grey) noexcept;
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
+  void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
 
   PipelineConfig config_{};
