@@ -164,6 +164,7 @@ struct Firmware::Impl {
   bool resolve_scenario(io::ErrorText& error) noexcept;
   bool load_assets(io::ErrorText& error) noexcept;
   bool configure_pipeline(io::ErrorText& error) noexcept;
+  bool check_scenario_rate(io::ErrorText& error) const noexcept;
   void account(const executive::CycleRecord& r) noexcept;
   void live_line(const executive::CycleRecord& r, std::uint32_t fresh_last_s) const noexcept;
 };
@@ -227,7 +228,11 @@ bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
   char name_arg[config::kPathCapacity];
   char out_flag[] = "--out";
   (void)std::snprintf(name_arg, sizeof name_arg, "%s", s);
-  char* args[] = {sim, name_arg, out_flag, scenario_dir, nullptr};
+  // Rendered at 60 Hz: the host-sim camera plays at camera.frame_rate_hz
+  // (60 in bsp/host-sim/config.toml), and init checks the two agree.
+  char rate_flag[] = "--rate";
+  char rate_value[] = "60";
+  char* args[] = {sim, name_arg, out_flag, scenario_dir, rate_flag, rate_value, nullptr};
   pid_t pid = 0;
   if (::posix_spawn(&pid, sim, nullptr, nullptr, args, environ) != 0) {
     error.set("%s: cannot start", sim);
@@ -268,6 +273,34 @@ bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
   if (templates.count() > config.detector.max_templates) {
     error.set("%s: %d templates, more than detector.max_templates = %d", config.paths.templates,
               templates.count(), config.detector.max_templates);
+    return false;
+  }
+  return true;
+}
+
+// A scenario rendered at another rate than the camera plays would run the
+// world faster or slower than its truth: refuse it (scenario.txt's rate_hz).
+bool Firmware::Impl::check_scenario_rate(io::ErrorText& error) const noexcept {
+  char path[config::kPathCapacity + 16];
+  (void)std::snprintf(path, sizeof path, "%s/scenario.txt", scenario_dir);
+  std::FILE* f = std::fopen(path, "r");
+  if (f == nullptr) return true;  // not an aarvis-sim directory: nothing to check
+  char line[256];
+  double rate = 0.0;
+  bool found = false;
+  for (int guard = 0; guard < 1000 && std::fgets(line, sizeof line, f) != nullptr; ++guard) {
+    if (std::strncmp(line, "rate_hz:", 8) == 0) {
+      char* end = nullptr;
+      rate = std::strtod(line + 8, &end);
+      found = end != line + 8;
+      break;
+    }
+  }
+  (void)std::fclose(f);
+  if (found && std::fabs(rate - config.camera.frame_rate_hz) > 1e-6) {
+    error.set("%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
+              "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
+              path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
     return false;
   }
   return true;
@@ -339,6 +372,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
     return false;
   }
   if (!m.load_assets(error)) return false;
+  if (!m.check_scenario_rate(error)) return false;
 
   const config::Config& c = m.config;
   hal::Clock* clock = nullptr;
