@@ -40,3 +40,4 @@ endif()
 # Issue 11: fuzzing (clang libFuzzer, host), stack bound (.su), valgrind memcheck.
 add_subdirectory(fuzz)
 add_subdirectory(stack)
+add_subdirectory(valgrind)

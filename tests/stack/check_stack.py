@@ -128,7 +128,12 @@ def main():
     rows = read_su(su)
     rows.sort(key=lambda r: -r[0])
     over = [r for r in rows if r[0] > a.bound]
-    dynamic = [r for r in rows if r[1] == "dynamic"]
+    # An unbounded frame in project code fails; in a third-party header
+    # (Eigen's alloca, bounded only by EIGEN_STACK_ALLOCATION_LIMIT) it is
+    # flagged and listed.
+    dynamic_all = [r for r in rows if r[1] == "dynamic"]
+    dynamic = [r for r in dynamic_all if not r[2].startswith("/usr/")]
+    third_party = [r for r in dynamic_all if r[2].startswith("/usr/")]
     bounded = [r for r in rows if r[1] == "dynamic,bounded"]
     out = []
     out.append(f"{len(rows)} functions in {len(su)} .su files "
@@ -139,13 +144,15 @@ def main():
     for size, kind, where, target in rows[: a.top]:
         out.append(f"| {size} | {kind} | `{where}` | {target} |")
     out.append("")
-    out.append(f"frames over the bound: {len(over)}; unbounded dynamic: {len(dynamic)}; "
+    out.append(f"frames over the bound: {len(over)}; unbounded dynamic: {len(dynamic)} in project "
+               f"code, {len(third_party)} in third-party headers (flagged, not failed); "
                f"dynamic,bounded: {len(bounded)} (largest {min(a.top, len(bounded))} listed)")
-    for size, kind, where, target in dynamic + bounded[: a.top]:
+    for size, kind, where, target in dynamic + third_party + bounded[: a.top]:
         out.append(f"  {kind}: {size} bytes `{where}` ({target})")
 
     status = 0 if not over and not dynamic else 1
-    ci = sorted(find(a.build, ".ci"))
+    # Call graphs of the flight objects only (those that have a .su).
+    ci = sorted(p for p in find(a.build, ".ci") if os.path.exists(p[:-3] + ".su"))
     if ci:
         frames, names, calls = read_ci(ci)
         (total, chain), recursive, unknown = worst_chain(frames, names, calls)

@@ -414,6 +414,7 @@ class HeaderScan {
       ++line_;
       line_start_ = true;
       comment_ = false;
+      header_ = false;
       if (quote_ != 0 && !multi_) quote_ = 0;  // unterminated: toml++ reports it
       return;
     }
@@ -454,19 +455,37 @@ class HeaderScan {
       if (j < n && s[j] == '[') ++j;
       while (j < n && (s[j] == ' ' || s[j] == '\t')) ++j;
       if (j >= n || !(bare(s[j]) || s[j] == '"' || s[j] == '\'' || s[j] == ']')) ok_ = false;
-      // The rest of the header line: skip to its end (keys are one line).
-      while (i + 1 < n && s[i + 1] != '\n') ++i;
+      // The rest of the header line: its brackets are not values' (still
+      // ASCII outside quotes: "[5]" + U+040B is another toml++ fault,
+      // regress-header-non-ascii).
+      header_ = true;
+    } else if (header_) {
+      // Header brackets: toml++ checks them.
     } else if (c == '[' || c == '{') {
-      ++depth_;
-    } else if ((c == ']' || c == '}') && depth_ > 0) {
+      // Values nest at most kMaxDepth deep here (toml++ allows 256).
+      if (depth_ >= kMaxDepth) {
+        ok_ = false;
+        return;
+      }
+      open_[depth_++] = c;
+    } else if (c == ']' || c == '}') {
+      // An unbalanced closer inside a value also reaches a toml++ assertion
+      // (parse_value: "x = [\n}", regress-array-brace).
+      if (depth_ == 0 || open_[depth_ - 1] != (c == ']' ? '[' : '{')) {
+        ok_ = false;
+        return;
+      }
       --depth_;
     }
   }
   int line_ = 1;
+  static constexpr int kMaxDepth = 32;
+  char open_[kMaxDepth] = {};
   int depth_ = 0;
   char quote_ = 0;
   bool multi_ = false;
   bool comment_ = false;
+  bool header_ = false;
   bool line_start_ = true;
   bool ok_ = true;
   bool ascii_ = true;
@@ -477,7 +496,7 @@ bool headers_ok(const char* name, const char* text, std::size_t n, io::ErrorText
   scan.feed(text, n);
   if (scan.ok()) return true;
   error.set("%s:%d: TOML syntax error: %s", name, scan.line(),
-            scan.ascii() ? "a table header must start with a key"
+            scan.ascii() ? "unbalanced brackets, or a table header not starting with a key"
                          : "a byte that is not ASCII text outside a string or comment");
   return false;
 }
