@@ -3,7 +3,9 @@
 #   bootstrap (if packages are missing), then
 #   host (Debug + ASan/UBSan): build, every test incl. lint and scenarios,
 #   host-release: build, the scenario/end-to-end tests that need speed,
-#   aarch64: cross build, unit tests under qemu-aarch64.
+#   aarch64: cross build, unit tests under qemu-aarch64,
+#   vm: the hal/linux drivers against Debian's real arm64 kernel drivers
+#       (vcan, vivid) in qemu-system-aarch64 (tests/vm, docs/target.md).
 # Stops at the first failing stage and exits non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,6 +32,8 @@ cmake --preset aarch64 >/dev/null
 cmake --build --preset aarch64 -j "$jobs"
 stage "aarch64: unit tests under qemu-aarch64"
 ctest --preset aarch64 -j "$jobs"
+stage "vm: drivers in an emulated aarch64 computer (Debian kernel, vcan, vivid)"
+ctest --test-dir build/aarch64 -L vm --output-on-failure
 
 echo
 echo "all test stages passed"
