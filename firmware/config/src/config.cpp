@@ -420,6 +420,13 @@ class HeaderScan {
     }
     if (comment_) return;
     if (quote_ != 0) {
+      // toml++ 3.3 hits TOML_UNREACHABLE on some non-ASCII code points next
+      // to a value (regress-string-non-ascii): strings are ASCII here too.
+      if (static_cast<unsigned char>(c) >= 0x80U) {
+        ok_ = false;
+        ascii_ = false;
+        return;
+      }
       if (c == '\\' && quote_ == '"') {
         ++i;
         return;
@@ -497,7 +504,7 @@ bool headers_ok(const char* name, const char* text, std::size_t n, io::ErrorText
   if (scan.ok()) return true;
   error.set("%s:%d: TOML syntax error: %s", name, scan.line(),
             scan.ascii() ? "unbalanced brackets, or a table header not starting with a key"
-                         : "a byte that is not ASCII text outside a string or comment");
+                         : "a byte that is not ASCII text outside a comment");
   return false;
 }
 
