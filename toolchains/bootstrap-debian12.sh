@@ -13,6 +13,7 @@ host_pkgs=(
   clang-tidy cppcheck clang-format
   qemu-system-arm kmod cpio
   gnuplot-nox
+  clang libclang-rt-14-dev valgrind python3
 )
 arm64_pkgs=(libcpputest-dev:arm64 libyaml-dev:arm64)
 # node + npm run the third-party DBC check (tests/dbc). Debian's nodejs/npm
