@@ -351,6 +351,9 @@ std::vector<std::string> pgm_files(const std::string& dir) {
 
 void link_or_throw(const std::string& target, const std::string& link, const char* what) {
   std::error_code ec;
+  if (target.empty()) {
+    throw InputError(std::string("no ") + what + " given (--calib, --mask, --templates)");
+  }
   if (!fs::exists(target, ec)) throw InputError(target + ": " + what + " not found");
   fs::remove_all(link, ec);
   fs::create_symlink(fs::absolute(target), link, ec);

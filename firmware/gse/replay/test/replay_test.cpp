@@ -209,6 +209,22 @@ TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
   o.out_dir = tmp("raw_out");
   const std::string m = error_of(o);
   CHECK_TEXT(contains(m, "30 Hz") && contains(m, "frame_rate_hz"), m.c_str());
+  o.raw_rate_hz = 60.0;
+  fs::resize_file(raw, static_cast<std::uintmax_t>(3 * 640 * 480));
+  const std::string m2 = error_of(o);
+  CHECK_TEXT(contains(m2, "no calibration given"), m2.c_str());
+  // With the assets, the raw stream plays through the firmware: 3 flat
+  // frames, one row each, no drogue found.
+  const std::string dir = scenario_dir();
+  o.calib = dir + "/calib.yaml";
+  o.mask = dir + "/probe_mask.pgm";
+  o.templates = dir + "/templates";
+  o.pictures = false;
+  o.progress = false;
+  const replay::Result res = replay::run(o);
+  LONGS_EQUAL(3, res.rows.size());
+  LONGS_EQUAL(0, res.summary.valid);
+  LONGS_EQUAL(3, res.summary.lost);
 }
 
 TEST(Replay, TruncatedAndWrongSizeFramesAndABadCsvAreNamed) {
