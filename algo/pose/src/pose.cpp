@@ -483,25 +483,26 @@ PoseStatus ellipse_pose(const CameraModel& cam, const PoseConfig& cfg, const Ell
   e.has_orientation = true;
   int pick = 0;
   bool decided = false;
-  if (in.inner.count > 0 && std::isfinite(in.inner_radius_m) && in.inner_radius_m > 0.0) {
+  if (in.inner.count > 0) {
     ConicFit inner;
-    CircleSolutions si;
     if (fit_conic(cam, in.inner, cfg.pixel_sigma, inner) == PoseStatus::Ok &&
-        inner.rms_residual_px <= cfg.max_ellipse_rms_px &&
-        circle_from_conic(inner.C, in.inner_radius_m, si)) {
-      // The true normal is shared by both concentric circles.
-      double best = -2.0;
-      for (int i = 0; i < 2; ++i) {
-        for (int j = 0; j < 2; ++j) {
-          const double c = so.normal[i].dot(si.normal[j]);
-          if (c > best) {
-            best = c;
-            pick = i;
-          }
+        inner.rms_residual_px <= cfg.max_ellipse_rms_px) {
+      // Concentric circles share their centre, whose image is the pole of
+      // the plane's vanishing line n w.r.t. either conic: C_o^-1 n and
+      // C_i^-1 n agree only for the true normal.
+      const Eigen::FullPivLU<Eigen::Matrix3d> lo(outer.C);
+      const Eigen::FullPivLU<Eigen::Matrix3d> li(inner.C);
+      if (lo.isInvertible() && li.isInvertible()) {
+        double err[2] = {0.0, 0.0};
+        for (int k = 0; k < 2; ++k) {
+          const Eigen::Vector3d po = lo.solve(so.normal[k]);
+          const Eigen::Vector3d pi = li.solve(so.normal[k]);
+          err[k] = (po.head<2>() / po.z() - pi.head<2>() / pi.z()).norm();
         }
+        pick = err[0] <= err[1] ? 0 : 1;
+        e.disambiguation = Disambiguation::Concentric;
+        decided = true;
       }
-      e.disambiguation = Disambiguation::Concentric;
-      decided = true;
     }
   }
   if (!decided && in.previous_normal != nullptr && in.previous_normal->allFinite()) {

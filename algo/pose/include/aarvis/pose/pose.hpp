@@ -147,11 +147,12 @@ struct CircleSolutions {
 };
 bool circle_from_conic(const Eigen::Matrix3d& C, double radius, CircleSolutions& s) noexcept;
 
-// Ellipse pose from the rim (or dark-centre) contour of radius radius_m.
-// Disambiguation: if `inner` is given (a concentric circle of radius
-// inner_radius_m), the normal common to both conics; else if
-// `previous_normal` is given, the solution nearest it; else the solution with
-// the smaller inclination (Disambiguation::Unresolved).
+// Ellipse pose from the rim (or dark-centre) contour of radius outer_radius_m.
+// Disambiguation: if an `inner` contour of a concentric circle is given
+// (e.g. the dark centre), the solution whose centre image (the pole of its
+// vanishing line) is the same for both conics; else if `previous_normal` is
+// given, the solution nearest it; else the solution with the smaller
+// inclination (Disambiguation::Unresolved). inner_radius_m is informative.
 struct EllipseInput {
   Contour outer;
   double outer_radius_m = 0.305;
