@@ -29,7 +29,6 @@ aarvis_flight_rules(aarvis-fw)
 if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
   aarvis_add_test(firmware_e2e_tests SOURCES app/test/firmware_e2e_test.cpp
                   LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene)
-  target_link_libraries(firmware_e2e_tests PRIVATE aarvis::test_support)
   target_compile_definitions(firmware_e2e_tests PRIVATE
     AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}" AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -1,5 +1,8 @@
 # Test support shared by every test executable: CppUTest main + allocation guard.
-add_library(aarvis_test_support STATIC support/test_main.cpp support/alloc_guard.cpp)
+# OBJECT, not STATIC: the guard's __wrap_ definitions must be in every test
+# executable whatever the link order (a static archive is scanned once, so a
+# library that calls new after it would leave __wrap__Znwm unresolved).
+add_library(aarvis_test_support OBJECT support/test_main.cpp support/alloc_guard.cpp)
 add_library(aarvis::test_support ALIAS aarvis_test_support)
 target_include_directories(aarvis_test_support PUBLIC support)
 target_link_libraries(aarvis_test_support PUBLIC aarvis_cpputest ${CMAKE_DL_LIBS})

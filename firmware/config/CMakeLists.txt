@@ -19,7 +19,6 @@ if(AARVIS_BUILD_TESTS)
   aarvis_add_test(config_tests SOURCES test/config_test.cpp LIBS aarvis::config)
   # toml++ calls operator new: the allocation guard's --wrap symbols must come
   # after this library on the link line, so name the guard again.
-  target_link_libraries(config_tests PRIVATE aarvis::test_support)
   target_compile_definitions(config_tests PRIVATE
     AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
     AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,5 @@ aarvis_host_rules(aarvis-calib)
 
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(calib_tool_tests SOURCES test/calib_tool_test.cpp LIBS aarvis_calib_tool_core)
-  target_link_libraries(calib_tool_tests PRIVATE aarvis::test_support)  # after the core: --wrap of new
   target_compile_definitions(calib_tool_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
