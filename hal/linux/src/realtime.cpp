@@ -10,7 +10,7 @@
 namespace aarvis::hal::lnx {
 namespace {
 
-constexpr std::size_t kPrefaultChunk = std::size_t{16} * 1024U;
+constexpr std::size_t kPrefaultChunk = std::size_t{4} * 1024U;  // one frame each, under the stack bound
 
 RtStep classify(int err) noexcept {
   return (err == EPERM || err == EACCES || err == ENOMEM) ? RtStep::NoPrivilege : RtStep::Failed;
@@ -19,8 +19,9 @@ RtStep classify(int err) noexcept {
 // Touches `bytes` of stack below the caller, chunk by chunk. The read after
 // the recursive call keeps it from being turned into a loop that reuses one
 // frame. Depth <= kMaxPrefaultStack / kPrefaultChunk.
+// noinline: an inlined recursion would merge frames past the stack bound.
 // NOLINTNEXTLINE(misc-no-recursion): bounded by kMaxPrefaultStack / kPrefaultChunk
-unsigned prefault(std::size_t bytes) noexcept {
+__attribute__((noinline)) unsigned prefault(std::size_t bytes) noexcept {
   volatile unsigned char chunk[kPrefaultChunk];
   for (std::size_t i = 0; i < kPrefaultChunk; i += 256) {
     chunk[i] = static_cast<unsigned char>(i);
