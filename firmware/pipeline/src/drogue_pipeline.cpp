@@ -95,7 +95,7 @@ void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
   ++report_.detections;
   report_.roi = roi_from_rect(report_.detection.roi);
   refine_roi_by_rim(grey);
-  // A new template from this frame at the detected ROI (paper 4.2): tracking
+  // Re-initialise the template from this frame at the detected ROI (paper 4.2): tracking
   // starts on the next frame. A refused ROI (for example mostly outside the
   // image) keeps the pipeline detecting.
   report_.init = tracker_.init(grey, report_.roi);

@@ -1,7 +1,7 @@
 #pragma once
 // The vision pipeline of the paper's fig. 5, as one cycle's work for the
 // executive: detection while the drogue is lost (L = 1), template
-// initialisation on every new detection, HMPMR-ICIA tracking until one of the
+// initialisation on every fresh detection, HMPMR-ICIA tracking until one of the
 // switching criteria fires, and the 3D position of what was found.
 //
 //   Detecting --(detector found + tracker init ok)--> Tracking
