@@ -14,6 +14,7 @@ host_pkgs=(
   qemu-system-arm kmod cpio
   gnuplot-nox
   clang libclang-rt-14-dev valgrind python3
+  libcamera-dev
   libopencv-dev  # benchmarks only (bench_tracker_vs_opencv, bench_detector_vs_opencv); never linked into algo/firmware
 )
 arm64_pkgs=(libcpputest-dev:arm64 libyaml-dev:arm64)
