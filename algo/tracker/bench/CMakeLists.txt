@@ -1,0 +1,17 @@
+# bench_tracker_vs_opencv (issue 3): our tracker side by side with OpenCV's
+# cv::findTransformECC. OpenCV is a reference only: found here, for this
+# host benchmark, never linked into algo/ or firmware/. Skipped with a message
+# when cross-compiling or when libopencv-dev is not installed.
+if(CMAKE_CROSSCOMPILING OR NOT AARVIS_HOST_TOOLS)
+  return()
+endif()
+find_package(OpenCV QUIET COMPONENTS core imgproc video)
+if(NOT OpenCV_FOUND)
+  message(STATUS "bench_tracker_vs_opencv: OpenCV not found (apt libopencv-dev), skipped")
+  return()
+endif()
+add_executable(bench_tracker_vs_opencv bench_tracker_vs_opencv.cpp ../test/drogue_render.cpp)
+target_include_directories(bench_tracker_vs_opencv PRIVATE ../test)
+target_include_directories(bench_tracker_vs_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(bench_tracker_vs_opencv PRIVATE aarvis::tracker opencv_core opencv_video)
+aarvis_host_rules(bench_tracker_vs_opencv)
