@@ -1,0 +1,13 @@
+# Whole-scenario firmware tests (issue 7 acceptance), included from
+# firmware/CMakeLists.txt. Label scenario: host-release stage only.
+option(AARVIS_TEST_LIGHT_NO_LOSS
+       "Build the check that the light scenario never declares the drogue lost while in view" OFF)
+if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
+  aarvis_add_test(firmware_light_scenario_tests SOURCES app/test/firmware_light_scenario_test.cpp
+                  LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene LABELS scenario TIMEOUT 900)
+  target_compile_definitions(firmware_light_scenario_tests PRIVATE
+    AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+  if(AARVIS_TEST_LIGHT_NO_LOSS)
+    target_compile_definitions(firmware_light_scenario_tests PRIVATE AARVIS_TEST_LIGHT_NO_LOSS)
+  endif()
+endif()
