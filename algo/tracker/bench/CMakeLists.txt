@@ -2,6 +2,7 @@
 # cv::findTransformECC. OpenCV is a reference only: found here, for this
 # host benchmark, never linked into algo/ or firmware/. Skipped with a message
 # when cross-compiling or when libopencv-dev is not installed.
+# The source is in tools/: host-only code, exempt from the flight-path grep.
 if(CMAKE_CROSSCOMPILING OR NOT AARVIS_HOST_TOOLS)
   return()
 endif()
@@ -10,7 +11,7 @@ if(NOT OpenCV_FOUND)
   message(STATUS "bench_tracker_vs_opencv: OpenCV not found (apt libopencv-dev), skipped")
   return()
 endif()
-add_executable(bench_tracker_vs_opencv bench_tracker_vs_opencv.cpp ../test/drogue_render.cpp)
+add_executable(bench_tracker_vs_opencv tools/bench_tracker_vs_opencv.cpp ../test/drogue_render.cpp)
 target_include_directories(bench_tracker_vs_opencv PRIVATE ../test)
 target_include_directories(bench_tracker_vs_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(bench_tracker_vs_opencv PRIVATE aarvis::tracker opencv_core opencv_video)
