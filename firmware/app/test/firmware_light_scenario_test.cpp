@@ -4,7 +4,10 @@
 // tracker, pose and filter). Label `scenario` (host-release stage only).
 //
 //  - No heap after init: the allocation guard is armed from the first cycle to
-//    the last (the whole run_loop()); 0 allocations.
+//    the last (the whole run_loop()); 0 allocations. The guard counts the
+//    loop's thread (executive, vision, pose, filter, CAN link, board calls);
+//    the host-sim camera's loader thread (the board's "DMA", frame file reads
+//    into buffers allocated at open()) is not the flight code and not counted.
 //  - Lock-step run: the RMSE per axis beats the paper's light-turbulence
 //    figures (5.5 / 1.3 / 1.6 cm), filtered and raw; and the drogue is never
 //    declared lost (a Tracking -> Detecting transition) on a frame where it is
