@@ -26,6 +26,7 @@
 #include <ctime>
 #include <memory>
 #include <new>
+#include <optional>
 
 #include "aarvis/hal/linux/camera_logic.hpp"
 #include "aarvis/hal/linux/posix_clock.hpp"
@@ -535,6 +536,21 @@ LibcameraExtra LibcameraCamera::extra() const noexcept {
     e.disconnects += impl_->disconnects.load(std::memory_order_relaxed);
   }
   return e;
+}
+
+Camera* open_static_libcamera(const LibcameraConfig& config, CameraStatus& status,
+                              LibcameraExtra& extra) noexcept {
+  static std::optional<LibcameraCamera> camera;
+  camera.reset();
+  camera.emplace(config);
+  status = camera->start();
+  extra = camera->extra();
+  camera->stop();
+  if (status != CameraStatus::Ok) {
+    camera.reset();
+    return nullptr;
+  }
+  return &*camera;
 }
 
 const char* to_string(LibcameraStep step) noexcept {

@@ -56,6 +56,16 @@ TEST(LibcameraCamera, MissingCameraIsDeviceLostAndTheLoopCallsStaySafe) {
   UNSIGNED_LONGS_EQUAL(0, k.timeouts);
 }
 
+TEST(LibcameraCamera, StaticFactoryNamesTheFailure) {
+  LibcameraConfig c;
+  std::strncpy(c.camera_id, "no-such-camera-aarvis", sizeof c.camera_id - 1);
+  CameraStatus st = CameraStatus::Ok;
+  LibcameraExtra x;
+  CHECK(open_static_libcamera(c, st, x) == nullptr);
+  CHECK(st == CameraStatus::DeviceLost);
+  CHECK(x.failed_step == LibcameraStep::NoCamera);
+}
+
 TEST(LibcameraCamera, FormatNames) {
   STRCMP_EQUAL("BGR888", to_string(LibcameraFormat::Bgr888));
   STRCMP_EQUAL("R8", to_string(LibcameraFormat::R8));

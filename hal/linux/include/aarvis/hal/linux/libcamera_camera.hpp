@@ -110,6 +110,15 @@ class LibcameraCamera final : public Camera {
   LibcameraExtra extra_{};
 };
 
+// For a board's camera factory (e.g. the arm64-mc board's libcamera hook):
+// the process's one LibcameraCamera, in static storage (no heap), made from
+// `config` and started once to check that the camera gives the configured
+// format and size, then stopped (the loop starts it). Returns it, or
+// nullptr with the start() status and the failed step in `extra`. A second
+// call replaces the first camera (init only).
+Camera* open_static_libcamera(const LibcameraConfig& config, CameraStatus& status,
+                              LibcameraExtra& extra) noexcept;
+
 const char* to_string(LibcameraStep step) noexcept;
 const char* to_string(LibcameraFormat format) noexcept;
 
