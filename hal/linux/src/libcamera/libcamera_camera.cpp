@@ -26,7 +26,6 @@
 #include <ctime>
 #include <memory>
 #include <new>
-#include <optional>
 
 #include "aarvis/hal/linux/camera_logic.hpp"
 #include "aarvis/hal/linux/posix_clock.hpp"
@@ -538,19 +537,24 @@ LibcameraExtra LibcameraCamera::extra() const noexcept {
   return e;
 }
 
+bool LibcameraCamera::reconfigure(const LibcameraConfig& config) noexcept {
+  if (impl_ != nullptr || streaming_) {
+    return false;
+  }
+  config_ = config;
+  config_.camera_id[sizeof(config_.camera_id) - 1] = '\0';
+  return true;
+}
+
 Camera* open_static_libcamera(const LibcameraConfig& config, CameraStatus& status,
                               LibcameraExtra& extra) noexcept {
-  static std::optional<LibcameraCamera> camera;
-  camera.reset();
-  camera.emplace(config);
-  status = camera->start();
-  extra = camera->extra();
-  camera->stop();
-  if (status != CameraStatus::Ok) {
-    camera.reset();
-    return nullptr;
-  }
-  return &*camera;
+  static LibcameraCamera camera{LibcameraConfig{}};
+  camera.stop();
+  static_cast<void>(camera.reconfigure(config));
+  status = camera.start();
+  extra = camera.extra();
+  camera.stop();
+  return status == CameraStatus::Ok ? &camera : nullptr;
 }
 
 const char* to_string(LibcameraStep step) noexcept {

@@ -90,6 +90,8 @@ class LibcameraCamera final : public Camera {
   CameraCounters counters() const noexcept override;
   LibcameraExtra extra() const noexcept;
   bool streaming() const noexcept { return streaming_; }
+  // A new configuration for the next start(); refused (false) unless stopped.
+  bool reconfigure(const LibcameraConfig& config) noexcept;
 
   struct Impl;  // libcamera objects (src/libcamera/libcamera_camera.cpp)
 
