@@ -44,3 +44,4 @@ endif()
 add_subdirectory(fuzz)
 add_subdirectory(stack)
 add_subdirectory(valgrind)
+add_subdirectory(faults)  # issue 11: fault injection scenarios, bad-input catalogue

@@ -17,10 +17,9 @@ if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     add_test(NAME fuzz_short
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzers.sh
                      ${CMAKE_BINARY_DIR}/tests/fuzz-clang ${AARVIS_FUZZ_SECONDS})
-    # fuzz_config replays its corpus only (open toml++ assertions, see
-    # docs/results/fuzz.md); the other targets fuzz.
-    set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 900
-                         ENVIRONMENT "AARVIS_FUZZ_REPLAY_ONLY=fuzz_config")
+    # Every target mutates, fuzz_config too: config.cpp refuses text outside
+    # a strict TOML subset before toml++ 3.3 sees it (toml_subset.hpp).
+    set_tests_properties(fuzz_short PROPERTIES LABELS "fuzz" TIMEOUT 900)
   endif()
   return()
 endif()
@@ -72,7 +71,7 @@ fuzz_lib(fz_io ${ROOT}/firmware/io/src/pgm.cpp ${ROOT}/firmware/io/src/template_
 target_include_directories(fz_io PUBLIC ${ROOT}/firmware/io/include)
 target_link_libraries(fz_io PUBLIC fz_imaging)
 
-fuzz_lib(fz_config ${ROOT}/firmware/config/src/config.cpp)
+fuzz_lib(fz_config ${ROOT}/firmware/config/src/config.cpp ${ROOT}/firmware/config/src/toml_subset.cpp)
 target_include_directories(fz_config PUBLIC ${ROOT}/firmware/config/include)
 target_include_directories(fz_config SYSTEM PRIVATE ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(fz_config PUBLIC fz_io)

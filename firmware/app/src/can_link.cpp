@@ -23,16 +23,19 @@ icd::TrackState to_icd(executive::OutputState s) noexcept {
 CanLink::CanLink(const CanLinkConfig& config, hal::CanBus& bus) noexcept
     : config_(config), bus_(bus), ids_{config.base_id}, receiver_(icd::IdMap{config.base_id}) {}
 
-void CanLink::send(hal::CanFrame& f, std::int64_t t_ns) noexcept {
+bool CanLink::send(hal::CanFrame& f, std::int64_t t_ns) noexcept {
   f.timestamp_ns = t_ns;
   if (bus_.send(f) == hal::CanTxResult::Sent) {
     ++counters_.sent;
-  } else {
-    ++counters_.send_failures;
+    return true;
   }
+  ++counters_.send_failures;
+  degraded_since_status_ = true;
+  return false;
 }
 
 void CanLink::publish_position(const executive::PositionReport& r) noexcept {
+  if (bus_.status().state != hal::CanControllerState::ErrorActive) degraded_since_status_ = true;
   hal::CanFrame f;
   icd::DroguePos pos;
   pos.x_m = r.filtered_m[0];
@@ -87,19 +90,22 @@ void CanLink::publish_status(const executive::StatusReport& s) noexcept {
   if ((s.health & executive::kHealthStaleFrames) != 0) h |= icd::health::kFrameStale;
   if ((s.health & executive::kHealthOverrun) != 0) h |= icd::health::kOverrun;
   const hal::CanStatus bs = bus_.status();
-  if ((s.health & executive::kHealthCanFault) != 0 ||
-      bs.state != hal::CanControllerState::ErrorActive) {
+  if (degraded_since_status_ || bs.state != hal::CanControllerState::ErrorActive) {
     h |= icd::health::kCanDegraded;
   }
   const std::uint32_t rejected = receiver_.counters().rejected();
   if (rejected != rejected_at_last_status_) h |= icd::health::kCommandReject;
-  rejected_at_last_status_ = rejected;
   a.health = h;
   a.overruns = s.late_wakeups + s.budget_overruns + s.skipped_periods;
   a.dropped_frames = s.stale_frames + s.dropped_frames;
   a.cycle_time_max_ms = static_cast<double>(s.max_cycle_ns) * 1e-6;
   icd::encode(a, alive_.next(icd::MessageType::StatusA), ids_, f);
-  send(f, t);
+  // The interval's latched bits are cleared only once a STATUS_A carrying
+  // them went out; a refused STATUS_A keeps them for the next one.
+  if (send(f, t)) {
+    degraded_since_status_ = false;
+    rejected_at_last_status_ = rejected;
+  }
 
   icd::StatusB b;
   b.can_errors = counters_.send_failures + bs.error_frames;

@@ -34,7 +34,8 @@ class CanLink final : public executive::Link {
   const icd::IdMap& ids() const noexcept { return ids_; }
 
  private:
-  void send(hal::CanFrame& f, std::int64_t t_ns) noexcept;
+  // Sends; false (counted, and the interval marked CAN-degraded) if the bus refused it.
+  bool send(hal::CanFrame& f, std::int64_t t_ns) noexcept;
 
   CanLinkConfig config_;
   hal::CanBus& bus_;
@@ -43,6 +44,10 @@ class CanLink final : public executive::Link {
   icd::CommandReceiver receiver_;
   executive::LinkCounters counters_;
   std::uint32_t rejected_at_last_status_ = 0;
+  // A TX drop, or the controller seen error-passive / bus-off, since the
+  // last STATUS_A that went out: STATUS_A CanDegraded (cleared once a
+  // STATUS_A reporting it was sent, so the bit shows recovery).
+  bool degraded_since_status_ = false;
 };
 
 icd::TrackState to_icd(executive::OutputState s) noexcept;

@@ -26,6 +26,7 @@
 #ifdef AARVIS_HAVE_SIM_BOARD
 #include "aarvis/sim/board/candump_can.hpp"
 #include "aarvis/sim/board/clocks.hpp"
+#include "aarvis/sim/board/faults.hpp"
 #include "aarvis/sim/board/scenario_camera.hpp"
 #include "aarvis/sim/board/truth.hpp"
 #endif
@@ -71,6 +72,7 @@ void usage() noexcept {
       "  --can-log   where the candump -l log of every sent frame goes\n"
       "              (default aarvis-fw.candump.log)\n"
       "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
+      "  --faults    host-sim: inject the faults of this script (docs/faults.md)\n"
       "  --duration  stop after this many seconds of (board) time\n"
       "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");
 }
@@ -113,6 +115,8 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       if (!value(out.can_log)) return 1;
     } else if (std::strcmp(a, "--can-in") == 0) {
       if (!value(out.can_in)) return 1;
+    } else if (std::strcmp(a, "--faults") == 0) {
+      if (!value(out.faults)) return 1;
     } else if (std::strcmp(a, "--duration") == 0) {
       const char* v = nullptr;
       if (!value(v)) return 1;
@@ -143,6 +147,7 @@ struct Firmware::Impl {
   io::TemplateBank templates;
   pose::CameraIntrinsics intrinsics;  // from paths.calibration
   pipeline::DroguePipeline* pipeline = nullptr;  // the static instance below
+  executive::CycleWork* work = nullptr;          // the pipeline, or a fault decorator of it
   std::optional<CanLink> link;
   std::optional<executive::Executive> exec;
   hal::Camera* camera = nullptr;
@@ -157,6 +162,10 @@ struct Firmware::Impl {
   std::optional<sim::LockStepClock> ls_clock;
   std::optional<sim::ScenarioCamera> sim_camera;
   std::optional<sim::CandumpCanBus> sim_can;
+  std::optional<sim::FaultState> fault_state;  // --faults: the decorators below
+  std::optional<sim::FaultyCamera> faulty_camera;
+  std::optional<sim::FaultyCanBus> faulty_can;
+  std::optional<sim::SlowWork> slow_work;
   sim::TruthTable truth;
   bool have_truth = false;
 #endif
@@ -181,6 +190,12 @@ const Summary& Firmware::summary() const noexcept { return impl_->summary; }
 const executive::Executive& Firmware::executive() const noexcept { return *impl_->exec; }
 const pipeline::PipelineReport& Firmware::pipeline_report() const noexcept {
   return g_pipeline.report();
+}
+const sim::FaultTally* Firmware::fault_tally() const noexcept {
+#ifdef AARVIS_HAVE_SIM_BOARD
+  if (impl_->fault_state) return &impl_->fault_state->tally();
+#endif
+  return nullptr;
 }
 
 bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
@@ -428,7 +443,21 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   unsigned v[3] = {0, 0, 0};
   (void)std::sscanf(AARVIS_VERSION, "%u.%u.%u", &v[0], &v[1], &v[2]);  // NOLINT(cert-err34-c)
   for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
-  m.link.emplace(lc, *m.sim_can);
+  hal::CanBus* bus = &*m.sim_can;
+  if (options.faults != nullptr) {
+    sim::FaultScript script;
+    if (!sim::load_fault_script(options.faults, script, error)) return false;
+    m.fault_state.emplace(script);
+    m.faulty_camera.emplace(*m.sim_camera, *clock, *m.fault_state,
+                            c.camera.width * c.camera.height);
+    m.camera = &*m.faulty_camera;
+    m.faulty_can.emplace(*m.sim_can, *clock, *m.fault_state, c.can.base_id);
+    bus = &*m.faulty_can;
+    m.slow_work.emplace(*m.pipeline, *clock, *m.fault_state);
+    m.work = &*m.slow_work;
+    std::printf("aarvis-fw: fault script %s: %d faults\n", options.faults, script.count);
+  }
+  m.link.emplace(lc, *bus);
 
   executive::ExecutiveConfig ec;
   ec.period_ns = c.loop.period_ns;
@@ -439,12 +468,15 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
   ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
   ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
+  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
+  ec.frame_height = c.camera.height;
   const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
   ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
   ec.filter.accel_noise = c.filter.accel_noise;
   ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
   ec.filter.coast_time_ns = c.filter.coast_time_ns;
-  m.exec.emplace(ec, *clock, *m.camera, *m.pipeline, *m.link, nullptr);
+  m.exec.emplace(ec, *clock, *m.camera, m.work != nullptr ? *m.work : *m.pipeline, *m.link,
+                 nullptr);
 
   const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
   const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
@@ -564,6 +596,8 @@ void Firmware::print_summary() const noexcept {
   std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
               m.camera->counters().stale_skipped);
+  std::printf("camera faults %u (wrong format %u, unusable images %u); sequence gaps %u\n",
+              c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.sequence_gaps);
   std::printf(
       "measurements %u   detections %u   track losses %u   coasting cycles %u   "
       "lost cycles %u\n",
@@ -594,6 +628,18 @@ void Firmware::print_summary() const noexcept {
   } else {
     std::printf("RMSE: no truth.csv, or no valid estimate\n");
   }
+#ifdef AARVIS_HAVE_SIM_BOARD
+  if (m.fault_state) {
+    const sim::FaultTally& t = m.fault_state->tally();
+    std::printf("faults injected:");
+    for (int k = 0; k < sim::kFaultKindCount; ++k) {
+      if (t.injected[k] > 0) {
+        std::printf(" %s %u", sim::to_string(static_cast<sim::FaultKind>(k)), t.injected[k]);
+      }
+    }
+    std::printf("; CAN sends refused %u, bus-off events %u\n", t.can_refused, t.bus_off_events);
+  }
+#endif
   std::printf("CAN log written to %s\n", m.options.can_log);
 }
 

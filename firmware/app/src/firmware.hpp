@@ -10,6 +10,10 @@
 #include "aarvis/io/error_text.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
 
+namespace aarvis::sim {
+struct FaultTally;
+}  // namespace aarvis::sim
+
 namespace aarvis::app {
 
 struct Options {
@@ -18,6 +22,7 @@ struct Options {
   const char* config = nullptr;    // default: bsp/<board>/config.toml of the source tree
   const char* can_log = "aarvis-fw.candump.log";
   const char* can_in = nullptr;  // COMMAND frames (candump -l format), file or FIFO
+  const char* faults = nullptr;  // host-sim: fault script (docs/faults.md)
   bool lockstep = false;
   bool lockstep_counts_compute = true;  // false: pure virtual time (bit-reproducible tests)
   bool quiet = false;             // no live line
@@ -66,6 +71,8 @@ class Firmware {
   // The vision pipeline's report of the last cycle (aarvis-replay: MAE per
   // level, criterion fired, ROI); valid after init().
   const pipeline::PipelineReport& pipeline_report() const noexcept;
+  // What the host-sim fault script injected so far; null without --faults.
+  const sim::FaultTally* fault_tally() const noexcept;
 
  private:
   struct Impl;

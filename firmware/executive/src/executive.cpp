@@ -82,6 +82,37 @@ void Executive::apply_commands() noexcept {
   }
 }
 
+bool Executive::frame_format_ok(const hal::Frame& f) const noexcept {
+  if (f.luma == nullptr || f.width <= 0 || f.height <= 0) return false;
+  if (config_.frame_width > 0 && f.width != config_.frame_width) return false;
+  if (config_.frame_height > 0 && f.height != config_.frame_height) return false;
+  const int step = f.format == hal::PixelFormat::Grey8 ? 1 : 2;
+  if (f.pixel_step != step) return false;
+  return f.stride_bytes >= static_cast<std::ptrdiff_t>(f.width) * step;
+}
+
+bool Executive::frame_image_usable(const hal::Frame& f) const noexcept {
+  if (!config_.image_check) return true;
+  constexpr int kCols = 32;
+  constexpr int kRows = 24;
+  int dark = 0;
+  int bright = 0;
+  int n = 0;
+  for (int r = 0; r < kRows; ++r) {
+    const int y = (2 * r + 1) * f.height / (2 * kRows);
+    const std::uint8_t* row = f.luma + static_cast<std::ptrdiff_t>(y) * f.stride_bytes;
+    for (int c = 0; c < kCols; ++c) {
+      const int x = (2 * c + 1) * f.width / (2 * kCols);
+      const int v = row[static_cast<std::ptrdiff_t>(x) * f.pixel_step];
+      if (v <= config_.dark_level) ++dark;
+      if (v >= config_.bright_level) ++bright;
+      ++n;
+    }
+  }
+  const double limit = config_.unusable_fraction * static_cast<double>(n);
+  return static_cast<double>(dark) < limit && static_cast<double>(bright) < limit;
+}
+
 FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
                                   bool& held) noexcept {
   held = false;
@@ -89,10 +120,27 @@ FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
   if (status != hal::CameraStatus::Ok) return FrameCondition::Missing;
   held = true;
   if (have_last_sequence_ && frame.sequence == last_sequence_) return FrameCondition::Repeated;
+  // Frames the camera never handed out (driver drops, frames skipped for a
+  // newer one, frames replaced by a repeat): the sequence gap. A sequence
+  // that goes backwards (a driver restart) starts a new reference.
+  if (have_last_sequence_) {
+    const std::uint32_t d = frame.sequence - last_sequence_;
+    if (d > 1U && d < 0x80000000U) counters_.sequence_gaps += d - 1U;
+  }
   have_last_sequence_ = true;
   last_sequence_ = frame.sequence;
+  if (!frame_format_ok(frame)) {
+    // Defence in depth: the driver said Ok, but this is not the configured format.
+    ++counters_.wrong_format_frames;
+    status = hal::CameraStatus::WrongFormat;
+    return FrameCondition::Missing;
+  }
   const std::int64_t age = clock_.now_ns() - frame.exposure_ns;
   if (age > config_.stale_frame_age_ns) return FrameCondition::Stale;
+  if (!frame_image_usable(frame)) {
+    ++counters_.unusable_frames;
+    return FrameCondition::Unusable;
+  }
   return FrameCondition::Fresh;
 }
 
@@ -186,10 +234,18 @@ const CycleRecord& Executive::step() noexcept {
       break;
     case FrameCondition::Repeated:
       ++counters_.repeated_frames;
+      stale_since_status_ = true;  // the same data again: stale
       break;
     case FrameCondition::Missing:
       ++counters_.missing_frames;
       break;
+    case FrameCondition::Unusable:
+      camera_fault_since_status_ = true;
+      break;
+  }
+  if (cam != hal::CameraStatus::Ok) {
+    ++counters_.camera_faults;
+    camera_fault_since_status_ = true;
   }
 
   CycleInput in;
@@ -225,6 +281,7 @@ const CycleRecord& Executive::step() noexcept {
     ++status_sequence_;
     overrun_since_status_ = false;
     stale_since_status_ = false;
+    camera_fault_since_status_ = false;
     max_cycle_since_status_ = 0;
   }
   const std::int64_t t_end = clock_.now_ns();
@@ -278,18 +335,21 @@ StatusReport Executive::status() const noexcept {
   for (int i = 0; i < kStageCount; ++i) s.budget_overruns += counters_.budget_overruns[i];
   s.stale_frames = counters_.stale_frames;
   s.missing_frames = counters_.missing_frames;
-  const hal::CameraCounters cc = camera_.counters();
-  s.dropped_frames = cc.dropped;
+  // Frames that existed but were never processed. The executive counts them
+  // from the sequence numbers itself rather than trusting the driver's count.
+  s.dropped_frames =
+      counters_.sequence_gaps + counters_.wrong_format_frames + counters_.unusable_frames;
   const LinkCounters lc = link_.counters();
   s.can_errors = lc.send_failures;
   s.commands_rejected = lc.commands_rejected;
   s.max_cycle_ns = max_cycle_since_status_;
   s.uptime_ns = clock_.now_ns() - start_ns_;
   std::uint16_t h = 0;
-  if (record_.camera != hal::CameraStatus::Ok) h |= kHealthCameraFault;
+  if (camera_fault_since_status_) h |= kHealthCameraFault;
   if (stale_since_status_) h |= kHealthStaleFrames;
   if (overrun_since_status_) h |= kHealthOverrun;
-  if (lc.send_failures > 0) h |= kHealthCanFault;
+  // CAN faults of the interval are latched by the link (it sees every send
+  // and the controller state); see firmware/app/src/can_link.cpp.
   if (mode_ == Mode::Standby) h |= kHealthStandby;
   if (record_.report.state == OutputState::Coasting) h |= kHealthCoasting;
   s.health = h;

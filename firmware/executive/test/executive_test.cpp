@@ -162,6 +162,53 @@ TEST(Executive, RepeatedAndMissingFramesCoastThenExpire) {
   LONGS_EQUAL(coasting + 1, e.counters().coasting_cycles);
 }
 
+TEST(Executive, WrongFormatAndUnusableFramesAreRefusedCountedAndLatchedForOneStatus) {
+  Rig rig;
+  rig.config.frame_width = 8;
+  rig.config.frame_height = 8;
+  rig.config.status_period_cycles = 4;
+  Executive& e = rig.make();
+  for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);
+  rig.camera.width_next_ = 4;  // the driver says Ok, the frame is not 8x8
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.frame == FrameCondition::Missing);
+  CHECK_TRUE(r.camera == aarvis::hal::CameraStatus::WrongFormat);
+  CHECK_TRUE(r.report.state == OutputState::Coasting);
+  LONGS_EQUAL(0, rig.camera.held_);
+  for (auto& p : rig.camera.pixels_) p = 0;  // black
+  CHECK_TRUE(e.step().frame == FrameCondition::Unusable);
+  for (auto& p : rig.camera.pixels_) p = 255;  // saturated
+  CHECK_TRUE(e.step().frame == FrameCondition::Unusable);
+  CHECK_TRUE(e.last().report.state == OutputState::Coasting);
+  for (auto& p : rig.camera.pixels_) p = 100;
+  (void)e.step();  // cycle 8: STATUS
+  LONGS_EQUAL(2, rig.link.statuses_);
+  CHECK_EQUAL(kHealthCameraFault, rig.link.status_.health & kHealthCameraFault);
+  LONGS_EQUAL(3, rig.link.status_.dropped_frames);
+  LONGS_EQUAL(1, e.counters().wrong_format_frames);
+  LONGS_EQUAL(2, e.counters().unusable_frames);
+  LONGS_EQUAL(1, e.counters().camera_faults);
+  for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  LONGS_EQUAL(3, rig.link.statuses_);
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);  // cleared: recovered
+}
+
+TEST(Executive, SequenceGapsAreDroppedFramesAndARepeatIsStale) {
+  Rig rig;
+  rig.config.status_period_cycles = 3;
+  Executive& e = rig.make();
+  (void)e.step();
+  rig.camera.skip_next_ = 4;  // 4 frames lost by the driver
+  CHECK_TRUE(e.step().frame == FrameCondition::Fresh);
+  rig.camera.repeat_next_ = true;
+  CHECK_TRUE(e.step().frame == FrameCondition::Repeated);
+  LONGS_EQUAL(4, rig.link.status_.dropped_frames);
+  CHECK_EQUAL(kHealthStaleFrames, rig.link.status_.health & kHealthStaleFrames);
+  LONGS_EQUAL(4, e.counters().sequence_gaps);
+  LONGS_EQUAL(1, e.counters().repeated_frames);
+}
+
 TEST(Executive, StandbyAndTrackCommands) {
   Rig rig;
   Executive& e = rig.make();

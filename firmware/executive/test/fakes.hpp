@@ -26,7 +26,9 @@ class FakeClock final : public hal::Clock {
 
 class FakeCamera final : public hal::Camera {
  public:
-  explicit FakeCamera(FakeClock& clock) noexcept : clock_(clock) {}
+  explicit FakeCamera(FakeClock& clock) noexcept : clock_(clock) {
+    for (std::uint8_t& p : pixels_) p = 100;  // mid-grey: passes the executive's image check
+  }
   hal::CameraStatus start() noexcept override { return hal::CameraStatus::Ok; }
   void stop() noexcept override {}
   hal::CameraStatus acquire_latest(hal::Frame& out, std::int64_t) noexcept override {
@@ -35,11 +37,13 @@ class FakeCamera final : public hal::Camera {
       return hal::CameraStatus::Timeout;
     }
     out.luma = pixels_;
-    out.width = 8;
+    out.width = width_next_ > 0 ? width_next_ : 8;
+    width_next_ = 0;
     out.height = 8;
     out.stride_bytes = 8;
     out.exposure_ns = clock_.now_ns() - exposure_age_ns_;
-    if (!repeat_next_) ++sequence_;
+    if (!repeat_next_) sequence_ += 1U + skip_next_;
+    skip_next_ = 0;
     repeat_next_ = false;
     out.sequence = sequence_;
     out.buffer_index = 0;
@@ -54,6 +58,8 @@ class FakeCamera final : public hal::Camera {
   std::uint32_t sequence_ = 0;
   std::int64_t exposure_age_ns_ = 5'000'000;
   bool repeat_next_ = false;
+  std::uint32_t skip_next_ = 0;  // the next frame's sequence jumps by 1 + skip_next_
+  int width_next_ = 0;           // > 0: the next frame claims this width
   int fail_next_ = 0;
   int held_ = 0;
 };

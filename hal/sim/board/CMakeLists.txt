@@ -6,16 +6,18 @@ add_library(aarvis_sim_board STATIC
   src/clocks.cpp
   src/scenario_camera.cpp
   src/candump_can.cpp
-  src/truth.cpp)
+  src/truth.cpp
+  src/faults.cpp)
 add_library(aarvis::sim_board ALIAS aarvis_sim_board)
 target_include_directories(aarvis_sim_board PUBLIC include)
-target_link_libraries(aarvis_sim_board PUBLIC aarvis::hal aarvis::io Threads::Threads)
+target_link_libraries(aarvis_sim_board PUBLIC aarvis::hal aarvis::io aarvis::executive aarvis::icd
+                                               Threads::Threads)
 aarvis_host_rules(aarvis_sim_board)
 
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(sim_board_tests
     SOURCES test/clocks_test.cpp test/scenario_camera_test.cpp test/candump_can_test.cpp
-            test/truth_test.cpp
+            test/truth_test.cpp test/faults_test.cpp
     LIBS aarvis::sim_board)
   target_compile_definitions(sim_board_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()

@@ -1,6 +1,7 @@
 #include "aarvis/sim/board/candump_can.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -92,6 +93,50 @@ int format_candump_line(const hal::CanFrame& frame, std::int64_t time_ns, const 
 
 CandumpCanBus::~CandumpCanBus() { close(); }
 
+// A regular input file is read through once at init: a malformed line stops
+// the board before the loop with its file and line named (a FIFO cannot be
+// read ahead: its malformed lines are skipped and counted as error frames).
+bool CandumpCanBus::check_input_file(const char* path, io::ErrorText& error) noexcept {
+  struct stat st {};
+  if (::stat(path, &st) != 0) {
+    error.set("%s: cannot open the CAN input", path);
+    return false;
+  }
+  if (!S_ISREG(st.st_mode)) return true;
+  std::FILE* f = std::fopen(path, "rb");
+  if (f == nullptr) {
+    error.set("%s: cannot open the CAN input", path);
+    return false;
+  }
+  char line[256];
+  int line_no = 0;
+  bool ok = true;
+  std::int64_t last_ns = -1;
+  while (ok && std::fgets(line, sizeof line, f) != nullptr) {
+    ++line_no;
+    const std::size_t len = std::strlen(line);
+    if (len == sizeof line - 1 && line[len - 1] != '\n') {
+      error.set("%s:%d: line longer than %zu characters", path, line_no, sizeof line - 2);
+      ok = false;
+      break;
+    }
+    if (len != std::strlen(line) || line[0] == '\0' || line[0] == '\n' || line[0] == '#') continue;
+    hal::CanFrame frame;
+    if (std::memchr(line, '\0', len) != nullptr || !parse_candump_line(line, frame)) {
+      error.set("%s:%d: malformed candump line (expected '(seconds.micros) IFACE ID#DATA')", path,
+                line_no);
+      ok = false;
+    } else if (frame.timestamp_ns < last_ns) {
+      error.set("%s:%d: time goes backwards (the frames must be in time order)", path, line_no);
+      ok = false;
+    } else {
+      last_ns = frame.timestamp_ns;
+    }
+  }
+  (void)std::fclose(f);
+  return ok;
+}
+
 bool CandumpCanBus::open(const char* interface_name, const char* log_path, const char* input_path,
                          io::ErrorText& error) noexcept {
   close();
@@ -108,6 +153,10 @@ bool CandumpCanBus::open(const char* interface_name, const char* log_path, const
     (void)std::setvbuf(log_, log_buf_, _IOFBF, kLogBuffer);
   }
   if (input_path != nullptr && input_path[0] != '\0') {
+    if (!check_input_file(input_path, error)) {
+      close();
+      return false;
+    }
     in_fd_ =
         ::open(input_path, O_RDONLY | O_NONBLOCK);  // NOLINT(cppcoreguidelines-pro-type-vararg)
     if (in_fd_ < 0) {

@@ -2,6 +2,9 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -84,7 +87,20 @@ TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
   sim::LockStepClock clock(5'000'000'000);
   sim::CandumpCanBus bus(clock);
   io::ErrorText err;
-  CHECK_TEXT(bus.open("vcan0", log.c_str(), input.c_str(), err), err.c_str());
+  // A regular file is checked whole at init: the garbage line is named.
+  CHECK_FALSE(bus.open("vcan0", log.c_str(), input.c_str(), err));
+  STRCMP_CONTAINS("can_in.log:2: malformed candump line", err.c_str());
+  // From a FIFO (read as it comes) a malformed line is skipped and counted.
+  const std::string fifo = std::string(AARVIS_TEST_TMP) + "/can_in.fifo";
+  (void)::unlink(fifo.c_str());
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  CHECK_TEXT(bus.open("vcan0", log.c_str(), fifo.c_str(), err), err.c_str());
+  {
+    std::ofstream o(fifo);
+    o << "(0.010000) vcan0 1A0#0102\n"
+      << "garbage line\n"
+      << "(0.050000) vcan0 1A0#03\n";
+  }
   hal::CanFrame rx;
   CHECK_FALSE(bus.receive(rx));  // t = 0: the first command is due at 10 ms
   clock.advance(20'000'000);
@@ -125,6 +141,16 @@ TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
   std::string l;
   while (std::getline(in, l)) ++lines;
   LONGS_EQUAL(101, lines);
+}
+
+TEST(Candump, CommandInputOutOfTimeOrderIsAnInitError) {
+  const std::string input = std::string(AARVIS_TEST_TMP) + "/can_in_order.log";
+  std::ofstream(input) << "# comment\n(0.050000) vcan0 307#00\n(0.010000) vcan0 307#00\n";
+  sim::LockStepClock clock;
+  sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_FALSE(bus.open("vcan0", nullptr, input.c_str(), err));
+  STRCMP_CONTAINS("can_in_order.log:3: time goes backwards", err.c_str());
 }
 
 TEST(Candump, UnwritableLogIsAnInitError) {

@@ -16,7 +16,8 @@ enum class FrameCondition : std::uint8_t {
   Fresh,     // a frame not seen before, younger than the stale-frame age: process it
   Stale,     // a frame not seen before but older than the stale-frame age: reported only
   Repeated,  // the camera handed out the frame already processed (same sequence)
-  Missing,   // no frame (camera status says why)
+  Missing,   // no usable frame: camera status says why (Timeout, WrongFormat, ...)
+  Unusable,  // a fresh frame whose pixels are nearly all black or all saturated
 };
 
 struct CycleInput {

@@ -39,6 +39,18 @@ struct ExecutiveConfig {
   std::int64_t acquire_timeout_ns = 2'000'000;   // how long acquire waits for a frame
   std::int64_t stale_frame_age_ns = 50'000'000;  // older frames are not processed
   int status_period_cycles = 12;                 // STATUS every 12th cycle: 5 Hz
+  // Expected frame size (0: not checked). A frame of another size, a null
+  // plane, a pixel step other than 1 (grey) / 2 (YUYV luma) or a stride too
+  // small for its rows is refused as WrongFormat, whatever the driver said.
+  int frame_width = 0;
+  int frame_height = 0;
+  // Image check of every fresh frame on a 32 x 24 grid of samples: at least
+  // unusable_fraction of them <= dark_level, or >= bright_level, makes the
+  // frame Unusable (black: lens cap, sensor fault; saturated: sun, flash).
+  bool image_check = true;
+  int dark_level = 8;
+  int bright_level = 247;
+  double unusable_fraction = 0.98;
   FilterConfig filter;
 };
 
@@ -55,7 +67,11 @@ struct ExecutiveCounters {
   std::uint32_t fresh_frames = 0;
   std::uint32_t stale_frames = 0;
   std::uint32_t repeated_frames = 0;
-  std::uint32_t missing_frames = 0;  // no frame: timeout or camera error
+  std::uint32_t missing_frames = 0;  // no frame: timeout or camera error (incl. wrong format)
+  std::uint32_t camera_faults = 0;   // cycles whose camera status was not Ok
+  std::uint32_t wrong_format_frames = 0;  // frames refused by the executive's format check
+  std::uint32_t unusable_frames = 0;      // black or saturated frames (image check)
+  std::uint32_t sequence_gaps = 0;   // frames never handed out: sum of sequence gaps
   std::uint32_t measurements = 0;    // valid pose measurements
   std::uint32_t detections = 0;      // Detecting -> Tracking transitions
   std::uint32_t track_losses = 0;    // Tracking -> Detecting transitions
@@ -113,6 +129,8 @@ class Executive {
   }
   void apply_commands() noexcept;
   FrameCondition acquire(hal::Frame& frame, hal::CameraStatus& status, bool& held) noexcept;
+  bool frame_format_ok(const hal::Frame& f) const noexcept;
+  bool frame_image_usable(const hal::Frame& f) const noexcept;
   void build_report(const Measurement& m, const CycleInput& in, std::int64_t send_ns) noexcept;
 
   ExecutiveConfig config_;
@@ -130,6 +148,7 @@ class Executive {
   bool overrun_pending_ = false;       // for the next DROGUE_POS
   bool overrun_since_status_ = false;  // for the next STATUS
   bool stale_since_status_ = false;
+  bool camera_fault_since_status_ = false;
   bool last_tracking_ = false;
   bool had_track_ = false;  // a track existed and coasted out: Lost, not Detecting
   std::int64_t last_exposure_ns_ = 0;

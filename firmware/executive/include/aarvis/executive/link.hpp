@@ -44,8 +44,9 @@ struct PositionReport {
 
 // Health bits of STATUS.
 enum HealthBit : std::uint16_t {
-  kHealthCameraFault = 1U << 0,  // camera status not Ok this cycle
-  kHealthStaleFrames = 1U << 1,  // a stale frame since the last STATUS
+  kHealthCameraFault = 1U << 0,  // a camera fault since the last STATUS: status not Ok,
+                                 // a frame of the wrong format, or an unusable image
+  kHealthStaleFrames = 1U << 1,  // a stale or repeated frame since the last STATUS
   kHealthOverrun = 1U << 2,      // an overrun or skipped period since the last STATUS
   kHealthCanFault = 1U << 3,     // CAN error-passive / bus-off / TX drops
   kHealthStandby = 1U << 4,      // commanded standby
@@ -62,7 +63,7 @@ struct StatusReport {
   std::uint32_t budget_overruns = 0;  // all stages
   std::uint32_t stale_frames = 0;
   std::uint32_t missing_frames = 0;
-  std::uint32_t dropped_frames = 0;  // camera sequence gaps
+  std::uint32_t dropped_frames = 0;  // frames never processed: sequence gaps + wrong format + unusable
   std::uint32_t can_errors = 0;      // TX drops + error frames
   std::uint32_t commands_rejected = 0;
   std::int64_t max_cycle_ns = 0;  // max cycle time since the previous STATUS

@@ -5,8 +5,10 @@
 // case). Times are the board clock relative to open(), so a lock-step run
 // writes the same log every time. Received frames (COMMAND from the flight
 // controller) come from a file or a FIFO in the same format; a frame is
-// delivered once the board clock has reached its timestamp. Malformed input
-// lines are skipped and counted as error frames.
+// delivered once the board clock has reached its timestamp. A regular input
+// file is checked whole at open() (a malformed line or time going backwards
+// is an init error naming file:line); from a FIFO, malformed lines are
+// skipped and counted as error frames.
 #include <cstdint>
 #include <cstdio>
 
@@ -50,6 +52,7 @@ class CandumpCanBus final : public hal::CanBus {
 
  private:
   bool next_input_line(char* line, int cap) noexcept;
+  static bool check_input_file(const char* path, io::ErrorText& error) noexcept;
 
   hal::Clock& clock_;
   char iface_[16] = "vcan0";

@@ -1,0 +1,21 @@
+# The bad-input catalogue: one CTest test per broken input, each running the
+# real executable through bad_input.sh (named error, non-zero exit that is
+# not a crash, no sanitizer report, no loop started). The base scenario is
+# rendered once by the fixture bad_input_setup.
+if(NOT (TARGET aarvis-fw AND TARGET aarvis-sim AND TARGET aarvis-replay AND TARGET aarvis-canmon))
+  return()
+endif()
+set(BAD_INPUT_WORK ${CMAKE_CURRENT_BINARY_DIR}/bad_input)
+set(BAD_INPUT_SH ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh)
+add_test(NAME bad_input_setup
+         COMMAND ${BAD_INPUT_SH} setup ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+set_tests_properties(bad_input_setup PROPERTIES FIXTURES_SETUP bad_input LABELS "unit" TIMEOUT 120)
+foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
+             config_out_of_range config_tomlpp_assert config_missing_file calib_singular
+             mask_wrong_size templates_empty template_too_large pgm_truncated pgm_garbage
+             raw_bad_size candump_canmon candump_can_in fault_script_bad)
+  add_test(NAME bad_input_${case}
+           COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+  set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                       TIMEOUT 120)
+endforeach()
