@@ -27,6 +27,9 @@ file -b "$check" | grep -q "ARM aarch64.*dynamically linked" \
   || die "no libcamera in $sysroot (tests/vm/libcamera_sysroot.sh $sysroot)"
 command -v qemu-system-aarch64 >/dev/null || die "qemu-system-aarch64 not found: install qemu-system-arm (toolchains/bootstrap-debian12.sh)"
 t_prep=$(date +%s)
+# A snapshot of the program (a rebuild during the run must not be copied half-written).
+cp "$check" "$work/libcamera_vm_check" && chmod 755 "$work/libcamera_vm_check"
+check=$work/libcamera_vm_check
 
 eval "$("$here/fetch_debian.sh" "$cache")"   # KVER, ROOT
 eval "$("$here/vimc_build.sh" "$cache" "$KVER")"   # VIMC_KO

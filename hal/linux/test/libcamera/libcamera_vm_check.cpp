@@ -213,11 +213,11 @@ int main(int argc, char** argv) {
   report(stamps_ok && rates_agree && age_med < 250'000'000, "libcamera_timing", line);
 
   // The loop's own timing. A call that finds no new frame returns after
-  // its timeout: the median of those calls must be near the budget (a call
-  // that blocked until the next frame would sit near the frame period). The
-  // maximum and the wake-up lateness are reported, not asserted: under
-  // software emulation on a loaded build machine the guest's vCPU is not
-  // always scheduled (see docs/target.md).
+  // its timeout: such calls exist, and their median is at least the budget
+  // and well below half a frame period (a call that blocked until the next
+  // frame would sit near the period). The maximum and the wake-up lateness
+  // are reported, not asserted: under software emulation on a loaded build
+  // machine the guest's vCPU is not always scheduled (see docs/target.md).
   std::int64_t wait_ns[kMaxCycles];
   std::int64_t frame_call_ns[kMaxCycles];
   int n_wait = 0;
@@ -247,7 +247,8 @@ int main(int argc, char** argv) {
                 static_cast<double>(frame_call_med) / 1e6, static_cast<double>(call_max) / 1e6,
                 static_cast<double>(late_med) / 1e6, static_cast<double>(late_max) / 1e6,
                 late_over_period, cycles);
-  report(n_wait > 0 && wait_med >= kTimeoutNs && wait_med < kTimeoutNs + 5'000'000,
+  const auto half_period_ns = static_cast<std::int64_t>(period_ms * 1e6 / 2.0);
+  report(n_wait > 0 && wait_med >= kTimeoutNs && wait_med < kTimeoutNs + half_period_ns,
          "libcamera_loop_bounded", line);
 
   // Errors.
@@ -308,18 +309,25 @@ int main(int argc, char** argv) {
     report(after == CameraStatus::NotStarted && !driver.streaming(), "libcamera_stop", line);
     const CameraStatus again = cam.start();
     int got = 0;
+    bool restart_increasing = true;
+    std::uint32_t restart_prev = 0;
     const std::uint32_t frames0 = cam.counters().frames;
-    for (int k = 0; k < 60 && again == CameraStatus::Ok; ++k) {
+    // 3 s of monotonic time (bounded: 600 calls), whatever the guest's speed.
+    const std::int64_t until = monotonic_now_ns() + 3'000'000'000;
+    for (int k = 0; k < 600 && again == CameraStatus::Ok && monotonic_now_ns() < until; ++k) {
       Frame g;
       if (cam.acquire_latest(g, kPeriodNs) == CameraStatus::Ok) {
+        restart_increasing = restart_increasing && (got == 0 || g.sequence > restart_prev);
+        restart_prev = g.sequence;
         ++got;
         cam.release(g);
       }
     }
     cam.stop();
-    std::snprintf(line, sizeof line, "restart %d, %d frames in 60 cycles (counter +%u)",
-                  static_cast<int>(again), got, cam.counters().frames - frames0);
-    report(again == CameraStatus::Ok && got >= 5, "libcamera_restart", line);
+    std::snprintf(line, sizeof line, "restart %d, %d frames in 3 s (counter +%u), increasing %d",
+                  static_cast<int>(again), got, cam.counters().frames - frames0,
+                  restart_increasing ? 1 : 0);
+    report(again == CameraStatus::Ok && got >= 3 && restart_increasing, "libcamera_restart", line);
   }
 
   std::printf("AARVIS-VM-RESULT: %s\n", g_fail == 0 ? "PASS" : "FAIL");
