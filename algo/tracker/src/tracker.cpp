@@ -68,12 +68,48 @@ bool solve(int n, const double h[6], const double rhs[3], double dp[3]) noexcept
   return true;
 }
 
+// 3x3 dilation (max) of a mask, in place: a horizontal pass, then a vertical
+// one that keeps the previous row's original values.
+void dilate3(imaging::ImageU8 m) noexcept {
+  const int w = m.width();
+  const int h = m.height();
+  if (w <= 0 || h <= 0 || w > imaging::kMaxFrameWidth) return;
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* r = m.row(y);
+    std::uint8_t prev = 0;
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t cur = r[x];
+      const std::uint8_t next = x + 1 < w ? r[x + 1] : 0;
+      std::uint8_t v = cur > prev ? cur : prev;
+      v = next > v ? next : v;
+      r[x] = v;
+      prev = cur;
+    }
+  }
+  std::uint8_t above[imaging::kMaxFrameWidth];
+  std::uint8_t here[imaging::kMaxFrameWidth];
+  for (int x = 0; x < w; ++x) above[x] = 0;
+  for (int y = 0; y < h; ++y) {
+    std::uint8_t* r = m.row(y);
+    const std::uint8_t* below = y + 1 < h ? m.row(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) here[x] = r[x];
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t v = here[x] > above[x] ? here[x] : above[x];
+      if (below != nullptr && below[x] > v) v = below[x];
+      r[x] = v;
+    }
+    for (int x = 0; x < w; ++x) above[x] = here[x];
+  }
+}
+
 bool config_ok(const TrackerConfig& c) noexcept {
   return c.levels >= 1 && c.levels <= kMaxLevels && c.max_iterations >= 1 &&
          c.max_iterations <= 100 && c.mae_patience >= 1 && c.eps >= 0.0f && finite(c.eps) &&
          finite(c.thr_mae) && finite(c.thr_jump_px) && finite(c.thr_jump_width_px) &&
          finite(c.thr_in_image) && c.mask_sigma > 0.0f && finite(c.mask_sigma) &&
-         c.search_margin >= 0.0f && c.search_margin <= 4.0f;
+         c.search_margin >= 0.0f && c.search_margin <= 4.0f && finite(c.min_share_for_scale) &&
+         c.min_share_for_scale >= 0.0f && c.min_share_for_scale <= 1.0f && c.probe_dilate_px >= 0 &&
+         c.probe_dilate_px <= 3;
 }
 
 }  // namespace
@@ -99,6 +135,9 @@ bool Tracker::set_probe_mask(imaging::ConstImageU8 mask) noexcept {
          (mask.height() >> levels) >= 1)
     ++levels;
   if (!probe_.build(mask, levels)) return false;
+  for (int j = 0; j < levels; ++j) {
+    for (int k = 0; k < config_.probe_dilate_px; ++k) dilate3(probe_.mutable_level(j));
+  }
   probe_set_ = true;
   probe_w_ = mask.width();
   probe_h_ = mask.height();
@@ -125,6 +164,8 @@ void Tracker::set_warp(float p1, float p2, float p3) noexcept {
   p_[0] = static_cast<double>(p1);
   p_[1] = static_cast<double>(p2);
   p_[2] = static_cast<double>(p3);
+  v_[0] = v_[1] = v_[2] = 0.0;
+  have_v_ = false;
   last_roi_ = roi_of(1.0 + p_[0], c0x_ + p_[1], c0y_ + p_[2]);
 }
 
@@ -235,6 +276,10 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
     // smooth filter the outer ring of levels > 0 saw replicated edge pixels
     // (which the image pyramid, built over a larger region, does not).
     const int ring = (config_.smooth_pyramid && j > 0) ? 2 : 1;
+    // P at this level (the conservative max pyramid), looked up as step() does.
+    const bool drop_probe = config_.exclude_probe_from_template && probe_active();
+    const imaging::ConstImageU8 pm =
+        drop_probe ? probe_.level(base_log2_ + j) : imaging::ConstImageU8{};
     for (int yy = ring; yy < t.height() - ring; ++yy) {
       const float* tr = t.row(yy);
       const float* mr = m.row(yy);
@@ -242,10 +287,20 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
       const float* gyr = static_cast<imaging::ConstImageF>(grad_y_.view()).row(yy);
       for (int xx = ring; xx < t.width() - ring; ++xx) {
         if (!(mr[xx] > 1e-4f)) continue;
-        if (offset >= kPixelCapacity) return InitStatus::TooSmall;
-        const auto i = static_cast<std::size_t>(offset);
         const double xc = ox + xx;
         const double yc = oy + yy;
+        if (drop_probe) {
+          const double mx = xc + c0x_ / k;
+          const double my = yc + c0y_ / k;
+          if (mx >= 0.0 && my >= 0.0 && mx < static_cast<double>(pm.width()) &&
+              my < static_cast<double>(pm.height()) &&
+              pm.at(static_cast<int>(mx), static_cast<int>(my)) != 0) {
+            ++lt.excluded;
+            continue;
+          }
+        }
+        if (offset >= kPixelCapacity) return InitStatus::TooSmall;
+        const auto i = static_cast<std::size_t>(offset);
         px_[i] = static_cast<float>(xc);
         py_[i] = static_cast<float>(yc);
         pt_[i] = tr[xx];
@@ -283,9 +338,27 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
   }
 
   p_[0] = p_[1] = p_[2] = 0.0;
+  v_[0] = v_[1] = v_[2] = 0.0;
+  have_v_ = false;
   last_roi_ = roi;
   tracking_ = true;
   return InitStatus::Ok;
+}
+
+InitStatus Tracker::refresh(imaging::ConstImageU8 frame, const RoiF& roi) noexcept {
+  const double s_old = 1.0 + p_[0];
+  const double v[3] = {v_[0], v_[1], v_[2]};
+  const bool had_v = have_v_ && tracking_ && s_old > 0.0;
+  const InitStatus st = init(frame, roi);
+  if (st == InitStatus::Ok && had_v) {
+    // p1 is relative to the template's size: the new template is s_old times
+    // the old one. Translations are in frame pixels.
+    v_[0] = v[0] / s_old;
+    v_[1] = v[1];
+    v_[2] = v[2];
+    have_v_ = true;
+  }
+  return st;
 }
 
 int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
@@ -419,9 +492,10 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   return used;
 }
 
-Tracker::LevelRun Tracker::run_level(int j, double pl[3]) noexcept {
+Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used) noexcept {
   LevelRun run;
-  const int nparams = j == 0 ? 3 : 2;
+  int nparams = j == 0 ? 3 : 2;
+  if (scale_used != nullptr) *scale_used = nparams == 3;
   double best_mae = kInf;
   double best[3] = {pl[0], pl[1], pl[2]};
   float best_gain = 1.0f;
@@ -436,6 +510,15 @@ Tracker::LevelRun Tracker::run_level(int j, double pl[3]) noexcept {
     if (used < kMinPixels) {
       run.stop = StopReason::TooFewPixels;
       break;
+    }
+    if (it == 0 && nparams == 3) {
+      // Scale only from a view that shows enough of the drogue.
+      const int total = lt_[0].count + lt_[0].excluded;
+      if (static_cast<double>(used) <
+          static_cast<double>(config_.min_share_for_scale) * static_cast<double>(total)) {
+        nparams = 2;
+        if (scale_used != nullptr) *scale_used = false;
+      }
     }
     const double mae = static_cast<double>(run.mae);
     if (mae < best_mae) {
@@ -493,8 +576,12 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
     return r;
   }
 
+  // Start (and thrB reference): the last warp, plus its last change.
+  const bool cv = config_.constant_velocity && have_v_;
+  const double pq[3] = {p_[0] + (cv ? v_[0] : 0.0), p_[1] + (cv ? v_[1] : 0.0),
+                        p_[2] + (cv ? v_[2] : 0.0)};
   // Image pyramid over the predicted ROI neighbourhood only.
-  const RoiF pred = roi_of(1.0 + p_[0], c0x_ + p_[1], c0y_ + p_[2]);
+  const RoiF pred = roi_of(1.0 + pq[0], c0x_ + pq[1], c0y_ + pq[2]);
   const double side = static_cast<double>(pred.width > pred.height ? pred.width : pred.height);
   const double margin = static_cast<double>(config_.search_margin) * side +
                         4.0 * static_cast<double>(1 << (base_log2_ + levels_ - 1));
@@ -512,14 +599,14 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   // Frame-pixel parameters to the coarsest level (inverse of eq. 10 applied
   // levels-1 times, and the base level factor).
   const double kc = static_cast<double>(1 << (base_log2_ + levels_ - 1));
-  pl[0] = p_[0];
-  pl[1] = p_[1] / kc;
-  pl[2] = p_[2] / kc;
+  pl[0] = pq[0];
+  pl[1] = pq[1] / kc;
+  pl[2] = pq[2] / kc;
   int used0 = 0;
   for (int j = levels_ - 1; j >= 0; --j) {
     LevelRun run;
     if (have_img) {
-      run = run_level(j, pl);
+      run = run_level(j, pl, j == 0 ? &r.scale_estimated : nullptr);
     } else {
       run.stop = StopReason::TooFewPixels;
     }
@@ -540,7 +627,8 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
     }
   }
   const double k0 = static_cast<double>(1 << base_log2_);
-  const double np1 = pl[0];
+  // A held scale is the last frame's (no scale rate carried through a hold).
+  const double np1 = r.scale_estimated ? pl[0] : p_[0];
   const double np2 = pl[1] * k0;
   const double np3 = pl[2] * k0;
   r.p[0] = static_cast<float>(np1);
@@ -548,8 +636,9 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   r.p[2] = static_cast<float>(np3);
   r.mae_coarse = r.mae[levels_ - 1];
   r.probe_mask_applied = probe_active();
-  r.in_image_share =
-      lt_[0].count > 0 ? static_cast<float>(used0) / static_cast<float>(lt_[0].count) : 0.0f;
+  r.in_image_share = lt_[0].count > 0 ? static_cast<float>(used0) /
+                                            static_cast<float>(lt_[0].count + lt_[0].excluded)
+                                      : 0.0f;
   r.roi = roi_of(1.0 + np1, c0x_ + np2, c0y_ + np3);
 
   // Switching criteria (paper section 4.1 / 5.1.2), all evaluated.
@@ -559,10 +648,13 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
     fired |= criterion_bit(Criterion::Diverged);
   if (!(r.in_image_share >= config_.thr_in_image)) fired |= criterion_bit(Criterion::InImageShare);
   if (!(r.mae_coarse <= config_.thr_mae)) fired |= criterion_bit(Criterion::MaeCoarse);
-  if (!(std::fabs(r.roi.x - last_roi_.x) <= config_.thr_jump_px) ||
-      !(std::fabs(r.roi.y - last_roi_.y) <= config_.thr_jump_px))
+  const RoiF ref = config_.constant_velocity ? pred : last_roi_;
+  r.jump_xy_px = std::fmax(std::fabs(r.roi.x - ref.x), std::fabs(r.roi.y - ref.y));
+  r.jump_width_px = std::fabs(r.roi.width - ref.width);
+  if (!(std::fabs(r.roi.x - ref.x) <= config_.thr_jump_px) ||
+      !(std::fabs(r.roi.y - ref.y) <= config_.thr_jump_px))
     fired |= criterion_bit(Criterion::RoiJump);
-  if (!(std::fabs(r.roi.width - last_roi_.width) <= config_.thr_jump_width_px))
+  if (!(r.jump_width_px <= config_.thr_jump_width_px))
     fired |= criterion_bit(Criterion::RoiScaleJump);
   r.fired = fired;
   // The first that fired, in order of severity.
@@ -576,6 +668,10 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   if (r.lost) {
     tracking_ = false;
   } else {
+    v_[0] = np1 - p_[0];
+    v_[1] = np2 - p_[1];
+    v_[2] = np3 - p_[2];
+    have_v_ = true;
     p_[0] = np1;
     p_[1] = np2;
     p_[2] = np3;

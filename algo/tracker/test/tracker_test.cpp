@@ -293,6 +293,120 @@ TEST(TrackerMasks, OverEightyPercentOcclusionIsLostNeverAWildValidRoi) {
   CHECK(lost);
 }
 
+TEST(TrackerMasks, TemplateTakenUnderTheProbeLeavesTheProbePixelsOut) {
+  // The probe covers the lower left of the drogue when the template is taken;
+  // the drogue then moves. With exclude_probe_from_template the template's
+  // probe pixels are not matched against the drogue that moves under them.
+  make_probe(50, 85, 62);
+  double err[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    TrackerConfig c;
+    c.exclude_probe_from_template = pass == 0;
+    CHECK(g_tracker.configure(c));
+    CHECK(g_tracker.set_probe_mask(g_probe.view()));
+    Scene s;
+    render(s, g_frame0);
+    paint_probe(g_frame0);
+    LONGS_EQUAL(static_cast<int>(InitStatus::Ok),
+                static_cast<int>(g_tracker.init(g_frame0.view(), box(s))));
+    double worst = 0;
+    for (int k = 1; k <= 10; ++k) {
+      s.cx = 80.0 - 0.6 * k;  // into the probe's side, so template probe pixels meet drogue
+      s.cy = 60.0 - 0.5 * k;
+      render(s, g_frame);
+      paint_probe(g_frame);
+      const TrackResult r = g_tracker.step(g_frame.view());
+      if (r.lost) {
+        worst = 1e9;
+        break;
+      }
+      // The share counts the excluded pixels as occluded, in both modes.
+      CHECK(r.in_image_share < 0.95f);
+      const double e = centre_err(r, s);
+      worst = e > worst ? e : worst;
+    }
+    err[pass] = worst;
+  }
+  std::printf("\n  template under the probe: worst error excluded %.3f px, kept %.3f px", err[0],
+              err[1]);
+  CHECK(err[0] < 0.1);
+  CHECK(err[1] > 2.0 * err[0]);
+}
+
+TEST(TrackerMasks, DilatedProbeMaskIgnoresTheProbesBlurredEdge) {
+  // The camera blurs the probe's edge into the pixel next to the mask (a
+  // bright halo of mixed grey outside P). With P dilated by one pixel the
+  // halo is not used; with the exact mask it biases the drogue's position.
+  make_probe(50, 85, 62);
+  double err[2] = {0, 0};
+  double share[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    Scene s;
+    TrackerConfig c;
+    c.probe_dilate_px = pass == 0 ? 1 : 0;
+    init_on(s, c);
+    CHECK(g_tracker.set_probe_mask(g_probe.view()));
+    double worst = 0;
+    for (int k = 1; k <= 8; ++k) {
+      s.cx = 80.0 + 0.4 * k;
+      s.cy = 60.0 - 0.3 * k;
+      render(s, g_frame);
+      paint_probe(g_frame);
+      // Halo: the ring of pixels just outside the probe, half probe grey.
+      for (int y = 1; y < kH - 1; ++y) {
+        for (int x = 1; x < kW - 1; ++x) {
+          if (g_probe.view().at(x, y) != 0) continue;
+          const bool next = g_probe.view().at(x - 1, y) != 0 || g_probe.view().at(x + 1, y) != 0 ||
+                            g_probe.view().at(x, y + 1) != 0 || g_probe.view().at(x, y - 1) != 0;
+          if (next)
+            g_frame.view().at(x, y) =
+                static_cast<std::uint8_t>((g_frame.view().at(x, y) + 240) / 2);
+        }
+      }
+      const TrackResult r = g_tracker.step(g_frame.view());
+      if (r.lost) {
+        worst = 1e9;
+        break;
+      }
+      share[pass] = r.in_image_share;
+      const double e = centre_err(r, s);
+      worst = e > worst ? e : worst;
+    }
+    err[pass] = worst;
+  }
+  std::printf("\n  blurred probe edge: worst error dilated %.3f px, exact mask %.3f px", err[0],
+              err[1]);
+  CHECK(share[0] < share[1]);  // the dilated mask uses fewer pixels
+  CHECK(err[0] < 0.1);
+  CHECK(err[1] > 1.5 * err[0]);
+}
+
+TEST(TrackerMasks, ScaleIsHeldWhenLittleOfTheDrogueIsUsable) {
+  // Probe over about three quarters of the drogue: level 0 estimates only the
+  // translation and the scale stays where it was; once the probe has gone the
+  // scale is estimated again.
+  Scene s;
+  init_on(s, TrackerConfig{});
+  make_probe(0, 160, 50);  // everything below y = 50: the drogue spans 35..85
+  CHECK(g_tracker.set_probe_mask(g_probe.view()));
+  s.radius = 25.5;  // a 2 % scale change the partial view must not chase
+  s.cx = 80.5;
+  render(s, g_frame);
+  paint_probe(g_frame);
+  TrackResult r = g_tracker.step(g_frame.view());
+  CHECK_FALSE(r.lost);
+  CHECK(r.in_image_share < 0.35f);
+  CHECK_FALSE(r.scale_estimated);
+  DOUBLES_EQUAL(0.0, r.p[0], 1e-7);
+  DOUBLES_EQUAL(80.5, r.roi.x + 0.5 * r.roi.width, 0.3);
+  CHECK(g_tracker.set_probe_mask(aarvis::imaging::ConstImageU8{}));
+  render(s, g_frame);
+  r = g_tracker.step(g_frame.view());
+  CHECK_FALSE(r.lost);
+  CHECK(r.scale_estimated);
+  DOUBLES_EQUAL(0.02, r.p[0], 0.003);
+}
+
 TEST_GROUP(TrackerCriteria){};
 
 TEST(TrackerCriteria, LeavingTheImageTripsTheInImageShare) {

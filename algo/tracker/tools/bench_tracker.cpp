@@ -228,6 +228,7 @@ int main(int argc, char** argv) {
   TrackerConfig worst = no_alarms(TrackerConfig{});
   worst.eps = 0.0f;
   worst.mae_patience = 100;
+  worst.constant_velocity = false;  // restart every frame from the same warp: all 300 iterations
   Sequence s100 = make_sequence(50, frames, false);
   Sequence s300 = make_sequence(150, frames, false);
   Sequence sworst = make_sequence(80, std::min(frames, 40), true);

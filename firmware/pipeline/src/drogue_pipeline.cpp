@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "aarvis/detector/edge_refine.hpp"
+#include "aarvis/detector/rim_fit.hpp"
+
 namespace aarvis::pipeline {
 namespace {
 
@@ -38,6 +41,7 @@ bool DroguePipeline::configure(const PipelineConfig& config, const pose::CameraM
     if (!detector_.set_probe_mask(probe_mask) || !tracker_.set_probe_mask(probe_mask)) return false;
   }
   pose_ = pose::DroguePoseEstimator(camera, config.pose, config.estimator);
+  report_ = PipelineReport{};  // counters restart with a new configuration
   reset();
   return true;
 }
@@ -73,6 +77,11 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   report_.processed = false;
   report_.found = false;
   report_.pose_source = PoseSource::None;
+  report_.refreshed = false;
+  report_.ellipse_points = 0;
+  report_.ellipse_coverage = 0.0F;
+  report_.rim_points = 0;
+  report_.ellipse_on_rim = false;
   grey_ = {};
   if (in.frame == nullptr || in.condition != executive::FrameCondition::Fresh) return;
   grey_ = luma_view(*in.frame);
@@ -129,20 +138,111 @@ void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
   }
   report_.found = true;
   report_.roi = report_.track.roi;
+  maybe_refresh_template(grey);
 }
 
-bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {
-  const int n = detector::extract_dark_centre_contour(grey, covering_rect(report_.roi),
-                                                      config_.detector.dark_threshold, contour_,
-                                                      config_.ellipse_max_points, probe_mask_);
-  if (n < pose::kMinEllipsePoints) return false;
+void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept {
+  const tracker::TrackResult& t = report_.track;
+  const float s = 1.0F + t.p[0];
+  const float r = config_.refresh_scale;
+  const bool moved = s > r || s * r < 1.0F;
+  const bool forced = s > config_.refresh_force_scale || s * config_.refresh_force_scale < 1.0F;
+  if (!(moved && (t.in_image_share >= config_.refresh_min_share || forced))) return;
+  report_.init = tracker_.refresh(grey, report_.roi);
+  if (report_.init == tracker::InitStatus::Ok) {
+    report_.refreshed = true;
+    ++report_.refreshes;
+    return;
+  }
+  // The tracked ROI was refused as a template (e.g. mostly outside the
+  // image): this frame's position stands, the next frame detects.
+  tracking_ = false;
+  ++report_.losses;
+}
+
+// The dark centre's refined contour, checked for coverage and size; its
+// point count (0: not usable).
+int DroguePipeline::centre_contour(imaging::ConstImageU8 grey) noexcept {
+  int n = detector::extract_dark_centre_contour(grey, covering_rect(report_.roi),
+                                                config_.detector.dark_threshold, contour_,
+                                                config_.ellipse_max_points, probe_mask_);
+  if (n < pose::kMinEllipsePoints) return 0;
+  // Centre estimate: the centroid of the boundary points.
+  float cx = 0.0F;
+  float cy = 0.0F;
+  for (int i = 0; i < n; ++i) {
+    cx += contour_[i].x;
+    cy += contour_[i].y;
+  }
+  cx /= static_cast<float>(n);
+  cy /= static_cast<float>(n);
+  // Sub-pixel edge (the thresholded boundary lies inside the true edge).
+  n = detector::refine_contour_subpixel(grey, cx, cy, contour_, n, probe_mask_);
+  report_.ellipse_points = n;
+  if (n < pose::kMinEllipsePoints) return 0;
+  report_.ellipse_coverage = detector::angular_coverage(contour_, n, cx, cy);
+  if (report_.ellipse_coverage < config_.ellipse_min_coverage) return 0;
+  // Size check against the tracked ROI.
+  double rsum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double dx = static_cast<double>(contour_[i].x - cx);
+    const double dy = static_cast<double>(contour_[i].y - cy);
+    rsum += std::sqrt(dx * dx + dy * dy);
+  }
+  const double r_mean = rsum / static_cast<double>(n);
+  const double r_expected = 0.5 * static_cast<double>(report_.roi.width) *
+                            config_.pose.centre_diameter_m / config_.pose.drogue_diameter_m;
+  const double tol = static_cast<double>(config_.ellipse_size_tolerance);
+  if (!(r_mean >= (1.0 - tol) * r_expected && r_mean <= (1.0 + tol) * r_expected)) return 0;
   for (int i = 0; i < n; ++i) {
     contour_px_[i] =
         Eigen::Vector2d(static_cast<double>(contour_[i].x), static_cast<double>(contour_[i].y));
   }
+  return n;
+}
+
+// The rim's outer edge on kRimRays rays from the tracked centre, if enough
+// rays (off the probe, inside the image) cover enough of it.
+int DroguePipeline::rim_contour(imaging::ConstImageU8 grey) noexcept {
+  const tracker::RoiF& r = report_.roi;
+  // Corner convention -> pixel centres.
+  const float cx = r.x + 0.5F * r.width - 0.5F;
+  const float cy = r.y + 0.5F * r.height - 0.5F;
+  const int n = detector::rim_edge_points(grey, cx, cy, 0.5F * r.width, probe_mask_, rim_,
+                                          detector::kRimRays);
+  report_.rim_points = n;
+  if (n < config_.rim_min_points) return 0;
+  if (detector::angular_coverage(rim_, n, cx, cy, 24) < config_.ellipse_min_coverage) return 0;
+  for (int i = 0; i < n; ++i) {
+    rim_px_[i] = Eigen::Vector2d(static_cast<double>(rim_[i].x), static_cast<double>(rim_[i].y));
+  }
+  return n;
+}
+
+bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {
+  const int nc = centre_contour(grey);
+  // A whole dark centre has a clean edge (bright collar around it); the rim's
+  // outer edge is against whatever the background is. The rim is fitted
+  // when the centre is partly hidden.
+  const bool centre_whole = nc > 0 && report_.ellipse_coverage >= config_.centre_whole_coverage;
+  const int nr = config_.ellipse_on_rim && !centre_whole ? rim_contour(grey) : 0;
   pose::PoseInput input;
-  input.ellipse.outer = pose::Contour{contour_px_, n};
-  input.ellipse.outer_radius_m = 0.5 * config_.pose.centre_diameter_m;
+  if (nr > 0) {
+    // The rim (3x the centre's size) as the fitted circle; the dark centre,
+    // when usable, disambiguates the two solutions (concentric circles).
+    input.ellipse.outer = pose::Contour{rim_px_, nr};
+    input.ellipse.outer_radius_m = 0.5 * config_.pose.drogue_diameter_m;
+    if (nc > 0) {
+      input.ellipse.inner = pose::Contour{contour_px_, nc};
+      input.ellipse.inner_radius_m = 0.5 * config_.pose.centre_diameter_m;
+    }
+    report_.ellipse_on_rim = true;
+  } else if (nc > 0) {
+    input.ellipse.outer = pose::Contour{contour_px_, nc};
+    input.ellipse.outer_radius_m = 0.5 * config_.pose.centre_diameter_m;
+  } else {
+    return false;
+  }
   pose_.select(pose::Estimator::Ellipse);
   report_.pose_status = pose_.estimate(input, report_.pose);
   return report_.pose_status == pose::PoseStatus::Ok;
@@ -158,10 +258,9 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
     out.criteria.mae = static_cast<double>(t.mae_coarse);
     out.criteria.inside_percent = 100.0 * static_cast<double>(t.in_image_share);
     if (have_previous_roi_) {
-      out.criteria.jump_xy_px = static_cast<double>(
-          std::fmax(std::fabs(t.roi.x - previous_roi_.x), std::fabs(t.roi.y - previous_roi_.y)));
-      out.criteria.jump_width_px =
-          static_cast<double>(std::fabs(t.roi.width - previous_roi_.width));
+      // As the tracker measured them for thrB (against its prediction).
+      out.criteria.jump_xy_px = static_cast<double>(t.jump_xy_px);
+      out.criteria.jump_width_px = static_cast<double>(t.jump_width_px);
     }
     if (report_.found) {
       previous_roi_ = t.roi;
@@ -170,22 +269,33 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   }
   if (!report_.processed || !report_.found) return;
 
-  bool ok = false;
+  // The homography pose first: it is the fallback, and the ellipse pose's
+  // range is checked against it.
+  pose::PoseInput input;
+  const tracker::RoiF& r = report_.roi;
+  input.roi = pose::RoiBox{static_cast<double>(r.x), static_cast<double>(r.y),
+                           static_cast<double>(r.x + r.width), static_cast<double>(r.y + r.height)};
+  pose_.select(pose::Estimator::Homography);
+  pose::PoseEstimate homography{};
+  const pose::PoseStatus hs = pose_.estimate(input, homography);
+  bool ok = hs == pose::PoseStatus::Ok;
+  report_.pose_status = hs;
+  report_.pose = homography;
+  if (ok) report_.pose_source = PoseSource::Homography;
   const bool want_ellipse =
       config_.estimator == pose::Estimator::Ellipse && config_.pose.centre_diameter_m > 0.0;
-  if (want_ellipse && ellipse_pose(grey_)) {
-    report_.pose_source = PoseSource::Ellipse;
-    ok = true;
-  } else {
-    pose::PoseInput input;
-    const tracker::RoiF& r = report_.roi;
-    input.roi =
-        pose::RoiBox{static_cast<double>(r.x), static_cast<double>(r.y),
-                     static_cast<double>(r.x + r.width), static_cast<double>(r.y + r.height)};
-    pose_.select(pose::Estimator::Homography);
-    report_.pose_status = pose_.estimate(input, report_.pose);
-    ok = report_.pose_status == pose::PoseStatus::Ok;
-    if (ok) report_.pose_source = PoseSource::Homography;
+  if (want_ellipse && ok && ellipse_pose(grey_)) {
+    const double rh = homography.t_cam.norm();
+    const double d = (report_.pose.t_cam - homography.t_cam).norm();
+    if (d <= config_.ellipse_max_disagreement * rh) {
+      report_.pose_source = PoseSource::Ellipse;
+    } else {
+      report_.pose_status = hs;
+      report_.pose = homography;
+    }
+  } else if (want_ellipse) {
+    report_.pose_status = hs;
+    report_.pose = homography;
   }
   if (!ok) return;
   out.valid = true;

@@ -32,6 +32,9 @@ struct RunStats {
   double worst_error_m = 0;
   double sum_sq[3] = {0, 0, 0};
   std::size_t allocations = 0;
+  int ellipse_frames = 0;  // positions from the ellipse pose
+  std::uint32_t refreshes = 0;
+  std::uint32_t losses = 0;
 };
 
 PipelineConfig sim_config(const aarvis::sim::Scenario& s) {
@@ -43,12 +46,16 @@ PipelineConfig sim_config(const aarvis::sim::Scenario& s) {
   return c;
 }
 
-RunStats fly(const char* name, double duration_s, aarvis::pose::Estimator estimator) {
+RunStats fly(const char* name, double duration_s, aarvis::pose::Estimator estimator,
+             float refresh_scale = PipelineConfig{}.refresh_scale) {
   aarvis::sim::Options opt;
   opt.duration_s = duration_s;
   auto scenario = aarvis::sim::Scenario::make(name, opt);
   PipelineConfig config = sim_config(*scenario);
   config.estimator = estimator;
+  config.refresh_scale = refresh_scale;
+  config.refresh_force_scale =
+      refresh_scale > config.refresh_force_scale ? refresh_scale : config.refresh_force_scale;
   const aarvis::pose::CameraModel camera(scenario->intrinsics());
   CHECK(g_pipeline.configure(config, camera, scenario->probe_mask()));
   auto templates = scenario->make_templates(10);
@@ -78,6 +85,8 @@ RunStats fly(const char* name, double duration_s, aarvis::pose::Estimator estima
     const bool in_view = truth.centre_visible && truth.frac_inside > 0.99;
     if (m.valid) {
       ++st.valid;
+      if (g_pipeline.report().pose_source == aarvis::pipeline::PoseSource::Ellipse)
+        ++st.ellipse_frames;
       if (st.first_found < 0) st.first_found = i;
       double e2 = 0;
       for (int a = 0; a < 3; ++a) {
@@ -90,6 +99,8 @@ RunStats fly(const char* name, double duration_s, aarvis::pose::Estimator estima
       ++st.visible_lost;
     }
   }
+  st.refreshes = g_pipeline.report().refreshes;
+  st.losses = g_pipeline.report().losses;
   return st;
 }
 
@@ -107,6 +118,31 @@ TEST(DroguePipeline, FindsTracksAndLocatesTheDrogueOnAStraightMove) {
   LONGS_EQUAL(0, st.visible_lost);
   CHECK(st.worst_error_m < 0.25);
   LONGS_EQUAL(0, st.allocations);
+}
+
+TEST(DroguePipeline, TemplateRefreshHoldsTheTrackAsTheDrogueGrowsThreefold) {
+  // x-2000: 6.5 m -> 2 m in 2.25 s, the drogue grows from 101 to ~330 px.
+  const RunStats st = fly("x-2000", 2.3, aarvis::pose::Estimator::Homography);
+  CHECK(st.first_found == 0);
+  LONGS_EQUAL(0, st.losses);
+  LONGS_EQUAL(0, st.visible_lost);
+  CHECK(st.refreshes >= 2);  // 1.4x steps over a 3.3x growth
+  CHECK(st.worst_error_m < 0.05);
+  LONGS_EQUAL(0, st.allocations);
+  // With the template kept (no refresh) the same approach ends the track.
+  const RunStats kept = fly("x-2000", 2.3, aarvis::pose::Estimator::Homography, 100.0F);
+  LONGS_EQUAL(0, kept.refreshes);
+  CHECK(kept.losses >= 1 || kept.worst_error_m > st.worst_error_m);
+}
+
+TEST(DroguePipeline, EllipsePoseOnTheRefinedContourIsAsAccurateAsTheHomography) {
+  const RunStats e = fly("x-400", 1.5, aarvis::pose::Estimator::Ellipse);
+  CHECK(e.ellipse_frames >= e.valid * 9 / 10);
+  const double rmse_x = std::sqrt(e.sum_sq[0] / e.valid);
+  // 6.5 m: the unrefined contour gave ~13 cm (2 % of range).
+  CHECK(rmse_x < 0.03);
+  CHECK(e.worst_error_m < 0.08);
+  LONGS_EQUAL(0, e.allocations);
 }
 
 TEST(DroguePipeline, ResetReturnsToDetection) {

@@ -16,6 +16,7 @@
 // skipped. The radius is the median of the rays' radii; fewer than
 // kRimRays / 3 usable rays give no answer. Bounded: kRimRays x kMaxSteps
 // samples.
+#include "aarvis/detector/types.hpp"
 #include "aarvis/imaging/image.hpp"
 
 namespace aarvis::detector {
@@ -34,5 +35,14 @@ struct RimFit {
 RimFit fit_rim_radius(imaging::ConstImageU8 frame, float cx, float cy, float expected_radius,
                       imaging::ConstImageU8 probe_mask, float min_factor = 0.8F,
                       float max_factor = 1.25F) noexcept;
+
+// The rim's outer edge points themselves (for the ellipse pose on the rim):
+// one point per usable ray (at most kRimRays), those whose radius is more
+// than max_deviation x the rays' median away from it left out (a background
+// edge, a strut). Returns the count written (at most capacity).
+int rim_edge_points(imaging::ConstImageU8 frame, float cx, float cy, float expected_radius,
+                    imaging::ConstImageU8 probe_mask, ContourPoint* out, int capacity,
+                    float max_deviation = 0.1F, float min_factor = 0.8F,
+                    float max_factor = 1.25F) noexcept;
 
 }  // namespace aarvis::detector

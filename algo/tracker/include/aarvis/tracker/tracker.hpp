@@ -99,6 +99,32 @@ struct TrackerConfig {
   // Levels above the base by the [1 3 3 1] filter (imaging::downsample_by_2_smooth)
   // instead of the 2x2 box: less aliasing, a wider coarse-level basin.
   bool smooth_pyramid = true;
+  // Template pixels that lie on P at init are not stored (beyond the paper:
+  // a template taken while the probe covers the drogue would otherwise carry
+  // probe pixels that match nothing once the drogue moves). The in-image
+  // share (thrC) still counts them, as occluded.
+  bool exclude_probe_from_template = true;
+  // Multi-parametric by information (beyond the paper): level 0 estimates
+  // the scale p1 only when at least this share of the template's level-0
+  // pixels is usable (inside the image and off P) on the frame; below it, the
+  // scale is held and level 0 estimates (p2, p3), like the coarser levels.
+  // A partial view constrains the scale poorly (moderate approach: -3 % at
+  // 70 % occlusion). 0 always estimates the scale (the paper). Not higher:
+  // a scale held through a long half-occluded spell drifts from the truth and
+  // trips thrB's width test when it is estimated again.
+  float min_share_for_scale = 0.35f;
+  // Constant-velocity prediction (beyond the paper): each frame starts from
+  // the last warp plus the last frame-to-frame change, and thrB compares the
+  // ROI with that prediction. A straight move at 2 m/s and 4 m range is
+  // 9 px per frame at 60 Hz, above thrB = 8 px from the last ROI, while a
+  // wrong lock still jumps away from the predicted path. false: the paper
+  // (start from the last warp, thrB against the last ROI).
+  bool constant_velocity = true;
+  // P is dilated by this many pixels (3x3 max, 0..3) at every level when it
+  // is set (beyond the paper): a bilinear sample or a [1 3 3 1]-smoothed
+  // level pixel next to the probe carries probe grey; with the exact mask the
+  // scale collapsed by 4 % at 45-60 % occlusion (moderate approach).
+  int probe_dilate_px = 1;
 };
 
 struct TrackResult {
@@ -115,6 +141,9 @@ struct TrackResult {
   int levels_used = 0;
   int base_log2 = 0;                // pyramid level of tracker level 0
   bool probe_mask_applied = false;  // P set, enabled and of the frame's size
+  bool scale_estimated = false;     // level 0 estimated p1 (see min_share_for_scale)
+  float jump_xy_px = 0;             // thrB quantities: |ROI - reference| in x/y (max) and width
+  float jump_width_px = 0;          // (reference: the prediction, or the last valid ROI)
   float gain = 1;                   // illumination at level 0 (GainBias)
   float bias = 0;
 };
@@ -134,6 +163,10 @@ class Tracker {
   // Template init from frame and ROI (detection hand-over): crops T, builds M,
   // the pyramids and per level the steepest-descent images and Hessians.
   InitStatus init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept;
+  // Template refresh while tracking: init() at the tracked ROI that keeps the
+  // constant-velocity state (scaled to the new template), so a fast-moving
+  // drogue does not trip thrB on the frame after the refresh.
+  InitStatus refresh(imaging::ConstImageU8 frame, const RoiF& roi) noexcept;
 
   // One tracking step on the next frame. After a loss, the tracker waits for
   // init() (step() reports NotInitialised).
@@ -158,6 +191,7 @@ class Tracker {
   struct LevelTemplate {
     int offset = 0;  // into the flat pixel arrays
     int count = 0;
+    int excluded = 0;  // pixels with M > 0 left out because P covered them at init
     double h[6] = {};  // precomputed Hessian (upper triangle of (p1, p2, p3))
     double m_sum = 0;
   };
@@ -170,8 +204,9 @@ class Tracker {
     float bias = 0;
   };
 
-  // Runs ICIA at level j on pl (level-j parameters), in place.
-  LevelRun run_level(int j, double pl[3]) noexcept;
+  // Runs ICIA at level j on pl (level-j parameters), in place; at level 0
+  // the scale is estimated only if enough pixels are usable (scale_used).
+  LevelRun run_level(int j, double pl[3], bool* scale_used = nullptr) noexcept;
   // Warps the template with pl, samples the level image, fits gain and bias if
   // enabled and accumulates the Gauss-Newton system. Returns the used count.
   int evaluate(int j, const double pl[3], LevelRun* run, double h[6], double rhs[3]) noexcept;
@@ -194,6 +229,9 @@ class Tracker {
   int probe_h_ = 0;
   // Current warp in frame pixels: p1 (scale - 1), p2, p3 (centre shift).
   double p_[3] = {0, 0, 0};
+  // Last frame-to-frame change of p (constant_velocity), valid if have_v_.
+  double v_[3] = {0, 0, 0};
+  bool have_v_ = false;
   RoiF last_roi_{};
   LevelTemplate lt_[kMaxLevels];
 

@@ -32,6 +32,36 @@ struct PipelineConfig {
   pose::Estimator estimator = pose::Estimator::Homography;
   // Ellipse pose: at most this many dark-centre contour points are fitted.
   int ellipse_max_points = 512;
+  // Ellipse pose checks (beyond the paper; the pose falls back to the
+  // homography when one fails): the refined contour must cover at least this
+  // share of the 36 angular sectors around its centroid (a short arc, e.g.
+  // the probe over the centre, fits an ellipse poorly), and its mean radius
+  // must agree with the tracked ROI (centre/drogue diameter ratio) within
+  // +- ellipse_size_tolerance.
+  float ellipse_min_coverage = 0.6F;
+  float ellipse_size_tolerance = 0.2F;
+  // ... and its position must be within this share of the range from the
+  // homography pose's (whose own error is ~8 % of range at 20 deg).
+  double ellipse_max_disagreement = 0.10;
+  // When the dark centre's contour covers less than centre_whole_coverage of
+  // its sectors, fit the rim's outer edge instead (kRimRays rays from the
+  // tracked centre, at least rim_min_points usable and covering
+  // ellipse_min_coverage of 24 sectors); the partial centre, if usable, then
+  // disambiguates. The probe hides the centre at the bottom of the wave
+  // motion, the rim only on a few rays; a whole centre is preferred because
+  // the rim's edge is against the background (tanker clutter).
+  bool ellipse_on_rim = true;
+  float centre_whole_coverage = 0.9F;
+  int rim_min_points = 20;
+  // Template refresh (beyond the paper): when the tracked scale has moved by
+  // this factor from the template's, the template is taken again from the
+  // frame at the tracked ROI, provided at least refresh_min_share of it is
+  // in view and off the probe; at refresh_force_scale it is taken whatever
+  // the share. The tracker's scale bound (4x) and its 512 px image region
+  // would otherwise end a track whose drogue grows from 87 to 350 px.
+  float refresh_scale = 1.4F;
+  float refresh_min_share = 0.8F;
+  float refresh_force_scale = 2.5F;
 };
 
 enum class Mode : std::uint8_t { Detect, Track };
@@ -56,6 +86,12 @@ struct PipelineReport {
   pose::PoseEstimate pose{};
   std::uint32_t detections = 0;  // frames on which detection found the drogue
   std::uint32_t losses = 0;      // Tracking -> Detecting transitions
+  std::uint32_t refreshes = 0;   // template refreshes while tracking
+  bool refreshed = false;        // the template was refreshed on this frame
+  int ellipse_points = 0;        // refined contour points (ellipse pose)
+  float ellipse_coverage = 0;    // their angular coverage
+  int rim_points = 0;            // rim edge points found (ellipse pose)
+  bool ellipse_on_rim = false;   // the ellipse pose fitted the rim (else the centre)
 };
 
 class DroguePipeline final : public executive::CycleWork {
@@ -84,7 +120,10 @@ class DroguePipeline final : public executive::CycleWork {
   void run_detection(imaging::ConstImageU8 grey) noexcept;
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
+  void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
+  int centre_contour(imaging::ConstImageU8 grey) noexcept;
+  int rim_contour(imaging::ConstImageU8 grey) noexcept;
 
   PipelineConfig config_{};
   detector::Detector detector_;
@@ -102,6 +141,8 @@ class DroguePipeline final : public executive::CycleWork {
   static constexpr int kMaxContour = 1024;
   detector::ContourPoint contour_[kMaxContour] = {};
   Eigen::Vector2d contour_px_[kMaxContour];
+  detector::ContourPoint rim_[detector::kRimRays] = {};
+  Eigen::Vector2d rim_px_[detector::kRimRays];
 };
 
 }  // namespace aarvis::pipeline
