@@ -13,8 +13,6 @@ add_library(aarvis::hal_linux ALIAS aarvis_hal_linux)
 target_include_directories(aarvis_hal_linux PUBLIC include)
 target_link_libraries(aarvis_hal_linux PUBLIC aarvis::hal)
 aarvis_flight_rules(aarvis_hal_linux)
-# The libcamera backend (AARVIS_WITH_LIBCAMERA, default ON if libcamera is found).
-add_subdirectory(src/libcamera)
 
 if(AARVIS_BUILD_TESTS)
   file(GLOB hal_linux_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
@@ -34,6 +32,11 @@ if(AARVIS_BUILD_TESTS)
     target_compile_options(hal_linux_vm_check PRIVATE -fno-sanitize=vptr)
   endif()
 
+  # The ground test's camera stimulus: plays Y8 frames into vivid's output
+  # node at the camera rate (tests/vm/firmware_ground_test.sh).
+  add_executable(vivid_feeder test/vivid_feeder.cpp)
+  aarvis_host_rules(vivid_feeder)
+
   if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     set(AARVIS_VM_CACHE "${CMAKE_BINARY_DIR}/vm-cache" CACHE PATH
         "Debian arm64 packages (kernel, busybox, can-utils) for the VM tests")
@@ -42,5 +45,18 @@ if(AARVIS_BUILD_TESTS)
                      $<TARGET_FILE:hal_linux_vm_check> ${AARVIS_VM_CACHE}
                      ${CMAKE_CURRENT_BINARY_DIR}/vm)
     set_tests_properties(hal_linux_vm PROPERTIES LABELS "vm" TIMEOUT 600)
+
+    # The firmware ground test (issue 10): aarvis-fw --board arm64-mc in the
+    # VM on vivid + vcan0, the bus recorded with candump -l, decoded and
+    # compared on the host with the host-release build's aarvis-sim,
+    # aarvis-replay and aarvis-canmon (this cross build has no host tools).
+    set(AARVIS_VM_HOST_BUILD "${PROJECT_SOURCE_DIR}/build/host-release" CACHE PATH
+        "host-release build with aarvis-sim, aarvis-replay, aarvis-canmon (VM ground test)")
+    add_test(NAME firmware_vm_ground
+             COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/firmware_ground_test.sh
+                     --fw $<TARGET_FILE:aarvis-fw> --feeder $<TARGET_FILE:vivid_feeder>
+                     --canmon $<TARGET_FILE:aarvis-canmon> --host-build ${AARVIS_VM_HOST_BUILD}
+                     --cache ${AARVIS_VM_CACHE} --work ${CMAKE_BINARY_DIR}/vm-ground)
+    set_tests_properties(firmware_vm_ground PROPERTIES LABELS "vm" TIMEOUT 600)
   endif()
 endif()

@@ -10,6 +10,7 @@
 #                  [--modules "vcan can-raw vivid"]
 #                  [--bin PATH[:/dest]]...   a static program (default /bin/<name>)
 #                  [--file PATH:/dest]...    any other file (board config, frames)
+#                  [--dir PATH:/dest]...     a folder, copied whole (templates)
 #                  [--candump]               add Debian's candump/cansend (+ libc)
 #
 # The generic /init mounts proc/sys/devtmpfs, loads the modules in order,
@@ -17,7 +18,7 @@
 # test of aarvis-fw reuses it with its own --bin/--file/--guest.
 set -euo pipefail
 root= kver= out= guest= modules="vcan can-raw vivid" candump=0
-bins=() files=()
+bins=() files=() dirs=()
 while [ $# -gt 0 ]; do
   case $1 in
     --root) root=$2; shift 2 ;;
@@ -27,6 +28,7 @@ while [ $# -gt 0 ]; do
     --modules) modules=$2; shift 2 ;;
     --bin) bins+=("$2"); shift 2 ;;
     --file) files+=("$2"); shift 2 ;;
+    --dir) dirs+=("$2"); shift 2 ;;
     --candump) candump=1; shift ;;
     *) echo "mkinitramfs: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -76,6 +78,11 @@ for f in "${files[@]}"; do
   src=${f%%:*}; dst=${f#*:}
   [ -f "$src" ] && [ "$dst" != "$f" ] || die "--file needs an existing SRC:/dest ($f)"
   mkdir -p "$stage$(dirname "$dst")"; cp "$src" "$stage$dst"
+done
+for f in "${dirs[@]}"; do
+  src=${f%%:*}; dst=${f#*:}
+  [ -d "$src" ] && [ "$dst" != "$f" ] || die "--dir needs an existing SRC:/dest ($f)"
+  mkdir -p "$stage$dst"; cp -r "$src/." "$stage$dst/"
 done
 cp "$guest" "$stage/guest.sh"
 

@@ -17,16 +17,16 @@
 #include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
-#include "aarvis/io/template_bank.hpp"
-#include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
+#include "aarvis/io/template_bank.hpp"
+#include "aarvis/pipeline/drogue_pipeline.hpp"
+#include "board_arm64_mc.hpp"
 #include "can_link.hpp"
 
 #ifdef AARVIS_HAVE_SIM_BOARD
 #include "aarvis/sim/board/candump_can.hpp"
 #include "aarvis/sim/board/clocks.hpp"
-#include "aarvis/sim/board/faults.hpp"
 #include "aarvis/sim/board/scenario_camera.hpp"
 #include "aarvis/sim/board/truth.hpp"
 #endif
@@ -65,6 +65,8 @@ void usage() noexcept {
   std::printf(
       "usage: aarvis-fw --board host-sim --scenario DIR|NAME [--config FILE] [--lockstep]\n"
       "                 [--can-log FILE] [--can-in FILE] [--duration SECONDS] [--quiet]\n"
+      "       aarvis-fw --board arm64-mc [--config FILE] [--duration SECONDS] [--no-rt] [--quiet]\n"
+      "  --board     host-sim (simulator) or arm64-mc (V4L2/libcamera, SocketCAN, bsp/arm64-mc)\n"
       "  --scenario  an aarvis-sim scenario directory, or a name (light, moderate, ...)\n"
       "              rendered with aarvis-sim into build/scenarios/NAME if not there yet\n"
       "  --config    board configuration (default bsp/<board>/config.toml)\n"
@@ -72,7 +74,6 @@ void usage() noexcept {
       "  --can-log   where the candump -l log of every sent frame goes\n"
       "              (default aarvis-fw.candump.log)\n"
       "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
-      "  --faults    host-sim: inject the faults of this script (docs/faults.md)\n"
       "  --duration  stop after this many seconds of (board) time\n"
       "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");
 }
@@ -115,8 +116,6 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       if (!value(out.can_log)) return 1;
     } else if (std::strcmp(a, "--can-in") == 0) {
       if (!value(out.can_in)) return 1;
-    } else if (std::strcmp(a, "--faults") == 0) {
-      if (!value(out.faults)) return 1;
     } else if (std::strcmp(a, "--duration") == 0) {
       const char* v = nullptr;
       if (!value(v)) return 1;
@@ -145,13 +144,14 @@ struct Firmware::Impl {
   char scenario_dir[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
-  pose::CameraIntrinsics intrinsics;  // from paths.calibration
+  pose::CameraIntrinsics intrinsics;             // from paths.calibration
   pipeline::DroguePipeline* pipeline = nullptr;  // the static instance below
-  executive::CycleWork* work = nullptr;          // the pipeline, or a fault decorator of it
   std::optional<CanLink> link;
+  std::optional<Arm64McBoard> arm64;
   std::optional<executive::Executive> exec;
   hal::Camera* camera = nullptr;
   std::int64_t max_cycles = 0;
+  std::int64_t run_ns = 0;  // arm64-mc --duration: board (monotonic) time, overruns included
   Summary summary;
   Firmware::Observer observer = nullptr;
   void* observer_context = nullptr;
@@ -162,10 +162,6 @@ struct Firmware::Impl {
   std::optional<sim::LockStepClock> ls_clock;
   std::optional<sim::ScenarioCamera> sim_camera;
   std::optional<sim::CandumpCanBus> sim_can;
-  std::optional<sim::FaultState> fault_state;  // --faults: the decorators below
-  std::optional<sim::FaultyCamera> faulty_camera;
-  std::optional<sim::FaultyCanBus> faulty_can;
-  std::optional<sim::SlowWork> slow_work;
   sim::TruthTable truth;
   bool have_truth = false;
 #endif
@@ -174,8 +170,12 @@ struct Firmware::Impl {
   bool load_assets(io::ErrorText& error) noexcept;
   bool configure_pipeline(io::ErrorText& error) noexcept;
   bool check_scenario_rate(io::ErrorText& error) const noexcept;
+  bool load_config(io::ErrorText& error) noexcept;
+  bool init_arm64_mc(io::ErrorText& error) noexcept;
+  void make_executive(hal::Clock& clock, hal::CanBus& bus) noexcept;
   void account(const executive::CycleRecord& r) noexcept;
   void live_line(const executive::CycleRecord& r, std::uint32_t fresh_last_s) const noexcept;
+  void print_vision() const noexcept;
 };
 
 Firmware::Firmware() : impl_(new Impl) {}  // flight-ok: init, once per process
@@ -190,12 +190,6 @@ const Summary& Firmware::summary() const noexcept { return impl_->summary; }
 const executive::Executive& Firmware::executive() const noexcept { return *impl_->exec; }
 const pipeline::PipelineReport& Firmware::pipeline_report() const noexcept {
   return g_pipeline.report();
-}
-const sim::FaultTally* Firmware::fault_tally() const noexcept {
-#ifdef AARVIS_HAVE_SIM_BOARD
-  if (impl_->fault_state) return &impl_->fault_state->tally();
-#endif
-  return nullptr;
 }
 
 bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
@@ -313,9 +307,10 @@ bool Firmware::Impl::check_scenario_rate(io::ErrorText& error) const noexcept {
   }
   (void)std::fclose(f);
   if (found && std::fabs(rate - config.camera.frame_rate_hz) > 1e-6) {
-    error.set("%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
-              "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
-              path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
+    error.set(
+        "%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
+        "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
+        path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
     return false;
   }
   return true;
@@ -347,9 +342,10 @@ bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
                                                                     : pose::Estimator::Homography;
   pipeline = &g_pipeline;
   if (!pipeline->configure(pc, pose::CameraModel(intrinsics), mask.view())) {
-    error.set("%s: the tracker or detector refused the configuration (check [tracker], "
-              "[detector], [pose])",
-              config.file);
+    error.set(
+        "%s: the tracker or detector refused the configuration (check [tracker], "
+        "[detector], [pose])",
+        config.file);
     return false;
   }
   for (int i = 0; i < templates.count(); ++i) {
@@ -365,8 +361,9 @@ bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
 bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   Impl& m = *impl_;
   m.options = options;
+  if (std::strcmp(options.board, "arm64-mc") == 0) return m.init_arm64_mc(error);
   if (std::strcmp(options.board, "host-sim") != 0) {
-    error.set("--board %s: this build only has the host-sim board", options.board);
+    error.set("--board %s: unknown board (host-sim, arm64-mc)", options.board);
     return false;
   }
 #ifndef AARVIS_HAVE_SIM_BOARD
@@ -374,18 +371,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   return false;
 #else
   if (!m.resolve_scenario(error)) return false;
-  if (options.config != nullptr) {
-    (void)std::snprintf(m.config_path, sizeof m.config_path, "%s", options.config);
-  } else {
-    (void)std::snprintf(m.config_path, sizeof m.config_path, "%s/bsp/%s/config.toml",
-                        AARVIS_SOURCE_DIR, options.board);
-  }
-  if (!config::load(m.config_path, m.scenario_dir, m.config, error)) return false;
-  if (std::strcmp(m.config.board, options.board) != 0) {
-    error.set("%s: board.name is \"%s\", but --board is %s", m.config_path, m.config.board,
-              options.board);
-    return false;
-  }
+  if (!m.load_config(error)) return false;
   if (!m.load_assets(error)) return false;
   if (!m.check_scenario_rate(error)) return false;
 
@@ -434,6 +420,83 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
 
   if (!m.configure_pipeline(error)) return false;
 
+  m.make_executive(*clock, *m.sim_can);
+
+  const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
+  const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
+  m.max_cycles =
+      static_cast<std::int64_t>(std::ceil(run_s * 1e9 / static_cast<double>(c.loop.period_ns)));
+
+  std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
+  std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
+              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz,
+              m.templates.count(), config::to_string(c.pose.estimator),
+              options.lockstep ? "lock-step" : "real-time", options.lockstep ? "virtual time" : rt);
+  m.print_vision();
+  std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
+              c.can.base_id);
+  (void)std::fflush(stdout);
+  return true;
+#endif
+}
+
+bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
+  if (options.config != nullptr) {
+    (void)std::snprintf(config_path, sizeof config_path, "%s", options.config);
+  } else {
+    (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
+                        options.board);
+  }
+  if (!config::load(config_path, scenario_dir[0] != '\0' ? scenario_dir : nullptr, config, error)) {
+    return false;
+  }
+  if (std::strcmp(config.board, options.board) != 0) {
+    error.set("%s: board.name is \"%s\", but --board is %s", config_path, config.board,
+              options.board);
+    return false;
+  }
+  return true;
+}
+
+// arm64-mc: the hal/linux devices (board_arm64_mc.cpp), then the same
+// pipeline, CAN link and executive as every board. Runs until --duration or
+// SIGINT/SIGTERM.
+bool Firmware::Impl::init_arm64_mc(io::ErrorText& error) noexcept {
+  if (options.scenario != nullptr || options.lockstep || options.can_in != nullptr) {
+    error.set("--board arm64-mc takes no --scenario, --lockstep or --can-in (real devices)");
+    return false;
+  }
+  if (!load_config(error)) return false;
+  if (!load_assets(error)) return false;
+  arm64.emplace();
+  if (!arm64->open(config, options.realtime_priority, error)) return false;
+  camera = &arm64->camera();
+  if (!configure_pipeline(error)) return false;
+  make_executive(arm64->clock(), arm64->can());
+  // --duration is time on the monotonic clock: a cycle that overruns skips
+  // periods, so a cycle count would run longer than asked.
+  max_cycles = INT64_MAX;
+  run_ns = static_cast<std::int64_t>(std::llround(options.duration_s * 1e9));
+  std::printf("aarvis-fw %s: board arm64-mc, config %s\n", AARVIS_VERSION, config_path);
+  arm64->describe();
+  std::printf("  %d templates; pose %s; %s\n", templates.count(),
+              config::to_string(config.pose.estimator),
+              options.duration_s > 0.0 ? "runs for --duration" : "runs until SIGINT/SIGTERM");
+  print_vision();
+  (void)std::fflush(stdout);
+  return true;
+}
+
+void Firmware::Impl::print_vision() const noexcept {
+  const config::Config& c = config;
+  std::printf("  vision: detector (K = %d, ccThr %.2f) -> HMPMR-ICIA (%d levels, %s) -> %s pose\n",
+              pipeline->template_count(), c.detector.ncc_threshold, c.tracker.pyramid_levels,
+              c.tracker.gain_bias ? "gain-bias" : "plain", config::to_string(c.pose.estimator));
+}
+
+// The CAN link (ICD) on `bus` and the 60 Hz executive, from the configuration.
+void Firmware::Impl::make_executive(hal::Clock& clock, hal::CanBus& bus) noexcept {
+  const config::Config& c = config;
   CanLinkConfig lc;
   lc.base_id = c.can.base_id;
   lc.thr_a = c.tracker.thr_a;
@@ -443,21 +506,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   unsigned v[3] = {0, 0, 0};
   (void)std::sscanf(AARVIS_VERSION, "%u.%u.%u", &v[0], &v[1], &v[2]);  // NOLINT(cert-err34-c)
   for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
-  hal::CanBus* bus = &*m.sim_can;
-  if (options.faults != nullptr) {
-    sim::FaultScript script;
-    if (!sim::load_fault_script(options.faults, script, error)) return false;
-    m.fault_state.emplace(script);
-    m.faulty_camera.emplace(*m.sim_camera, *clock, *m.fault_state,
-                            c.camera.width * c.camera.height);
-    m.camera = &*m.faulty_camera;
-    m.faulty_can.emplace(*m.sim_can, *clock, *m.fault_state, c.can.base_id);
-    bus = &*m.faulty_can;
-    m.slow_work.emplace(*m.pipeline, *clock, *m.fault_state);
-    m.work = &*m.slow_work;
-    std::printf("aarvis-fw: fault script %s: %d faults\n", options.faults, script.count);
-  }
-  m.link.emplace(lc, *bus);
+  link.emplace(lc, bus);
 
   executive::ExecutiveConfig ec;
   ec.period_ns = c.loop.period_ns;
@@ -468,33 +517,12 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
   ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
   ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
-  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
-  ec.frame_height = c.camera.height;
   const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
   ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
   ec.filter.accel_noise = c.filter.accel_noise;
   ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
   ec.filter.coast_time_ns = c.filter.coast_time_ns;
-  m.exec.emplace(ec, *clock, *m.camera, m.work != nullptr ? *m.work : *m.pipeline, *m.link,
-                 nullptr);
-
-  const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
-  const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
-  m.max_cycles = static_cast<std::int64_t>(std::ceil(run_s * rate));
-
-  std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
-  std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
-              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.templates.count(),
-              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time",
-              options.lockstep ? "virtual time" : rt);
-  std::printf("  vision: detector (K = %d, ccThr %.2f) -> HMPMR-ICIA (%d levels, %s) -> %s pose\n",
-              m.pipeline->template_count(), c.detector.ncc_threshold, c.tracker.pyramid_levels,
-              c.tracker.gain_bias ? "gain-bias" : "plain", config::to_string(c.pose.estimator));
-  std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
-              c.can.base_id);
-  (void)std::fflush(stdout);
-  return true;
-#endif
+  exec.emplace(ec, clock, *camera, *pipeline, *link, nullptr);
 }
 
 void Firmware::Impl::account(const executive::CycleRecord& r) noexcept {
@@ -545,8 +573,12 @@ void Firmware::run_loop() noexcept {
   // Phase the rate group to the camera: deadline k falls 0.5 ms after frame
   // k becomes available, so each cycle gets the frame exposed one readout
   // earlier (not one period earlier).
-  m.exec->start(m.sim_camera->exposure_ns(0) + m.config.camera.sim_readout_ns + 500'000 -
-                m.config.loop.period_ns);
+  if (m.sim_camera) {
+    m.exec->start(m.sim_camera->exposure_ns(0) + m.config.camera.sim_readout_ns + 500'000 -
+                  m.config.loop.period_ns);
+  } else {
+    m.exec->start();
+  }
 #else
   m.exec->start();
 #endif
@@ -562,13 +594,16 @@ void Firmware::run_loop() noexcept {
       m.live_line(r, fresh - fresh_mark);
       fresh_mark = fresh;
     }
+    if (m.run_ns > 0 && r.deadline_ns - m.exec->start_ns() >= m.run_ns) break;
 #ifdef AARVIS_HAVE_SIM_BOARD
-    if (m.sim_camera->finished() && r.frame != executive::FrameCondition::Fresh) break;
+    if (m.sim_camera && m.sim_camera->finished() && r.frame != executive::FrameCondition::Fresh) {
+      break;
+    }
 #endif
   }
   m.camera->stop();
 #ifdef AARVIS_HAVE_SIM_BOARD
-  m.sim_can->flush();
+  if (m.sim_can) m.sim_can->flush();
 #endif
   const executive::ExecutiveCounters& c = m.exec->counters();
   Summary& s = m.summary;
@@ -596,8 +631,6 @@ void Firmware::print_summary() const noexcept {
   std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
               m.camera->counters().stale_skipped);
-  std::printf("camera faults %u (wrong format %u, unusable images %u); sequence gaps %u\n",
-              c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.sequence_gaps);
   std::printf(
       "measurements %u   detections %u   track losses %u   coasting cycles %u   "
       "lost cycles %u\n",
@@ -628,19 +661,11 @@ void Firmware::print_summary() const noexcept {
   } else {
     std::printf("RMSE: no truth.csv, or no valid estimate\n");
   }
-#ifdef AARVIS_HAVE_SIM_BOARD
-  if (m.fault_state) {
-    const sim::FaultTally& t = m.fault_state->tally();
-    std::printf("faults injected:");
-    for (int k = 0; k < sim::kFaultKindCount; ++k) {
-      if (t.injected[k] > 0) {
-        std::printf(" %s %u", sim::to_string(static_cast<sim::FaultKind>(k)), t.injected[k]);
-      }
-    }
-    std::printf("; CAN sends refused %u, bus-off events %u\n", t.can_refused, t.bus_off_events);
+  if (m.arm64) {
+    m.arm64->print_summary();
+  } else {
+    std::printf("CAN log written to %s\n", m.options.can_log);
   }
-#endif
-  std::printf("CAN log written to %s\n", m.options.can_log);
 }
 
 int run(int argc, char** argv) noexcept {

@@ -153,3 +153,67 @@ TEST(Config, IlluminationModelIsOneOfTheKnownNames) {
              e.c_str());
   CHECK_FALSE(c.tracker.gain_bias);
 }
+
+// ---- arm64-mc: the [board] keys of the Linux board --------------------------
+namespace {
+const std::string kArmFile = std::string(AARVIS_SOURCE_DIR) + "/bsp/arm64-mc/config.toml";
+
+std::string arm_edit(const std::string& from, const std::string& to) {
+  std::ifstream in(kArmFile);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string s = ss.str();
+  const auto at = s.find(from);
+  CHECK_TEXT(at != std::string::npos, from.c_str());
+  return s.replace(at, from.size(), to);
+}
+}  // namespace
+
+TEST(Config, TheArm64McBoardFileLoadsItsBoardKeys) {
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(aarvis::config::load(kArmFile.c_str(), nullptr, c, e), e.c_str());
+  STRCMP_EQUAL("arm64-mc", c.board);
+  const aarvis::config::BoardConfig& b = c.board_hw;
+  CHECK_TRUE(b.linux_board);
+  CHECK_TRUE(b.camera_backend == aarvis::config::CameraBackend::V4l2);
+  CHECK_TRUE(b.camera_format == aarvis::config::CameraFormat::Grey);
+  LONGS_EQUAL(4, b.camera_buffers);
+  LONGS_EQUAL(-1, b.camera_input);
+  LONGS_EQUAL(1, b.can_rx_id_count);
+  LONGS_EQUAL(0x307, b.can_rx_ids[0]);
+  LONGS_EQUAL(80, b.rt_fifo_priority);
+  STRCMP_EQUAL("can0", c.can.interface);
+  STRCMP_EQUAL("/dev/video0", c.camera.device);
+  STRCMP_EQUAL("/opt/aarvis/share/calibration.yaml", c.paths.calibration);
+  // host-sim has no Linux board keys.
+  Config h;
+  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", h, e), e.c_str());
+  CHECK_FALSE(h.board_hw.linux_board);
+}
+
+TEST(Config, Arm64McBoardKeysAreCheckedByName) {
+  const auto arm_error = [](const std::string& text, const char* part1, const char* part2) {
+    expect_error(text, part1, part2);
+  };
+  arm_error(arm_edit("camera_backend = \"v4l2\"", "camera_backend = \"gstreamer\""),
+            "'board.camera_backend' = \"gstreamer\"", "v4l2, libcamera");
+  arm_error(arm_edit("camera_format = \"GREY\"", "camera_format = \"NV12\""),
+            "'board.camera_format' = \"NV12\"", "GREY, YUYV");
+  arm_error(arm_edit("camera_buffers = 4", "camera_buffers = 9"), "'board.camera_buffers' = 9",
+            "out of range");
+  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = [0x306]"), "'board.can_rx_ids'",
+            "COMMAND ID 0x307");
+  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = [0x307, 0x800]"),
+            "'board.can_rx_ids' element 1 = 2048", "11-bit");
+  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = []"), "'board.can_rx_ids' must hold",
+            "1 .. 16");
+  arm_error(arm_edit("rt_fifo_priority = 80", "rt_fifo_priority = 100"),
+            "'board.rt_fifo_priority' = 100", "[0, 99]");
+  arm_error(arm_edit("rt_lock_memory = true", ""), "missing key 'rt_lock_memory'", "board.toml:");
+  arm_error(arm_edit("frame_rate_hz = 60", "frame_rate_hz = 59.94"),
+            "'camera.frame_rate_hz' = 59.94", "whole frame rates");
+  // A Linux board key on host-sim is unknown there.
+  expect_error(edit("name = \"host-sim\"", "name = \"host-sim\"\ncamera_format = \"GREY\""),
+               "unknown key 'board.camera_format'", "board.toml:");
+}

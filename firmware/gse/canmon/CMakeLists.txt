@@ -10,7 +10,7 @@ add_executable(aarvis-canmon src/main.cpp)
 target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
 aarvis_host_rules(aarvis-canmon)
 
-if(AARVIS_BUILD_TESTS)
+if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
   aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core)
   target_compile_definitions(canmon_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()

@@ -412,10 +412,14 @@ const char* const kUsage =
     "  --live IFACE        read from a SocketCAN interface (e.g. can0, vcan0)\n"
     "  --view              refreshing terminal view (live or stdin)\n"
     "  --command CMD       write a COMMAND frame (standby|track|reset) as a candump -l line\n"
-    "                      on stdout (with --live: send it on IFACE) and exit\n"
-    "  --counter N         alive counter of --command (0..15, default 0)\n"
+    "                      on stdout and exit; with --live: send it on IFACE and confirm\n"
+    "                      it from the firmware's STATUS_B within 6 s (exit 4: rejected or\n"
+    "                      not confirmed)\n"
+    "  --counter N         alive counter of --command (0..15; default: 0 for a log line,\n"
+    "                      live: the last one sent on IFACE + 1)\n"
     "  --iface NAME        interface name written by --command (default vcan0)\n"
-    "exit: 0 ok, 1 usage or I/O error, 2 malformed input (file:line named), 3 E2E errors\n";
+    "exit: 0 ok, 1 usage or I/O error, 2 malformed input (file:line named), 3 E2E errors,\n"
+    "      4 live command rejected or not confirmed\n";
 
 bool parse_number(const std::string& s, double& v) {
   char* end = nullptr;
@@ -436,7 +440,7 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
   MonitorOptions opt;
   bool lines = false, view = false, fail_on_e2e = false;
   std::string csv_path, input, live_iface, command_name, cmd_iface = "vcan0";
-  int counter = 0;
+  int counter = -1;  // --command: live picks the next one, a log line uses 0
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& v) {
@@ -517,20 +521,18 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       err << "aarvis-canmon: unknown command '" << command_name << "' (standby|track|reset)\n";
       return 1;
     }
+    if (!live_iface.empty()) {
+      // Live: send, then read the firmware's verdict from STATUS_B.
+      std::string e;
+      const int rc = live_command(live_iface, c, counter, opt.ids, 6000, out, e);
+      if (rc == 1) err << "aarvis-canmon: " << e << "\n";
+      return rc;
+    }
     hal::CanFrame f;
     f.timestamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                          std::chrono::system_clock::now().time_since_epoch())
                          .count();
-    icd::encode(c, static_cast<std::uint8_t>(counter), opt.ids, f);
-    if (!live_iface.empty()) {
-      std::string e;
-      if (!live_send(live_iface, f, e)) {
-        err << "aarvis-canmon: " << e << "\n";
-        return 1;
-      }
-      out << "sent " << format_log_line(f, live_iface) << "\n";
-      return 0;
-    }
+    icd::encode(c, static_cast<std::uint8_t>(counter < 0 ? 0 : counter), opt.ids, f);
     out << format_log_line(f, cmd_iface) << "\n";
     return 0;
   }

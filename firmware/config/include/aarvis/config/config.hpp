@@ -83,9 +83,36 @@ struct DetectorSettings {
   int max_templates = 10;      // K
 };
 
+// The [board] keys of a Linux board (arm64-mc) beyond `name`: the camera
+// driver, the SocketCAN options and the real-time set-up. The camera's
+// device, size and rate are [camera]; the CAN interface and IDs are [can];
+// the data paths are [paths] (shared with host-sim). host-sim has none.
+enum class CameraBackend : std::uint8_t { V4l2, Libcamera };
+enum class CameraFormat : std::uint8_t { Grey, Yuyv };
+inline constexpr int kMaxCanRxIds = 16;
+
+struct BoardConfig {
+  bool linux_board = false;  // the keys below were read (board.name = arm64-mc)
+  CameraBackend camera_backend = CameraBackend::V4l2;
+  CameraFormat camera_format = CameraFormat::Grey;
+  int camera_buffers = 4;                       // mmap buffers, 2..8
+  int camera_input = -1;                        // >= 0: VIDIOC_S_INPUT; -1 unchanged
+  std::int64_t camera_reopen_ns = 500'000'000;  // after the device is lost
+  std::int64_t can_bitrate = 500'000;           // informational (set by ip link)
+  std::uint32_t can_rx_ids[kMaxCanRxIds] = {};
+  int can_rx_id_count = 0;
+  bool can_error_frames = true;
+  int can_sndbuf_bytes = 0;       // > 0: SO_SNDBUF
+  int rt_fifo_priority = 0;       // 1..99 SCHED_FIFO, 0 none
+  bool rt_lock_memory = false;    // mlockall
+  int rt_cpu = -1;                // pin, -1 none
+  int rt_prefault_stack_kib = 0;  // <= 1024
+};
+
 struct Config {
   char file[kPathCapacity] = {};  // the file it was read from
   char board[kNameCapacity] = {};
+  BoardConfig board_hw;
   LoopConfig loop;
   CameraConfig camera;
   PathsConfig paths;
@@ -106,5 +133,7 @@ bool parse(const char* text, const char* name, const char* base_dir, const char*
            Config& out, io::ErrorText& error) noexcept;
 
 const char* to_string(PoseEstimator e) noexcept;
+const char* to_string(CameraBackend b) noexcept;
+const char* to_string(CameraFormat f) noexcept;
 
 }  // namespace aarvis::config

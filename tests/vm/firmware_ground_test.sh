@@ -1,0 +1,180 @@
+#!/usr/bin/env bash
+# The firmware ground test on an emulated ARM mission computer (issue 10):
+# Debian's arm64 kernel in qemu-system-aarch64 (virt, Cortex-A72) with vcan,
+# vivid and the static cross-built aarvis-fw on the arm64-mc board. A slice
+# of the simulator's `light` scenario is played into vivid's output node by
+# vivid_feeder at the camera rate; the firmware captures it through the real
+# V4L2 driver (YUYV, luma taken) and publishes through real SocketCAN on
+# vcan0; Debian's candump -l records the bus; aarvis-canmon watches it live
+# and sends COMMAND frames. Faults: vcan0 down for 2 s, the feeder stopped
+# for 2 s. On the host: aarvis-canmon decodes the log, aarvis-replay plays
+# the same frames through the same pipeline, ground_check.py judges.
+# The verdict comes from console markers and the recorded log, never from
+# QEMU's exit code.
+#
+#   firmware_ground_test.sh --fw AARVIS_FW --feeder VIVID_FEEDER --canmon CANMON_A64
+#       --host-build DIR (host-release build: aarvis-sim, aarvis-replay, aarvis-canmon)
+#       --cache DIR (Debian packages) --work DIR [--scenario DIR (pre-rendered)]
+# Environment: AARVIS_VM_TIMEOUT (s, default 420), AARVIS_GROUND_RUN_S
+# (firmware run, default 24), AARVIS_GROUND_SMP (guest CPUs, default 2).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+src=$(cd "$here/../.." && pwd)
+fw= feeder= canmon= host_build= cache= work= scenario=
+while [ $# -gt 0 ]; do
+  case $1 in
+    --fw) fw=$2; shift 2 ;;
+    --feeder) feeder=$2; shift 2 ;;
+    --canmon) canmon=$2; shift 2 ;;
+    --host-build) host_build=$2; shift 2 ;;
+    --cache) cache=$2; shift 2 ;;
+    --work) work=$2; shift 2 ;;
+    --scenario) scenario=$2; shift 2 ;;
+    *) echo "ground: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+fail() { echo "ground: FAIL: $*"; exit 1; }
+[ -n "$fw" ] && [ -n "$feeder" ] && [ -n "$canmon" ] && [ -n "$host_build" ] && [ -n "$cache" ] && [ -n "$work" ] \
+  || { echo "usage: see the head of $0" >&2; exit 2; }
+mkdir -p "$work"
+work=$(cd "$work" && pwd)
+for b in "$fw" "$feeder" "$canmon"; do
+  [ -f "$b" ] || fail "$b not built (cmake --build --preset aarch64)"
+  file -b "$b" | grep -q "ARM aarch64.*statically linked" \
+    || fail "$b is not a static aarch64 executable: $(file -b "$b")"
+done
+sim=$host_build/hal/sim/scene/aarvis-sim
+replay=$host_build/firmware/gse/replay/aarvis-replay
+hcanmon=$host_build/firmware/gse/canmon/aarvis-canmon
+for b in "$replay" "$hcanmon"; do
+  [ -x "$b" ] || fail "$b not found: the VM ground test decodes on the host with the host-release build (cmake --preset host-release && cmake --build --preset host-release), or set -DAARVIS_VM_HOST_BUILD=<build dir>"
+done
+
+fps=60
+run_s=${AARVIS_GROUND_RUN_S:-38}
+# The emulated A72 runs the vision pipeline several times slower than a
+# real one (TCG, no KVM, a loaded build machine): the loop achieves ~8-15
+# cycles/s instead of 60. The world is slowed down by this factor so that
+# each processed cycle sees the next frame or the one after, as the 60 Hz
+# loop does on the board (at 60 frames/s of world time the tracker would
+# see 4-7 frames of motion per cycle, beyond its jump criterion). The
+# camera (vivid) still runs at 60 Hz; only the content changes slower.
+slowdown=${AARVIS_GROUND_SLOWDOWN:-5}
+# The timeline (seconds after the firmware starts; the feeder runs from ~1.5 s
+# before), after the tracker has locked: vcan0 down 2 s, the feed stopped
+# 2 s, then standby / track / reset 4 s apart (each confirmed from STATUS_B).
+can_down_at=10 can_down_s=2 gap_at=15 gap_s=2 cmd_at=21
+[ "$run_s" -ge 38 ] || fail "AARVIS_GROUND_RUN_S=$run_s: the timeline needs >= 38 s"
+first=0
+count=$(( (run_s + 8) * fps / slowdown ))   # the feeder starts ~1.5 s early, init takes ~2-4 s
+
+# 1. The scenario: pre-rendered, or rendered here with the host aarvis-sim.
+if [ -z "$scenario" ]; then
+  scenario=$work/scenario-light
+  if [ ! -f "$scenario/frames/$(printf %06d $((first + count - 1))).pgm" ] || [ "$sim" -nt "$scenario/scenario.txt" ]; then
+    [ -x "$sim" ] || fail "$sim not found (host-release build) and no --scenario given"
+    render_s=$(( (first + count) / fps + 1 ))
+    echo "ground: rendering the first $render_s s of light at $fps Hz with $sim"
+    rm -rf "$scenario"
+    "$sim" light --out "$scenario" --rate "$fps" --duration "$render_s" >"$work/sim.log" 2>&1 \
+      || { tail -5 "$work/sim.log"; fail "aarvis-sim light failed"; }
+  fi
+fi
+for f in calib.yaml probe_mask.pgm templates; do
+  [ -e "$scenario/$f" ] || fail "$scenario/$f missing (not an aarvis-sim scenario directory?)"
+done
+
+# 2. The frame disk (raw Y8, the same bytes the host replay plays).
+frames=$work/frames.y8
+stamp="$scenario $first $count $(stat -c %Y "$scenario/scenario.txt" 2>/dev/null || echo 0)"
+if [ -f "$frames" ] && [ -f "$frames.stamp" ] && [ "$(head -n1 "$frames.stamp")" = "$stamp" ]; then
+  read -r fw_w fw_h < <(tail -n1 "$frames.stamp")   # cached from a previous run
+else
+  rm -f "$frames.stamp"
+  read -r fw_w fw_h < <(python3 "$here/mkframes.py" "$scenario" "$frames" "$first" "$count")
+  printf '%s\n%s %s\n' "$stamp" "$fw_w" "$fw_h" >"$frames.stamp"
+fi
+echo "ground: $count frames ${fw_w}x${fw_h} from $scenario -> $frames ($(( $(stat -c %s "$frames") / 1048576 )) MiB)"
+
+# 3. The board config: bsp/arm64-mc/config.toml with the VM's devices.
+cfg=$work/config.toml
+sed -e 's/^camera_format = "GREY"/camera_format = "YUYV"/' \
+    -e 's/^camera_input = -1/camera_input = 3/' \
+    -e 's/^interface = "can0"/interface = "vcan0"/' \
+    -e "s/^coast_time_ms = 500\$/coast_time_ms = $((500 * slowdown))/" \
+    -e 's/^stale_frame_age_ms = 50$/stale_frame_age_ms = 250/' \
+    "$src/bsp/arm64-mc/config.toml" >"$cfg"
+# and the emulation's time scale: the world runs `slowdown` times slower, so
+# the filter's coast time (world time) scales with it; the emulated kernel
+# hands a frame to the loop ~50-150 ms after vivid stamped it (scheduling
+# in TCG), so the stale-frame age is 250 ms instead of 50.
+for k in 'camera_format = "YUYV"' 'camera_input = 3' 'interface = "vcan0"' "coast_time_ms = $((500 * slowdown))\$" 'stale_frame_age_ms = 250$'; do
+  grep -q "^$k" "$cfg" || fail "bsp/arm64-mc/config.toml changed: could not set '$k' for the VM"
+done
+cat >"$work/ground.env" <<EOF
+RUN_S=$run_s
+FPS=$fps
+SLOWDOWN=$slowdown
+FRAME_W=$fw_w
+FRAME_H=$fw_h
+FRAME_COUNT=$count
+CAN_DOWN_AT=$can_down_at
+CAN_DOWN_S=$can_down_s
+GAP_AT=$gap_at
+GAP_S=$gap_s
+CMD_AT=$cmd_at
+EOF
+
+# 4. Debian's kernel, busybox, can-utils; the initramfs.
+eval "$("$here/fetch_debian.sh" "$cache")"   # KVER, ROOT
+initrd=$work/ground.cpio.gz
+"$here/mkinitramfs.sh" --root "$ROOT" --kver "$KVER" --out "$initrd" \
+  --modules "vcan can-raw vivid virtio_blk virtio_mmio" --candump \
+  --bin "$fw:/bin/aarvis-fw" --bin "$feeder:/bin/vivid_feeder" --bin "$canmon:/bin/aarvis-canmon" \
+  --file "$cfg:/etc/aarvis/config.toml" --file "$work/ground.env:/etc/aarvis/ground.env" \
+  --file "$scenario/calib.yaml:/opt/aarvis/share/calibration.yaml" \
+  --file "$scenario/probe_mask.pgm:/opt/aarvis/share/mask.pgm" \
+  --dir "$scenario/templates:/opt/aarvis/share/templates" \
+  --guest "$here/guest/firmware_ground.sh"
+
+# 5. Boot: the frames as one virtio disk, the results as another.
+out=$work/results.img
+rm -f "$out"
+{ printf 'AARVIS-OUT'; head -c $((8 * 1048576 - 10)) /dev/zero; } >"$out"
+log=$work/ground_console.log
+timeout_s=${AARVIS_VM_TIMEOUT:-420}
+echo "ground: booting $KVER (qemu-system-aarch64 virt cortex-a72, ${AARVIS_GROUND_SMP:-2} CPUs), firmware ${run_s} s, console in $log"
+t0=$(date +%s)
+rc=0
+AARVIS_VM_SMP=${AARVIS_GROUND_SMP:-2} AARVIS_VM_MEM=1024 \
+"$here/boot_vm.sh" "$ROOT/boot/vmlinuz-$KVER" "$initrd" "$log" "$timeout_s" \
+  -drive "file=$frames,format=raw,if=none,id=frames,readonly=on" -device virtio-blk-device,drive=frames \
+  -drive "file=$out,format=raw,if=none,id=out" -device virtio-blk-device,drive=out || rc=$?
+echo "ground: guest ran $(( $(date +%s) - t0 )) s, qemu exit $rc"
+grep -E "AARVIS-GROUND|AARVIS-GUEST|aarvis-fw|aarvis rt|Kernel panic|Oops" "$log" | grep -v "AARVIS-FEED" | head -60 || true
+[ "$rc" -ne 124 ] || fail "the guest did not power off within ${timeout_s} s"
+[ "$rc" -eq 0 ] || { tail -20 "$log"; fail "qemu failed (exit $rc)"; }
+grep -q "AARVIS-GROUND: DONE" "$log" || fail "no AARVIS-GROUND: DONE marker (the guest script stopped early)"
+! grep -q "AARVIS-GROUND: FAIL" "$log" || fail "$(grep "AARVIS-GROUND: FAIL" "$log" | head -3)"
+
+# 6. The recorded bus and the live monitor's output, from the results disk.
+res=$work/results
+rm -rf "$res"; mkdir -p "$res"
+tar -xf "$out" -C "$res" || fail "no results archive on the results disk"
+[ -s "$res/bus.log" ] || fail "the candump log is empty"
+echo "ground: candump log $(wc -l <"$res/bus.log") frames; decoding with $hcanmon"
+"$hcanmon" --csv "$work/bus.csv" "$res/bus.log" >"$work/canmon_summary.txt" 2>&1 \
+  || { cat "$work/canmon_summary.txt"; fail "aarvis-canmon could not decode the candump log"; }
+cat "$work/canmon_summary.txt"
+
+# 7. The same frames through the same pipeline on the host (lock-step).
+rm -rf "$work/replay"
+"$replay" --raw "$frames" --width "$fw_w" --height "$fw_h" --rate "$fps" \
+  --calib "$scenario/calib.yaml" --mask "$scenario/probe_mask.pgm" --templates "$scenario/templates" \
+  --config "$src/bsp/host-sim/config.toml" --out "$work/replay" --no-pictures --quiet \
+  >"$work/replay.log" 2>&1 || { tail -5 "$work/replay.log"; fail "aarvis-replay failed"; }
+
+# 8. The verdict.
+python3 "$here/ground_check.py" --console "$log" --bus-csv "$work/bus.csv" \
+  --canmon-summary "$work/canmon_summary.txt" --live "$res/canmon_live.txt" \
+  --replay "$work/replay/frames.csv" --fw-rc "$res/fw_rc" --fps "$fps" --slowdown "$slowdown"

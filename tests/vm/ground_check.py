@@ -1,0 +1,332 @@
+#!/usr/bin/env python3
+"""Verdict of the firmware ground test in the emulated ARM computer
+(tests/vm/firmware_ground_test.sh). Reads the guest console (markers and
+event times), the candump log decoded by aarvis-canmon (--csv), the live
+monitor's output and the host replay's frames.csv, and checks:
+
+  fw_exit       aarvis-fw ran its --duration and exited 0
+  rates         DROGUE_POS/QUALITY/CRITERIA/RAW and STATUS_A/B/C present at
+                their rates outside the fault windows (see RATE_* below)
+  e2e           no corrupt, repeated, wrong-data-id or wrong-length frame;
+                frames lost only across the vcan0 outage
+  lock          the tracker locked on (state tracking) and held it
+  positions     DROGUE_RAW agrees with the host replay of the same frames
+  can_fault     vcan0 down 2 s: nothing on the bus, the loop kept running
+                (uptime continues), STATUS_B can_errors grew, traffic resumed
+  camera_fault  feeder stopped 2 s: reported (camera-fault/stale health bit
+                or the track coasting/lost) and the tracker locked again after
+  commands      aarvis-canmon --live --command standby/track/reset: each
+                accepted (STATUS_B), standby seen in STATUS_A and DROGUE_POS
+  canmon_live   the live monitor on vcan0 decoded the firmware's frames,
+                before and after the outage, with E2E clean
+Each check prints "ground: PASS|FAIL <name>: <figures>"; exit 1 on any FAIL.
+"""
+import argparse
+import bisect
+import csv
+import math
+import re
+import sys
+
+# Rates. The loop runs at 60 Hz; under full-system emulation (TCG, no KVM,
+# on a loaded 2-core build machine) the Cortex-A72 guest runs the vision
+# pipeline far slower than a real A72, so cycles overrun and the executive
+# skips periods: the per-cycle frames come at a lower rate, which is what
+# is measured and stated; the floor only proves the loop is alive and
+# publishing every cycle it runs. STATUS goes out every 12th cycle (5 Hz at
+# 60 Hz): its rate must be >= 80 % of 1/12 of the per-cycle frames' rate.
+RATE_POS_MIN_HZ = 3.0
+STATUS_PER_CYCLE = 1.0 / 12.0  # 5 Hz at 60 Hz: every 12th cycle
+# Positions. The VM run is not frame-synchronous (the feeder shows frame
+# k = (t - t0) * 60; which frame each cycle captured is known only to the
+# frame-interval uncertainty of the loopback and the emulated clock), so each
+# VM DROGUE_RAW is compared with the replay's raw estimates of the frames on
+# show within +-WINDOW_S of its exposure time, and the closest is taken.
+# Tolerance: the ICD resolves 1 mm; the replay and the firmware run the same
+# code on the same bytes, but the tracker starts each frame from its own
+# previous ROI (the VM skips frames the replay sees) and converges to within
+# its epsilon, i.e. sub-pixel: 1 px at the light scenario's 6..1 m range with
+# fx = 1080 is 0.6..5.6 mm laterally and ~1 % of range in depth (the drogue's
+# 0.61 m over ~100 px). Stated tolerance: median 3D difference <= 2 cm and
+# 90 % of the samples within 5 cm.
+WINDOW_S = 0.25
+POS_MEDIAN_TOL_M = 0.02
+POS_P90_TOL_M = 0.05
+
+
+def read_console(path):
+    ev, feed0, gap = {}, None, []
+    lines = open(path, errors="replace").read().splitlines()
+    for ln in lines:
+        m = re.search(r"AARVIS-GROUND-EVENT: (\w+) real=([0-9.]+)", ln)
+        if m:
+            ev[m.group(1)] = float(m.group(2))
+        m = re.search(r"AARVIS-FEED: start t0_real=([0-9.]+)", ln)
+        if m:
+            feed0 = float(m.group(1))
+        m = re.search(r"AARVIS-FEED: gap (begin|end) t=[0-9.]+ real=([0-9.]+)", ln)
+        if m:
+            gap.append((m.group(1), float(m.group(2))))
+    return lines, ev, feed0, gap
+
+
+def read_bus(path):
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            r["t"] = float(r["time_s"])
+            rows.append(r)
+    return rows
+
+
+def num(r, k):
+    v = r.get(k, "")
+    if v in ("", None):
+        return None
+    return float(int(v, 16)) if v.startswith("0x") else float(v)
+
+
+class Verdict:
+    def __init__(self):
+        self.failed = []
+
+    def check(self, name, ok, text):
+        print(f"ground: {'PASS' if ok else 'FAIL'} {name}: {text}")
+        if not ok:
+            self.failed.append(name)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--console", required=True)
+    ap.add_argument("--bus-csv", required=True)
+    ap.add_argument("--canmon-summary", required=True)
+    ap.add_argument("--live", required=True)
+    ap.add_argument("--replay", required=True)
+    ap.add_argument("--fw-rc", required=True)
+    ap.add_argument("--fps", type=float, required=True)
+    ap.add_argument("--slowdown", type=float, default=1.0)
+    a = ap.parse_args()
+    v = Verdict()
+    lines, ev, feed0, gap = read_console(a.console)
+    bus = read_bus(a.bus_csv)
+    by = {}
+    for r in bus:
+        by.setdefault(r["message"], []).append(r)
+
+    # fw_exit
+    rc = open(a.fw_rc).read().strip()
+    summary = [ln for ln in lines if ln.startswith("cycles ") or "SocketCAN vcan0:" in ln or ln.startswith("camera:")]
+    v.check("fw_exit", rc == "0" and any(ln.startswith("cycles ") for ln in lines),
+            f"exit {rc}; " + " | ".join(s.strip() for s in summary[:3]))
+
+    need = ["fw_start", "fw_end", "can_down", "can_up", "feed_stop", "feed_resume", "cmd_standby", "cmd_track",
+            "cmd_reset"]
+    missing = [k for k in need if k not in ev]
+    if missing or feed0 is None or not bus:
+        v.check("markers", False, f"missing events {missing}, feeder start {feed0}, {len(bus)} bus frames")
+        return 1
+    t_down, t_up = ev["can_down"], ev["can_up"]
+    gaps = dict(gap)
+    g0, g1 = gaps.get("begin"), gaps.get("end")
+    if g0 is None or g1 is None:
+        v.check("markers", False, f"no feeder gap markers ({gap})")
+        return 1
+    t_cmd = ev["cmd_standby"]
+    pos = by.get("DROGUE_POS", [])
+    t_first = pos[0]["t"] if pos else 0.0
+    t_last = pos[-1]["t"] if pos else 0.0
+
+    # rates, in the steady windows: before the first fault (after 1 s) and
+    # between the camera fault's recovery and the first command
+    wins = [(t_first + 1.0, t_down - 0.2), (g1 + 3.0, t_cmd - 0.2)]
+    span = sum(max(0.0, b - a) for a, b in wins)
+    def count(m):
+        return sum(1 for r in by.get(m, []) if any(a <= r["t"] < b for a, b in wins))
+    rates = {m: (count(m) / span if span > 0 else 0.0) for m in
+             ["DROGUE_POS", "DROGUE_QUALITY", "DROGUE_CRITERIA", "DROGUE_RAW", "STATUS_A", "STATUS_B", "STATUS_C"]}
+    # the four per-cycle frames go out together (a window edge may split one cycle's group)
+    per_cycle = [count(m) for m in ["DROGUE_POS", "DROGUE_QUALITY", "DROGUE_CRITERIA", "DROGUE_RAW"]]
+    per_cycle_equal = max(per_cycle) - min(per_cycle) <= len(wins)
+    ok = (span > 4.0 and rates["DROGUE_POS"] >= RATE_POS_MIN_HZ and per_cycle_equal
+          and min(rates[m] for m in ["STATUS_A", "STATUS_B", "STATUS_C"])
+          >= 0.8 * STATUS_PER_CYCLE * rates["DROGUE_POS"])
+    v.check("rates", ok, f"{span:.1f} s of steady windows: " + ", ".join(f"{m} {r:.1f} Hz" for m, r in rates.items())
+            + f" (per-cycle frames equal: {per_cycle_equal}; floor {RATE_POS_MIN_HZ} Hz, STATUS >= 0.8/12 of it)")
+    ratio = rates["STATUS_A"] / rates["DROGUE_POS"] if rates["DROGUE_POS"] > 0 else 0
+    print(f"ground: figure: status/position ratio {ratio:.3f} (1/12 = 0.083 at 60 Hz / 5 Hz)")
+
+    # e2e: canmon's per-frame verdict for CRC and data ID; losses from the
+    # alive counter alone (+1 per frame sent). canmon's own "lost" column
+    # also counts the periods an overrunning loop skipped (it assumes one
+    # frame every 1/60 s), which the emulated run does all the time.
+    bad = [r for r in bus if r["e2e"] not in ("ok", "lost")]
+    gaps_out, gaps_in, n_missing = [], 0, 0
+    for m, rows in by.items():
+        if m == "COMMAND":
+            continue
+        for p, q in zip(rows, rows[1:]):
+            d = (int(q["counter"]) - int(p["counter"])) % 16
+            if d != 1:
+                n_missing += (d - 1) % 16
+                if p["t"] <= t_up + 0.5 and q["t"] >= t_down - 0.5:
+                    gaps_in += 1
+                else:
+                    gaps_out.append((m, p["time_s"], q["time_s"], d))
+    v.check("e2e", not bad and not gaps_out,
+            f"{len(bus)} frames; CRC/data-ID/length errors {len(bad)}; alive-counter gaps {gaps_in} across the "
+            f"vcan0 outage, {len(gaps_out)} elsewhere"
+            + (f"; first bad: {bad[0]['time_s']} {bad[0]['message']} {bad[0]['e2e']}" if bad else "")
+            + (f"; first gap: {gaps_out[0]}" if gaps_out else ""))
+    lost_canmon = sum(int(r["lost"] or 0) for r in bus)
+    print(f"ground: figure: canmon time-based 'lost' {lost_canmon} (skipped periods of the overrunning loop included)")
+
+    # lock: locked within 5 s of the first frame and held. Steady windows:
+    # 3 s after the first lock .. vcan0 down, camera recovery + 3 s ..
+    # standby. Held: >= 90 % of the cycles have a valid output (tracking, or
+    # coasting through a cycle the emulated camera delivered no fresh frame)
+    # and at most one loss spell per window (the emulated camera can stall
+    # past the 500 ms coast time now and then: the firmware then reports
+    # lost, which is right), each window ending in tracking.
+    first_lock = next((r["t"] for r in pos if r["state"] == "tracking"), None)
+    wins_l = [((first_lock or t_first) + 3.0, t_down - 0.2), (g1 + 3.0, t_cmd - 0.2)]
+    n_st = valid = tracking = 0
+    spells, ends_tracking = [], []
+    for a0, a1 in wins_l:
+        st = [r["state"] for r in pos if a0 <= r["t"] < a1]
+        n_st += len(st)
+        valid += sum(1 for x in st if x in ("tracking", "coasting"))
+        tracking += sum(1 for x in st if x == "tracking")
+        spells.append(sum(1 for p, q in zip(["tracking"] + st, st)
+                          if q in ("lost", "detecting") and p not in ("lost", "detecting")))
+        ends_tracking.append(bool(st) and st[-1] in ("tracking", "coasting"))
+    v.check("lock", first_lock is not None and first_lock - t_first < 5.0 and n_st >= 20
+            and valid >= 0.9 * n_st and max(spells) <= 1 and all(ends_tracking),
+            f"first tracking {((first_lock or 0) - t_first):.2f} s after the first frame; held in {n_st} steady cycles: "
+            f"valid {100 * valid / max(n_st, 1):.0f} % (tracking {100 * tracking / max(n_st, 1):.0f} %, the rest coasting "
+            f"over cycles without a fresh frame), loss spells per window {spells}, tracking at the window ends {ends_tracking}")
+
+    # positions vs the host replay
+    rep = []
+    with open(a.replay) as f:
+        for r in csv.DictReader(f):
+            if r["raw_valid"] in ("1", "true"):
+                rep.append((int(r["frame"]), float(r["probe_x_m"]), float(r["probe_y_m"]), float(r["probe_z_m"])))
+    rep_frames = [k for k, *_ in rep]
+    crit = by.get("DROGUE_CRITERIA", [])
+    crit_t = [r["t"] for r in crit]
+    diffs, axes = [], [[], [], []]
+    for r in by.get("DROGUE_RAW", []):
+        if r["valid"] not in ("1", "true") or r["source"] in ("none", ""):
+            continue
+        if g0 - 0.5 <= r["t"] <= g1 + 3.0:
+            continue  # the camera-fault window: the frames on show are not the fed ones
+        i = bisect.bisect_left(crit_t, r["t"] - 0.002)
+        lat = num(crit[i], "latency_ms") if i < len(crit) and abs(crit[i]["t"] - r["t"]) < 0.01 else None
+        t_exp = r["t"] - (lat or 0.0) * 1e-3
+        world = a.fps / a.slowdown  # frames of the sequence per second on the feeder's clock
+        k = (t_exp - feed0) * world
+        lo = bisect.bisect_left(rep_frames, k - WINDOW_S * world)
+        hi = bisect.bisect_right(rep_frames, k + WINDOW_S * world)
+        if lo >= hi:
+            continue
+        p = (float(r["x_m"]), float(r["y_m"]), float(r["z_m"]))
+        best = min(rep[lo:hi], key=lambda q: sum((p[j] - q[j + 1]) ** 2 for j in range(3)))
+        d = [p[j] - best[j + 1] for j in range(3)]
+        diffs.append(math.sqrt(sum(x * x for x in d)))
+        for j in range(3):
+            axes[j].append(abs(d[j]))
+    if diffs:
+        ds = sorted(diffs)
+        med, p90 = ds[len(ds) // 2], ds[min(len(ds) - 1, int(0.9 * len(ds)))]
+        ax = [sorted(x)[len(x) // 2] * 100 for x in axes]
+        v.check("positions", med <= POS_MEDIAN_TOL_M and p90 <= POS_P90_TOL_M and len(diffs) >= 20,
+                f"{len(diffs)} DROGUE_RAW vs replay (+-{WINDOW_S} s): median {100 * med:.2f} cm "
+                f"(x {ax[0]:.2f} y {ax[1]:.2f} z {ax[2]:.2f} cm), p90 {100 * p90:.2f} cm, max {100 * ds[-1]:.2f} cm "
+                f"(tolerance median {100 * POS_MEDIAN_TOL_M:.0f} cm, p90 {100 * POS_P90_TOL_M:.0f} cm)")
+    else:
+        v.check("positions", False, "no valid DROGUE_RAW to compare")
+
+    # can_fault
+    inside = [r for r in bus if t_down < r["t"] < t_up]
+    after = [r for r in pos if r["t"] > t_up]
+    resumed = after[0]["t"] - t_up if after else None
+    sb = by.get("STATUS_B", [])
+    before_err = [num(r, "can_errors") for r in sb if r["t"] < t_down]
+    after_err = [num(r, "can_errors") for r in sb if r["t"] > t_up]
+    sc = by.get("STATUS_C", [])
+    up_before = [num(r, "uptime_s") for r in sc if r["t"] < t_down]
+    up_after = [num(r, "uptime_s") for r in sc if r["t"] > t_up]
+    loop_kept = bool(up_before and up_after and up_after[0] - up_before[-1] >= (t_up - t_down) - 1.5)
+    grew = bool(before_err and after_err and after_err[0] > before_err[-1])
+    v.check("can_fault", not inside and resumed is not None and resumed < 2.0 and grew and loop_kept,
+            f"{len(inside)} frames while down ({t_up - t_down:.1f} s); DROGUE_POS back {resumed if resumed is None else round(resumed, 2)} s "
+            f"after up; STATUS_B can_errors {before_err[-1] if before_err else '?'} -> {after_err[0] if after_err else '?'}; "
+            f"uptime {up_before[-1] if up_before else '?'} -> {up_after[0] if up_after else '?'} s (loop kept running: {loop_kept})")
+
+    # camera_fault
+    sa = by.get("STATUS_A", [])
+    win = [r for r in sa if g0 < r["t"] < g1 + 1.0]
+    health_bits = [int(num(r, "health") or 0) for r in win]
+    flagged = any(h & 0x3 for h in health_bits)
+    states = {r["state"] for r in pos if g0 < r["t"] < g1 + 1.0}
+    relock = next((r["t"] for r in pos if r["t"] > g1 and r["state"] == "tracking"), None)
+    held_during = [r for r in pos if g0 < r["t"] < g1]
+    v.check("camera_fault",
+            (flagged or bool(states & {"coasting", "lost", "detecting"})) and relock is not None
+            and relock - g1 < 5.0 and len(held_during) > 0,
+            f"{len(held_during)} DROGUE_POS during the 2 s gap (loop kept running); STATUS_A health "
+            f"{sorted(set(health_bits))} (camera-fault/stale: {flagged}); states {sorted(states)}; tracking again "
+            f"{(relock - g1) if relock else float('nan'):.2f} s after the feed resumed")
+
+    # commands
+    def first_after(rows, t, pred):
+        return next((r["t"] - t for r in rows if r["t"] > t and pred(r)), None)
+    t_tr, t_rs = ev["cmd_track"], ev["cmd_reset"]
+    standby_a = first_after(sa, t_cmd, lambda r: r["tracking_enabled"] in ("0", "false"))
+    standby_p = first_after(pos, t_cmd, lambda r: r["state"] == "standby")
+    track_a = first_after(sa, t_tr, lambda r: r["tracking_enabled"] in ("1", "true"))
+    acc = [int(num(r, "commands_accepted") or 0) for r in sb if r["t"] > t_rs + 0.3]
+    acc0 = [int(num(r, "commands_accepted") or 0) for r in sb if r["t"] < t_cmd]
+    rej = [int(num(r, "commands_rejected") or 0) for r in sb]
+    cmds = [r for r in bus if r["message"] == "COMMAND"]
+    # reset: the track is dropped and found again: the next measurement comes
+    # from the detector (DROGUE_RAW source), not the tracker (the state may
+    # go straight back to tracking when the detector finds it at once)
+    reset_det = first_after(by.get("DROGUE_RAW", []), t_rs,
+                            lambda r: r["source"] == "detector" or r["valid"] in ("0", "false"))
+    reset_track = first_after(pos, t_rs + (reset_det or 0), lambda r: r["state"] == "tracking")
+    conf = [ln for ln in lines if ln.startswith("firmware: accepted")]
+    # STATUS comes every 12 cycles: allow two status periods at the achieved rate
+    lim = max(3.0, 2.0 / max(rates["STATUS_A"], 0.1))
+    ok = (standby_a is not None and standby_a < lim and standby_p is not None and standby_p < lim
+          and track_a is not None and track_a < lim and acc and acc0 and acc[-1] - acc0[-1] == 3
+          and rej and rej[-1] == 0 and len(cmds) == 3 and reset_det is not None and reset_track is not None
+          and len(conf) == 3)
+    fmt = lambda x: "never" if x is None else f"{x:.2f} s"
+    v.check("commands", ok,
+            f"{len(cmds)} COMMAND frames on the bus; standby in STATUS_A after {fmt(standby_a)}, in DROGUE_POS after "
+            f"{fmt(standby_p)}; track in STATUS_A after {fmt(track_a)}; accepted "
+            f"{acc0[-1] if acc0 else '?'} -> {acc[-1] if acc else '?'}, rejected {rej[-1] if rej else '?'} (limit {lim:.1f} s); reset: re-detected "
+            f"after {fmt(reset_det)}, tracking again {fmt(reset_track)} later; canmon confirmed {len(conf)}/3")
+
+    # canmon_live
+    live = open(a.live, errors="replace").read().splitlines()
+    lt = []
+    for ln in live:
+        m = re.match(r"([0-9]+\.[0-9]+) (0x[0-9A-Fa-f]+) (\w+)", ln)
+        if m:
+            lt.append((float(m.group(1)), m.group(3), ln))
+    bad_live = [ln for ln in live if re.search(r"e2e=(corrupt|repeated|wrong)", ln)]
+    summary_live = [ln for ln in live if "e2e errors total" in ln]
+    n_pos_live = sum(1 for _, m, _ in lt if m == "DROGUE_POS")
+    v.check("canmon_live", n_pos_live > 0.5 * len(pos) and not bad_live and bool(summary_live),
+            f"{len(lt)} frames decoded live ({n_pos_live} DROGUE_POS of {len(pos)} recorded), "
+            f"{len(bad_live)} E2E errors other than loss; {summary_live[0] if summary_live else 'no summary'}")
+
+    print(f"ground: {'FAIL' if v.failed else 'PASS'} ({len(v.failed)} failed: {' '.join(v.failed) or 'none'})")
+    return 1 if v.failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
