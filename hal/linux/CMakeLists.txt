@@ -37,6 +37,15 @@ if(AARVIS_BUILD_TESTS)
   add_executable(vivid_feeder test/vivid_feeder.cpp)
   aarvis_host_rules(vivid_feeder)
 
+  # The arm64-mc board's init errors (bad values, no libcamera support, no
+  # SocketCAN on this machine): exit 1 with a message naming the cause.
+  if(NOT CMAKE_CROSSCOMPILING AND AARVIS_HOST_TOOLS)
+    add_test(NAME arm64_mc_board_errors
+             COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/board_errors_test.sh $<TARGET_FILE:aarvis-fw>
+                     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board-errors)
+    set_tests_properties(arm64_mc_board_errors PROPERTIES LABELS "unit" TIMEOUT 300)
+  endif()
+
   if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     set(AARVIS_VM_CACHE "${CMAKE_BINARY_DIR}/vm-cache" CACHE PATH
         "Debian arm64 packages (kernel, busybox, can-utils) for the VM tests")
