@@ -85,9 +85,16 @@ except OSError:
     pass
 loaded = busy > 60.0 or float(load0) > 1.5 or float(load1) > 1.5
 now = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC")
+os_name = "?"
+try:
+    for line in open("/etc/os-release"):
+        if line.startswith("PRETTY_NAME="):
+            os_name = line.split("=", 1)[1].strip().strip('"')
+except OSError:
+    pass
 rows = [
     ("date", now),
-    ("machine", f"{ncpu}-core {platform.machine()} ({cpu_model}), {platform.system()} {platform.release()}"),
+    ("machine", f"{ncpu}-core {platform.machine()} ({cpu_model}), {os_name}, {platform.system()} {platform.release()}"),
     ("build", f"`{build}` (host-release: -O3 -g -DNDEBUG), {cxx}, commit {commit}" + (" + uncommitted changes in the tree" if dirty else "")),
     ("machine load during the run", f"{'LOADED' if loaded else 'idle'}: all-CPU busy {busy:.0f} % (this run included), load average {load0} at start, {load1} at end"),
     ("scheduling", rt.group(2) if rt else "?"),
