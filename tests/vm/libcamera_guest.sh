@@ -16,4 +16,6 @@ mount -t tmpfs shm /dev/shm
 for d in /sys/dev/char/*; do : >"/run/udev/data/c${d##*/}"; done
 echo "AARVIS-GUEST: $(ls /dev/media* /dev/video* /dev/v4l-subdev* 2>/dev/null | tr '\n' ' ')"
 export LIBCAMERA_LOG_LEVELS='*:WARN' LTTNG_UST_REGISTER_TIMEOUT=0 HOME=/tmp
+# Last phase: unbind vimc while streaming (device lost).
+export AARVIS_VIMC_UNBIND=/sys/bus/platform/drivers/vimc/unbind
 /usr/bin/libcamera_vm_check "$secs" "Sensor B" 640 480 BGR888

@@ -91,7 +91,7 @@ fails=$(grep -c "AARVIS-VM: FAIL" "$log" || true)
 passes=$(grep -c "AARVIS-VM: PASS" "$log" || true)
 expected="vimc_load libcamera_start libcamera_capture libcamera_sequence libcamera_timing
   libcamera_loop_bounded libcamera_errors libcamera_no_alloc libcamera_drain_latest
-  libcamera_stop libcamera_restart"
+  libcamera_stop libcamera_restart libcamera_device_lost"
 missing=
 for c in $expected; do
   grep -q "AARVIS-VM: PASS $c:" "$log" || missing="$missing $c"

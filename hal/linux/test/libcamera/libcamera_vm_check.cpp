@@ -330,6 +330,55 @@ int main(int argc, char** argv) {
     report(again == CameraStatus::Ok && got >= 3 && restart_increasing, "libcamera_restart", line);
   }
 
+  // Device lost mid-run (last, it ends the process): unbind vimc while
+  // streaming. The loop keeps its cycles: every call returns within its
+  // budget with a status, never Ok once the device is gone. Without udevd
+  // libcamera gets no remove event (no `disconnected`, so Timeout rather
+  // than DeviceLost), and libcamera 0.0.3 then aborts in Camera::stop()
+  // (FATAL "data->queuedRequests_.empty()" in PipelineHandler::stop: the
+  // dead video node cannot return its buffers). So this phase does not stop
+  // the camera: it reports and exits (see docs/target.md).
+  if (std::getenv("AARVIS_VIMC_UNBIND") != nullptr) {
+    const CameraStatus st = cam.start();
+    int before = 0;
+    for (int k = 0; k < 60 && st == CameraStatus::Ok; ++k) {
+      Frame g;
+      if (cam.acquire_latest(g, kPeriodNs) == CameraStatus::Ok) {
+        ++before;
+        cam.release(g);
+      }
+    }
+    std::FILE* u = std::fopen(std::getenv("AARVIS_VIMC_UNBIND"), "w");
+    const bool unbound = u != nullptr && std::fputs("vimc.0", u) >= 0 && std::fclose(u) == 0;
+    int ok_after = 0;
+    int other_after = 0;
+    std::int64_t worst = 0;
+    // Frames already completed before the unbind may still come out first.
+    for (int k = 0; k < 120; ++k) {
+      Frame g;
+      const std::int64_t c0 = monotonic_now_ns();
+      const CameraStatus got_status = cam.acquire_latest(g, kPeriodNs);
+      worst = std::max(worst, monotonic_now_ns() - c0);
+      if (got_status == CameraStatus::Ok) {
+        ok_after += k >= 10 ? 1 : 0;
+        cam.release(g);
+      } else if (got_status != CameraStatus::Timeout) {
+        ++other_after;
+      }
+    }
+    std::snprintf(line, sizeof line,
+                  "start %d, %d frames before; unbind %d; after: %d frames (from call 10), %d "
+                  "DeviceLost/Error, worst call %.1f ms; disconnects %u",
+                  static_cast<int>(st), before, unbound ? 1 : 0, ok_after, other_after,
+                  static_cast<double>(worst) / 1e6, driver.extra().disconnects);
+    report(st == CameraStatus::Ok && before > 0 && unbound && ok_after == 0 &&
+               worst < 2 * kPeriodNs + 100'000'000,
+           "libcamera_device_lost", line);
+    std::printf("AARVIS-VM-RESULT: %s\n", g_fail == 0 ? "PASS" : "FAIL");
+    std::fflush(stdout);
+    std::_Exit(g_fail == 0 ? 0 : 1);  // no stop(): see above
+  }
+
   std::printf("AARVIS-VM-RESULT: %s\n", g_fail == 0 ? "PASS" : "FAIL");
   return g_fail == 0 ? 0 : 1;
 }
