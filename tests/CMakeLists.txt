@@ -45,3 +45,6 @@ add_subdirectory(fuzz)
 add_subdirectory(stack)
 add_subdirectory(valgrind)
 add_subdirectory(faults)  # issue 11: fault injection scenarios, bad-input catalogue
+
+# Issue 9: evaluation suite (scenario tests, sweep benchmark, results page).
+add_subdirectory(eval)

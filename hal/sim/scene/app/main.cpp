@@ -16,8 +16,11 @@ void usage(std::FILE* f) {
       f,
       "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 30|60] [--duration S]\n"
       "                  [--size WxH] [--background sky|tanker|hangar|flat] [--ideal]\n"
+      "                  [--noise K] [--exposure K]\n"
       "       aarvis-sim --list\n"
-      "  --ideal   no camera effects (noise, blur, vignetting, exposure changes)\n");
+      "  --ideal     no camera effects (noise, blur, vignetting, exposure changes)\n"
+      "  --noise K   sensor noise times K (0..10, default 1)\n"
+      "  --exposure K  every exposure gain times K (0..4, default 1)\n");
 }
 
 void list() {
@@ -101,6 +104,10 @@ int main(int argc, char** argv) {
         opt.background = parse_background(value());
       } else if (a == "--ideal") {
         opt.camera_effects = false;
+      } else if (a == "--noise") {
+        opt.noise_scale = parse_number(a, value());
+      } else if (a == "--exposure") {
+        opt.exposure_scale = parse_number(a, value());
       } else if (!a.empty() && a[0] == '-') {
         throw std::invalid_argument("unknown option " + a);
       } else if (name.empty()) {

@@ -70,6 +70,12 @@ std::unique_ptr<Scenario> Scenario::make(const std::string& name, const Options&
   if (options.duration_s < 0.0 || options.duration_s > 3600.0) {
     throw std::invalid_argument("duration must be in [0, 3600] s");
   }
+  if (!(options.noise_scale >= 0.0) || options.noise_scale > 10.0) {
+    throw std::invalid_argument("noise scale must be in [0, 10]");
+  }
+  if (!(options.exposure_scale > 0.0) || options.exposure_scale > 4.0) {
+    throw std::invalid_argument("exposure scale must be in (0, 4]");
+  }
   std::unique_ptr<Scenario> sc(new Scenario());
   sc->name_ = name;
   sc->options_ = options;
@@ -119,6 +125,14 @@ std::unique_ptr<Scenario> Scenario::make(const std::string& name, const Options&
   setup.background = options.background.value_or(bg);
   setup.effects.enabled = options.camera_effects;
   setup.effects.exposure = default_exposure(name, natural_s);
+  setup.effects.read_noise_grey *= options.noise_scale;
+  setup.effects.shot_noise_gain *= options.noise_scale;
+  if (options.exposure_scale != 1.0) {
+    std::vector<ExposureProfile::Point> pts = setup.effects.exposure.points();
+    if (pts.empty()) pts.push_back({0.0, 1.0});
+    for (ExposureProfile::Point& p : pts) p.gain *= options.exposure_scale;
+    setup.effects.exposure = ExposureProfile(pts);
+  }
   setup.seed = options.seed;
   sc->renderer_ = std::make_unique<SceneRenderer>(setup);
   return sc;

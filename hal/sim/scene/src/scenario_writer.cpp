@@ -120,6 +120,8 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
       << "image: " << k.width << "x" << k.height << " 8-bit grey (P5)\n"
       << "background: " << to_string(sc.background()) << "\n"
       << "camera_effects: " << (sc.options().camera_effects ? "on" : "off") << "\n"
+      << "noise_scale: " << sc.options().noise_scale << "\n"
+      << "exposure_scale: " << sc.options().exposure_scale << "\n"
       << "camera: fx " << k.fx << " fy " << k.fy << " cx " << k.cx << " cy " << k.cy << " k1 "
       << k.k1 << " (calib.yaml)\n"
       << "drogue: outer diameter " << sc.renderer().setup().drogue.outer_diameter_m

@@ -1,10 +1,13 @@
 // Synthetic camera: the rendered drogue agrees with the camera model's
 // projection, and the truth flags are right in constructed cases.
 #include <cmath>
+#include <numeric>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scene_renderer.hpp"
 
 // CppUTest last: its leak detector redefines operator new.
@@ -286,4 +289,48 @@ TEST(Render, CameraEffectsChangeTheImageDeterministically) {
   r2.render(p1, &p0, 6, c.view(), t);  // other frame: other noise
   CHECK(a.px == b.px);
   CHECK(a.px != c.px);
+}
+
+namespace {
+// Frame 5 of x-400 at 160x120 with the given noise and exposure scales.
+std::vector<std::uint8_t> scaled_frame(double noise, double exposure) {
+  Options o;
+  o.width = 160;
+  o.height = 120;
+  o.noise_scale = noise;
+  o.exposure_scale = exposure;
+  auto sc = Scenario::make("x-400", o);
+  std::vector<std::uint8_t> px(160u * 120u);
+  TruthRow t;
+  sc->render(5, aarvis::imaging::ImageU8(px.data(), 160, 120), t);
+  return px;
+}
+double mean_grey(const std::vector<std::uint8_t>& px) {
+  return std::accumulate(px.begin(), px.end(), 0.0) / static_cast<double>(px.size());
+}
+double mean_abs_diff(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += std::fabs(static_cast<double>(a[i]) - static_cast<double>(b[i]));
+  return s / static_cast<double>(a.size());
+}
+}  // namespace
+
+TEST(Render, NoiseAndExposureScalesOfTheRobustnessSweep) {
+  const std::vector<std::uint8_t> base = scaled_frame(1.0, 1.0);
+  CHECK(base == scaled_frame(1.0, 1.0));
+  // No noise at all vs three times the noise: the noisier frame is further away.
+  const std::vector<std::uint8_t> quiet = scaled_frame(0.0, 1.0);
+  const std::vector<std::uint8_t> loud = scaled_frame(3.0, 1.0);
+  CHECK(mean_abs_diff(quiet, loud) > 2.0 * mean_abs_diff(quiet, base));
+  // Exposure 1.3: brighter on average (clipping keeps it below 1.3x).
+  const double m1 = mean_grey(base);
+  const double m13 = mean_grey(scaled_frame(1.0, 1.3));
+  CHECK(m13 > 1.1 * m1);
+  CHECK(m13 < 1.31 * m1);
+  Options bad;
+  bad.noise_scale = -1.0;
+  CHECK_THROWS(std::invalid_argument, Scenario::make("x-400", bad));
+  bad.noise_scale = 1.0;
+  bad.exposure_scale = 0.0;
+  CHECK_THROWS(std::invalid_argument, Scenario::make("x-400", bad));
 }

@@ -34,6 +34,8 @@ struct Options {
   int height = 480;
   std::optional<BackgroundKind> background;  // default: the scenario's own
   bool camera_effects = true;                // false: ideal images
+  double noise_scale = 1.0;     // multiplies the sensor noise (read and shot), >= 0
+  double exposure_scale = 1.0;  // multiplies every gain of the exposure profile, > 0
 };
 
 struct ScenarioInfo {

@@ -1,0 +1,69 @@
+// Issue 9, approach tests (paper sec. 5.2): the light and moderate approaches
+// played through the flight firmware by the replay core (aarvis_replay_core),
+// gated on the paper's figures:
+//   RMSE per axis at most the paper's (light 5.5 / 1.3 / 1.6 cm, moderate
+//   8.6 / 5.7 / 6.1 cm over the whole run, out-of-view spell included);
+//   lost only while out of view or more than 80 % occluded;
+//   recovery within 10 frames of the centre being back in view and at least
+//   half visible (the paper took about 60);
+//   no frame valid with an error above 25 cm.
+#include <cstdio>
+#include <string>
+
+#include "eval_support.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis;
+using eval::fmt;
+using eval::gate;
+
+namespace {
+
+void approach_gates(const char* name, const double paper_cm[3]) {
+  sim::Options opt;
+  opt.rate_hz = 60.0;
+  opt.seed = 1;
+  const eval::EvalRun r = eval::evaluate(eval::scratch_root(AARVIS_EVAL_SCRATCH_DEFAULT),
+                                         AARVIS_SOURCE_DIR, name, opt, "homography");
+  std::printf("%s\n", eval::format_run(r).c_str());
+  CHECK(r.frames > 1000);
+  CHECK(r.summary.rmse_samples > 0);
+  const std::string id = std::string("approach.") + name;
+  const char* axes[3] = {"x", "y", "z"};
+  // Every gate is evaluated and printed before the test fails on any.
+  bool ok = true;
+  for (int a = 0; a < 3; ++a) {
+    const double cm = 100.0 * r.summary.rmse_m[a];
+    ok &= gate(id + ".rmse_" + axes[a], cm <= paper_cm[a], fmt("%.2f cm", cm),
+               fmt("<= %.1f cm", paper_cm[a]));
+  }
+  ok &= gate(id + ".lost_only_out_of_view", r.lost_unexcused == 0,
+             std::to_string(r.lost_unexcused) + " frames (first " +
+                 std::to_string(r.first_unexcused) + ")",
+             "0");
+  ok &= gate(id + ".recovery_10_frames", r.max_recovery_frames <= 10,
+             std::to_string(r.max_recovery_frames) + " frames (at " +
+                 std::to_string(r.worst_recovery_frame) + ")",
+             "<= 10 frames");
+  ok &= gate(id + ".no_wrong_valid", r.wrong_valid == 0,
+             std::to_string(r.wrong_valid) + " frames (max error " +
+                 fmt("%.1f cm", 100.0 * r.max_error_m) + ")",
+             "0 frames > 25 cm");
+  CHECK_TEXT(ok, "a gate failed: see the GATE lines (tests/eval, docs/evaluation.md)");
+}
+
+}  // namespace
+
+TEST_GROUP(EvalApproach){};
+
+TEST(EvalApproach, LightTurbulence) {
+  const double paper[3] = {5.5, 1.3, 1.6};
+  approach_gates("light", paper);
+}
+
+TEST(EvalApproach, ModerateTurbulence) {
+  const double paper[3] = {8.6, 5.7, 6.1};
+  approach_gates("moderate", paper);
+}
