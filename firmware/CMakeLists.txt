@@ -40,3 +40,4 @@ if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
   target_compile_definitions(firmware_e2e_tests PRIVATE
     AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}" AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+include(app/test/scenario_tests.cmake)  # whole-scenario firmware tests (label scenario)

@@ -13,6 +13,8 @@ add_library(aarvis::hal_linux ALIAS aarvis_hal_linux)
 target_include_directories(aarvis_hal_linux PUBLIC include)
 target_link_libraries(aarvis_hal_linux PUBLIC aarvis::hal)
 aarvis_flight_rules(aarvis_hal_linux)
+# The libcamera backend (AARVIS_WITH_LIBCAMERA, default ON if libcamera is found).
+add_subdirectory(src/libcamera)
 
 if(AARVIS_BUILD_TESTS)
   file(GLOB hal_linux_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)

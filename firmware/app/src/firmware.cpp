@@ -17,16 +17,17 @@
 #include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
-#include "aarvis/imaging/image.hpp"
-#include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
+#include "aarvis/imaging/image.hpp"
+#include "aarvis/io/pgm.hpp"
 #include "board_arm64_mc.hpp"
 #include "can_link.hpp"
 
 #ifdef AARVIS_HAVE_SIM_BOARD
 #include "aarvis/sim/board/candump_can.hpp"
 #include "aarvis/sim/board/clocks.hpp"
+#include "aarvis/sim/board/faults.hpp"
 #include "aarvis/sim/board/scenario_camera.hpp"
 #include "aarvis/sim/board/truth.hpp"
 #endif
@@ -74,6 +75,7 @@ void usage() noexcept {
       "  --can-log   where the candump -l log of every sent frame goes\n"
       "              (default aarvis-fw.candump.log)\n"
       "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
+      "  --faults    host-sim: inject the faults of this script (docs/faults.md)\n"
       "  --duration  stop after this many seconds of (board) time\n"
       "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");
 }
@@ -116,6 +118,8 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       if (!value(out.can_log)) return 1;
     } else if (std::strcmp(a, "--can-in") == 0) {
       if (!value(out.can_in)) return 1;
+    } else if (std::strcmp(a, "--faults") == 0) {
+      if (!value(out.faults)) return 1;
     } else if (std::strcmp(a, "--duration") == 0) {
       const char* v = nullptr;
       if (!value(v)) return 1;
@@ -144,8 +148,9 @@ struct Firmware::Impl {
   char scenario_dir[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
-  pose::CameraIntrinsics intrinsics;             // from paths.calibration
+  pose::CameraIntrinsics intrinsics;  // from paths.calibration
   pipeline::DroguePipeline* pipeline = nullptr;  // the static instance below
+  executive::CycleWork* work = nullptr;          // the pipeline, or a fault decorator of it
   std::optional<CanLink> link;
   std::optional<Arm64McBoard> arm64;
   std::optional<executive::Executive> exec;
@@ -162,6 +167,10 @@ struct Firmware::Impl {
   std::optional<sim::LockStepClock> ls_clock;
   std::optional<sim::ScenarioCamera> sim_camera;
   std::optional<sim::CandumpCanBus> sim_can;
+  std::optional<sim::FaultState> fault_state;  // --faults: the decorators below
+  std::optional<sim::FaultyCamera> faulty_camera;
+  std::optional<sim::FaultyCanBus> faulty_can;
+  std::optional<sim::SlowWork> slow_work;
   sim::TruthTable truth;
   bool have_truth = false;
 #endif
@@ -190,6 +199,12 @@ const Summary& Firmware::summary() const noexcept { return impl_->summary; }
 const executive::Executive& Firmware::executive() const noexcept { return *impl_->exec; }
 const pipeline::PipelineReport& Firmware::pipeline_report() const noexcept {
   return g_pipeline.report();
+}
+const sim::FaultTally* Firmware::fault_tally() const noexcept {
+#ifdef AARVIS_HAVE_SIM_BOARD
+  if (impl_->fault_state) return &impl_->fault_state->tally();
+#endif
+  return nullptr;
 }
 
 bool Firmware::Impl::resolve_scenario(io::ErrorText& error) noexcept {
@@ -307,10 +322,9 @@ bool Firmware::Impl::check_scenario_rate(io::ErrorText& error) const noexcept {
   }
   (void)std::fclose(f);
   if (found && std::fabs(rate - config.camera.frame_rate_hz) > 1e-6) {
-    error.set(
-        "%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
-        "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
-        path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
+    error.set("%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
+              "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
+              path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
     return false;
   }
   return true;
@@ -342,10 +356,9 @@ bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
                                                                     : pose::Estimator::Homography;
   pipeline = &g_pipeline;
   if (!pipeline->configure(pc, pose::CameraModel(intrinsics), mask.view())) {
-    error.set(
-        "%s: the tracker or detector refused the configuration (check [tracker], "
-        "[detector], [pose])",
-        config.file);
+    error.set("%s: the tracker or detector refused the configuration (check [tracker], "
+              "[detector], [pose])",
+              config.file);
     return false;
   }
   for (int i = 0; i < templates.count(); ++i) {
@@ -420,18 +433,31 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
 
   if (!m.configure_pipeline(error)) return false;
 
-  m.make_executive(*clock, *m.sim_can);
+  hal::CanBus* bus = &*m.sim_can;
+  if (options.faults != nullptr) {
+    sim::FaultScript script;
+    if (!sim::load_fault_script(options.faults, script, error)) return false;
+    m.fault_state.emplace(script);
+    m.faulty_camera.emplace(*m.sim_camera, *clock, *m.fault_state,
+                            c.camera.width * c.camera.height);
+    m.camera = &*m.faulty_camera;
+    m.faulty_can.emplace(*m.sim_can, *clock, *m.fault_state, c.can.base_id);
+    bus = &*m.faulty_can;
+    m.slow_work.emplace(*m.pipeline, *clock, *m.fault_state);
+    m.work = &*m.slow_work;
+    std::printf("aarvis-fw: fault script %s: %d faults\n", options.faults, script.count);
+  }
+  m.make_executive(*clock, *bus);
 
   const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
   const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
-  m.max_cycles =
-      static_cast<std::int64_t>(std::ceil(run_s * 1e9 / static_cast<double>(c.loop.period_ns)));
+  m.max_cycles = static_cast<std::int64_t>(std::ceil(run_s * 1e9 / static_cast<double>(c.loop.period_ns)));
 
   std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
   std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
-              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz,
-              m.templates.count(), config::to_string(c.pose.estimator),
-              options.lockstep ? "lock-step" : "real-time", options.lockstep ? "virtual time" : rt);
+              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.templates.count(),
+              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time",
+              options.lockstep ? "virtual time" : rt);
   m.print_vision();
   std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
               c.can.base_id);
@@ -444,8 +470,8 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
   if (options.config != nullptr) {
     (void)std::snprintf(config_path, sizeof config_path, "%s", options.config);
   } else {
-    (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
-                        options.board);
+    (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml",
+                        AARVIS_SOURCE_DIR, options.board);
   }
   if (!config::load(config_path, scenario_dir[0] != '\0' ? scenario_dir : nullptr, config, error)) {
     return false;
@@ -517,12 +543,14 @@ void Firmware::Impl::make_executive(hal::Clock& clock, hal::CanBus& bus) noexcep
   ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
   ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
   ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
+  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
+  ec.frame_height = c.camera.height;
   const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
   ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
   ec.filter.accel_noise = c.filter.accel_noise;
   ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
   ec.filter.coast_time_ns = c.filter.coast_time_ns;
-  exec.emplace(ec, clock, *camera, *pipeline, *link, nullptr);
+  exec.emplace(ec, clock, *camera, work != nullptr ? *work : *pipeline, *link, nullptr);
 }
 
 void Firmware::Impl::account(const executive::CycleRecord& r) noexcept {
@@ -631,6 +659,8 @@ void Firmware::print_summary() const noexcept {
   std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
               m.camera->counters().stale_skipped);
+  std::printf("camera faults %u (wrong format %u, unusable images %u); sequence gaps %u\n",
+              c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.sequence_gaps);
   std::printf(
       "measurements %u   detections %u   track losses %u   coasting cycles %u   "
       "lost cycles %u\n",
@@ -661,6 +691,18 @@ void Firmware::print_summary() const noexcept {
   } else {
     std::printf("RMSE: no truth.csv, or no valid estimate\n");
   }
+#ifdef AARVIS_HAVE_SIM_BOARD
+  if (m.fault_state) {
+    const sim::FaultTally& t = m.fault_state->tally();
+    std::printf("faults injected:");
+    for (int k = 0; k < sim::kFaultKindCount; ++k) {
+      if (t.injected[k] > 0) {
+        std::printf(" %s %u", sim::to_string(static_cast<sim::FaultKind>(k)), t.injected[k]);
+      }
+    }
+    std::printf("; CAN sends refused %u, bus-off events %u\n", t.can_refused, t.bus_off_events);
+  }
+#endif
   if (m.arm64) {
     m.arm64->print_summary();
   } else {

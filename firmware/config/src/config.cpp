@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include "aarvis/config/config.hpp"
+#include "toml_subset.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -635,7 +636,10 @@ bool headers_ok(const char* name, const char* text, std::size_t n, io::ErrorText
 
 bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
            Config& out, io::ErrorText& error) noexcept {
-  if (!headers_ok(name, text, std::strlen(text), error)) return false;
+  const std::size_t n = std::strlen(text);
+  // The strict subset first (toml++ 3.3 asserts on malformed input, toml_subset.hpp).
+  if (!check_toml_subset(name, text, n, error)) return false;
+  if (!headers_ok(name, text, n, error)) return false;
   toml::parse_result result = toml::parse(std::string_view(text), std::string_view(name));
   return finish(result, name, base_dir, scenario_dir, out, error);
 }
@@ -654,10 +658,12 @@ bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText
     error.set("%s: larger than %zu bytes", path, sizeof text - 1);
     return false;
   }
+  if (!check_toml_subset(path, text, n, error)) return false;
   if (!headers_ok(path, text, n, error)) return false;
   char base[kPathCapacity];
   dirname_of(path, base, kPathCapacity);
-  toml::parse_result result = toml::parse_file(std::string_view(path));
+  // Parse the bytes just checked, not the file again.
+  toml::parse_result result = toml::parse(std::string_view(text, n), std::string_view(path));
   return finish(result, path, base, scenario_dir, out, error);
 }
 
