@@ -29,12 +29,13 @@
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>
+// After TestHarness.h (it needs SimpleString).
 #include <CppUTest/MemoryLeakWarningPlugin.h>
 
 using namespace aarvis;
 
 namespace {
-constexpr int kFrames = 420;  // 7 s of the light approach at 60 Hz
+constexpr int kFrames = 420;        // 7 s of the light approach at 60 Hz
 constexpr double kMaxError = 0.25;  // m: no valid DROGUE_POS farther from the truth
 constexpr double kCoastS = 0.5;     // filter.coast_time_ms of bsp/host-sim/config.toml
 constexpr int kStatusCycles = 12;   // loop.status_rate_hz = 5
@@ -56,7 +57,8 @@ const std::string& scenario_dir() {
   cached = new std::string(std::string(AARVIS_TEST_TMP) + "/fault_scenario");
   const std::string& dir = *cached;
   struct stat st {};
-  const std::string last = dir + "/frames/" + std::to_string(100000 + kFrames - 1).substr(1) + ".pgm";
+  const std::string last =
+      dir + "/frames/" + std::to_string(100000 + kFrames - 1).substr(1) + ".pgm";
   if (::stat(last.c_str(), &st) != 0) {
     sim::Options opt;
     opt.rate_hz = 60.0;
@@ -91,6 +93,7 @@ struct Run {
   std::uint32_t unusable = 0;
   std::uint32_t sequence_gaps = 0;
   std::uint32_t detections = 0;
+  std::uint32_t lost_resets = 0;
   sim::FaultTally tally;
   std::vector<Pos> pos;
   std::vector<Status> status;
@@ -134,6 +137,7 @@ Run fly(const std::string& name, const std::string& script) {
   r.unusable = c.unusable_frames;
   r.sequence_gaps = c.sequence_gaps;
   r.detections = c.detections;
+  r.lost_resets = c.lost_resets;
   if (fw->fault_tally() != nullptr) r.tally = *fw->fault_tally();
 
   sim::TruthTable truth;
@@ -288,7 +292,10 @@ TEST(Faults, LongCameraTimeoutGoesLostAfterTheCoastTimeThenRecovers) {
   // 750 ms without frames: coasting for at most 500 ms, then Lost (not valid).
   CHECK_TRUE(r.lost > 0);
   CHECK_TRUE(r.lost <= 45 - 29);
-  CHECK_TRUE(r.detections >= clean().detections + 1);  // re-detected after the camera returned
+  // Lost sent the pipeline back to detection (a 750 ms old track is not
+  // resumed); it re-detected once the camera returned.
+  LONGS_EQUAL(1, r.lost_resets);
+  CHECK_TRUE(r.detections >= clean().detections + 1);
 }
 
 TEST(Faults, DroppedFramesAreSequenceGapsInDroppedFrames) {
@@ -386,14 +393,14 @@ TEST(Faults, SlowStageOverrunsAndSkipsExactly) {
   LONGS_EQUAL(3, r.skipped);
   LONGS_EQUAL(clean().cycles - 3, r.cycles);
   const Status& last = r.status.back();
-  LONGS_EQUAL(2 + 3, last.a.overruns);  // budget overruns + skipped periods
+  LONGS_EQUAL(2 + 3, last.a.overruns);    // budget overruns + skipped periods
   LONGS_EQUAL(3, last.a.dropped_frames);  // the frames of the skipped periods
   CHECK_TRUE(bit_seen(r, icd::health::kOverrun, frame_time(150), frame_time(153) + 0.2));
 }
 
 TEST(Faults, BadCommandsAreCountedAndNeverActedOn) {
-  const Run r = fly("commands",
-                    "command_bad_crc 100 3\ncommand_old_counter 180 4\ncommand_bad_mode 260 2\n");
+  const Run r =
+      fly("commands", "command_bad_crc 100 3\ncommand_old_counter 180 4\ncommand_bad_mode 260 2\n");
   check_invariants(r);  // includes: never in standby
   LONGS_EQUAL(3, r.tally.good_commands);
   LONGS_EQUAL(3 + 4 + 2, injected(r, sim::FaultKind::CommandBadCrc) +

@@ -143,7 +143,8 @@ class Scanner {
     if (c == '\'') return literal_string();
     if (word("true") || word("false") || word("inf") || word("nan")) return terminated();
     if (c == '+' || c == '-' || is_digit(c)) return number();
-    if (at_end() || c == '\r' || c == '\n') return fail("missing value (an array closes on its line)");
+    if (at_end() || c == '\r' || c == '\n')
+      return fail("missing value (an array closes on its line)");
     return fail(c == '[' ? "nested arrays are not used by the configuration"
                          : "expected a value: \"string\", 'string', true, false or a number");
   }

@@ -56,9 +56,9 @@ TEST(TomlSubset, ValuesOfEveryKindAreAccepted) {
 TEST(TomlSubset, InputsThatTripTomlpp33AreRefusedWithTheirLine) {
   refused("[t]\nx=0f%--2---x 5\n", "t.toml:2:", "malformed value");  // parse_value assertion
   refused("[!\n", "t.toml:1:", "bare key");                          // parse_key assertion
-  refused("\xEF\xBB\xBF[t]\n", "t.toml:1:", "ASCII");                 // BOM before a header
-  refused("x = [\n}\n", "t.toml:1:", "missing value");                       // unbalanced brackets
-  refused("x = \"\xD0\x8B\"\n", "t.toml:1:", "non-ASCII");            // non-ASCII in a string
+  refused("\xEF\xBB\xBF[t]\n", "t.toml:1:", "ASCII");                // BOM before a header
+  refused("x = [\n}\n", "t.toml:1:", "missing value");               // unbalanced brackets
+  refused("x = \"\xD0\x8B\"\n", "t.toml:1:", "non-ASCII");           // non-ASCII in a string
   refused("[5]\xD0\x8B\n", "t.toml:1:", "ASCII");
 }
 

@@ -86,9 +86,9 @@ bool Executive::frame_format_ok(const hal::Frame& f) const noexcept {
   if (f.luma == nullptr || f.width <= 0 || f.height <= 0) return false;
   if (config_.frame_width > 0 && f.width != config_.frame_width) return false;
   if (config_.frame_height > 0 && f.height != config_.frame_height) return false;
-  const int step = f.format == hal::PixelFormat::Grey8 ? 1 : 2;
-  if (f.pixel_step != step) return false;
-  return f.stride_bytes >= static_cast<std::ptrdiff_t>(f.width) * step;
+  const int pixel_step = f.format == hal::PixelFormat::Grey8 ? 1 : 2;
+  if (f.pixel_step != pixel_step) return false;
+  return f.stride_bytes >= static_cast<std::ptrdiff_t>(f.width) * pixel_step;
 }
 
 bool Executive::frame_image_usable(const hal::Frame& f) const noexcept {
@@ -195,10 +195,22 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
     ++counters_.coasting_cycles;
   } else if (had_track_) {
     r.state = OutputState::Lost;  // the coast time ran out; back to Detecting on reset
+    // A track older than the coast time is not resumed: the drogue may be
+    // anywhere now, and the tracker's small-motion assumption no longer
+    // holds (a long camera outage resumed tracking 30 cm off). Back to
+    // detection, once per loss.
+    if (!lost_reset_) {
+      work_.reset();
+      lost_reset_ = true;
+      ++counters_.lost_resets;
+    }
   } else {
     r.state = OutputState::Detecting;
   }
-  if (measured) had_track_ = true;
+  if (measured) {
+    had_track_ = true;
+    lost_reset_ = false;
+  }
 }
 
 const CycleRecord& Executive::step() noexcept {

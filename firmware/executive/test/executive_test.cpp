@@ -157,6 +157,9 @@ TEST(Executive, RepeatedAndMissingFramesCoastThenExpire) {
   CHECK_TRUE(coasting >= 4 && coasting <= 6);
   CHECK_TRUE(e.last().report.state == OutputState::Lost);
   CHECK_FALSE(e.last().report.filtered_valid);
+  // Entering Lost sent the work back to detection, once.
+  LONGS_EQUAL(1, rig.work.resets_);
+  LONGS_EQUAL(1, e.counters().lost_resets);
   LONGS_EQUAL(1, e.counters().repeated_frames);
   LONGS_EQUAL(20, e.counters().missing_frames);
   LONGS_EQUAL(coasting + 1, e.counters().coasting_cycles);

@@ -108,30 +108,43 @@ bool CandumpCanBus::check_input_file(const char* path, io::ErrorText& error) noe
     error.set("%s: cannot open the CAN input", path);
     return false;
   }
-  char line[256];
-  int line_no = 0;
+  constexpr int kLine = 256;  // receive()'s line buffer
+  char line[kLine];
+  int len = 0;
+  int line_no = 1;
   bool ok = true;
+  bool nul = false;
   std::int64_t last_ns = -1;
-  while (ok && std::fgets(line, sizeof line, f) != nullptr) {
-    ++line_no;
-    const std::size_t len = std::strlen(line);
-    if (len == sizeof line - 1 && line[len - 1] != '\n') {
-      error.set("%s:%d: line longer than %zu characters", path, line_no, sizeof line - 2);
+  // Byte by byte (a NUL inside a line must not hide the rest of it).
+  for (int c = std::fgetc(f); ok; c = std::fgetc(f)) {
+    if (c != EOF && c != '\n') {
+      if (c == '\0') nul = true;
+      if (len < kLine - 1) line[len] = static_cast<char>(c);
+      ++len;
+      continue;
+    }
+    if (len >= kLine - 1) {
+      error.set("%s:%d: line longer than %d characters", path, line_no, kLine - 2);
       ok = false;
       break;
     }
-    if (len != std::strlen(line) || line[0] == '\0' || line[0] == '\n' || line[0] == '#') continue;
+    line[len] = '\0';
+    const bool skip = len == 0 || line[0] == '#' || (len == 1 && line[0] == '\r');
     hal::CanFrame frame;
-    if (std::memchr(line, '\0', len) != nullptr || !parse_candump_line(line, frame)) {
+    if (!skip && (nul || !parse_candump_line(line, frame))) {
       error.set("%s:%d: malformed candump line (expected '(seconds.micros) IFACE ID#DATA')", path,
                 line_no);
       ok = false;
-    } else if (frame.timestamp_ns < last_ns) {
+    } else if (!skip && frame.timestamp_ns < last_ns) {
       error.set("%s:%d: time goes backwards (the frames must be in time order)", path, line_no);
       ok = false;
-    } else {
+    } else if (!skip) {
       last_ns = frame.timestamp_ns;
     }
+    if (c == EOF) break;
+    len = 0;
+    nul = false;
+    ++line_no;
   }
   (void)std::fclose(f);
   return ok;

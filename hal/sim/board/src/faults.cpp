@@ -1,10 +1,12 @@
 #include "aarvis/sim/board/faults.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <string>
 
 #include "aarvis/icd/messages.hpp"
@@ -55,10 +57,8 @@ bool is_command(FaultKind k) noexcept {
 }  // namespace
 
 const char* to_string(FaultKind kind) noexcept {
-  for (const KindName& k : kKinds) {
-    if (k.kind == kind) return k.name;
-  }
-  return "unknown";
+  const int i = index_of(kind);
+  return i >= 0 && i < kFaultKindCount ? kKinds[i].name : "unknown";
 }
 
 bool parse_fault_script(const char* text, const char* name, FaultScript& out,
@@ -90,10 +90,9 @@ bool parse_fault_script(const char* text, const char* name, FaultScript& out,
       tok[n++] = line.substr(b, i - b);
     }
     if (n == 0) continue;
-    const KindName* kind = nullptr;
-    for (const KindName& k : kKinds) {
-      if (tok[0] == k.name) kind = &k;
-    }
+    const KindName* kind = std::find_if(std::begin(kKinds), std::end(kKinds),
+                                        [&tok](const KindName& k) { return tok[0] == k.name; });
+    if (kind == std::end(kKinds)) kind = nullptr;
     if (kind == nullptr) {
       std::string names;
       for (const KindName& k : kKinds) names += std::string(names.empty() ? "" : ", ") + k.name;
@@ -114,8 +113,8 @@ bool parse_fault_script(const char* text, const char* name, FaultScript& out,
       return false;
     }
     if (!parse_uint(tok[2], 1, 100'000, f.count)) {
-      error.set("%s:%d: %s: count '%s' is not an integer in [1, 100000]", name, line_no,
-                kind->name, tok[2].c_str());
+      error.set("%s:%d: %s: count '%s' is not an integer in [1, 100000]", name, line_no, kind->name,
+                tok[2].c_str());
       return false;
     }
     if (f.kind == FaultKind::SlowStage) {
@@ -192,8 +191,7 @@ void FaultState::note(FaultKind kind) noexcept {
 
 // ---- FaultyCamera ---------------------------------------------------------------
 
-FaultyCamera::FaultyCamera(hal::Camera& inner, hal::Clock& clock, FaultState& state,
-                           int max_pixels)
+FaultyCamera::FaultyCamera(hal::Camera& inner, hal::Clock& clock, FaultState& state, int max_pixels)
     : inner_(inner),
       clock_(clock),
       state_(state),
@@ -207,7 +205,7 @@ void FaultyCamera::stop() noexcept {
   inner_.stop();
 }
 
-hal::CameraStatus FaultyCamera::fail_cycle(hal::Frame& f, std::int64_t timeout_ns) noexcept {
+hal::CameraStatus FaultyCamera::fail_cycle(const hal::Frame& f, std::int64_t timeout_ns) noexcept {
   inner_.release(f);
   ++extra_timeouts_;
   // A real driver waits its timeout for the frame that does not come.

@@ -102,8 +102,9 @@ TEST_GROUP(FaultyParts){};
 TEST(FaultyParts, CameraFaultsAtTheirFramesAndNoAllocation) {
   sim::LockStepClock clock;
   GreyCamera inner;
-  sim::FaultState state(parse_ok("camera_timeout 2 2\nrepeat_frame 5 1\nwrong_size 6 1\n"
-                                 "black_frame 7 1\nflash_frame 8 1\ndrop_frames 9 1\n"));
+  sim::FaultState state(
+      parse_ok("camera_timeout 2 2\nrepeat_frame 5 1\nwrong_size 6 1\n"
+               "black_frame 7 1\nflash_frame 8 1\ndrop_frames 9 1\n"));
   sim::FaultyCamera cam(inner, clock, state, 16 * 8);
   hal::CameraStatus st[11];
   hal::Frame f[11];
@@ -124,7 +125,7 @@ TEST(FaultyParts, CameraFaultsAtTheirFramesAndNoAllocation) {
   }
   CHECK_TRUE(st[2] == hal::CameraStatus::Timeout && st[3] == hal::CameraStatus::Timeout);
   LONGS_EQUAL(1, f[1].sequence);
-  LONGS_EQUAL(2, f[4].sequence);  // the stalled sensor's counter did not advance
+  LONGS_EQUAL(2, f[4].sequence);              // the stalled sensor's counter did not advance
   LONGS_EQUAL(f[4].sequence, f[5].sequence);  // repeated
   LONGS_EQUAL(8, f[6].width);
   LONGS_EQUAL(100, pixel[6]);
@@ -143,8 +144,9 @@ TEST(FaultyParts, CameraFaultsAtTheirFramesAndNoAllocation) {
 TEST(FaultyParts, CanFaultsRefuseAndRecover) {
   sim::LockStepClock clock;
   NullBus inner;
-  sim::FaultState state(parse_ok("can_tx_queue_full 1 3\ncan_bus_off 4 2\n"
-                                 "can_error_passive 7 1\ncommand_old_counter 8 2\n"));
+  sim::FaultState state(
+      parse_ok("can_tx_queue_full 1 3\ncan_bus_off 4 2\n"
+               "can_error_passive 7 1\ncommand_old_counter 8 2\n"));
   sim::FaultyCanBus bus(inner, clock, state, 0x300);
   hal::CanFrame f;
   int refused = 0;

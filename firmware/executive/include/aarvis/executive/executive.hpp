@@ -67,15 +67,16 @@ struct ExecutiveCounters {
   std::uint32_t fresh_frames = 0;
   std::uint32_t stale_frames = 0;
   std::uint32_t repeated_frames = 0;
-  std::uint32_t missing_frames = 0;  // no frame: timeout or camera error (incl. wrong format)
-  std::uint32_t camera_faults = 0;   // cycles whose camera status was not Ok
+  std::uint32_t missing_frames = 0;       // no frame: timeout or camera error (incl. wrong format)
+  std::uint32_t camera_faults = 0;        // cycles whose camera status was not Ok
   std::uint32_t wrong_format_frames = 0;  // frames refused by the executive's format check
   std::uint32_t unusable_frames = 0;      // black or saturated frames (image check)
-  std::uint32_t sequence_gaps = 0;   // frames never handed out: sum of sequence gaps
-  std::uint32_t measurements = 0;    // valid pose measurements
-  std::uint32_t detections = 0;      // Detecting -> Tracking transitions
-  std::uint32_t track_losses = 0;    // Tracking -> Detecting transitions
+  std::uint32_t sequence_gaps = 0;        // frames never handed out: sum of sequence gaps
+  std::uint32_t measurements = 0;         // valid pose measurements
+  std::uint32_t detections = 0;           // Detecting -> Tracking transitions
+  std::uint32_t track_losses = 0;         // Tracking -> Detecting transitions
   std::uint32_t coasting_cycles = 0;
+  std::uint32_t lost_resets = 0;  // Lost entered: the vision work was sent back to detection
   std::uint32_t commands = 0;
   DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
   DurationHistogram wake_latency{2'000};   // wake minus deadline, 2 us bins (4 ms range)
@@ -151,6 +152,7 @@ class Executive {
   bool camera_fault_since_status_ = false;
   bool last_tracking_ = false;
   bool had_track_ = false;  // a track existed and coasted out: Lost, not Detecting
+  bool lost_reset_ = false;  // the work was reset to detection on entering Lost
   std::int64_t last_exposure_ns_ = 0;
   std::uint32_t status_sequence_ = 0;
   std::int64_t max_cycle_since_status_ = 0;

@@ -135,7 +135,7 @@ class FaultyCamera final : public hal::Camera {
   hal::CameraCounters counters() const noexcept override;
 
  private:
-  hal::CameraStatus fail_cycle(hal::Frame& f, std::int64_t timeout_ns) noexcept;
+  hal::CameraStatus fail_cycle(const hal::Frame& f, std::int64_t timeout_ns) noexcept;
   void rewrite(hal::Frame& f, FaultKind kind) noexcept;
 
   hal::Camera& inner_;
