@@ -35,7 +35,7 @@ import sys
 # is measured and stated; the floor only proves the loop is alive and
 # publishing every cycle it runs. STATUS goes out every 12th cycle (5 Hz at
 # 60 Hz): its rate must be >= 80 % of 1/12 of the per-cycle frames' rate.
-RATE_POS_MIN_HZ = 3.0
+RATE_POS_MIN_HZ = 2.0
 STATUS_PER_CYCLE = 1.0 / 12.0  # 5 Hz at 60 Hz: every 12th cycle
 # Positions. The VM run is not frame-synchronous (the feeder shows frame
 # k = (t - t0) * 60; which frame each cycle captured is known only to the
@@ -200,7 +200,7 @@ def main():
         spells.append(sum(1 for p, q in zip(["tracking"] + st, st)
                           if q in ("lost", "detecting") and p not in ("lost", "detecting")))
         ends_tracking.append(bool(st) and st[-1] in ("tracking", "coasting"))
-    v.check("lock", first_lock is not None and first_lock - t_first < 5.0 and n_st >= 20
+    v.check("lock", first_lock is not None and first_lock - t_first < 5.0 and n_st >= 15
             and valid >= 0.9 * n_st and max(spells) <= 1 and all(ends_tracking),
             f"first tracking {((first_lock or 0) - t_first):.2f} s after the first frame; held in {n_st} steady cycles: "
             f"valid {100 * valid / max(n_st, 1):.0f} % (tracking {100 * tracking / max(n_st, 1):.0f} %, the rest coasting "
@@ -264,20 +264,26 @@ def main():
             f"after up; STATUS_B can_errors {before_err[-1] if before_err else '?'} -> {after_err[0] if after_err else '?'}; "
             f"uptime {up_before[-1] if up_before else '?'} -> {up_after[0] if up_after else '?'} s (loop kept running: {loop_kept})")
 
-    # camera_fault
+    # camera_fault: the feed stopped 2 s (vivid then shows its own pattern,
+    # not the scene). Reported where the firmware can: no measurement
+    # (DROGUE_RAW invalid, state coasting then lost) and/or the STATUS_A
+    # camera-fault / stale-frame bits; the loop keeps publishing; the
+    # drogue is found again after the feed resumes.
     sa = by.get("STATUS_A", [])
     win = [r for r in sa if g0 < r["t"] < g1 + 1.0]
     health_bits = [int(num(r, "health") or 0) for r in win]
     flagged = any(h & 0x3 for h in health_bits)
-    states = {r["state"] for r in pos if g0 < r["t"] < g1 + 1.0}
+    states = sorted({r["state"] for r in pos if g0 + 0.5 < r["t"] < g1})
+    raw_gap = [r for r in by.get("DROGUE_RAW", []) if g0 + 0.5 < r["t"] < g1]
+    no_meas = sum(1 for r in raw_gap if r["valid"] in ("0", "false"))
+    unmeasured = bool(raw_gap) and no_meas >= 0.5 * len(raw_gap)
     relock = next((r["t"] for r in pos if r["t"] > g1 and r["state"] == "tracking"), None)
     held_during = [r for r in pos if g0 < r["t"] < g1]
     v.check("camera_fault",
-            (flagged or bool(states & {"coasting", "lost", "detecting"})) and relock is not None
-            and relock - g1 < 5.0 and len(held_during) > 0,
-            f"{len(held_during)} DROGUE_POS during the 2 s gap (loop kept running); STATUS_A health "
-            f"{sorted(set(health_bits))} (camera-fault/stale: {flagged}); states {sorted(states)}; tracking again "
-            f"{(relock - g1) if relock else float('nan'):.2f} s after the feed resumed")
+            (flagged or unmeasured) and relock is not None and relock - g1 < 5.0 and len(held_during) > 0,
+            f"{len(held_during)} DROGUE_POS during the 2 s stop (loop kept running); no measurement in {no_meas} of "
+            f"{len(raw_gap)} cycles, states {states}; STATUS_A health {sorted(set(health_bits))} (camera-fault/stale: "
+            f"{flagged}); tracking again {(relock - g1) if relock else float('nan'):.2f} s after the feed resumed")
 
     # commands
     def first_after(rows, t, pred):

@@ -16,8 +16,8 @@
 //   vivid_feeder CAPTURE_DEV OUTPUT_DEV FRAMES WIDTH HEIGHT COUNT FPS [--gap START_S:LEN_S]
 //                [--slowdown S]   the world runs S times slower: frame k = (t - t0) * FPS / S
 //   vivid_feeder --now      prints CLOCK_REALTIME (the guest script's event stamps)
-// --gap: stop queueing frames for LEN_S seconds at START_S; SIGUSR1 stops
-// and restarts the feed (the "camera stops" fault of the ground test).
+// --gap: stop the feed (output streaming off) for LEN_S seconds at START_S;
+// SIGUSR1 stops and restarts it (the "camera stops" fault of the ground test).
 // Test tool: host rules (std library).
 #include <fcntl.h>
 #include <linux/videodev2.h>
@@ -244,6 +244,18 @@ int main(int argc, char** argv) {
         (gap_start >= 0.0 && t >= gap_start && t < gap_start + gap_len) || g_paused != 0;
     if (gap != in_gap) {
       in_gap = gap;
+      // The feed stops: output streaming off (with nothing queued vivid's
+      // loopback would keep showing the last frame, which no camera does);
+      // vivid's capture then shows its own pattern instead of the scene.
+      // It resumes with every buffer queued again and streaming on.
+      if (gap) {
+        (void)xioctl(fd, VIDIOC_STREAMOFF, &type);
+      } else {
+        for (unsigned i = 0; i < req.count; ++i) {
+          if (!fill(i) || !qbuf(i)) return die("output QBUF after the gap");
+        }
+        if (xioctl(fd, VIDIOC_STREAMON, &type) != 0) return die("output STREAMON after the gap");
+      }
       std::printf("AARVIS-FEED: gap %s t=%.3f real=%.6f\n", gap ? "begin" : "end", t, real_s());
       std::fflush(stdout);
     }
