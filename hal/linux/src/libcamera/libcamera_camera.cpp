@@ -354,6 +354,8 @@ CameraStatus LibcameraCamera::start() noexcept {
     }
   }
   streaming_ = true;
+  last_completion_ns_ = monotonic_now_ns();
+  stalled_ = false;
   return CameraStatus::Ok;
 }
 
@@ -467,6 +469,8 @@ CameraStatus LibcameraCamera::acquire_latest(Frame& out, std::int64_t timeout_ns
     CompletedRequest meta;
     if (handoff_.take_newest(index, meta) > 0) {
       wake(impl_->requeue_fd);  // stale or failed requests were given back
+      last_completion_ns_ = monotonic_now_ns();
+      stalled_ = false;
     }
     if (index >= 0) {
       const std::uint32_t failed = handoff_.counters().failed - failed_before;
@@ -505,6 +509,13 @@ CameraStatus LibcameraCamera::acquire_latest(Frame& out, std::int64_t timeout_ns
     counters_.errors += failed;
     extra_.failed_requests += failed;
     return CameraStatus::Error;
+  }
+  if (config_.stall_ns > 0 && monotonic_now_ns() - last_completion_ns_ > config_.stall_ns) {
+    if (!stalled_) {
+      stalled_ = true;
+      ++extra_.stalls;
+    }
+    return CameraStatus::DeviceLost;
   }
   ++counters_.timeouts;
   return CameraStatus::Timeout;

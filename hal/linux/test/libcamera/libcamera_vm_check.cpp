@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
   cfg.allow_size_adjust = true;  // vimc: width and height multiples of 6 (640 -> 636)
   cfg.buffer_count = 4;
   cfg.fps = 60;
+  cfg.stall_ns = 2'000'000'000;  // emulated vimc is slow (7-8 fps on a loaded machine)
   char line[256];
 
   LibcameraCamera driver(cfg);
@@ -332,9 +333,10 @@ int main(int argc, char** argv) {
 
   // Device lost mid-run (last, it ends the process): unbind vimc while
   // streaming. The loop keeps its cycles: every call returns within its
-  // budget with a status, never Ok once the device is gone. Without udevd
-  // libcamera gets no remove event (no `disconnected`, so Timeout rather
-  // than DeviceLost), and libcamera 0.0.3 then aborts in Camera::stop()
+  // budget with a status, never Ok once the device is gone, and DeviceLost
+  // once nothing has completed for stall_ns (2 s here). Without udevd libcamera
+  // gets no remove event (no `disconnected`), and libcamera 0.0.3 aborts in
+  // Camera::stop()
   // (FATAL "data->queuedRequests_.empty()" in PipelineHandler::stop: the
   // dead video node cannot return its buffers). So this phase does not stop
   // the camera: it reports and exits (see docs/target.md).
@@ -354,7 +356,7 @@ int main(int argc, char** argv) {
     int other_after = 0;
     std::int64_t worst = 0;
     // Frames already completed before the unbind may still come out first.
-    for (int k = 0; k < 120; ++k) {
+    for (int k = 0; k < 180; ++k) {
       Frame g;
       const std::int64_t c0 = monotonic_now_ns();
       const CameraStatus got_status = cam.acquire_latest(g, kPeriodNs);
@@ -368,11 +370,12 @@ int main(int argc, char** argv) {
     }
     std::snprintf(line, sizeof line,
                   "start %d, %d frames before; unbind %d; after: %d frames (from call 10), %d "
-                  "DeviceLost/Error, worst call %.1f ms; disconnects %u",
+                  "DeviceLost/Error, worst call %.1f ms; stalls %u disconnects %u",
                   static_cast<int>(st), before, unbound ? 1 : 0, ok_after, other_after,
-                  static_cast<double>(worst) / 1e6, driver.extra().disconnects);
-    report(st == CameraStatus::Ok && before > 0 && unbound && ok_after == 0 &&
-               worst < 2 * kPeriodNs + 100'000'000,
+                  static_cast<double>(worst) / 1e6, driver.extra().stalls,
+                  driver.extra().disconnects);
+    report(st == CameraStatus::Ok && before > 0 && unbound && ok_after == 0 && other_after > 0 &&
+               driver.extra().stalls == 1 && worst < 2 * kPeriodNs + 100'000'000,
            "libcamera_device_lost", line);
     std::printf("AARVIS-VM-RESULT: %s\n", g_fail == 0 ? "PASS" : "FAIL");
     std::fflush(stdout);

@@ -39,6 +39,10 @@ struct LibcameraConfig {
   int buffer_count = 4;            // 2..kMaxLibcameraRequests (the pipeline may raise it)
   int fps = 60;                    // FrameDurationLimits if the camera has it; 0: default
   bool allow_size_adjust = false;  // accept the size libcamera adjusts to (<= configured)
+  // No completed request for this long while streaming: DeviceLost (a
+  // camera that vanished without a udev remove event completes nothing).
+  // 0: off. Cleared by the next frame.
+  std::int64_t stall_ns = 1'000'000'000;
 };
 
 enum class LibcameraStep : std::uint8_t {
@@ -69,6 +73,7 @@ struct LibcameraExtra {
   std::uint32_t failed_requests = 0;
   std::uint32_t requeue_errors = 0;  // queueRequest failures (retried)
   std::uint32_t disconnects = 0;
+  std::uint32_t stalls = 0;   // episodes of no completion for stall_ns (DeviceLost)
   std::uint32_t wakeups = 0;  // eventfd wake-ups of the loop
   HandoffCounters handoff{};
 };
@@ -103,7 +108,9 @@ class LibcameraCamera final : public Camera {
   LibcameraConfig config_;
   Impl* impl_ = nullptr;  // made in start(), freed in stop()
   bool streaming_ = false;
-  int held_ = -1;                 // request index the loop holds
+  int held_ = -1;                        // request index the loop holds
+  std::int64_t last_completion_ns_ = 0;  // start, or the last request taken
+  bool stalled_ = false;
   int wake_fd_ = -1;              // eventfd: completion -> loop
   std::uint8_t* luma_ = nullptr;  // RGB -> luma plane (mmap'd at start)
   std::size_t luma_bytes_ = 0;
