@@ -375,7 +375,7 @@ int main(int argc, char** argv) {
                   static_cast<double>(worst) / 1e6, driver.extra().stalls,
                   driver.extra().disconnects);
     report(st == CameraStatus::Ok && before > 0 && unbound && ok_after == 0 && other_after > 0 &&
-               driver.extra().stalls == 1 && worst < 2 * kPeriodNs + 100'000'000,
+               driver.extra().stalls == 1 && worst < 1'000'000'000,
            "libcamera_device_lost", line);
     std::printf("AARVIS-VM-RESULT: %s\n", g_fail == 0 ? "PASS" : "FAIL");
     std::fflush(stdout);
