@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by the libcamera/vimc VM scripts: download Debian packages with
 # `apt-get download` (the archive's candidate version, or a pinned one) and
 # unpack them with `dpkg -x` into a folder. Nothing is installed on the build

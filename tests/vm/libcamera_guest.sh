@@ -1,3 +1,4 @@
+# shellcheck shell=sh
 # Guest script of the libcamera VM test (run by the initramfs /init):
 # loads the out-of-tree vimc module, marks the media and video devices as
 # initialised for libcamera's udev enumerator (there is no udevd), then runs

@@ -12,6 +12,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=${1:?usage: libcamera_sysroot.sh SYSROOT}
+# shellcheck disable=SC2034 # used by libcamera_debs.sh
 deb_tag=libcamera-sysroot
 # shellcheck source=libcamera_debs.sh
 . "$here/libcamera_debs.sh"

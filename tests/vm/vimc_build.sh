@@ -14,6 +14,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 cache=${1:?usage: vimc_build.sh CACHE_DIR KVER}
 kver=${2:?usage: vimc_build.sh CACHE_DIR KVER}
+# shellcheck disable=SC2034 # used by libcamera_debs.sh
 deb_tag=vimc-build
 # shellcheck source=libcamera_debs.sh
 . "$here/libcamera_debs.sh"
