@@ -109,7 +109,8 @@ bool config_ok(const TrackerConfig& c) noexcept {
          finite(c.thr_in_image) && c.mask_sigma > 0.0f && finite(c.mask_sigma) &&
          c.search_margin >= 0.0f && c.search_margin <= 4.0f && finite(c.min_share_for_scale) &&
          c.min_share_for_scale >= 0.0f && c.min_share_for_scale <= 1.0f && c.probe_dilate_px >= 0 &&
-         c.probe_dilate_px <= 3;
+         c.probe_dilate_px <= 3 && finite(c.max_scale_variance_ratio) &&
+         c.max_scale_variance_ratio >= 0.0f;
 }
 
 }  // namespace
@@ -166,6 +167,8 @@ void Tracker::set_warp(float p1, float p2, float p3) noexcept {
   p_[2] = static_cast<double>(p3);
   v_[0] = v_[1] = v_[2] = 0.0;
   have_v_ = false;
+  scale_rate_ = 0.0;
+  scale_held_ = false;
   last_roi_ = roi_of(1.0 + p_[0], c0x_ + p_[1], c0y_ + p_[2]);
 }
 
@@ -340,6 +343,8 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
   p_[0] = p_[1] = p_[2] = 0.0;
   v_[0] = v_[1] = v_[2] = 0.0;
   have_v_ = false;
+  scale_rate_ = 0.0;
+  scale_held_ = false;
   last_roi_ = roi;
   tracking_ = true;
   return InitStatus::Ok;
@@ -348,6 +353,7 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
 InitStatus Tracker::refresh(imaging::ConstImageU8 frame, const RoiF& roi) noexcept {
   const double s_old = 1.0 + p_[0];
   const double v[3] = {v_[0], v_[1], v_[2]};
+  const double rate = scale_rate_;
   const bool had_v = have_v_ && tracking_ && s_old > 0.0;
   const InitStatus st = init(frame, roi);
   if (st == InitStatus::Ok && had_v) {
@@ -356,6 +362,7 @@ InitStatus Tracker::refresh(imaging::ConstImageU8 frame, const RoiF& roi) noexce
     v_[0] = v[0] / s_old;
     v_[1] = v[1];
     v_[2] = v[2];
+    scale_rate_ = rate / s_old;
     have_v_ = true;
   }
   return st;
@@ -492,7 +499,18 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   return used;
 }
 
-Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used) noexcept {
+namespace {
+// Variance of p1 from a (p1, p2, p3) Hessian (upper triangle): (H^-1)_00.
+double p1_variance(const double h[6]) noexcept {
+  const double det = h[0] * (h[3] * h[5] - h[4] * h[4]) - h[1] * (h[1] * h[5] - h[4] * h[2]) +
+                     h[2] * (h[1] * h[4] - h[3] * h[2]);
+  if (!(det > 0.0)) return kInf;
+  return (h[3] * h[5] - h[4] * h[4]) / det;
+}
+}  // namespace
+
+Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used,
+                                     float* variance_ratio) noexcept {
   LevelRun run;
   int nparams = j == 0 ? 3 : 2;
   if (scale_used != nullptr) *scale_used = nparams == 3;
@@ -514,8 +532,17 @@ Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used) noex
     if (it == 0 && nparams == 3) {
       // Scale only from a view that shows enough of the drogue.
       const int total = lt_[0].count + lt_[0].excluded;
-      if (static_cast<double>(used) <
-          static_cast<double>(config_.min_share_for_scale) * static_cast<double>(total)) {
+      bool hold = static_cast<double>(used) <
+                  static_cast<double>(config_.min_share_for_scale) * static_cast<double>(total);
+      if (config_.hessian_from_used_pixels) {
+        const double ratio = p1_variance(h) / p1_variance(lt_[0].h);
+        if (variance_ratio != nullptr)
+          *variance_ratio = static_cast<float>(ratio < 1e6 ? ratio : 1e6);
+        if (config_.max_scale_variance_ratio > 0.0f &&
+            !(ratio <= static_cast<double>(config_.max_scale_variance_ratio)))
+          hold = true;
+      }
+      if (hold) {
         nparams = 2;
         if (scale_used != nullptr) *scale_used = false;
       }
@@ -606,7 +633,8 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   for (int j = levels_ - 1; j >= 0; --j) {
     LevelRun run;
     if (have_img) {
-      run = run_level(j, pl, j == 0 ? &r.scale_estimated : nullptr);
+      run = run_level(j, pl, j == 0 ? &r.scale_estimated : nullptr,
+                      j == 0 ? &r.scale_variance_ratio : nullptr);
     } else {
       run.stop = StopReason::TooFewPixels;
     }
@@ -627,8 +655,10 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
     }
   }
   const double k0 = static_cast<double>(1 << base_log2_);
-  // A held scale is the last frame's (no scale rate carried through a hold).
-  const double np1 = r.scale_estimated ? pl[0] : p_[0];
+  // A held scale follows the smoothed scale rate of the frames before the
+  // hold (constant_velocity), not the last frame-to-frame change.
+  const double np1 =
+      r.scale_estimated ? pl[0] : p_[0] + (config_.constant_velocity ? scale_rate_ : 0.0);
   const double np2 = pl[1] * k0;
   const double np3 = pl[2] * k0;
   r.p[0] = static_cast<float>(np1);
@@ -651,10 +681,14 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   const RoiF ref = config_.constant_velocity ? pred : last_roi_;
   r.jump_xy_px = std::fmax(std::fabs(r.roi.x - ref.x), std::fabs(r.roi.y - ref.y));
   r.jump_width_px = std::fabs(r.roi.width - ref.width);
-  if (!(std::fabs(r.roi.x - ref.x) <= config_.thr_jump_px) ||
-      !(std::fabs(r.roi.y - ref.y) <= config_.thr_jump_px))
+  const float thr_k = config_.thr_jump_in_base_pixels ? static_cast<float>(1 << base_log2_) : 1.0f;
+  if (!(std::fabs(r.roi.x - ref.x) <= thr_k * config_.thr_jump_px) ||
+      !(std::fabs(r.roi.y - ref.y) <= thr_k * config_.thr_jump_px))
     fired |= criterion_bit(Criterion::RoiJump);
-  if (!(r.jump_width_px <= config_.thr_jump_width_px))
+  // The width was not measured while the scale was held: the first frame
+  // that measures it again is not a width jump (thrB's x / y test stays).
+  const bool release = r.scale_estimated && scale_held_;
+  if (!release && !(r.jump_width_px <= thr_k * config_.thr_jump_width_px))
     fired |= criterion_bit(Criterion::RoiScaleJump);
   r.fired = fired;
   // The first that fired, in order of severity.
@@ -668,6 +702,11 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   if (r.lost) {
     tracking_ = false;
   } else {
+    if (r.scale_estimated) {
+      const double d = np1 - p_[0];
+      scale_rate_ = have_v_ ? 0.8 * scale_rate_ + 0.2 * d : d;
+    }
+    scale_held_ = !r.scale_estimated;
     v_[0] = np1 - p_[0];
     v_[1] = np2 - p_[1];
     v_[2] = np3 - p_[2];

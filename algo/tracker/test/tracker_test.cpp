@@ -384,30 +384,77 @@ TEST(TrackerMasks, DilatedProbeMaskIgnoresTheProbesBlurredEdge) {
 TEST(TrackerMasks, ScaleIsHeldWhenLittleOfTheDrogueIsUsable) {
   // Probe over about three quarters of the drogue: level 0 estimates only the
   // translation and the scale stays where it was; once the probe has gone the
-  // scale is estimated again.
-  Scene s;
-  init_on(s, TrackerConfig{});
-  make_probe(0, 160, 50);  // everything below y = 50: the drogue spans 35..85
-  CHECK(g_tracker.set_probe_mask(g_probe.view()));
-  s.radius = 25.5;  // a 2 % scale change the partial view must not chase
-  s.cx = 80.5;
-  render(s, g_frame);
-  paint_probe(g_frame);
-  TrackResult r = g_tracker.step(g_frame.view());
-  CHECK_FALSE(r.lost);
-  CHECK(r.in_image_share < 0.35f);
-  CHECK_FALSE(r.scale_estimated);
-  DOUBLES_EQUAL(0.0, r.p[0], 1e-7);
-  DOUBLES_EQUAL(80.5, r.roi.x + 0.5 * r.roi.width, 0.3);
-  CHECK(g_tracker.set_probe_mask(aarvis::imaging::ConstImageU8{}));
-  render(s, g_frame);
-  r = g_tracker.step(g_frame.view());
-  CHECK_FALSE(r.lost);
-  CHECK(r.scale_estimated);
-  DOUBLES_EQUAL(0.02, r.p[0], 0.003);
+  // scale is estimated again, and that frame's width change is no thrB jump
+  // (the width was not measured while held). Width threshold 2 px here.
+  for (int pass = 0; pass < 2; ++pass) {
+    Scene s;
+    TrackerConfig c;
+    c.thr_jump_width_px = 2.0f;
+    init_on(s, c);
+    s.radius = 26.5;  // +6 %: the width grows by 3 px
+    s.cx = 80.5;
+    if (pass == 0) {
+      make_probe(0, 160, 50);  // everything below y = 50: the drogue spans 35..85
+      CHECK(g_tracker.set_probe_mask(g_probe.view()));
+      render(s, g_frame);
+      paint_probe(g_frame);
+      const TrackResult r = g_tracker.step(g_frame.view());
+      CHECK_FALSE(r.lost);
+      CHECK(r.in_image_share < 0.5f);
+      CHECK_FALSE(r.scale_estimated);
+      DOUBLES_EQUAL(0.0, r.p[0], 1e-7);  // no scale rate yet: held where it was
+      DOUBLES_EQUAL(80.5, r.roi.x + 0.5 * r.roi.width, 0.3);
+      CHECK(g_tracker.set_probe_mask(aarvis::imaging::ConstImageU8{}));
+    }
+    render(s, g_frame);
+    const TrackResult r = g_tracker.step(g_frame.view());
+    if (pass == 0) {
+      // Released: scale measured again, not a jump.
+      CHECK_FALSE(r.lost);
+      CHECK(r.scale_estimated);
+      DOUBLES_EQUAL(0.06, r.p[0], 0.004);
+    } else {
+      // The same 3 px width change between two measured frames is a jump.
+      CHECK(r.lost);
+      CHECK((r.fired & aarvis::tracker::criterion_bit(Criterion::RoiScaleJump)) != 0);
+    }
+  }
 }
 
 TEST_GROUP(TrackerCriteria){};
+
+TEST(TrackerCriteria, JumpThresholdsAreInBaseLevelPixels) {
+  // A 200 px drogue is tracked from the half-resolution level (base 1): thrB
+  // is 16 px there. A 12 px move between frames is tracked; with the
+  // paper's frame-pixel thresholds it is a jump.
+  static FixedImage<std::uint8_t, 400, 300> big;
+  for (int pass = 0; pass < 2; ++pass) {
+    Scene s;
+    s.cx = 200;
+    s.cy = 150;
+    s.radius = 100;
+    TrackerConfig c;
+    c.thr_jump_in_base_pixels = pass == 0;
+    CHECK(g_tracker.configure(c));
+    CHECK(g_tracker.set_probe_mask(aarvis::imaging::ConstImageU8{}));
+    CHECK(big.resize(400, 300));
+    aarvis::tracker::test::render(s, big.view());
+    LONGS_EQUAL(static_cast<int>(InitStatus::Ok),
+                static_cast<int>(g_tracker.init(big.view(), box(s))));
+    LONGS_EQUAL(1, g_tracker.base_log2());
+    s.cx += 12.0;
+    aarvis::tracker::test::render(s, big.view());
+    const TrackResult r = g_tracker.step(big.view());
+    if (pass == 0) {
+      CHECK_FALSE(r.lost);
+      CHECK(centre_err(r, s) < 0.5);
+      DOUBLES_EQUAL(12.0, r.jump_xy_px, 0.5);
+    } else {
+      CHECK(r.lost);
+      CHECK((r.fired & aarvis::tracker::criterion_bit(Criterion::RoiJump)) != 0);
+    }
+  }
+}
 
 TEST(TrackerCriteria, LeavingTheImageTripsTheInImageShare) {
   Scene s;

@@ -52,6 +52,7 @@ bool DroguePipeline::add_template(imaging::ConstImageU8 grey_template) noexcept 
 
 void DroguePipeline::reset() noexcept {
   tracking_ = false;
+  have_last_position_ = false;
   have_previous_roi_ = false;
   pose_.reset();
 }
@@ -267,7 +268,10 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
       have_previous_roi_ = true;
     }
   }
-  if (!report_.processed || !report_.found) return;
+  if (!report_.processed || !report_.found) {
+    have_last_position_ = false;
+    return;
+  }
 
   // The homography pose first: it is the fallback, and the ellipse pose's
   // range is checked against it.
@@ -287,7 +291,11 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   if (want_ellipse && ok && ellipse_pose(grey_)) {
     const double rh = homography.t_cam.norm();
     const double d = (report_.pose.t_cam - homography.t_cam).norm();
-    if (d <= config_.ellipse_max_disagreement * rh) {
+    // Nor may it jump from the last frame's position (the drogue moves a
+    // few cm per frame at 60 Hz).
+    const bool jump = have_last_position_ &&
+                      (report_.pose.t_cam - last_position_).norm() > config_.ellipse_max_step * rh;
+    if (d <= config_.ellipse_max_disagreement * rh && !jump) {
       report_.pose_source = PoseSource::Ellipse;
     } else {
       report_.pose_status = hs;
@@ -297,7 +305,11 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
     report_.pose_status = hs;
     report_.pose = homography;
   }
+  // The step test compares ellipse positions only: after a homography frame
+  // (biased by inclination) it would hold the estimate on the homography.
+  have_last_position_ = ok && report_.pose_source == PoseSource::Ellipse;
   if (!ok) return;
+  last_position_ = report_.pose.t_cam;
   out.valid = true;
   out.position_m = report_.pose.t_probe;
   out.sigma_m = report_.pose.sigma_probe;

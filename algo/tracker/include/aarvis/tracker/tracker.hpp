@@ -112,7 +112,7 @@ struct TrackerConfig {
   // 70 % occlusion). 0 always estimates the scale (the paper). Not higher:
   // a scale held through a long half-occluded spell drifts from the truth and
   // trips thrB's width test when it is estimated again.
-  float min_share_for_scale = 0.35f;
+  float min_share_for_scale = 0.5f;
   // Constant-velocity prediction (beyond the paper): each frame starts from
   // the last warp plus the last frame-to-frame change, and thrB compares the
   // ROI with that prediction. A straight move at 2 m/s and 4 m range is
@@ -125,6 +125,16 @@ struct TrackerConfig {
   // level pixel next to the probe carries probe grey; with the exact mask the
   // scale collapsed by 4 % at 45-60 % occlusion (moderate approach).
   int probe_dilate_px = 1;
+  // thrB in base-level pixels (beyond the paper): the thresholds are
+  // multiplied by 2^base_log2. The paper's 8 / 5 px fit its ~100-200 px
+  // drogue tracked at full resolution; a 400 px drogue is tracked from 1/4
+  // resolution, where its width jitters by 2-4 frame px between frames.
+  bool thr_jump_in_base_pixels = true;
+  // Level 0 also holds the scale when the usable pixels constrain it this
+  // much worse than the whole template does: the ratio of the p1 variances
+  // (inverse Hessian, used pixels / all template pixels) above this holds
+  // it. 0 disables the test (the share test above still applies).
+  float max_scale_variance_ratio = 0.0f;
 };
 
 struct TrackResult {
@@ -142,6 +152,7 @@ struct TrackResult {
   int base_log2 = 0;                // pyramid level of tracker level 0
   bool probe_mask_applied = false;  // P set, enabled and of the frame's size
   bool scale_estimated = false;     // level 0 estimated p1 (see min_share_for_scale)
+  float scale_variance_ratio = 0;   // var(p1) used pixels / whole template, first iteration
   float jump_xy_px = 0;             // thrB quantities: |ROI - reference| in x/y (max) and width
   float jump_width_px = 0;          // (reference: the prediction, or the last valid ROI)
   float gain = 1;                   // illumination at level 0 (GainBias)
@@ -206,7 +217,8 @@ class Tracker {
 
   // Runs ICIA at level j on pl (level-j parameters), in place; at level 0
   // the scale is estimated only if enough pixels are usable (scale_used).
-  LevelRun run_level(int j, double pl[3], bool* scale_used = nullptr) noexcept;
+  LevelRun run_level(int j, double pl[3], bool* scale_used = nullptr,
+                     float* variance_ratio = nullptr) noexcept;
   // Warps the template with pl, samples the level image, fits gain and bias if
   // enabled and accumulates the Gauss-Newton system. Returns the used count.
   int evaluate(int j, const double pl[3], LevelRun* run, double h[6], double rhs[3]) noexcept;
@@ -232,6 +244,10 @@ class Tracker {
   // Last frame-to-frame change of p (constant_velocity), valid if have_v_.
   double v_[3] = {0, 0, 0};
   bool have_v_ = false;
+  // Smoothed per-frame change of p1 (followed while the scale is held) and
+  // whether the last frame held it.
+  double scale_rate_ = 0;
+  bool scale_held_ = false;
   RoiF last_roi_{};
   LevelTemplate lt_[kMaxLevels];
 

@@ -43,6 +43,9 @@ struct PipelineConfig {
   // ... and its position must be within this share of the range from the
   // homography pose's (whose own error is ~8 % of range at 20 deg).
   double ellipse_max_disagreement = 0.10;
+  // ... and within this share of the range from the last frame's position
+  // (when the last frame's came from the ellipse pose).
+  double ellipse_max_step = 0.04;
   // When the dark centre's contour covers less than centre_whole_coverage of
   // its sectors, fit the rim's outer edge instead (kRimRays rays from the
   // tracked centre, at least rim_min_points usable and covering
@@ -132,6 +135,8 @@ class DroguePipeline final : public executive::CycleWork {
   bool tracking_ = false;
   bool have_previous_roi_ = false;
   tracker::RoiF previous_roi_{};
+  bool have_last_position_ = false;
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();  // camera frame, last valid frame
   imaging::ConstImageU8 grey_{};        // this cycle's frame, valid until the pose stage
   imaging::ConstImageU8 probe_mask_{};  // caller-owned, lives as long as the pipeline
   std::int64_t exposure_ns_ = 0;
