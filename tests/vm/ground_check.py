@@ -288,7 +288,12 @@ def main():
     # commands
     def first_after(rows, t, pred):
         return next((r["t"] - t for r in rows if r["t"] > t and pred(r)), None)
-    t_tr, t_rs = ev["cmd_track"], ev["cmd_reset"]
+    # the COMMAND frames on the bus time the commands (canmon sends after
+    # it has seen a STATUS_B); the console marks are the fallback
+    cmd_frames = [r for r in bus if r["message"] == "COMMAND"]
+    cmd_t = {r["command"]: r["t"] for r in cmd_frames}
+    t_cmd = cmd_t.get("standby", t_cmd)
+    t_tr, t_rs = cmd_t.get("track", ev["cmd_track"]), cmd_t.get("reset", ev["cmd_reset"])
     standby_a = first_after(sa, t_cmd, lambda r: r["tracking_enabled"] in ("0", "false"))
     standby_p = first_after(pos, t_cmd, lambda r: r["state"] == "standby")
     track_a = first_after(sa, t_tr, lambda r: r["tracking_enabled"] in ("1", "true"))
@@ -296,11 +301,11 @@ def main():
     acc0 = [int(num(r, "commands_accepted") or 0) for r in sb if r["t"] < t_cmd]
     rej = [int(num(r, "commands_rejected") or 0) for r in sb]
     cmds = [r for r in bus if r["message"] == "COMMAND"]
-    # reset: the track is dropped and found again: the next measurement comes
-    # from the detector (DROGUE_RAW source), not the tracker (the state may
-    # go straight back to tracking when the detector finds it at once)
-    reset_det = first_after(by.get("DROGUE_RAW", []), t_rs,
-                            lambda r: r["source"] == "detector" or r["valid"] in ("0", "false"))
+    # reset: the track is dropped and found again: the next cycle is a
+    # detection (DROGUE_CRITERIA without tracker figures: MAE 0) or has no
+    # measurement (the state may go straight back to tracking when the
+    # detector finds the drogue at once)
+    reset_det = first_after(by.get("DROGUE_CRITERIA", []), t_rs, lambda r: (num(r, "mae_coarse") or 0.0) == 0.0)
     reset_track = first_after(pos, t_rs + (reset_det or 0), lambda r: r["state"] == "tracking")
     conf = [ln for ln in lines if ln.startswith("firmware: accepted")]
     # STATUS comes every 12 cycles: allow two status periods at the achieved rate
