@@ -96,7 +96,7 @@ int read_frame(int fd, hal::CanFrame& f) {
               ? 0
               : static_cast<std::uint8_t>(cf.can_dlc > 8 ? 8 : cf.can_dlc);
   std::memcpy(f.data, cf.data, f.dlc);
-  f.timestamp_ns = realtime_ns();
+  f.timestamp_ns = realtime_ns();  // without a kernel stamp: the time of reading
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
       timespec ts{};
@@ -245,7 +245,6 @@ int live_command(const std::string& iface, icd::Command command, int counter, co
   cf.can_id = f.id;
   cf.can_dlc = f.dlc;
   std::memcpy(cf.data, f.data, f.dlc);
-  f.timestamp_ns = realtime_ns();
   if (::write(fd, &cf, sizeof cf) != static_cast<ssize_t>(sizeof cf)) {
     error = "cannot send on " + iface + ": " + std::strerror(errno);
     ::close(fd);
