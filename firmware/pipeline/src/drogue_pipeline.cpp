@@ -149,6 +149,19 @@ void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept
   const bool moved = s > r || s * r < 1.0F;
   const bool forced = s > config_.refresh_force_scale || s * config_.refresh_force_scale < 1.0F;
   if (!(moved && (t.in_image_share >= config_.refresh_min_share || forced))) return;
+  // Re-measure the side on the rim (as at a detection) when nearly every ray
+  // sees it and it agrees with the tracked width: the tracker's scale error
+  // is not carried into the new template.
+  const tracker::RoiF tr = report_.roi;
+  const float cx = tr.x + 0.5F * tr.width - 0.5F;
+  const float cy = tr.y + 0.5F * tr.height - 0.5F;
+  const detector::RimFit rim =
+      detector::fit_rim_radius(grey, cx, cy, 0.5F * tr.width, probe_mask_, 0.9F, 1.1F);
+  if (rim.ok && rim.rays_used >= config_.refresh_rim_min_rays &&
+      std::fabs(2.0F * rim.radius - tr.width) <= config_.refresh_rim_tolerance * tr.width) {
+    report_.roi = tracker::RoiF{cx + 0.5F - rim.radius, cy + 0.5F - rim.radius, 2.0F * rim.radius,
+                                2.0F * rim.radius};
+  }
   report_.init = tracker_.refresh(grey, report_.roi);
   if (report_.init == tracker::InitStatus::Ok) {
     report_.refreshed = true;

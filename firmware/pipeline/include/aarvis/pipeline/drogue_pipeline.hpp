@@ -65,6 +65,11 @@ struct PipelineConfig {
   float refresh_scale = 1.4F;
   float refresh_min_share = 0.8F;
   float refresh_force_scale = 2.5F;
+  // At a refresh the ROI side is re-measured on the rim (fit_rim_radius)
+  // when at least this many of its 48 rays see the edge and the result is
+  // within this share of the tracked width.
+  int refresh_rim_min_rays = 40;
+  float refresh_rim_tolerance = 0.05F;
 };
 
 enum class Mode : std::uint8_t { Detect, Track };
