@@ -387,6 +387,11 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   if (!m.load_config(error)) return false;
   if (!m.load_assets(error)) return false;
   if (!m.check_scenario_rate(error)) return false;
+  // The fault script is an input like the others: checked before the board starts.
+  sim::FaultScript script;
+  if (options.faults != nullptr && !sim::load_fault_script(options.faults, script, error)) {
+    return false;
+  }
 
   const config::Config& c = m.config;
   hal::Clock* clock = nullptr;
@@ -435,8 +440,6 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
 
   hal::CanBus* bus = &*m.sim_can;
   if (options.faults != nullptr) {
-    sim::FaultScript script;
-    if (!sim::load_fault_script(options.faults, script, error)) return false;
     m.fault_state.emplace(script);
     m.faulty_camera.emplace(*m.sim_camera, *clock, *m.fault_state,
                             c.camera.width * c.camera.height);
