@@ -12,9 +12,8 @@
 //    figures (5.5 / 1.3 / 1.6 cm), filtered and raw; and the drogue is never
 //    declared lost (a Tracking -> Detecting transition) on a frame where it is
 //    in view (truth.csv: centre_visible and frac_inside >= thrC, the
-//    definition aarvis-replay uses). That last check is built only with
-//    -DAARVIS_TEST_LIGHT_NO_LOSS=ON while a loss at ~31.9 s is being fixed
-//    (firmware/app/test/scenario_tests.cmake).
+//    definition aarvis-replay uses). That last check can be parked with
+//    -DAARVIS_TEST_LIGHT_NO_LOSS=OFF (default ON; scenario_tests.cmake).
 //
 // One lock-step run serves all tests (rendering the scenario is most of the
 // time): the scenario is rendered once per process into the build tree.

@@ -1,7 +1,10 @@
 # Whole-scenario firmware tests (issue 7 acceptance), included from
 # firmware/CMakeLists.txt. Label scenario: host-release stage only.
+# AARVIS_TEST_LIGHT_NO_LOSS: the check that the light scenario never declares
+# the drogue lost while it is in view (passes since the tracker/pipeline fixes
+# of f0c18c0; set OFF only to park a known regression, and say so).
 option(AARVIS_TEST_LIGHT_NO_LOSS
-       "Build the check that the light scenario never declares the drogue lost while in view" OFF)
+       "Build the check that the light scenario never declares the drogue lost while in view" ON)
 if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
   aarvis_add_test(firmware_light_scenario_tests SOURCES app/test/firmware_light_scenario_test.cpp
                   LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene LABELS scenario TIMEOUT 900)
