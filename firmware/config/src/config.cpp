@@ -20,7 +20,19 @@ const char* to_string(PoseEstimator e) noexcept {
 const char* to_string(CameraBackend b) noexcept {
   return b == CameraBackend::V4l2 ? "v4l2" : "libcamera";
 }
-const char* to_string(CameraFormat f) noexcept { return f == CameraFormat::Grey ? "GREY" : "YUYV"; }
+const char* to_string(CameraFormat f) noexcept {
+  switch (f) {
+    case CameraFormat::Grey:
+      return "GREY";
+    case CameraFormat::Yuyv:
+      return "YUYV";
+    case CameraFormat::Rgb888:
+      return "RGB888";
+    case CameraFormat::Bgr888:
+      return "BGR888";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -287,8 +299,16 @@ void read_linux_board(Reader& r, const toml::table& t, const char* name, BoardCo
       b.camera_format = CameraFormat::Grey;
     } else if (std::strcmp(word, "YUYV") == 0) {
       b.camera_format = CameraFormat::Yuyv;
+    } else if (std::strcmp(word, "RGB888") == 0 || std::strcmp(word, "BGR888") == 0) {
+      // Converted to luma by the libcamera backend (vimc offers only these).
+      b.camera_format = word[0] == 'R' ? CameraFormat::Rgb888 : CameraFormat::Bgr888;
+      if (b.camera_backend != CameraBackend::Libcamera) {
+        r.fail("%s:%d: 'board.camera_format' = \"%s\" needs camera_backend = \"libcamera\"", name,
+               line, word);
+      }
     } else {
-      r.fail("%s:%d: 'board.camera_format' = \"%s\" is not one of GREY, YUYV", name, line, word);
+      r.fail("%s:%d: 'board.camera_format' = \"%s\" is not one of GREY, YUYV, RGB888, BGR888", name,
+             line, word);
     }
   }
   (void)r.integer(t, "board", "camera_buffers", 2, 8, "buffers", b.camera_buffers);

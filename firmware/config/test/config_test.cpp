@@ -192,6 +192,24 @@ TEST(Config, TheArm64McBoardFileLoadsItsBoardKeys) {
   CHECK_FALSE(h.board_hw.linux_board);
 }
 
+TEST(Config, RgbCameraFormatsNeedTheLibcameraBackend) {
+  // v4l2 (the arm64-mc file's backend) refuses them: the V4L2 driver has no RGB path.
+  expect_error(arm_edit("camera_format = \"GREY\"", "camera_format = \"RGB888\""),
+               "'board.camera_format' = \"RGB888\" needs camera_backend = \"libcamera\"",
+               "board.toml:");
+  std::string text = arm_edit("camera_format = \"GREY\"", "camera_format = \"BGR888\"");
+  const std::string from = "camera_backend = \"v4l2\"";
+  const auto at = text.find(from);
+  CHECK_TRUE(at != std::string::npos);
+  text.replace(at, from.size(), "camera_backend = \"libcamera\"");
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(text, c, e), e.c_str());
+  CHECK_TRUE(c.board_hw.camera_backend == aarvis::config::CameraBackend::Libcamera);
+  CHECK_TRUE(c.board_hw.camera_format == aarvis::config::CameraFormat::Bgr888);
+  STRCMP_EQUAL("BGR888", aarvis::config::to_string(c.board_hw.camera_format));
+}
+
 TEST(Config, Arm64McBoardKeysAreCheckedByName) {
   const auto arm_error = [](const std::string& text, const char* part1, const char* part2) {
     expect_error(text, part1, part2);
@@ -199,7 +217,9 @@ TEST(Config, Arm64McBoardKeysAreCheckedByName) {
   arm_error(arm_edit("camera_backend = \"v4l2\"", "camera_backend = \"gstreamer\""),
             "'board.camera_backend' = \"gstreamer\"", "v4l2, libcamera");
   arm_error(arm_edit("camera_format = \"GREY\"", "camera_format = \"NV12\""),
-            "'board.camera_format' = \"NV12\"", "GREY, YUYV");
+            "'board.camera_format' = \"NV12\"", "GREY, YUYV, RGB888, BGR888");
+  arm_error(arm_edit("camera_format = \"GREY\"", "camera_format = \"BGR888\""),
+            "'board.camera_format' = \"BGR888\"", "needs camera_backend = \"libcamera\"");
   arm_error(arm_edit("camera_buffers = 4", "camera_buffers = 9"), "'board.camera_buffers' = 9",
             "out of range");
   arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = [0x306]"), "'board.can_rx_ids'",

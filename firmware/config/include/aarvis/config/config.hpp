@@ -88,7 +88,8 @@ struct DetectorSettings {
 // device, size and rate are [camera]; the CAN interface and IDs are [can];
 // the data paths are [paths] (shared with host-sim). host-sim has none.
 enum class CameraBackend : std::uint8_t { V4l2, Libcamera };
-enum class CameraFormat : std::uint8_t { Grey, Yuyv };
+// RGB888/BGR888: libcamera backend only (converted to luma; vimc has no other).
+enum class CameraFormat : std::uint8_t { Grey, Yuyv, Rgb888, Bgr888 };
 inline constexpr int kMaxCanRxIds = 16;
 
 struct BoardConfig {
