@@ -33,6 +33,10 @@ endif()
 add_executable(aarvis-fw app/main.cpp)
 target_link_libraries(aarvis-fw PRIVATE aarvis_fw_app)
 aarvis_flight_rules(aarvis-fw)
+# aarvis-fw-libcamera (dynamic on aarch64: its own folder, app/libcamera).
+if(TARGET aarvis::hal_libcamera)
+  add_subdirectory(app/libcamera)
+endif()
 
 if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
   aarvis_add_test(firmware_e2e_tests SOURCES app/test/firmware_e2e_test.cpp
