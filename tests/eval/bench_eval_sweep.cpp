@@ -78,7 +78,7 @@ void print_tables(const std::vector<Case>& cases) {
     const PaperFigures p = paper(g.front()->approach);
     std::printf("| %s | %s | %zu |", g.front()->approach.c_str(), g.front()->variation.c_str(),
                 g.size());
-    for (auto& a : ax) {
+    for (const auto& a : ax) {
       std::printf(" %.2f / %.2f / %.2f |", quantile(a, 0.5), quantile(a, 0.9),
                   quantile(a, 1.0));
     }

@@ -259,10 +259,13 @@ bool known_failing(const std::string& id) {
 bool gate(const std::string& id, bool pass, const std::string& measured,
           const std::string& limit) {
 #ifdef AARVIS_EVAL_STRICT
-  const bool strict = true;
+  constexpr bool kStrictBuild = true;
 #else
-  const bool strict = false;
+  constexpr bool kStrictBuild = false;
 #endif
+  // Strict: the build option, or AARVIS_EVAL_STRICT=1 in the environment.
+  const char* env = std::getenv("AARVIS_EVAL_STRICT");
+  const bool strict = kStrictBuild || (env != nullptr && *env != '\0' && *env != '0');
   const bool known = known_failing(id) && !strict;
   const char* verdict = pass ? "PASS" : known ? "KNOWN-FAIL" : "FAIL";
   std::printf("GATE|%s|%s|%s|%s\n", id.c_str(), measured.c_str(), limit.c_str(), verdict);

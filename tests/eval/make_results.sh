@@ -13,6 +13,8 @@
 #                    sweep (it takes ~30 min on the 2-core VM); the page says so
 #   SWEEP_ARGS="..." arguments for bench_eval_sweep (default: 20 seeds per approach)
 #   NICE=10          niceness of the runs
+#   PAGE_ONLY=1      only rewrite the page from the logs of the last run (e.g. once a
+#                    long sweep given with SWEEP_LOG has finished)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -26,6 +28,8 @@ page="$src/docs/results.md"
 mkdir -p "$out" "$img"
 run() { nice -n "$nice_n" "$@"; }
 
+declare -A rc secs
+if [ -z "${PAGE_ONLY:-}" ]; then
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake --preset host-release -B "$build" >"$out/configure.log"
 fi
@@ -35,7 +39,8 @@ run cmake --build "$build" -j2 --target eval_tracker_tests eval_approach_tests e
   aarvis-fw >"$out/build.log"
 
 # ------------------------------------------------------------ scenario tests --
-declare -A rc secs
+# Fresh run: the scenario directories are re-rendered by the tests.
+rm -rf "$build/tests/eval/scratch"
 for t in eval_tracker_tests eval_approach_tests eval_limits_tests; do
   echo "make_results: $t" >&2
   t0=$(date +%s)
@@ -44,12 +49,14 @@ for t in eval_tracker_tests eval_approach_tests eval_limits_tests; do
   rc[$t]=$?
   set -e
   secs[$t]=$(( $(date +%s) - t0 ))
+  echo "${rc[$t]} ${secs[$t]}" >"$out/$t.status"
 done
 
 # ------------------------------------------------------------------ sweep ----
 if [ -n "${SWEEP_LOG:-}" ]; then
-  cp "$SWEEP_LOG" "$out/sweep.log"
-  sweep_note="from the log \`$(basename "$SWEEP_LOG")\` given with SWEEP_LOG (not re-run by this invocation)"
+  # shellcheck disable=SC2086
+  cat $SWEEP_LOG >"$out/sweep.log"
+  sweep_note="from the log(s) given with SWEEP_LOG ($(for f in $SWEEP_LOG; do basename "$f"; done | tr '\n' ' '| sed 's/ $//'), run by \`bench_eval_sweep\` of this build just before, not by this invocation)"
 else
   echo "make_results: bench_eval_sweep ${SWEEP_ARGS:-}" >&2
   # shellcheck disable=SC2086
@@ -75,15 +82,34 @@ for s in light moderate; do
   echo "make_results: aarvis-replay $s" >&2
   run "$build/firmware/gse/replay/aarvis-replay" "$scen/$s" --out "$out/replay-$s" \
     >"$out/replay_$s.log" 2>/dev/null
-  for p in "$out/replay-$s"/*.png; do
-    [ -f "$p" ] && cp "$p" "$img/eval-$s-$(basename "$p")"
+  rm -f "$img/eval-$s-"*.png
+  for p in "$out/replay-$s"/criteria.png "$out/replay-$s"/position.png; do
+    if [ -f "$p" ]; then cp "$p" "$img/eval-$s-$(basename "$p")"; fi
   done
+  # Two overlays like the paper's figs. 15 / 18: the first frame and the first re-detection.
+  first=$(find "$out/replay-$s/overlays" -name '*.png' | sort | head -1)
+  redetect=$(find "$out/replay-$s/overlays" -name '*_detect_*.png' | sort | sed -n 2p)
+  for p in $first $redetect; do cp "$p" "$img/eval-$s-overlay-$(basename "$p")"; done
 done
 echo "make_results: aarvis-fw lock-step and real time (light)" >&2
 (cd "$src" && run "$build/firmware/aarvis-fw" --board host-sim --scenario "$scen/light" \
   --lockstep --quiet --can-log "$out/fw_lockstep.candump.log" >"$out/fw_lockstep.log" 2>&1) || true
 (cd "$src" && run "$build/firmware/aarvis-fw" --board host-sim --scenario "$scen/light" \
   --duration 30 --quiet --can-log "$out/fw_realtime.candump.log" >"$out/fw_realtime.log" 2>&1) || true
+
+fi  # PAGE_ONLY
+if [ -n "${PAGE_ONLY:-}" ]; then
+  for t in eval_tracker_tests eval_approach_tests eval_limits_tests; do
+    read -r rc[$t] secs[$t] <"$out/$t.status"
+  done
+  if [ -n "${SWEEP_LOG:-}" ]; then
+    # shellcheck disable=SC2086
+    cat $SWEEP_LOG >"$out/sweep.log"
+    sweep_note="from the log(s) given with SWEEP_LOG ($(for f in $SWEEP_LOG; do basename "$f"; done | tr '\n' ' '| sed 's/ $//'), run by \`bench_eval_sweep\` of this build, not by this invocation)"
+  else
+    sweep_note="from the last run's log"
+  fi
+fi
 
 # ------------------------------------------------------------------- page ----
 echo "make_results: writing $page" >&2

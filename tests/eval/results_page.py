@@ -112,8 +112,11 @@ def main():
         m = re.search(r"^" + re.escape(name) + r":[A-Z]+=(.*)$", cache, re.M)
         return m.group(1) if m else "?"
 
-    commit = sh(f"git -C {a.src} rev-parse --short HEAD")
-    dirty = sh(f"git -C {a.src} status --porcelain --untracked-files=no | wc -l")
+    commit = sh(f"git -C {a.src} rev-parse --short HEAD 2>/dev/null")
+    dirty = sh(f"git -C {a.src} status --porcelain --untracked-files=no 2>/dev/null | wc -l")
+    if not commit:  # a `git archive` export: make_results.sh's caller wrote .eval-commit
+        commit = read(os.path.join(a.src, ".eval-commit")).strip()[:7] + " (git archive export)"
+        dirty = ""
     cpu = sh("lscpu | sed -n 's/^Model name: *//p'") or platform.processor()
     p = []
     p.append("# Results: the paper's tests on the simulator\n")
@@ -124,7 +127,8 @@ def main():
     p.append("| machine and build | |\n|---|---|")
     p.append(f"| `uname -a` | `{sh('uname -a')}` |")
     p.append(f"| CPU | {cpu}, `nproc` = {sh('nproc')} |")
-    p.append(f"| load average at the end | {sh('cut -d\" \" -f1-3 /proc/loadavg')} (shared VM) |")
+    load = " ".join(read("/proc/loadavg").split()[:3])
+    p.append(f"| load average at the end | {load} (shared VM) |")
     p.append(f"| build | `{os.path.relpath(a.build, a.src)}`, CMAKE_BUILD_TYPE "
              f"{cache_var('CMAKE_BUILD_TYPE')}, flags `{cache_var('CMAKE_CXX_FLAGS_RELWITHDEBINFO')}`, "
              f"{sh(cache_var('CMAKE_CXX_COMPILER') + ' --version | head -1')} |")
@@ -205,8 +209,39 @@ def main():
     p.append(f"Sweep {a.sweep_note}. Light and moderate approaches, homography pose, board "
              "configuration; seeds 1-N on the tanker background, then variations of background, "
              "sensor noise and exposure on their own seeds.\n")
-    tables = sweep[sweep.find("\n###"):] if "\n###" in sweep else "(no sweep output)"
-    p.append(tables.strip().replace("### ", "#### ") + "\n")
+    if "\n###" in sweep:
+        # The bench's own tables (one set per log given).
+        tables = "\n".join(l for l in sweep.splitlines() if not l.startswith("RUN|"))
+        p.append(tables.strip().replace("### ", "#### ") + "\n")
+    # Runs still without the bench's closing tables (a sweep still running or
+    # cut short): the same quantiles from its RUN lines.
+    sweep_runs = [l.split("|") for l in lines_with(sweep, "RUN|")]
+    if sweep_runs and "\n###" not in sweep:
+        groups = {}
+        for r in sweep_runs:
+            groups.setdefault((r[1], r[-1]), []).append(parse_kv(r[4:-1]))
+        def q(v, f):
+            v = sorted(v)
+            def at(x):
+                pos = x * (len(v) - 1)
+                lo = int(pos)
+                hi = min(lo + 1, len(v) - 1)
+                return v[lo] + (v[hi] - v[lo]) * (pos - lo)
+            return f"{at(0.5):{f}} / {at(0.9):{f}} / {at(1.0):{f}}"
+        rows = []
+        for (ap_, var), g in groups.items():
+            rm = [[float(x) for x in k["rmse_cm"].split(",")] for k in g]
+            rows.append((ap_, var, len(g), q([r[0] for r in rm], ".2f"), q([r[1] for r in rm], ".2f"),
+                         q([r[2] for r in rm], ".2f"),
+                         q([float(k["track_losses"]) for k in g], ".0f"),
+                         q([float(k["lost_unexcused"]) for k in g], ".0f"),
+                         q([float(k["max_recovery_frames"]) for k in g], ".0f"),
+                         q([float(k["wrong_valid"]) for k in g], ".0f")))
+        p.append(f"{len(sweep_runs)} runs so far (the sweep had not printed its tables); "
+                 "median / p90 / max from its RUN lines:\n")
+        p.append(md_table(("approach", "variation", "runs", "RMSE x cm", "RMSE y cm", "RMSE z cm",
+                           "track losses", "lost in view (unexcused)", "worst recovery (frames)",
+                           "valid > 25 cm"), rows) + "\n")
 
     # ---- benchmarks
     p.append("## Benchmarks (their own output, this run)\n")
