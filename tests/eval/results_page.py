@@ -59,7 +59,8 @@ def read(path):
 
 
 def lines_with(text, prefix):
-    return [l for l in text.splitlines() if l.startswith(prefix)]
+    # CppUTest -v prints the test's name without a newline before its output.
+    return [l[l.find(prefix):] for l in text.splitlines() if prefix in l]
 
 
 def parse_kv(fields):
@@ -211,7 +212,9 @@ def main():
              "sensor noise and exposure on their own seeds.\n")
     if "\n###" in sweep:
         # The bench's own tables (one set per log given).
-        tables = "\n".join(l for l in sweep.splitlines() if not l.startswith("RUN|"))
+        tables = "\n".join(l for l in sweep.splitlines()
+                           if l.startswith(("|", "###")) or l == "" or " runs in " in l)
+        tables = re.sub(r"\n{3,}", "\n\n", tables)
         p.append(tables.strip().replace("### ", "#### ") + "\n")
     # Runs still without the bench's closing tables (a sweep still running or
     # cut short): the same quantiles from its RUN lines.
