@@ -19,3 +19,12 @@ if(AARVIS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
                    $<TARGET_FILE:aarvis-fw> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/variant)
   set_tests_properties(firmware_libcamera_variant PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+if(AARVIS_BUILD_TESTS AND CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+  # The variant in the emulated ARM computer against vimc ("Sensor B",
+  # BGR888 636x480), CAN on vcan0 (vm_test.sh; the cache is libcamera_vm's).
+  add_test(NAME firmware_libcamera_vm
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vm_test.sh $<TARGET_FILE:aarvis-fw-libcamera>
+                   ${AARVIS_LIBCAMERA_SYSROOT} ${CMAKE_BINARY_DIR}/vm-cache ${CMAKE_CURRENT_BINARY_DIR}/vm)
+  set_tests_properties(firmware_libcamera_vm PROPERTIES LABELS "vm" TIMEOUT 600)
+endif()
