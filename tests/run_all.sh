@@ -7,8 +7,9 @@
 #   vm: the hal/linux drivers against Debian's real arm64 kernel drivers
 #       (vcan, vivid) in qemu-system-aarch64, and the firmware ground test
 #       there (aarvis-fw --board arm64-mc; decoded with the host-release
-#       build's aarvis-sim/replay/canmon, so it runs after that stage)
-#       (tests/vm, docs/target.md).
+#       build's aarvis-sim/replay/canmon, so it runs after that stage),
+#       and the libcamera backend and aarvis-fw-libcamera against vimc
+#       built out of tree from Debian's linux-source (tests/vm, docs/target.md).
 # Stops at the first failing stage and exits non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,7 +36,7 @@ cmake --preset aarch64 >/dev/null
 cmake --build --preset aarch64 -j "$jobs"
 stage "aarch64: unit tests under qemu-aarch64"
 ctest --preset aarch64 -j "$jobs"
-stage "vm: drivers and the firmware ground test in an emulated aarch64 computer (Debian kernel, vcan, vivid)"
+stage "vm: drivers and the firmware ground test in an emulated aarch64 computer (Debian kernel, vcan, vivid, vimc)"
 ctest --test-dir build/aarch64 -L vm --output-on-failure
 
 echo
