@@ -15,9 +15,6 @@ endif()
 # -DAARVIS_EVAL_KNOWN_FAILING="id;id" overrides the list (empty: none known).
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
   set(AARVIS_EVAL_KNOWN_FAILING
-      approach.moderate.lost_only_out_of_view
-      approach.moderate.no_wrong_valid
-      test2.spiral_no_wrong_valid.ellipse
       test2.spiral_reaches_80.homography
       test2.spiral_reaches_80.ellipse
       test3.mae_fires_on_appearance_change)
