@@ -25,35 +25,7 @@ expect missing-calibration "/opt/aarvis/share/calibration.yaml" "$base"
 # With real data files, the next checks are reached.
 scn=$work/assets
 mkdir -p "$scn/templates"
-cat >"$scn/calib.yaml" <<'EOF'
-%YAML:1.0
-image_width: 640
-image_height: 480
-camera_matrix: !!opencv-matrix
-   rows: 3
-   cols: 3
-   dt: d
-   data: [ 1080., 0., 319.5, 0., 1080., 239.5, 0., 0., 1. ]
-distortion_coefficients: !!opencv-matrix
-   rows: 1
-   cols: 5
-   dt: d
-   data: [ 0., 0., 0., 0., 0. ]
-EOF
-python3 - "$scn" <<'PY'
-import sys
-d = sys.argv[1]
-with open(d + "/mask.pgm", "wb") as f:
-    f.write(b"P5\n640 480\n255\n" + bytes(640 * 480))
-# a 64x64 ring template (dark centre, bright rim), enough contrast for the detector
-px = bytearray()
-for y in range(64):
-    for x in range(64):
-        r = ((x - 31.5) ** 2 + (y - 31.5) ** 2) ** 0.5
-        px.append(20 if r < 10 else (220 if r < 30 else 90))
-with open(d + "/templates/t00.pgm", "wb") as f:
-    f.write(b"P5\n64 64\n255\n" + bytes(px))
-PY
+"$src/tests/vm/board_assets.sh" "$scn" 640 480
 good=$work/good.toml
 sed -e "s#/opt/aarvis/share/calibration.yaml#$scn/calib.yaml#" -e "s#/opt/aarvis/share/mask.pgm#$scn/mask.pgm#" \
     -e "s#/opt/aarvis/share/templates#$scn/templates#" "$base" >"$good"

@@ -51,34 +51,7 @@ files+=("--file" "$VIMC_KO:/lib/modules/vimc.ko")
 
 # The data the config names: a 636x480 calibration, an empty mask, a ring template.
 a=$work/assets
-cat >"$a/calib.yaml" <<'YAML'
-%YAML:1.0
-image_width: 636
-image_height: 480
-camera_matrix: !!opencv-matrix
-   rows: 3
-   cols: 3
-   dt: d
-   data: [ 1080., 0., 317.5, 0., 1080., 239.5, 0., 0., 1. ]
-distortion_coefficients: !!opencv-matrix
-   rows: 1
-   cols: 5
-   dt: d
-   data: [ 0., 0., 0., 0., 0. ]
-YAML
-python3 - "$a" <<'PY'
-import sys
-d = sys.argv[1]
-with open(d + "/mask.pgm", "wb") as f:
-    f.write(b"P5\n636 480\n255\n" + bytes(636 * 480))
-px = bytearray()
-for y in range(64):
-    for x in range(64):
-        r = ((x - 31.5) ** 2 + (y - 31.5) ** 2) ** 0.5
-        px.append(20 if r < 10 else (220 if r < 30 else 90))
-with open(d + "/templates/t00.pgm", "wb") as f:
-    f.write(b"P5\n64 64\n255\n" + bytes(px))
-PY
+"$src/tests/vm/board_assets.sh" "$a" 636 480
 cfg=$work/config.toml
 sed -e 's/^camera_backend = "v4l2"/camera_backend = "libcamera"/' \
     -e 's/^camera_format = "GREY"/camera_format = "BGR888"/' \
