@@ -426,7 +426,9 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   if (!m.sim_camera->open(cc, error)) return false;
   m.camera = &*m.sim_camera;
   m.sim_can.emplace(*clock);
-  if (!m.sim_can->open(c.can.interface, options.can_log, options.can_in, error)) return false;
+  // Lock-step waits for the log writer; real time never blocks the loop on it.
+  if (!m.sim_can->open(c.can.interface, options.can_log, options.can_in, error, options.lockstep))
+    return false;
 
   char truth_path[config::kPathCapacity + 16];
   (void)std::snprintf(truth_path, sizeof truth_path, "%s/truth.csv", m.scenario_dir);

@@ -1,14 +1,26 @@
 #include "aarvis/sim/board/candump_can.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
 
 namespace aarvis::sim {
 
 namespace {
+constexpr long kWriterPeriodNs = 20'000'000;  // the writer drains and flushes every 20 ms
+constexpr int kWaitSteps = 5000;              // waits for the writer: 5000 x 1 ms at most
+
+void sleep_ns(long ns) noexcept {
+  timespec ts{0, ns};
+  while (::nanosleep(&ts, &ts) != 0 && errno == EINTR) {
+  }
+}
+
 int hex_value(char c) noexcept {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'A' && c <= 'F') return c - 'A' + 10;
@@ -151,8 +163,9 @@ bool CandumpCanBus::check_input_file(const char* path, io::ErrorText& error) noe
 }
 
 bool CandumpCanBus::open(const char* interface_name, const char* log_path, const char* input_path,
-                         io::ErrorText& error) noexcept {
+                         io::ErrorText& error, bool wait_when_full) noexcept {
   close();
+  wait_when_full_ = wait_when_full;
   if (interface_name != nullptr) {
     (void)std::snprintf(iface_, sizeof iface_, "%s", interface_name);
   }
@@ -164,6 +177,19 @@ bool CandumpCanBus::open(const char* interface_name, const char* log_path, const
     }
     // Our own buffer: stdio allocates nothing on the first write.
     (void)std::setvbuf(log_, log_buf_, _IOFBF, kLogBuffer);
+    head_.store(0);
+    tail_.store(0);
+    writer_stop_.store(false);
+    write_failures_.store(0);
+    write_failures_seen_ = 0;
+    log_overflows_ = 0;
+    const int rc = ::pthread_create(&writer_, nullptr, &CandumpCanBus::writer_entry, this);
+    if (rc != 0) {
+      error.set("%s: cannot start the CAN log writer thread (%s)", log_path, std::strerror(rc));
+      close();
+      return false;
+    }
+    writer_running_ = true;
   }
   if (input_path != nullptr && input_path[0] != '\0') {
     if (!check_input_file(input_path, error)) {
@@ -184,6 +210,11 @@ bool CandumpCanBus::open(const char* interface_name, const char* log_path, const
 }
 
 void CandumpCanBus::close() noexcept {
+  if (writer_running_) {
+    writer_stop_.store(true, std::memory_order_release);
+    (void)::pthread_join(writer_, nullptr);  // its last drain writes every queued line
+    writer_running_ = false;
+  }
   if (log_ != nullptr) {
     (void)std::fclose(log_);
     log_ = nullptr;
@@ -195,7 +226,58 @@ void CandumpCanBus::close() noexcept {
 }
 
 void CandumpCanBus::flush() noexcept {
-  if (log_ != nullptr) (void)std::fflush(log_);
+  if (log_ == nullptr) return;
+  (void)wait_until_drained();
+  (void)std::fflush(log_);  // stdio locks the FILE against the writer's own fflush
+}
+
+void* CandumpCanBus::writer_entry(void* self) noexcept {
+  static_cast<CandumpCanBus*>(self)->writer_main();
+  return nullptr;
+}
+
+void CandumpCanBus::writer_main() noexcept {
+  // A log writer must not compete with the loop: leave the SCHED_FIFO it
+  // inherited from the firmware's main thread.
+  sched_param sp{};
+  sp.sched_priority = 0;
+  (void)::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &sp);
+  for (;;) {
+    const bool stop = writer_stop_.load(std::memory_order_acquire);
+    if (drain()) (void)std::fflush(log_);
+    if (stop) return;  // the drain above came after the last send
+    sleep_ns(kWriterPeriodNs);
+  }
+}
+
+bool CandumpCanBus::drain() noexcept {
+  std::uint32_t tail = tail_.load(std::memory_order_relaxed);
+  const std::uint32_t head = head_.load(std::memory_order_acquire);
+  if (tail == head) return false;
+  for (; tail != head; ++tail) {  // at most kLogSlots lines
+    const LogSlot& slot = ring_[tail % kLogSlots];
+    if (std::fwrite(slot.text, 1, slot.len, log_) != slot.len) {
+      write_failures_.fetch_add(1, std::memory_order_relaxed);
+    }
+    tail_.store(tail + 1, std::memory_order_release);
+  }
+  return true;
+}
+
+bool CandumpCanBus::wait_for_room(std::uint32_t head) noexcept {
+  for (int i = 0; i < kWaitSteps; ++i) {
+    if (head - tail_.load(std::memory_order_acquire) < kLogSlots) return true;
+    sleep_ns(1'000'000);
+  }
+  return false;
+}
+
+bool CandumpCanBus::wait_until_drained() noexcept {
+  for (int i = 0; i < kWaitSteps; ++i) {
+    if (tail_.load(std::memory_order_acquire) == head_.load(std::memory_order_relaxed)) return true;
+    sleep_ns(1'000'000);
+  }
+  return false;
 }
 
 hal::CanTxResult CandumpCanBus::send(const hal::CanFrame& frame) noexcept {
@@ -208,13 +290,28 @@ hal::CanTxResult CandumpCanBus::send(const hal::CanFrame& frame) noexcept {
   status_.tx_queue_full = false;
   if (frame.dlc > 8) return hal::CanTxResult::Error;
   if (log_ != nullptr) {
-    char line[64];
-    const int n = format_candump_line(frame, clock_.now_ns() - t0_, iface_, line, sizeof line);
-    if (n < 0 ||
-        std::fwrite(line, 1, static_cast<std::size_t>(n), log_) != static_cast<std::size_t>(n)) {
+    // Lines the writer failed to write since the last send are dropped frames.
+    const std::uint32_t failed = write_failures_.load(std::memory_order_relaxed);
+    status_.tx_dropped += failed - write_failures_seen_;
+    write_failures_seen_ = failed;
+    const std::uint32_t head = head_.load(std::memory_order_relaxed);
+    const bool room = head - tail_.load(std::memory_order_acquire) < kLogSlots ||
+                      (wait_when_full_ && wait_for_room(head));
+    if (!room) {
+      ++log_overflows_;
+      ++status_.tx_dropped;
+      status_.tx_queue_full = true;
+      return hal::CanTxResult::QueueFull;
+    }
+    LogSlot& slot = ring_[head % kLogSlots];
+    const int n = format_candump_line(frame, clock_.now_ns() - t0_, iface_, slot.text,
+                                      static_cast<int>(sizeof slot.text));
+    if (n < 0) {
       ++status_.tx_dropped;
       return hal::CanTxResult::Error;
     }
+    slot.len = static_cast<std::uint8_t>(n);
+    head_.store(head + 1, std::memory_order_release);
   }
   ++status_.tx_frames;
   return hal::CanTxResult::Sent;

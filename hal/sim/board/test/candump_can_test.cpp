@@ -160,3 +160,70 @@ TEST(Candump, UnwritableLogIsAnInitError) {
   CHECK_FALSE(bus.open("vcan0", "/nonexistent-dir/x.log", nullptr, err));
   STRCMP_CONTAINS("/nonexistent-dir/x.log", err.c_str());
 }
+
+namespace {
+int count_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::string l;
+  int n = 0;
+  while (std::getline(in, l)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(Candump, LockStepWaitsForTheLogWriterAndLosesNoLine) {
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/can_burst_lockstep.log";
+  sim::LockStepClock clock;
+  sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", log.c_str(), nullptr, err, true), err.c_str());
+  hal::CanFrame tx;
+  tx.id = 0x180;
+  tx.dlc = 8;
+  // Three rings' worth in one burst: faster than the writer drains.
+  const int n = 3 * static_cast<int>(sim::CandumpCanBus::kLogSlots);
+  int sent = 0;
+  for (int i = 0; i < n; ++i) {
+    tx.data[0] = static_cast<std::uint8_t>(i);
+    if (bus.send(tx) == hal::CanTxResult::Sent) ++sent;
+  }
+  LONGS_EQUAL(n, sent);
+  LONGS_EQUAL(0, bus.log_overflows());
+  bus.flush();
+  LONGS_EQUAL(n, count_lines(log));  // flush() waited for the writer
+  bus.close();
+  std::ifstream in(log);
+  std::string line;
+  for (int i = 0; i < n && std::getline(in, line); ++i) {
+    hal::CanFrame f;
+    CHECK_TRUE(sim::parse_candump_line(line.c_str(), f));
+    LONGS_EQUAL(i & 0xFF, f.data[0]);  // in send order
+  }
+}
+
+TEST(Candump, RealTimeNeverWaitsAFullLogRingIsAFullTxQueue) {
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/can_burst_rt.log";
+  sim::LockStepClock clock;
+  sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", log.c_str(), nullptr, err, false), err.c_str());
+  hal::CanFrame tx;
+  tx.id = 0x181;
+  tx.dlc = 8;
+  const int n = 3 * static_cast<int>(sim::CandumpCanBus::kLogSlots);
+  int sent = 0;
+  int full = 0;
+  for (int i = 0; i < n; ++i) {
+    const hal::CanTxResult r = bus.send(tx);
+    if (r == hal::CanTxResult::Sent) ++sent;
+    if (r == hal::CanTxResult::QueueFull) ++full;
+  }
+  // Whatever the writer managed meanwhile: every frame is either in the log
+  // or refused and counted, none reported sent and lost.
+  LONGS_EQUAL(n, sent + full);
+  LONGS_EQUAL(static_cast<long>(full), static_cast<long>(bus.log_overflows()));
+  LONGS_EQUAL(static_cast<long>(full), static_cast<long>(bus.status().tx_dropped));
+  CHECK(sent >= static_cast<int>(sim::CandumpCanBus::kLogSlots));
+  bus.close();
+  LONGS_EQUAL(sent, count_lines(log));
+}

@@ -9,6 +9,19 @@
 // file is checked whole at open() (a malformed line or time going backwards
 // is an init error naming file:line); from a FIFO, malformed lines are
 // skipped and counted as error frames.
+//
+// Log writing: send() formats the line into a fixed ring of kLogSlots lines
+// and returns; a writer thread (normal scheduling, not the loop's SCHED_FIFO)
+// drains the ring into the file every 20 ms and flushes it. A disk that stalls
+// then delays the log, not the 60 Hz loop (a 15 ms fwrite stall in publish
+// was the one overrun of the idle real-time run, docs/results/firmware.md).
+// A full ring (the writer more than ~11 s behind): in lock-step the sender
+// waits for room (nothing is lost, up to 5 s); in real time it reports
+// QueueFull, as a real controller's full TX queue does, and counts the frame
+// as dropped. A failed write is counted as a dropped frame too.
+#include <pthread.h>
+
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 
@@ -38,8 +51,9 @@ class CandumpCanBus final : public hal::CanBus {
   CandumpCanBus& operator=(CandumpCanBus&&) = delete;
 
   // Init. log_path or input_path may be null (no log / no input).
+  // wait_when_full: lock-step (wait for the writer) or real time (QueueFull).
   bool open(const char* interface_name, const char* log_path, const char* input_path,
-            io::ErrorText& error) noexcept;
+            io::ErrorText& error, bool wait_when_full = true) noexcept;
   void close() noexcept;
 
   hal::CanTxResult send(const hal::CanFrame& frame) noexcept override;
@@ -48,11 +62,27 @@ class CandumpCanBus final : public hal::CanBus {
 
   // Fault injection: the next n sends report a full TX queue.
   void inject_tx_queue_full(std::uint32_t n) noexcept { queue_full_left_ = n; }
+  // Waits (up to 5 s) until the writer has written every line sent so far,
+  // then flushes the file.
   void flush() noexcept;
+  // Lines the ring had no room for (real time only).
+  std::uint32_t log_overflows() const noexcept { return log_overflows_; }
+
+  static constexpr std::uint32_t kLogSlots = 2048;  // ~11 s of 180 frames/s
 
  private:
+  struct LogSlot {
+    std::uint8_t len = 0;
+    char text[79] = {};  // the longest line (15-character interface, extended ID) is 63
+  };
+
   bool next_input_line(char* line, int cap) noexcept;
   static bool check_input_file(const char* path, io::ErrorText& error) noexcept;
+  static void* writer_entry(void* self) noexcept;
+  void writer_main() noexcept;
+  bool drain() noexcept;  // writer thread: ring -> file; true if it wrote a line
+  bool wait_for_room(std::uint32_t head) noexcept;
+  bool wait_until_drained() noexcept;
 
   hal::Clock& clock_;
   char iface_[16] = "vcan0";
@@ -67,6 +97,19 @@ class CandumpCanBus final : public hal::CanBus {
   int in_len_ = 0;
   static constexpr std::size_t kLogBuffer = 1 << 16;
   char log_buf_[kLogBuffer] = {};
+
+  // Single producer (send), single consumer (the writer thread); free-running
+  // counters, slot = counter % kLogSlots.
+  LogSlot ring_[kLogSlots];
+  std::atomic<std::uint32_t> head_{0};
+  std::atomic<std::uint32_t> tail_{0};
+  std::atomic<bool> writer_stop_{false};
+  std::atomic<std::uint32_t> write_failures_{0};
+  std::uint32_t write_failures_seen_ = 0;
+  std::uint32_t log_overflows_ = 0;
+  bool wait_when_full_ = true;
+  bool writer_running_ = false;
+  pthread_t writer_{};
 };
 
 }  // namespace aarvis::sim
