@@ -12,6 +12,12 @@
 # firmware keeps tracking the drogue at contact) into build/scenarios/light-61s,
 # once. Run it on an idle machine for the acceptance figure; the table says
 # what the load was. Builds aarvis-fw and aarvis-sim if they are missing.
+#
+# Alongside the firmware, for the same 60 s, cyclictest (Debian rt-tests,
+# installed by toolchains/bootstrap-debian12.sh) sleeps the same 16.667 ms
+# period at the same SCHED_FIFO priority: the platform's own wake-up latency
+# in the same minute, so a late wake-up can be told apart from our code.
+# CYCLICTEST=0 leaves it out.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build/host-release}
@@ -35,15 +41,23 @@ trap 'rm -f "$out"' EXIT
 cpu_busy() { awk '/^cpu /{print $2+$3+$4+$7+$8, $2+$3+$4+$5+$6+$7+$8}' /proc/stat; }
 read -r busy0 total0 < <(cpu_busy)
 load0=$(cut -d' ' -f1 /proc/loadavg)
+cyc=$(mktemp)
+trap 'rm -f "$out" "$cyc"' EXIT
+cyc_pid=
+if [ "${CYCLICTEST:-1}" != 0 ] && command -v cyclictest >/dev/null; then
+  cyclictest -m -p 50 -t 1 -i 16667 -l $((duration * 60)) -h 30000 -q >"$cyc" 2>&1 &
+  cyc_pid=$!
+fi
 "$fw" --board host-sim --scenario "$scen" --config bsp/host-sim/config.toml \
   --duration "$duration" --quiet --can-log "$build/realtime_figures.candump.log" | tee "$out"
+[ -n "$cyc_pid" ] && wait "$cyc_pid"
 read -r busy1 total1 < <(cpu_busy)
 load1=$(cut -d' ' -f1 /proc/loadavg)
 
 python3 - "$out" "$doc" "$build" "$scen" "$duration" "$load0" "$load1" \
-  "$busy0" "$total0" "$busy1" "$total1" <<'PY'
+  "$busy0" "$total0" "$busy1" "$total1" "$cyc" <<'PY'
 import re, subprocess, sys, datetime, platform, os
-out, doc, build, scen, duration, load0, load1, b0, t0, b1, t1 = sys.argv[1:]
+out, doc, build, scen, duration, load0, load1, b0, t0, b1, t1, cyc = sys.argv[1:]
 text = open(out).read()
 def grab(pattern, n=1):
     m = re.search(pattern, text)
@@ -107,6 +121,31 @@ rows = [
     ("stage max: " + " / ".join(s[0] for s in stages), " / ".join(s[1] for s in stages) + " ms; budget overruns " + " / ".join(s[2] for s in stages)),
     ("exposure-to-send latency p50 / p99 / max", f"{lat[0]} / {lat[1]} / {lat[2]} ms"),
 ]
+# cyclictest's histogram: "<us> <count>" lines, then "# Max Latencies: N".
+hist = []
+cyc_max = None
+for line in open(cyc):
+    m = re.match(r"^(\d+)\s+(\d+)\s*$", line)
+    if m and int(m.group(2)) > 0:
+        hist.append((int(m.group(1)), int(m.group(2))))
+    m = re.match(r"^# Max Latencies:\s+(\d+)", line)
+    if m:
+        cyc_max = int(m.group(1))
+if cyc_max is not None and hist:
+    n = sum(c for _, c in hist)
+    def pct(q):
+        acc = 0
+        for us, c in hist:
+            acc += c
+            if acc >= q * n:
+                return us
+        return hist[-1][0]
+    late = sum(c for us, c in hist if us > 500)
+    over = sum(c for us, c in hist if us >= 10000)
+    rows.insert(10, ("platform wake-up latency, same minute (cyclictest, SCHED_FIFO 50, 16.667 ms period, alongside) p50 / p99 / max",
+                     f"{pct(0.5)} / {pct(0.99)} / {cyc_max} us over {n} wake-ups; > 500 us {late}, >= 10 ms {over}"))
+elif os.path.getsize(cyc) == 0:
+    rows.insert(10, ("platform wake-up latency (cyclictest)", "not measured (CYCLICTEST=0 or rt-tests not installed)"))
 if sent:
     rows.append(("CAN frames sent / send failures", f"{sent.group(1)} / {sent.group(2)}"))
 if rmse:
