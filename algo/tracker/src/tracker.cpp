@@ -110,7 +110,9 @@ bool config_ok(const TrackerConfig& c) noexcept {
          c.search_margin >= 0.0f && c.search_margin <= 4.0f && finite(c.min_share_for_scale) &&
          c.min_share_for_scale >= 0.0f && c.min_share_for_scale <= 1.0f && c.probe_dilate_px >= 0 &&
          c.probe_dilate_px <= 3 && finite(c.max_scale_variance_ratio) &&
-         c.max_scale_variance_ratio >= 0.0f;
+         c.max_scale_variance_ratio >= 0.0f && finite(c.mae_photometric_band) &&
+         (c.mae_photometric_band == 0.0f ||
+          (c.mae_photometric_band >= 1.0f && c.mae_photometric_band <= 8.0f));
 }
 
 }  // namespace
@@ -345,6 +347,8 @@ InitStatus Tracker::init(imaging::ConstImageU8 frame, const RoiF& roi) noexcept 
   have_v_ = false;
   scale_rate_ = 0.0;
   scale_held_ = false;
+  a_ref_ = 1.0;
+  c_ref_ = 0.0;
   last_roi_ = roi;
   tracking_ = true;
   return InitStatus::Ok;
@@ -424,6 +428,13 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   // degenerate a -> 0 leaves the template's own contrast as the error).
   double a = 1.0;
   double c = 0.0;
+  // thrA's model at the coarsest level (mae_photometric_band): the same fit
+  // with the gain and then the bias held in their bands about the last
+  // accepted frame's model (the other refitted for the one held).
+  double ab = a_ref_;
+  double cb = c_ref_;
+  const bool banded = config_.illumination == Illumination::GainBias &&
+                      config_.mae_photometric_band > 0.0f && j == levels_ - 1;
   if (config_.illumination == Illumination::GainBias) {
     double sw = 0, st = 0, si = 0, sii = 0, sti = 0;
     for (int i = 0; i < n; ++i) {
@@ -444,8 +455,22 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
       const double ct = sti / sw - mt * mi;
       a = vi > 1e-3 ? clampd(ct / vi, 0.125, 8.0) : 1.0;
       c = mt - a * mi;
+      ab = a;
+      cb = c;
+      if (banded) {
+        // The gain held in its band about the last accepted frame's, the
+        // bias refitted for it (least squares: the means still match, so a
+        // change of mean level alone stays explained).
+        const double band = static_cast<double>(config_.mae_photometric_band);
+        const double lo = clampd(a_ref_ / band, 0.125, 8.0);
+        const double hi = clampd(a_ref_ * band, 0.125, 8.0);
+        ab = vi > 1e-3 ? clampd(ct / vi, lo, hi) : clampd(a_ref_, lo, hi);
+        cb = mt - ab * mi;
+      }
     }
   }
+  run->a_band = ab;
+  run->c_band = cb;
   run->gain = static_cast<float>(1.0 / a);  // I ~ gain * T + bias
   run->bias = static_cast<float>(-c / a);
   const float fa = static_cast<float>(a);
@@ -496,6 +521,18 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
     for (int q = 0; q < 6; ++q) h[q] = lt.h[q];
   }
   run->mae = static_cast<float>(abs_sum / used);
+  run->mae_band = run->mae;
+  if (banded && (ab != a || cb != c)) {
+    const float fab = static_cast<float>(ab);
+    const float fcb = static_cast<float>(cb);
+    double band_sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (used_[static_cast<std::size_t>(i)] == 0) continue;
+      band_sum +=
+          static_cast<double>(std::fabs(fab * warped_[static_cast<std::size_t>(i)] + fcb - ts[i]));
+    }
+    run->mae_band = static_cast<float>(band_sum / used);
+  }
   return used;
 }
 
@@ -512,12 +549,17 @@ double p1_variance(const double h[6]) noexcept {
 Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used,
                                      float* variance_ratio) noexcept {
   LevelRun run;
+  run.a_band = a_ref_;
+  run.c_band = c_ref_;
   int nparams = j == 0 ? 3 : 2;
   if (scale_used != nullptr) *scale_used = nparams == 3;
   double best_mae = kInf;
   double best[3] = {pl[0], pl[1], pl[2]};
   float best_gain = 1.0f;
   float best_bias = 0.0f;
+  float best_mae_band = 0.0f;
+  double best_a_band = a_ref_;
+  double best_c_band = c_ref_;
   int stall = 0;
   run.stop = StopReason::MaxIterations;
   for (int it = 0; it < config_.max_iterations; ++it) {
@@ -555,6 +597,9 @@ Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used,
       best[2] = pl[2];
       best_gain = run.gain;
       best_bias = run.bias;
+      best_mae_band = run.mae_band;
+      best_a_band = run.a_band;
+      best_c_band = run.c_band;
       stall = 0;
     } else if (++stall >= config_.mae_patience) {
       pl[0] = best[0];
@@ -563,6 +608,9 @@ Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used,
       run.mae = static_cast<float>(best_mae);
       run.gain = best_gain;
       run.bias = best_bias;
+      run.mae_band = best_mae_band;
+      run.a_band = best_a_band;
+      run.c_band = best_c_band;
       run.stop = StopReason::MaeStalled;
       break;
     }
@@ -630,8 +678,12 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   pl[1] = pq[1] / kc;
   pl[2] = pq[2] / kc;
   int used0 = 0;
+  double a_band = a_ref_;
+  double c_band = c_ref_;
   for (int j = levels_ - 1; j >= 0; --j) {
     LevelRun run;
+    run.a_band = a_ref_;
+    run.c_band = c_ref_;
     if (have_img) {
       run = run_level(j, pl, j == 0 ? &r.scale_estimated : nullptr,
                       j == 0 ? &r.scale_variance_ratio : nullptr);
@@ -639,6 +691,13 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
       run.stop = StopReason::TooFewPixels;
     }
     r.mae[j] = run.mae;
+    if (j == levels_ - 1) {
+      r.mae_coarse = run.mae_band;
+      a_band = run.a_band;
+      c_band = run.c_band;
+      r.mae_gain = static_cast<float>(1.0 / a_band);  // I ~ gain * T + bias
+      r.mae_bias = static_cast<float>(-c_band / a_band);
+    }
     r.iterations[j] = run.iterations;
     r.stop[j] = run.stop;
     if (j == 0) {
@@ -664,7 +723,6 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
   r.p[0] = static_cast<float>(np1);
   r.p[1] = static_cast<float>(np2);
   r.p[2] = static_cast<float>(np3);
-  r.mae_coarse = r.mae[levels_ - 1];
   r.probe_mask_applied = probe_active();
   r.in_image_share = lt_[0].count > 0 ? static_cast<float>(used0) /
                                             static_cast<float>(lt_[0].count + lt_[0].excluded)
@@ -715,6 +773,8 @@ TrackResult Tracker::step(imaging::ConstImageU8 frame) noexcept {
     p_[1] = np2;
     p_[2] = np3;
     last_roi_ = r.roi;
+    a_ref_ = a_band;
+    c_ref_ = c_band;
   }
   return r;
 }

@@ -521,6 +521,68 @@ TEST(TrackerCriteria, JumpScaleJumpAndMaeCriteriaFireAndAreConfigurable) {
   CHECK(r.mae_coarse > 50.0f);
 }
 
+TEST(TrackerCriteria, MaeUnderGainBiasFiresOnAnObjectNotOnExposure) {
+  // A high-contrast object (a black and white checkerboard of 10 px cells)
+  // where the drogue was, from one frame to the next: no gain explains it.
+  // With the gain band (default) thrA fires; the free fit explains it away
+  // (gain at its clamp, the residual bounded by about the template's own
+  // mean absolute deviation). tests/eval has the simulator's case (a glint).
+  // One level: thrA then looks at the full-resolution residual (the
+  // mechanism, without the coarse level's smoothing of a 50 px drogue).
+  TrackerConfig banded_cfg;
+  banded_cfg.levels = 1;
+  Scene s0;
+  init_on(s0, banded_cfg);
+  render(s0, g_frame);
+  const RoiF b = box(s0);
+  for (int y = static_cast<int>(b.y); y < static_cast<int>(b.y + b.height); ++y)
+    for (int x = static_cast<int>(b.x); x < static_cast<int>(b.x + b.width); ++x)
+      g_frame.view().at(x, y) = static_cast<std::uint8_t>(((x / 10 + y / 10) % 2) * 255);
+  const TrackResult banded = g_tracker.step(g_frame.view());
+  TrackerConfig free_fit = banded_cfg;
+  free_fit.mae_photometric_band = 0.0f;
+  init_on(s0, free_fit);
+  TrackResult r = g_tracker.step(g_frame.view());
+  std::printf(
+      "\n  checkerboard: MAE^jmax %.1f with the gain band (gain %.2f, fired 0x%02x), %.1f free "
+      "(gain %.2f)",
+      static_cast<double>(banded.mae_coarse), static_cast<double>(banded.mae_gain), banded.fired,
+      static_cast<double>(r.mae_coarse), static_cast<double>(r.mae_gain));
+  CHECK(banded.lost);
+  CHECK((banded.fired & aarvis::tracker::criterion_bit(Criterion::MaeCoarse)) != 0);
+  CHECK(banded.mae_coarse > 50.0f);
+  CHECK(r.mae_coarse < 50.0f);
+  // Exposure: a x1.6 step at once keeps the track (the bias is refitted
+  // for the banded gain), and a fade to a fifth of the contrast plus 200
+  // grey over 40 frames is followed: the banded gain ends at the true one.
+  init_on(s0, TrackerConfig{});
+  Scene s = s0;
+  s.gain = 1.6;
+  render(s, g_frame);
+  r = g_tracker.step(g_frame.view());
+  CHECK_FALSE(r.lost);
+  CHECK(r.mae_coarse < 25.0f);
+  init_on(s0, TrackerConfig{});
+  s = s0;
+  for (int k = 1; k <= 40; ++k) {
+    s.gain = 1.0 - 0.8 * k / 40.0;
+    s.offset = 200.0 * k / 40.0;
+    render(s, g_frame);
+    r = g_tracker.step(g_frame.view());
+    CHECK_FALSE(r.lost);
+    if (r.lost) break;
+    CHECK(r.mae_coarse < 25.0f);
+  }
+  DOUBLES_EQUAL(0.2, r.mae_gain, 0.02);
+  CHECK(centre_err(r, s) < 0.2);
+  // Bad bands are refused.
+  TrackerConfig bad;
+  bad.mae_photometric_band = 0.5f;
+  CHECK_FALSE(g_tracker.configure(bad));
+  bad.mae_photometric_band = std::nanf("");
+  CHECK_FALSE(g_tracker.configure(bad));
+}
+
 TEST(TrackerCriteria, InitRejectsBadInput) {
   Scene s;
   render(s, g_frame0);

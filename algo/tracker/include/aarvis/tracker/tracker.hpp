@@ -135,6 +135,17 @@ struct TrackerConfig {
   // (inverse Hessian, used pixels / all template pixels) above this holds
   // it. 0 disables the test (the share test above still applies).
   float max_scale_variance_ratio = 0.0f;
+  // thrA under GainBias (beyond the paper): MAE^jmax is the coarsest level's
+  // residual with the photometric gain (I ~ gain T + bias) held within this
+  // factor of the last accepted frame's, the bias refitted for that gain; the
+  // free fit (which aligns) is unchanged. Exposure changes are slow
+  // at 60 Hz, an appearance change is sudden: unbounded, the fitted gain
+  // collapses to its clamp and explains any change away (the residual is then
+  // at most about the template's own mean absolute deviation, ~31 grey at the
+  // coarsest level of the simulator's drogue, under thrA = 50). Equals the
+  // free fit's MAE whenever that fit stays in the bands. 0: the free fit's
+  // MAE (no band); otherwise >= 1.
+  float mae_photometric_band = 1.25f;
 };
 
 struct TrackResult {
@@ -144,8 +155,8 @@ struct TrackResult {
   RoiF roi{};                                       // ROI in the frame (valid iff !lost)
   float p[3] = {0, 0, 0};                           // p1 (scale - 1), p2, p3 (frame px)
   float mae[kMaxLevels] = {};                       // final MAE per level (grey levels)
-  float mae_coarse = 0;                             // MAE^jmax
-  float in_image_share = 0;                         // template pixels inside image and outside P
+  float mae_coarse = 0;      // MAE^jmax, thrA's (mae_photometric_band; mae[] is the fit's)
+  float in_image_share = 0;  // template pixels inside image and outside P
   int iterations[kMaxLevels] = {};
   StopReason stop[kMaxLevels] = {};
   int levels_used = 0;
@@ -157,6 +168,8 @@ struct TrackResult {
   float jump_width_px = 0;          // (reference: the prediction, or the last valid ROI)
   float gain = 1;                   // illumination at level 0 (GainBias)
   float bias = 0;
+  float mae_gain = 1;  // photometric model of mae_coarse (coarsest level, banded)
+  float mae_bias = 0;
 };
 
 class Tracker {
@@ -213,6 +226,11 @@ class Tracker {
     int used = 0;
     float gain = 1;
     float bias = 0;
+    // thrA's residual and model (T ~ a I + c, template units) at the coarsest
+    // level, the gain banded about a_ref_; equal to mae / the free fit otherwise.
+    float mae_band = 0;
+    double a_band = 1.0;
+    double c_band = 0.0;
   };
 
   // Runs ICIA at level j on pl (level-j parameters), in place; at level 0
@@ -249,6 +267,10 @@ class Tracker {
   double scale_rate_ = 0;
   bool scale_held_ = false;
   RoiF last_roi_{};
+  // thrA's photometric model of the last accepted frame at the coarsest
+  // level (T ~ a I + c, a = 1 / gain): a_ref_ is the centre of the gain band.
+  double a_ref_ = 1.0;
+  double c_ref_ = 0.0;
   LevelTemplate lt_[kMaxLevels];
 
   // Flat per-pixel template arrays over all levels (structure of arrays):
