@@ -16,8 +16,7 @@ endif()
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
   set(AARVIS_EVAL_KNOWN_FAILING
       test2.spiral_reaches_80.homography
-      test2.spiral_reaches_80.ellipse
-      test3.mae_fires_on_appearance_change)
+      test2.spiral_reaches_80.ellipse)
 endif()
 option(AARVIS_EVAL_STRICT "assert every issue 9 gate, known failing ones included" OFF)
 
