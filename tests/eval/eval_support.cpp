@@ -60,11 +60,20 @@ std::vector<std::string> split(const std::string& line) {
 std::string stage_scenario(const std::string& root, const std::string& name,
                            const sim::Options& options) {
   std::string dirname = name + "-s" + std::to_string(options.seed);
-  const std::string key = options_key(name, options);
-  // Distinct options get distinct directories (hash of the key).
-  dirname += "-" + std::to_string(std::hash<std::string>{}(key) % 100000);
-  const std::string dir = root + "/" + dirname;
+  const std::string options_k = options_key(name, options);
+  // Distinct options get distinct directories (hash of the options' key).
+  dirname += "-" + std::to_string(std::hash<std::string>{}(options_k) % 100000);
+  std::string dir = root + "/" + dirname;
   const std::string stamp = dir + "/eval_complete.txt";
+  auto scenario = sim::Scenario::make(name, options);
+  // The stamp also fingerprints the trajectory, so a directory staged before
+  // the scenario's definition changed (same name and options) is rewritten.
+  double fingerprint = 0.0;
+  for (const sim::RelativePose& p : scenario->trajectory().samples) {
+    fingerprint += p.drogue_cam.x() + 2.0 * p.drogue_cam.y() + 3.0 * p.drogue_cam.z();
+  }
+  const std::string key = options_k + " trajectory=" + fmt("%.9g", fingerprint) + "/" +
+                          std::to_string(scenario->trajectory().samples.size());
   {
     std::ifstream in(stamp);
     std::string have;
@@ -72,7 +81,6 @@ std::string stage_scenario(const std::string& root, const std::string& name,
   }
   std::error_code ec;
   fs::remove_all(dir, ec);
-  auto scenario = sim::Scenario::make(name, options);
   (void)sim::write_scenario(*scenario, dir);
   std::ofstream(stamp) << key << "\n";
   return dir;
@@ -96,7 +104,7 @@ std::string board_config(const std::string& root, const std::string& source_dir,
   }
   if (!replaced) throw std::runtime_error(src + ": no pose.estimator line");
   fs::create_directories(root);
-  const std::string path = root + "/config-" + estimator + ".toml";
+  std::string path = root + "/config-" + estimator + ".toml";
   std::ofstream(path) << out.str();
   return path;
 }
@@ -114,8 +122,7 @@ std::vector<VisTruth> load_vis_truth(const std::string& truth_csv) {
     throw std::runtime_error(truth_csv + ": no column " + n);
   };
   const int c_in = col("frac_inside"), c_occ = col("frac_occluded"), c_cv = col("centre_visible");
-  const int c_u = col("u_px"), c_v = col("v_px"), c_d = col("diameter_px"),
-            c_p = col("pitch_deg");
+  const int c_u = col("u_px"), c_v = col("v_px"), c_d = col("diameter_px"), c_p = col("pitch_deg");
   std::vector<VisTruth> v;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
@@ -137,8 +144,8 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
   const std::size_t n = run.rows.size();
   run.frames = static_cast<int>(n);
   const double vis_lost_ok = 1.0 - lim.occluded_lost_ok;  // lost allowed below 20 % visible
-  int recoverable_run = 0;  // consecutive frames with the centre in view and >= half visible
-  int spell_len = 0;        // frames of the current lost spell
+  int recoverable_run = 0;    // consecutive frames with the centre in view and >= half visible
+  int spell_len = 0;          // frames of the current lost spell
   bool spell_excused = true;  // the spell began before the first fix or passed an excused frame
   bool prev_valid = false;
   run.lost_unexcused = 0;
@@ -155,8 +162,8 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
     const VisTruth t = f < run.truth.size() ? run.truth[f] : VisTruth{};
     const double vis = t.visible();
     // "Out of view": the coupling centre is outside the image.
-    const bool centre_out = t.u_px < -0.5 || t.v_px < -0.5 || t.u_px > run.width - 0.5 ||
-                            t.v_px > run.height - 0.5;
+    const bool centre_out =
+        t.u_px < -0.5 || t.v_px < -0.5 || t.u_px > run.width - 0.5 || t.v_px > run.height - 0.5;
     const bool excused_now = vis < vis_lost_ok || centre_out;
     if (!centre_out) run.max_occlusion = std::max(run.max_occlusion, 1.0 - vis);
     const bool recoverable = t.centre_visible && vis >= lim.recover_visible;
@@ -256,8 +263,7 @@ bool known_failing(const std::string& id) {
   return false;
 }
 
-bool gate(const std::string& id, bool pass, const std::string& measured,
-          const std::string& limit) {
+bool gate(const std::string& id, bool pass, const std::string& measured, const std::string& limit) {
 #ifdef AARVIS_EVAL_STRICT
   constexpr bool kStrictBuild = true;
 #else

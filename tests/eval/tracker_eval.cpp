@@ -77,7 +77,13 @@ MaskRun run_masks(const std::string& source_dir, const std::string& name, bool m
     const double vis = t.frac_inside * (1.0 - t.frac_occluded);
     const bool centre_in = t.u_px >= 0 && t.v_px >= 0 && t.u_px < sc->width() &&
                            t.v_px < sc->height();
-    const bool recoverable = t.centre_visible && vis >= 0.5;
+    // (Re-)initialised from the truth once the drogue is nearly whole in
+    // view: a template taken from a partial view keeps the hidden pixels
+    // unused for its whole life (thrC is relative to it), so the next pass
+    // behind the probe would end it at ~60 % occlusion (spiral). The firmware
+    // retakes such a template (pipeline incomplete_refresh_margin); the
+    // tracker alone cannot.
+    const bool recoverable = t.centre_visible && vis >= 0.9;
     if (!tracking) {
       if (recoverable && trk.init(frame, truth_roi(t)) == tracker::InitStatus::Ok) {
         tracking = true;

@@ -55,7 +55,8 @@ std::vector<ScenarioInfo> scenario_list() {
   });
   list.push_back(
       {"spiral",
-       "spiral of the probe during a 6 m -> 2 m approach; the probe occludes the drogue"});
+       "spiral of the probe during a 6 m -> 2 m approach; the probe hides up to 91 % of the "
+       "drogue"});
   return list;
 }
 

@@ -129,9 +129,16 @@ Trajectory spiral_motion(double rate_hz, double duration_s) {
   constexpr double kStart = 6.0;
   constexpr double kEnd = 2.0;
   constexpr double kSpeed = 0.3;
-  constexpr double kRadiusStart = 0.5;
+  // 0.85 m at 6 m: the first pass below the probe (t = 1.8 s, 5.5 m) hides
+  // ~91 % of the drogue with its centre still in the image, the second (4.3 m)
+  // ~77 %, the later ones less (the radius shrinks faster than the drogue's
+  // image grows): the occlusion sweeps past the paper's 80 % limit once.
+  constexpr double kRadiusStart = 0.85;
   constexpr double kRadiusEnd = 0.2;
   constexpr double kTurnHz = 0.25;
+  // Starts above the probe axis so the first pass comes after the tracker
+  // has settled (not in its first second).
+  constexpr double kPhaseStart = -0.5 * M_PI;
   const double natural = (kStart - kEnd) / kSpeed + 1.0;
   Trajectory tr;
   tr.rate_hz = rate_hz;
@@ -143,9 +150,11 @@ Trajectory spiral_motion(double rate_hz, double duration_s) {
     const double frac = std::min(1.0, p.t_s * kSpeed / (kStart - kEnd));
     const double range = kStart - (kStart - kEnd) * frac;
     const double radius = kRadiusStart + (kRadiusEnd - kRadiusStart) * frac;
-    const double phase = 2.0 * M_PI * kTurnHz * p.t_s;
+    const double phase = kPhaseStart + 2.0 * M_PI * kTurnHz * p.t_s;
     // The probe circles the drogue's axis: the drogue circles the probe
-    // axis in the camera frame, passing below it (behind the probe).
+    // axis in the camera frame, passing below it (behind the probe: the
+    // probe hides it most at phase atan2(axis_y, axis_x) = 73 deg, where
+    // the camera's line of sight to the drogue runs along the tube).
     p.drogue_cam = Eigen::Vector3d(probe.axis_x_m + radius * std::cos(phase),
                                    probe.axis_y_m + radius * std::sin(phase), range);
   }

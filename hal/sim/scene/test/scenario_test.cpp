@@ -113,6 +113,19 @@ TEST(Scenario, SpiralOccludesTheDrogue) {
   }
   CHECK(most > 0.3);
   CHECK(least < 0.02);
+  // The first pass below the probe (t = 1.5-2.1 s) hides more than the
+  // paper's 80 % tracking limit with the centre still in the image.
+  double hidden = 0.0;
+  for (int i = static_cast<int>(1.5 * sc->rate_hz()); i <= static_cast<int>(2.1 * sc->rate_hz());
+       ++i) {
+    TruthRow t;
+    sc->render(i, aarvis::imaging::ImageU8(px.data(), sc->width(), sc->height()), t);
+    const bool centre_in =
+        t.u_px >= 0.0 && t.v_px >= 0.0 && t.u_px < sc->width() && t.v_px < sc->height();
+    if (centre_in) hidden = std::max(hidden, 1.0 - t.frac_inside * (1.0 - t.frac_occluded));
+  }
+  CHECK(hidden > 0.85);
+  CHECK(hidden < 0.97);
 }
 
 TEST(Scenario, TemplatesCoverScalesAndLighting) {

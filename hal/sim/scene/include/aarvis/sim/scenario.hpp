@@ -8,6 +8,7 @@
 //   x-400 ... z-2000       straight moves at 400, 1000, 2000 mm/s
 //   wave-5, -10, -20       vertical wave with drogue pitch +-5/10/20 deg
 //   spiral                 spiral approach, drogue passes behind the probe
+//                          (up to 91 % hidden, centre in the image)
 //
 // Rendering frame i depends only on (name, options, i): the host-sim board
 // renders live, aarvis-sim writes the frames to disk, both get the same

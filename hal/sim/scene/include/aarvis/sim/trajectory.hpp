@@ -47,8 +47,9 @@ Trajectory wave_motion(double pitch_amplitude_deg, double rate_hz, double durati
                        const Test2Geometry& g = Test2Geometry{});
 
 // Spiral: approach from 6 m to 2 m at 0.3 m/s with the probe circling the
-// drogue axis (radius shrinking 0.5 -> 0.2 m, 0.25 Hz) so the drogue passes
-// behind the probe.
+// drogue axis (radius shrinking 0.85 -> 0.2 m, 0.25 Hz, starting above the
+// probe axis) so the drogue passes behind the probe: ~91 % occluded at the
+// first pass (5.5 m, centre in the image), ~77 % at the second, less later.
 Trajectory spiral_motion(double rate_hz, double duration_s = 0.0);
 
 // Resamples/extends to a duration: truncates, or repeats the last pose.
