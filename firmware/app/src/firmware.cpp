@@ -17,10 +17,10 @@
 #include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
-#include "aarvis/io/template_bank.hpp"
-#include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
+#include "aarvis/io/template_bank.hpp"
+#include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "board_arm64_mc.hpp"
 #include "can_link.hpp"
 
@@ -148,7 +148,7 @@ struct Firmware::Impl {
   char scenario_dir[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
-  pose::CameraIntrinsics intrinsics;  // from paths.calibration
+  pose::CameraIntrinsics intrinsics;             // from paths.calibration
   pipeline::DroguePipeline* pipeline = nullptr;  // the static instance below
   executive::CycleWork* work = nullptr;          // the pipeline, or a fault decorator of it
   std::optional<CanLink> link;
@@ -322,9 +322,10 @@ bool Firmware::Impl::check_scenario_rate(io::ErrorText& error) const noexcept {
   }
   (void)std::fclose(f);
   if (found && std::fabs(rate - config.camera.frame_rate_hz) > 1e-6) {
-    error.set("%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
-              "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
-              path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
+    error.set(
+        "%s: the scenario was rendered at %g Hz, the camera plays at %g Hz "
+        "(camera.frame_rate_hz in %s); render it with aarvis-sim --rate %g",
+        path, rate, config.camera.frame_rate_hz, config.file, config.camera.frame_rate_hz);
     return false;
   }
   return true;
@@ -345,6 +346,7 @@ bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
   pc.tracker.mae_patience = c.tracker.patience;
   pc.tracker.illumination =
       c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
+  pc.tracker.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
   pc.detector.cc_thr = static_cast<float>(c.detector.ncc_threshold);
   pc.detector.dark_threshold = c.detector.dark_threshold;
   pc.detector.drogue_to_centre_ratio =
@@ -356,9 +358,10 @@ bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
                                                                     : pose::Estimator::Homography;
   pipeline = &g_pipeline;
   if (!pipeline->configure(pc, pose::CameraModel(intrinsics), mask.view())) {
-    error.set("%s: the tracker or detector refused the configuration (check [tracker], "
-              "[detector], [pose])",
-              config.file);
+    error.set(
+        "%s: the tracker or detector refused the configuration (check [tracker], "
+        "[detector], [pose])",
+        config.file);
     return false;
   }
   for (int i = 0; i < templates.count(); ++i) {
@@ -456,13 +459,14 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
 
   const double scenario_s = m.sim_camera->frame_count() / c.camera.frame_rate_hz;
   const double run_s = options.duration_s > 0.0 ? options.duration_s : scenario_s + 2.0;
-  m.max_cycles = static_cast<std::int64_t>(std::ceil(run_s * 1e9 / static_cast<double>(c.loop.period_ns)));
+  m.max_cycles =
+      static_cast<std::int64_t>(std::ceil(run_s * 1e9 / static_cast<double>(c.loop.period_ns)));
 
   std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, options.board, m.config_path);
   std::printf("  scenario %s: %u frames at %.1f Hz; %d templates; pose %s; %s clock, %s\n",
-              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz, m.templates.count(),
-              config::to_string(c.pose.estimator), options.lockstep ? "lock-step" : "real-time",
-              options.lockstep ? "virtual time" : rt);
+              m.scenario_dir, m.sim_camera->frame_count(), c.camera.frame_rate_hz,
+              m.templates.count(), config::to_string(c.pose.estimator),
+              options.lockstep ? "lock-step" : "real-time", options.lockstep ? "virtual time" : rt);
   m.print_vision();
   std::printf("  CAN log: %s (%s, base ID 0x%03X)\n", options.can_log, c.can.interface,
               c.can.base_id);
@@ -475,8 +479,8 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
   if (options.config != nullptr) {
     (void)std::snprintf(config_path, sizeof config_path, "%s", options.config);
   } else {
-    (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml",
-                        AARVIS_SOURCE_DIR, options.board);
+    (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
+                        options.board);
   }
   if (!config::load(config_path, scenario_dir[0] != '\0' ? scenario_dir : nullptr, config, error)) {
     return false;

@@ -465,10 +465,10 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
     }
   }
   if (const toml::table* t = r.table(root, "tracker")) {
-    static const char* const k[] = {"thr_a",          "thr_b_xy_px",    "thr_b_width_px",
-                                    "thr_c_percent",  "pyramid_levels", "epsilon",
-                                    "max_iterations", "patience",       "illumination"};
-    r.only(*t, "tracker", k, 9);
+    static const char* const k[] = {
+        "thr_a",   "thr_b_xy_px",    "thr_b_width_px", "thr_c_percent", "pyramid_levels",
+        "epsilon", "max_iterations", "patience",       "illumination",  "mae_photometric_band"};
+    r.only(*t, "tracker", k, 10);
     TrackerSettings& s = c.tracker;
     (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
     (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
@@ -478,6 +478,13 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
     (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
     (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
     (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
+    int bline = 0;
+    if (r.real(*t, "tracker", "mae_photometric_band", 0.0, 8.0, "(gain factor)",
+               s.mae_photometric_band, &bline) &&
+        s.mae_photometric_band > 0.0 && s.mae_photometric_band < 1.0) {
+      r.fail("%s:%d: 'tracker.mae_photometric_band' = %g must be 0 (free fit) or 1 .. 8", name,
+             bline, s.mae_photometric_band);
+    }
     char illum[kNameCapacity];
     int iline = 0;
     if (r.string(*t, "tracker", "illumination", illum, kNameCapacity, &iline)) {

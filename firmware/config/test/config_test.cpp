@@ -154,6 +154,22 @@ TEST(Config, IlluminationModelIsOneOfTheKnownNames) {
   CHECK_FALSE(c.tracker.gain_bias);
 }
 
+TEST(Config, MaePhotometricBandIsZeroOrOneToEight) {
+  expect_error(edit("mae_photometric_band = 1.25", "mae_photometric_band = 0.5"),
+               "'tracker.mae_photometric_band' = 0.5 must be 0 (free fit) or 1 .. 8",
+               "board.toml:");
+  expect_error(edit("mae_photometric_band = 1.25", "mae_photometric_band = 9.0"),
+               "'tracker.mae_photometric_band' = 9 is out of range", "board.toml:");
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(edit("mae_photometric_band = 1.25", "mae_photometric_band = 0.0"), c, e),
+             e.c_str());
+  DOUBLES_EQUAL(0.0, c.tracker.mae_photometric_band, 0.0);
+  CHECK_TEXT(parse(edit("mae_photometric_band = 1.25", "mae_photometric_band = 2"), c, e),
+             e.c_str());
+  DOUBLES_EQUAL(2.0, c.tracker.mae_photometric_band, 0.0);
+}
+
 // ---- arm64-mc: the [board] keys of the Linux board --------------------------
 namespace {
 const std::string kArmFile = std::string(AARVIS_SOURCE_DIR) + "/bsp/arm64-mc/config.toml";

@@ -75,6 +75,9 @@ struct TrackerSettings {
   int max_iterations = 100;
   int patience = 10;
   bool gain_bias = true;  // illumination: "gain-bias" (robust) or "none" (paper)
+  // thrA's MAE holds the photometric gain within this factor of the last
+  // accepted frame's (0: the free fit; algo/tracker/README.md).
+  double mae_photometric_band = 1.25;
 };
 
 struct DetectorSettings {
