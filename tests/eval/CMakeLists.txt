@@ -14,11 +14,7 @@ endif()
 # with -DAARVIS_EVAL_STRICT=ON to assert every gate.
 # -DAARVIS_EVAL_KNOWN_FAILING="id;id" overrides the list (empty: none known).
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
-  set(AARVIS_EVAL_KNOWN_FAILING
-      test2.spiral_occlusion_80.homography
-      test2.spiral_occlusion_80.ellipse
-      test2.spiral_no_wrong_valid.homography
-      test2.spiral_no_wrong_valid.ellipse)
+  set(AARVIS_EVAL_KNOWN_FAILING "")
 endif()
 option(AARVIS_EVAL_STRICT "assert every issue 9 gate, known failing ones included" OFF)
 

@@ -142,13 +142,52 @@ void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
   maybe_refresh_template(grey);
 }
 
+// Share of the disc inscribed in the ROI that is inside the image and off
+// the probe mask, sampled on a fixed kGrid x kGrid grid (bounded work).
+float DroguePipeline::visible_share(const tracker::RoiF& roi, int width,
+                                    int height) const noexcept {
+  constexpr int kGrid = 32;
+  const bool use_mask =
+      !probe_mask_.empty() && probe_mask_.width() == width && probe_mask_.height() == height;
+  const float radius = 0.5F * roi.width;
+  if (!(radius > 0.0F)) return 0.0F;
+  const float cx = roi.x + radius;
+  const float cy = roi.y + 0.5F * roi.height;
+  int in_disc = 0;
+  int visible = 0;
+  for (int j = 0; j < kGrid; ++j) {
+    const float v = (2.0F * static_cast<float>(j) + 1.0F) / static_cast<float>(kGrid) - 1.0F;
+    for (int i = 0; i < kGrid; ++i) {
+      const float u = (2.0F * static_cast<float>(i) + 1.0F) / static_cast<float>(kGrid) - 1.0F;
+      if (u * u + v * v > 1.0F) continue;
+      ++in_disc;
+      const float x = cx + radius * u;  // corner convention: pixel k spans [k, k + 1]
+      const float y = cy + radius * v;
+      if (!(x >= 0.0F && y >= 0.0F && x < static_cast<float>(width) &&
+            y < static_cast<float>(height))) {
+        continue;
+      }
+      if (use_mask && probe_mask_.at(static_cast<int>(x), static_cast<int>(y)) != 0) continue;
+      ++visible;
+    }
+  }
+  return in_disc > 0 ? static_cast<float>(visible) / static_cast<float>(in_disc) : 0.0F;
+}
+
 void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept {
   const tracker::TrackResult& t = report_.track;
   const float s = 1.0F + t.p[0];
   const float r = config_.refresh_scale;
   const bool moved = s > r || s * r < 1.0F;
   const bool forced = s > config_.refresh_force_scale || s * config_.refresh_force_scale < 1.0F;
-  if (!(moved && (t.in_image_share >= config_.refresh_min_share || forced))) return;
+  const bool by_scale = moved && (t.in_image_share >= config_.refresh_min_share || forced);
+  // Incomplete template: the drogue is back in (nearly) full view, the
+  // template still lacks what the probe hid when it was taken.
+  const float margin = config_.incomplete_refresh_margin;
+  const bool incomplete = margin > 0.0F && t.in_image_share + margin <= 1.0F &&
+                          visible_share(report_.roi, grey.width(), grey.height()) >=
+                              std::fmax(config_.refresh_min_share, t.in_image_share + margin);
+  if (!by_scale && !incomplete) return;
   // Re-measure the side on the rim (as at a detection) when nearly every ray
   // sees it and it agrees with the tracked width: the tracker's scale error
   // is not carried into the new template.
@@ -157,10 +196,14 @@ void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept
   const float cy = tr.y + 0.5F * tr.height - 0.5F;
   const detector::RimFit rim =
       detector::fit_rim_radius(grey, cx, cy, 0.5F * tr.width, probe_mask_, 0.9F, 1.1F);
-  if (rim.ok && rim.rays_used >= config_.refresh_rim_min_rays &&
-      std::fabs(2.0F * rim.radius - tr.width) <= config_.refresh_rim_tolerance * tr.width) {
+  const bool side_measured =
+      rim.ok && rim.rays_used >= config_.refresh_rim_min_rays &&
+      std::fabs(2.0F * rim.radius - tr.width) <= config_.refresh_rim_tolerance * tr.width;
+  if (side_measured) {
     report_.roi = tracker::RoiF{cx + 0.5F - rim.radius, cy + 0.5F - rim.radius, 2.0F * rim.radius,
                                 2.0F * rim.radius};
+  } else if (!by_scale) {
+    return;  // incomplete only: retaken with a measured side, on a later frame
   }
   report_.init = tracker_.refresh(grey, report_.roi);
   if (report_.init == tracker::InitStatus::Ok) {

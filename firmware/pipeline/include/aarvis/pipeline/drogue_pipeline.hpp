@@ -70,6 +70,17 @@ struct PipelineConfig {
   // within this share of the tracked width.
   int refresh_rim_min_rays = 40;
   float refresh_rim_tolerance = 0.05F;
+  // Incomplete-template refresh (issue 9, spiral at 91 % occlusion): a
+  // template taken while the probe hid half of the drogue (a re-detection as
+  // it comes out from behind the probe) keeps those pixels unused after the
+  // drogue is back in full view: the tracker's share (thrC) stays near 50 %,
+  // its scale is held (min_share_for_scale) and the range drifts (1 m at
+  // 2.3 m); thrC then ends the next pass behind the probe at 41 % occlusion.
+  // When the share of the tracked disc in the image and off the probe is at
+  // least refresh_min_share and exceeds the tracker's share by this margin,
+  // the template is retaken, only with the side re-measured on the rim (the
+  // half-hidden detection measured it +3.5 %). 0 disables.
+  float incomplete_refresh_margin = 0.15F;
 };
 
 enum class Mode : std::uint8_t { Detect, Track };
@@ -129,6 +140,7 @@ class DroguePipeline final : public executive::CycleWork {
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
   void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
+  float visible_share(const tracker::RoiF& roi, int width, int height) const noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
   int centre_contour(imaging::ConstImageU8 grey) noexcept;
   int rim_contour(imaging::ConstImageU8 grey) noexcept;
