@@ -30,6 +30,7 @@ tracker::TrackerConfig board_tracker_config(const std::string& source_dir) {
   t.mae_patience = c.tracker.patience;
   t.illumination =
       c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
+  t.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
   return t;
 }
 
