@@ -493,7 +493,7 @@ Detector::RegionVerdict Detector::test_region(int label, const imaging::Rect& ar
     a_min = config_.area_min_ratio * a_exp;
     a_max = config_.area_max_ratio * a_exp;
   } else {
-    const float dmin = 0.5F * config_.min_centre_diameter;
+    const float dmin = 0.5F * fallback_min_diameter_;
     const float dmax = 0.5F * config_.max_centre_diameter;
     a_min = 0.25F * kPi * dmin * dmin;
     a_max = 0.25F * kPi * dmax * dmax;
@@ -700,6 +700,18 @@ Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
 
   // Fallback: the whole half-resolution image, no location test.
   if (!config_.fallback_enabled) return d;
+  fallback_min_diameter_ = config_.min_centre_diameter;
+  if (config_.fallback_bank_margin > 0.0F && count_ > 0) {
+    int smallest = bank_[0].full_width;
+    for (int k = 0; k < count_; ++k) {
+      const Template& t = bank_[k];
+      const int side = t.full_width < t.full_height ? t.full_width : t.full_height;
+      if (side < smallest) smallest = side;
+    }
+    const float bound = static_cast<float>(smallest) / config_.drogue_to_centre_ratio /
+                        config_.fallback_bank_margin;
+    if (bound > fallback_min_diameter_) fallback_min_diameter_ = bound;
+  }
   const RegionVerdict v = verify_area(grey_half_.view().bounds(), false);
   d.fallback_reason = v.reason;
   if (!v.ok) return d;

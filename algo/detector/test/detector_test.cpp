@@ -257,6 +257,42 @@ TEST(Detector, FallbackFindsDrogueTemplateMatchingMisses) {
   DOUBLES_EQUAL(d.cx, r.centre_x, 1.0);
 }
 
+DetectorConfig fallback_without_bank_bound() {
+  DetectorConfig c = fallback_only();
+  c.fallback_bank_margin = 0.0F;
+  return c;
+}
+Detector g_unbounded{fallback_without_bank_bound()};
+
+// The fallback's smallest centre follows the bank: with a 50 px template and
+// margin 1.5 a centre under 50 / 2.5 / 1.5 = 13.3 px is refused (hangar
+// clutter: small dark squares passed the circle fit at that size).
+TEST(Detector, FallbackRefusesCentresFarBelowTheBanksSmallestScale) {
+  if (g_unbounded.template_count() == 0) {
+    CHECK(g_unbounded.add_template(synth::render_template(50.0F)));
+  }
+  auto f = frame();
+  synth::sky(f, 170, 200);
+  synth::Drogue d;
+  d.cx = 170.5F;
+  d.cy = 110.5F;
+  d.diameter = 30.0F;  // centre 12 px, above min_centre_diameter (10 px)
+  synth::draw_drogue(f, d);
+  const Detection bounded = g_small_bank.detect(f);
+  const Detection unbounded = g_unbounded.detect(f);
+  print("fallback bounded", bounded);
+  print("fallback unbounded", unbounded);
+  CHECK(unbounded.found);
+  CHECK(unbounded.method == Method::Fallback);
+  CHECK_FALSE(bounded.found);
+  // A drogue at 1 / 1.2 of the smallest template is still found.
+  synth::sky(f, 170, 200);
+  d.diameter = 42.0F;
+  synth::draw_drogue(f, d);
+  const Detection near = g_small_bank.detect(f);
+  CHECK(near.found);
+}
+
 TEST(Detector, NothingFoundInClutterDarkRoundObjectOrBrightSky) {
   int found = 0;
   for (int i = 0; i < 6; ++i) {

@@ -74,6 +74,14 @@ struct DetectorConfig {
   bool fallback_enabled = true;
   float min_centre_diameter = 10.0F;
   float max_centre_diameter = 180.0F;
+  // The fallback covers drogues between and somewhat beyond the bank's
+  // scales (beyond the paper, issue 9 sweep): with a bank, its smallest
+  // centre diameter is also at least the smallest template's side /
+  // drogue_to_centre_ratio / fallback_bank_margin. Small dark squares of
+  // hangar clutter (a 10.8 px "centre", a 27 px drogue ~24 m away while the
+  // bank spans 94..278 px) pass the circle fit at that size (0.5 px residual
+  // at a 2.7 px half-resolution radius) and the rim test. 0: no bank bound.
+  float fallback_bank_margin = 1.5F;
 };
 
 enum class Method : std::uint8_t { None, TemplateMatch, Fallback };
@@ -228,6 +236,7 @@ class Detector {
   DetectorConfig config_;
   WorkStats work_;
   int count_ = 0;
+  float fallback_min_diameter_ = 0.0F;  // full resolution, for this detect()
   bool has_mask_ = false;
   int mask_full_w_ = 0;
   int mask_full_h_ = 0;
