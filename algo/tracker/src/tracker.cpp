@@ -429,8 +429,8 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   double a = 1.0;
   double c = 0.0;
   // thrA's model at the coarsest level (mae_photometric_band): the same fit
-  // with the gain and then the bias held in their bands about the last
-  // accepted frame's model (the other refitted for the one held).
+  // with the gain held in its band about the last accepted frame's gain and
+  // the bias refitted for it (the mean level itself is not banded).
   double ab = a_ref_;
   double cb = c_ref_;
   const bool banded = config_.illumination == Illumination::GainBias &&
