@@ -2,8 +2,13 @@ cmake_minimum_required(VERSION 3.25)
 project(aarvis VERSION 0.1.0 LANGUAGES C CXX)
 
 # aarvis: monocular drogue tracker for probe-and-drogue aerial refuelling.
-# Parts: algo (pure vision, flight path), hal (interfaces + boards' drivers),
-# firmware (the 60 Hz executive and ground tools), bsp (boards), tests.
+# Layers, lowest first; each uses only itself and the layers below it
+# (tests/lint/layering.py checks includes and links):
+#   algo      pure vision and geometry (flight path)
+#   hal       interfaces, the io util layer, Linux drivers, the sim board's parts
+#   firmware  the flight application's components, and the ground tools (gse/)
+#   bsp       one folder per board: board code, config, the board's aarvis-fw
+#   tests/sim the simulated world (scene renderer, aarvis-sim, fault decorators)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -35,6 +40,9 @@ endif()
 add_subdirectory(algo)
 add_subdirectory(hal)
 add_subdirectory(firmware)
+if(AARVIS_HOST_TOOLS)
+  add_subdirectory(tests/sim)
+endif()
 add_subdirectory(bsp)
 if(AARVIS_BUILD_TESTS)
   add_subdirectory(tests)

@@ -1,27 +1,18 @@
-# firmware: the flight application (60 Hz executive, detect/track pipeline,
-# CAN ICD) and the ground-support programs (gse/).
-foreach(part io icd calibration config executive pipeline gse)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
+# firmware: the flight application, one folder per component (each with its
+# headers, sources, tests and design note), in dependency order:
+#   icd          CAN frames and E2E protection (the ICD)
+#   calibration  camera calibration files
+#   config       the board configuration (TOML)
+#   executive    the 60 Hz rate group and the position filter
+#   pipeline     detector -> tracker -> pose: one cycle's work
+#   can_link     the executive's Link on a hal::CanBus
+#   topology     wiring only: owns and connects pipeline, CAN link, executive
+#   app          aarvis-fw's options, init, loop and summary on any board
+# and the ground-support programs (gse/, host only). The boards and their
+# executables are in bsp/.
+foreach(part icd calibration config executive pipeline can_link topology app gse)
+  add_subdirectory(${part})
 endforeach()
-
-# aarvis-fw: the application (firmware/app): options, init, the 60 Hz loop of
-# the executive, the CAN link (ICD), the summary. The app library is what the
-# end-to-end tests drive; the host-sim board is linked where it is built.
-add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/can_link.cpp
-                               app/src/board_arm64_mc.cpp)
-target_include_directories(aarvis_fw_app PUBLIC app/src)
-target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::icd aarvis::io
-                                            aarvis::calibration aarvis::pipeline aarvis::algo
-                                            aarvis::hal aarvis::hal_linux)
-target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"
-                                                 AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-if(TARGET aarvis::sim_board)
-  target_link_libraries(aarvis_fw_app PUBLIC aarvis::sim_board)
-  target_compile_definitions(aarvis_fw_app PUBLIC AARVIS_HAVE_SIM_BOARD)
-endif()
-aarvis_flight_rules(aarvis_fw_app)
 
 # The ground test in the emulated ARM computer (tests/vm) runs aarvis-canmon
 # live on vcan0 next to the firmware: the cross build (no other host tools)
@@ -29,19 +20,3 @@ aarvis_flight_rules(aarvis_fw_app)
 if(NOT AARVIS_HOST_TOOLS AND CMAKE_CROSSCOMPILING)
   add_subdirectory(gse/canmon)
 endif()
-
-add_executable(aarvis-fw app/main.cpp)
-target_link_libraries(aarvis-fw PRIVATE aarvis_fw_app)
-aarvis_flight_rules(aarvis-fw)
-# aarvis-fw-libcamera (dynamic on aarch64: its own folder, app/libcamera).
-if(TARGET aarvis::hal_libcamera)
-  add_subdirectory(app/libcamera)
-endif()
-
-if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_board)
-  aarvis_add_test(firmware_e2e_tests SOURCES app/test/firmware_e2e_test.cpp
-                  LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene)
-  target_compile_definitions(firmware_e2e_tests PRIVATE
-    AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}" AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
-include(app/test/scenario_tests.cmake)  # whole-scenario firmware tests (label scenario)

@@ -39,15 +39,6 @@ if(AARVIS_BUILD_TESTS)
   add_executable(vivid_feeder test/vivid_feeder.cpp)
   aarvis_host_rules(vivid_feeder)
 
-  # The arm64-mc board's init errors (bad values, no libcamera support, no
-  # SocketCAN on this machine): exit 1 with a message naming the cause.
-  if(NOT CMAKE_CROSSCOMPILING AND AARVIS_HOST_TOOLS)
-    add_test(NAME arm64_mc_board_errors
-             COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/board_errors_test.sh $<TARGET_FILE:aarvis-fw>
-                     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/board-errors)
-    set_tests_properties(arm64_mc_board_errors PROPERTIES LABELS "unit" TIMEOUT 300)
-  endif()
-
   if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     set(AARVIS_VM_CACHE "${CMAKE_BINARY_DIR}/vm-cache" CACHE PATH
         "Debian arm64 packages (kernel, busybox, can-utils) for the VM tests")
@@ -56,18 +47,5 @@ if(AARVIS_BUILD_TESTS)
                      $<TARGET_FILE:hal_linux_vm_check> ${AARVIS_VM_CACHE}
                      ${CMAKE_CURRENT_BINARY_DIR}/vm)
     set_tests_properties(hal_linux_vm PROPERTIES LABELS "vm" TIMEOUT 600)
-
-    # The firmware ground test (issue 10): aarvis-fw --board arm64-mc in the
-    # VM on vivid + vcan0, the bus recorded with candump -l, decoded and
-    # compared on the host with the host-release build's aarvis-sim,
-    # aarvis-replay and aarvis-canmon (this cross build has no host tools).
-    set(AARVIS_VM_HOST_BUILD "${PROJECT_SOURCE_DIR}/build/host-release" CACHE PATH
-        "host-release build with aarvis-sim, aarvis-replay, aarvis-canmon (VM ground test)")
-    add_test(NAME firmware_vm_ground
-             COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/firmware_ground_test.sh
-                     --fw $<TARGET_FILE:aarvis-fw> --feeder $<TARGET_FILE:vivid_feeder>
-                     --canmon $<TARGET_FILE:aarvis-canmon> --host-build ${AARVIS_VM_HOST_BUILD}
-                     --cache ${AARVIS_VM_CACHE} --work ${CMAKE_BINARY_DIR}/vm-ground)
-    set_tests_properties(firmware_vm_ground PROPERTIES LABELS "vm" TIMEOUT 600)
   endif()
 endif()

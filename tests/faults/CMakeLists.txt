@@ -1,13 +1,13 @@
-# Issue 11: fault injection scenario tests (host-sim board, lock-step, label
+# Fault injection scenario tests (host-sim board, lock-step, label
 # scenario: host-release stage) and the bad-input catalogue (label unit:
 # every host build; each runs a real executable or a loader and expects a
 # named error and a non-zero exit before any loop starts). docs/faults.md.
-if(NOT AARVIS_BUILD_TESTS OR NOT TARGET aarvis::sim_board OR NOT TARGET aarvis_fw_app)
+if(NOT AARVIS_BUILD_TESTS OR NOT TARGET aarvis::bsp_host_sim)
   return()
 endif()
 
 aarvis_add_test(fault_scenario_tests SOURCES fault_scenario_test.cpp
-                LIBS aarvis_fw_app aarvis::sim_board aarvis::sim_scene LABELS scenario TIMEOUT 900)
+                LIBS aarvis::bsp_host_sim aarvis::sim_scene LABELS scenario TIMEOUT 900)
 target_compile_definitions(fault_scenario_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 
 include(bad_inputs.cmake)

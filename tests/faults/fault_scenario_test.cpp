@@ -20,12 +20,12 @@
 
 #include "aarvis/icd/e2e.hpp"
 #include "aarvis/icd/messages.hpp"
-#include "aarvis/sim/board/candump_can.hpp"
-#include "aarvis/sim/board/faults.hpp"
-#include "aarvis/sim/board/truth.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
+#include "aarvis/sim/faults.hpp"
+#include "aarvis/sim/truth_table.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
-#include "firmware.hpp"
+#include "board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>
@@ -119,7 +119,8 @@ Run fly(const std::string& name, const std::string& script) {
   o.lockstep_counts_compute = false;  // pure virtual time: the same run on any machine
   o.quiet = true;
   o.faults = script.empty() ? nullptr : faults.c_str();
-  auto fw = std::make_unique<app::Firmware>();
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
   io::ErrorText err;
   CHECK_TEXT(fw->init(o, err), err.c_str());
   fw->run_loop();
@@ -138,7 +139,7 @@ Run fly(const std::string& name, const std::string& script) {
   r.sequence_gaps = c.sequence_gaps;
   r.detections = c.detections;
   r.lost_resets = c.lost_resets;
-  if (fw->fault_tally() != nullptr) r.tally = *fw->fault_tally();
+  if (fw_owner->board.fault_tally() != nullptr) r.tally = *fw_owner->board.fault_tally();
 
   sim::TruthTable truth;
   CHECK_TEXT(truth.load((dir + "/truth.csv").c_str(), err), err.c_str());
@@ -424,7 +425,8 @@ TEST(Faults, BadFaultScriptStopsInitNamingTheLine) {
   o.lockstep = true;
   o.quiet = true;
   o.faults = faults.c_str();
-  auto fw = std::make_unique<app::Firmware>();
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
   io::ErrorText err;
   CHECK_FALSE(fw->init(o, err));
   STRCMP_CONTAINS("bad.faults:2: unknown fault 'bus_off'", err.c_str());

@@ -67,8 +67,8 @@ fuzz_lib(fz_pose ${ROOT}/algo/pose/src/camera_model.cpp ${ROOT}/algo/pose/src/ex
 target_include_directories(fz_pose PUBLIC ${ROOT}/algo/pose/include)
 target_link_libraries(fz_pose PUBLIC fz_imaging)
 
-fuzz_lib(fz_io ${ROOT}/firmware/io/src/pgm.cpp ${ROOT}/firmware/io/src/template_bank.cpp)
-target_include_directories(fz_io PUBLIC ${ROOT}/firmware/io/include)
+fuzz_lib(fz_io ${ROOT}/hal/io/src/pgm.cpp ${ROOT}/hal/io/src/template_bank.cpp)
+target_include_directories(fz_io PUBLIC ${ROOT}/hal/io/include)
 target_link_libraries(fz_io PUBLIC fz_imaging)
 
 fuzz_lib(fz_config ${ROOT}/firmware/config/src/config.cpp ${ROOT}/firmware/config/src/toml_subset.cpp)
@@ -84,8 +84,8 @@ target_link_libraries(fz_calibration PUBLIC fz_pose fz_io ${YAML_LIBRARY})
 fuzz_lib(fz_icd ${ROOT}/firmware/icd/src/e2e.cpp ${ROOT}/firmware/icd/src/messages.cpp)
 target_include_directories(fz_icd PUBLIC ${ROOT}/firmware/icd/include ${ROOT}/hal/include)
 
-fuzz_lib(fz_candump ${ROOT}/hal/sim/board/src/candump_can.cpp)
-target_include_directories(fz_candump PUBLIC ${ROOT}/hal/sim/board/include ${ROOT}/hal/include)
+fuzz_lib(fz_candump ${ROOT}/hal/sim/src/candump_can.cpp)
+target_include_directories(fz_candump PUBLIC ${ROOT}/hal/sim/include ${ROOT}/hal/include)
 target_link_libraries(fz_candump PUBLIC fz_io)
 
 fuzz_lib(fz_canmon ${ROOT}/firmware/gse/canmon/src/candump.cpp)

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <string>
 
-#include "aarvis/sim/board/candump_can.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
 #include "candump.hpp"
 
 namespace {

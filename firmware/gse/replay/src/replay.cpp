@@ -12,11 +12,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <map>
 #include <sstream>
 
 #include "aarvis/config/config.hpp"
-#include "firmware.hpp"
+#include "board.hpp"
 #include "png_writer.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
@@ -456,7 +457,8 @@ std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::s
   o.lockstep = true;
   o.lockstep_counts_compute = count_compute;
   o.quiet = true;
-  app::Firmware fw;
+  const auto host = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware& fw = host->firmware;
   io::ErrorText err;
   if (!fw.init(o, err)) throw InputError(err.c_str());
   // Frame rate for the row times: the firmware's own configuration.

@@ -1,0 +1,263 @@
+// End to end on the host-sim board, lock-step: a synthetic scenario directory
+// (written here) -> aarvis-fw's init and loop -> candump log -> ICD decode.
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aarvis/calibration/calibration.hpp"
+#include "aarvis/icd/messages.hpp"
+#include "aarvis/io/pgm.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
+#include "aarvis/sim/scenario.hpp"
+#include "aarvis/sim/scenario_writer.hpp"
+#include "alloc_guard.hpp"
+#include "aarvis/can_link/can_link.hpp"
+#include "board.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis;
+
+namespace {
+constexpr int kW = 640;
+constexpr int kH = 480;
+constexpr int kFrames = 90;
+
+void write_image(const std::string& path, const std::vector<std::uint8_t>& px, int w, int h) {
+  io::ErrorText err;
+  CHECK_TEXT(
+      io::write_pgm(path.c_str(), imaging::ConstImageU8(px.data(), w, h), err) == io::PgmStatus::Ok,
+      err.c_str());
+}
+
+// A simulator scenario (a straight move towards the drogue at 400 mm/s, 60 Hz,
+// kFrames frames) written as aarvis-sim writes it.
+std::string make_scenario() {
+  static bool done = false;
+  std::string dir = std::string(AARVIS_TEST_TMP) + "/e2e_scenario";
+  if (done) return dir;
+  done = true;
+  sim::Options opt;
+  opt.rate_hz = 60.0;
+  opt.duration_s = kFrames / 60.0;
+  auto scenario = sim::Scenario::make("x-400", opt);
+  const sim::WriteSummary w = sim::write_scenario(*scenario, dir);
+  LONGS_EQUAL(kFrames, w.frames);
+  return dir;
+}
+
+struct Recorder {
+  std::vector<executive::PositionReport> reports;
+};
+void record(const executive::CycleRecord& r, void* ctx) {
+  auto* rec = static_cast<Recorder*>(ctx);
+  if (rec->reports.size() < rec->reports.capacity()) rec->reports.push_back(r.report);
+}
+
+// The strings must outlive the options.
+app::Options options_for(const std::string& dir, const std::string& log) {
+  app::Options o;
+  o.scenario = dir.c_str();
+  o.can_log = log.c_str();
+  o.lockstep = true;
+  o.lockstep_counts_compute = false;  // pure virtual time: independent of the machine's speed
+  o.quiet = true;
+  return o;
+}
+}  // namespace
+
+TEST_GROUP(FirmwareE2e){};
+
+TEST(FirmwareE2e, LockStepRunAllocatesNothingAndTheCanLogDecodesToThePipelineOutput) {
+  const std::string dir = make_scenario();
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/e2e.candump.log";
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
+  io::ErrorText err;
+  CHECK_TEXT(fw->init(options_for(dir, log), err), err.c_str());
+  Recorder rec;
+  rec.reports.reserve(1000);
+  fw->set_observer(record, &rec);
+  {
+    aarvis::test::AllocGuard guard;
+    fw->run_loop();
+    LONGS_EQUAL(0, guard.allocations());
+  }
+  const app::Summary& s = fw->summary();
+  LONGS_EQUAL(kFrames, s.frames);
+  LONGS_EQUAL(kFrames, s.measurements);
+  LONGS_EQUAL(1, s.detections);
+  CHECK_TRUE(s.truth_samples > 0);
+  const executive::ExecutiveCounters& c = fw->executive().counters();
+  LONGS_EQUAL(0, c.stale_frames);
+  LONGS_EQUAL(0, c.cycle_overruns);
+  LONGS_EQUAL(c.cycles, rec.reports.size());
+
+  // Decode the log: every DROGUE_POS in order, E2E clean, equal to what the
+  // executive published, at the ICD's resolution.
+  std::ifstream in(log);
+  std::string line;
+  const icd::IdMap ids{0x300};
+  icd::E2eChecker pos_check(icd::data_id(icd::MessageType::DroguePos), 0, 0);
+  icd::E2eChecker raw_check(icd::data_id(icd::MessageType::DrogueRaw), 0, 0);
+  std::size_t n = 0;
+  std::size_t nraw = 0;
+  int status_frames = 0;
+  while (std::getline(in, line)) {
+    hal::CanFrame f;
+    CHECK_TEXT(sim::parse_candump_line(line.c_str(), f), line.c_str());
+    f.timestamp_ns = 0;
+    icd::MessageType type{};
+    CHECK_TRUE(ids.lookup(f.id, type));
+    if (type == icd::MessageType::DroguePos) {
+      CHECK_TRUE(pos_check.check(f).status == icd::E2eStatus::Ok);
+      icd::DroguePos p;
+      CHECK_TRUE(icd::decode(f, p) == icd::DecodeStatus::Ok);
+      CHECK_TRUE(n < rec.reports.size());
+      const executive::PositionReport& r = rec.reports[n];
+      CHECK_EQUAL(r.filtered_valid, p.valid);
+      CHECK_TRUE(app::to_icd(r.state) == p.state);
+      CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[0]), p.x_m);
+      CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[1]), p.y_m);
+      CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[2]), p.z_m);
+      ++n;
+    } else if (type == icd::MessageType::DrogueRaw) {
+      CHECK_TRUE(raw_check.check(f).status == icd::E2eStatus::Ok);
+      icd::DrogueRaw p;
+      CHECK_TRUE(icd::decode(f, p) == icd::DecodeStatus::Ok);
+      const executive::PositionReport& r = rec.reports[nraw];
+      CHECK_EQUAL(r.raw_valid, p.valid);
+      CHECK_EQUAL(icd::quantize_position_m(r.raw_m[2]), p.z_m);
+      ++nraw;
+    } else if (type == icd::MessageType::StatusA) {
+      ++status_frames;
+    }
+  }
+  LONGS_EQUAL(rec.reports.size(), n);
+  LONGS_EQUAL(rec.reports.size(), nraw);
+  LONGS_EQUAL(0, pos_check.counters().lost + pos_check.counters().repeated);
+  LONGS_EQUAL(static_cast<long>(c.cycles / 12), status_frames);
+}
+
+TEST(FirmwareE2e, BadConfigurationStopsBeforeTheLoop) {
+  const std::string dir = make_scenario();
+  const std::string bad = std::string(AARVIS_TEST_TMP) + "/bad.toml";
+  {
+    std::ifstream in(std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("thr_a = 50.0"), 12, "thr_a = -1.0");
+    std::ofstream(bad) << text;
+  }
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/bad.log";
+  app::Options o = options_for(dir, log);
+  o.config = bad.c_str();
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
+  io::ErrorText err;
+  CHECK_FALSE(fw->init(o, err));
+  STRCMP_CONTAINS("bad.toml", err.c_str());
+  STRCMP_CONTAINS("tracker.thr_a", err.c_str());
+}
+
+TEST(FirmwareE2e, MissingCalibrationAndBadMaskAreNamed) {
+  const std::string dir = std::string(AARVIS_TEST_TMP) + "/e2e_broken";
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/b.log";
+  CHECK_EQUAL(0, std::system(("rm -rf '" + dir + "'").c_str()));
+  ::mkdir(dir.c_str(), 0755);
+  ::mkdir((dir + "/frames").c_str(), 0755);
+  std::vector<std::uint8_t> px(kW * kH, 128);
+  write_image(dir + "/frames/000000.pgm", px, kW, kH);
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
+  io::ErrorText err;
+  CHECK_FALSE(fw->init(options_for(dir, log), err));
+  STRCMP_CONTAINS("calib.yaml", err.c_str());
+  STRCMP_CONTAINS("calibration", err.c_str());
+
+  pose::CameraIntrinsics k;
+  k.fx = k.fy = 1000.0;
+  k.cx = 320.0;
+  k.cy = 240.0;
+  k.width = kW;
+  k.height = kH;
+  CHECK_TEXT(calibration::write_opencv_calibration((dir + "/calib.yaml").c_str(), k, err) ==
+                 calibration::CalibrationStatus::Ok,
+             err.c_str());
+  std::vector<std::uint8_t> small(64 * 48, 0);
+  write_image(dir + "/probe_mask.pgm", small, 64, 48);
+  auto fw2_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw2 = &fw2_owner->firmware;
+  CHECK_FALSE(fw2->init(options_for(dir, log), err));
+  STRCMP_CONTAINS("probe_mask.pgm", err.c_str());
+  STRCMP_CONTAINS("64x48", err.c_str());
+
+  write_image(dir + "/probe_mask.pgm", px, kW, kH);
+  ::mkdir((dir + "/templates").c_str(), 0755);
+  auto fw3_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw3 = &fw3_owner->firmware;
+  CHECK_FALSE(fw3->init(options_for(dir, log), err));
+  STRCMP_CONTAINS("no .pgm template", err.c_str());
+}
+
+TEST(FirmwareE2e, OptionErrors) {
+  app::Options o;
+  io::ErrorText err;
+  char a0[] = "aarvis-fw";
+  char a1[] = "--bogus";
+  char* argv1[] = {a0, a1};
+  LONGS_EQUAL(1, app::parse_options(2, argv1, o, err));
+  STRCMP_CONTAINS("--bogus", err.c_str());
+  char d[] = "--duration";
+  char dv[] = "nan";
+  char s[] = "--scenario";
+  char sv[] = "x";
+  char* argv2[] = {a0, s, sv, d, dv};
+  app::Options o2;
+  LONGS_EQUAL(1, app::parse_options(5, argv2, o2, err));
+  STRCMP_CONTAINS("--duration", err.c_str());
+  // The host-sim board needs a scenario: a usage error, before any init.
+  char* argv3[] = {a0};
+  app::Options o3;
+  LONGS_EQUAL(0, app::parse_options(1, argv3, o3, err));
+  const bsp::HostSimBoard board;
+  LONGS_EQUAL(1, board.check_options(o3, err));
+  STRCMP_CONTAINS("--scenario", err.c_str());
+}
+
+TEST(FirmwareE2e, ABoardNamedThatIsNotThisExecutablesIsRefused) {
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/wrong-board.log";
+  const std::string dir = make_scenario();
+  app::Options o = options_for(dir, log);
+  o.board = "arm64-mc";
+  auto owner = std::make_unique<bsp::HostSimFirmware>();
+  io::ErrorText err;
+  CHECK_FALSE(owner->firmware.init(o, err));
+  STRCMP_CONTAINS("--board arm64-mc", err.c_str());
+  STRCMP_CONTAINS("host-sim", err.c_str());
+}
+
+TEST(FirmwareE2e, TwoFirmwareInstancesShareNoPipeline) {
+  // Each Firmware owns its topology: a second instance initialised on the
+  // same scenario leaves the first one's pipeline (templates) untouched.
+  const std::string dir = make_scenario();
+  const std::string log_a = std::string(AARVIS_TEST_TMP) + "/two-a.log";
+  const std::string log_b = std::string(AARVIS_TEST_TMP) + "/two-b.log";
+  auto a = std::make_unique<bsp::HostSimFirmware>();
+  auto b = std::make_unique<bsp::HostSimFirmware>();
+  io::ErrorText err;
+  CHECK_TEXT(a->firmware.init(options_for(dir, log_a), err), err.c_str());
+  const pipeline::PipelineReport* ra = &a->firmware.pipeline_report();
+  CHECK_TEXT(b->firmware.init(options_for(dir, log_b), err), err.c_str());
+  CHECK_TRUE(ra != &b->firmware.pipeline_report());
+  a->firmware.run_loop();
+  b->firmware.run_loop();
+  LONGS_EQUAL(a->firmware.summary().measurements, b->firmware.summary().measurements);
+  LONGS_EQUAL(kFrames, a->firmware.summary().frames);
+}

@@ -1,0 +1,157 @@
+#include "aarvis/can_link/can_link.hpp"
+
+#include <cmath>
+
+namespace aarvis::app {
+
+icd::TrackState to_icd(executive::OutputState s) noexcept {
+  switch (s) {
+    case executive::OutputState::Standby:
+      return icd::TrackState::Standby;
+    case executive::OutputState::Detecting:
+      return icd::TrackState::Detecting;
+    case executive::OutputState::Tracking:
+      return icd::TrackState::Tracking;
+    case executive::OutputState::Coasting:
+      return icd::TrackState::Coasting;
+    case executive::OutputState::Lost:
+      return icd::TrackState::Lost;
+  }
+  return icd::TrackState::Lost;
+}
+
+CanLink::CanLink(const CanLinkConfig& config, hal::CanBus& bus) noexcept
+    : config_(config), bus_(bus), ids_{config.base_id}, receiver_(icd::IdMap{config.base_id}) {}
+
+bool CanLink::send(hal::CanFrame& f, std::int64_t t_ns) noexcept {
+  f.timestamp_ns = t_ns;
+  if (bus_.send(f) == hal::CanTxResult::Sent) {
+    ++counters_.sent;
+    return true;
+  }
+  ++counters_.send_failures;
+  degraded_since_status_ = true;
+  return false;
+}
+
+void CanLink::publish_position(const executive::PositionReport& r) noexcept {
+  if (bus_.status().state != hal::CanControllerState::ErrorActive) degraded_since_status_ = true;
+  hal::CanFrame f;
+  icd::DroguePos pos;
+  pos.x_m = r.filtered_m[0];
+  pos.y_m = r.filtered_m[1];
+  pos.z_m = r.filtered_m[2];
+  pos.state = to_icd(r.state);
+  pos.valid = r.filtered_valid;
+  icd::encode(pos, alive_.next(icd::MessageType::DroguePos), ids_, f);
+  send(f, r.send_ns);
+
+  icd::DrogueQuality q;
+  q.sigma_x_m = r.filtered_sigma_m[0];
+  q.sigma_y_m = r.filtered_sigma_m[1];
+  q.sigma_z_m = r.filtered_sigma_m[2];
+  icd::encode(q, alive_.next(icd::MessageType::DrogueQuality), ids_, f);
+  send(f, r.send_ns);
+
+  icd::DrogueCriteria c;
+  c.mae_coarse = r.criteria.mae;
+  c.roi_jump_xy_px = r.criteria.jump_xy_px;
+  c.roi_jump_w_px = r.criteria.jump_width_px;
+  c.in_image_pct = r.criteria.inside_percent;
+  c.latency_ms = static_cast<double>(r.latency_ns) * 1e-6;
+  c.fired_mae = r.criteria.mae > config_.thr_a;
+  c.fired_jump = r.criteria.jump_xy_px > config_.thr_b_xy_px ||
+                 r.criteria.jump_width_px > config_.thr_b_width_px;
+  c.fired_in_image = r.raw_state == executive::VisionState::Tracking &&
+                     r.criteria.inside_percent < config_.thr_c_percent;
+  icd::encode(c, alive_.next(icd::MessageType::DrogueCriteria), ids_, f);
+  send(f, r.send_ns);
+
+  icd::DrogueRaw raw;
+  raw.valid = r.raw_valid;
+  if (r.raw_valid) {
+    raw.x_m = r.raw_m[0];
+    raw.y_m = r.raw_m[1];
+    raw.z_m = r.raw_m[2];
+    raw.source = r.raw_state == executive::VisionState::Tracking ? icd::RawSource::Tracker
+                                                                 : icd::RawSource::Detector;
+  }
+  icd::encode(raw, alive_.next(icd::MessageType::DrogueRaw), ids_, f);
+  send(f, r.send_ns);
+}
+
+void CanLink::publish_status(const executive::StatusReport& s) noexcept {
+  const std::int64_t t = s.uptime_ns;  // timestamp only; the bus stamps its own time
+  hal::CanFrame f;
+  icd::StatusA a;
+  a.tracking_enabled = (s.health & executive::kHealthStandby) == 0;
+  std::uint8_t h = 0;
+  if ((s.health & executive::kHealthCameraFault) != 0) h |= icd::health::kCameraFault;
+  if ((s.health & executive::kHealthStaleFrames) != 0) h |= icd::health::kFrameStale;
+  if ((s.health & executive::kHealthOverrun) != 0) h |= icd::health::kOverrun;
+  const hal::CanStatus bs = bus_.status();
+  if (degraded_since_status_ || bs.state != hal::CanControllerState::ErrorActive) {
+    h |= icd::health::kCanDegraded;
+  }
+  const std::uint32_t rejected = receiver_.counters().rejected();
+  if (rejected != rejected_at_last_status_) h |= icd::health::kCommandReject;
+  a.health = h;
+  a.overruns = s.late_wakeups + s.budget_overruns + s.skipped_periods;
+  a.dropped_frames = s.stale_frames + s.dropped_frames;
+  a.cycle_time_max_ms = static_cast<double>(s.max_cycle_ns) * 1e-6;
+  icd::encode(a, alive_.next(icd::MessageType::StatusA), ids_, f);
+  // The interval's latched bits are cleared only once a STATUS_A carrying
+  // them went out; a refused STATUS_A keeps them for the next one.
+  if (send(f, t)) {
+    degraded_since_status_ = false;
+    rejected_at_last_status_ = rejected;
+  }
+
+  icd::StatusB b;
+  b.can_errors = counters_.send_failures + bs.error_frames;
+  b.commands_accepted = receiver_.counters().accepted;
+  b.commands_rejected = rejected;
+  icd::encode(b, alive_.next(icd::MessageType::StatusB), ids_, f);
+  send(f, t);
+
+  icd::StatusC c;
+  c.version_major = config_.version[0];
+  c.version_minor = config_.version[1];
+  c.version_patch = config_.version[2];
+  c.uptime_s = static_cast<std::uint32_t>(s.uptime_ns / 1'000'000'000LL);
+  icd::encode(c, alive_.next(icd::MessageType::StatusC), ids_, f);
+  send(f, t);
+}
+
+bool CanLink::poll_command(executive::Command& out) noexcept {
+  constexpr int kMaxFramesPerPoll = 8;  // bounded per cycle; the rest wait
+  for (int i = 0; i < kMaxFramesPerPoll; ++i) {
+    hal::CanFrame f;
+    if (!bus_.receive(f)) return false;
+    if (f.extended || f.id != ids_.id(icd::MessageType::Command)) continue;  // not for us
+    icd::Command c{};
+    if (receiver_.receive(f, c) != icd::CommandStatus::Accepted) continue;  // counted there
+    switch (c) {
+      case icd::Command::Standby:
+        out = executive::Command::Standby;
+        break;
+      case icd::Command::Track:
+        out = executive::Command::Track;
+        break;
+      case icd::Command::Reset:
+        out = executive::Command::Reset;
+        break;
+    }
+    return true;
+  }
+  return false;
+}
+
+executive::LinkCounters CanLink::counters() const noexcept {
+  executive::LinkCounters c = counters_;
+  c.commands_accepted = receiver_.counters().accepted;
+  c.commands_rejected = receiver_.counters().rejected();
+  return c;
+}
+
+}  // namespace aarvis::app
