@@ -1,7 +1,8 @@
 # hal/linux: the Linux board drivers (flight path): V4L2 camera, SocketCAN
-# bus, POSIX clock, real-time set-up. Built for every preset: the host build
-# runs the unit tests that need no kernel support (this build machine has no
-# AF_CAN and no video devices); the aarch64 build also makes
+# bus, POSIX clock, real-time set-up, systemd watchdog (sd_notify). Built for
+# every preset (sources by glob): the host build runs the unit tests that
+# need no kernel support (this build machine has no AF_CAN and no video
+# devices); the aarch64 build also makes
 # hal_linux_vm_check, the program the emulated-ARM VM test runs against
 # Debian's real vcan and vivid drivers (tests/vm/).
 if(NOT CMAKE_SYSTEM_NAME STREQUAL "Linux")
