@@ -1,6 +1,7 @@
 # sim/board: the host-sim board's HAL parts (host-only code): the camera that
 # plays an aarvis-sim scenario directory, the candump-log CAN bus, the
-# real-time and lock-step clocks, and the scenario's ground truth reader.
+# real-time and lock-step clocks, the scenario's ground truth reader, and the
+# counting Health (header-only: counting_health.hpp).
 find_package(Threads REQUIRED)
 add_library(aarvis_sim_board STATIC
   src/clocks.cpp
@@ -17,7 +18,7 @@ aarvis_host_rules(aarvis_sim_board)
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(sim_board_tests
     SOURCES test/clocks_test.cpp test/scenario_camera_test.cpp test/candump_can_test.cpp
-            test/truth_test.cpp test/faults_test.cpp
+            test/truth_test.cpp test/faults_test.cpp test/counting_health_test.cpp
     LIBS aarvis::sim_board)
   target_compile_definitions(sim_board_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
