@@ -10,6 +10,7 @@
 using namespace aarvis::executive;
 using aarvis::executive::test::FakeCamera;
 using aarvis::executive::test::FakeClock;
+using aarvis::executive::test::RecordingHealth;
 using aarvis::executive::test::RecordingLink;
 using aarvis::executive::test::ScriptedWork;
 
@@ -22,9 +23,10 @@ struct Rig {
   ScriptedWork work{clock};
   RecordingLink link;
   ExecutiveConfig config;
+  aarvis::hal::Health* health = nullptr;
   std::optional<Executive> exec;
   Executive& make() {
-    exec.emplace(config, clock, camera, work, link, nullptr);
+    exec.emplace(config, clock, camera, work, link, health);
     exec->start();
     return *exec;
   }
@@ -250,4 +252,99 @@ TEST(Executive, CyclesAllocateNothing) {
   aarvis::test::AllocGuard g;
   for (int i = 0; i < 1000; ++i) (void)e.step();
   LONGS_EQUAL(0, g.allocations());
+}
+
+TEST_GROUP(ExecutiveWatchdog){};
+
+TEST(ExecutiveWatchdog, KickedOncePerCompletedCycleAtItsEndAfterThePublish) {
+  Rig rig;
+  RecordingHealth health(rig.clock, rig.link);
+  rig.health = &health;
+  Executive& e = rig.make();
+  LONGS_EQUAL(0, health.kicks_);  // start() does not kick
+  for (int i = 1; i <= 100; ++i) {
+    const CycleRecord& r = e.step();
+    LONGS_EQUAL(i, health.kicks_);
+    // At the end of the cycle: after its DROGUE_POS, at the cycle's end time.
+    LONGS_EQUAL(i, health.positions_at_kick_[i - 1]);
+    CHECK_EQUAL(r.end_ns, health.kick_ns_[i - 1]);
+    CHECK_TRUE(health.kick_ns_[i - 1] > r.deadline_ns);
+    if (i > 1) CHECK_EQUAL(kP, health.kick_ns_[i - 1] - health.kick_ns_[i - 2]);
+  }
+  LONGS_EQUAL(static_cast<long>(e.counters().cycles), health.kicks_);
+  LONGS_EQUAL(100, health.healthy_calls_);  // set_healthy once per cycle, after the kick
+  // Standby still runs cycles (no vision work): the loop is alive, it kicks.
+  e.set_mode(Mode::Standby);
+  for (int i = 0; i < 5; ++i) (void)e.step();
+  LONGS_EQUAL(105, health.kicks_);
+  LONGS_EQUAL(kP, health.max_gap_ns());
+}
+
+TEST(ExecutiveWatchdog, AStalledCycleStopsTheKicksLongerThanAThreePeriodWatchdog) {
+  constexpr std::int64_t kWatchdogNs = 3 * kP;
+  Rig rig;
+  RecordingHealth health(rig.clock, rig.link);
+  rig.health = &health;
+  rig.work.slow_cycle_ = 50;  // detect_or_track of cycle 50 hangs for 5 periods
+  rig.work.slow_ns_ = 5 * kP;
+  Executive& e = rig.make();
+  std::int64_t stall_end_ns = 0;
+  for (int i = 1; i <= 100; ++i) {
+    const CycleRecord& r = e.step();
+    if (i == 50) {
+      CHECK_TRUE(r.overran);
+      LONGS_EQUAL(5, r.skipped);
+      stall_end_ns = r.end_ns;
+    }
+    LONGS_EQUAL(i, health.kicks_);  // one kick per completed cycle, none per skipped period
+  }
+  // Kick 49 ends cycle 49; kick 50 comes only when the stalled cycle 50 ends.
+  const std::int64_t before = health.kick_ns_[48];
+  const std::int64_t after = health.kick_ns_[49];
+  CHECK_EQUAL(stall_end_ns, after);
+  CHECK_EQUAL(6 * kP, after - before);  // the normal period plus the 5-period stall
+  CHECK_TRUE(after - before > kWatchdogNs);
+  // Nothing kicked in between, and the watchdog would fire exactly once.
+  LONGS_EQUAL(1, health.gaps_over(kWatchdogNs));
+  CHECK_EQUAL(6 * kP, health.max_gap_ns());
+  // Kicks resume at the period after the stall.
+  for (int i = 50; i < 100; ++i) CHECK_EQUAL(kP, health.kick_ns_[i] - health.kick_ns_[i - 1]);
+  LONGS_EQUAL(5, e.counters().skipped_periods);
+}
+
+TEST(ExecutiveWatchdog, AOnePeriodOverrunStaysInsideAThreePeriodWatchdog) {
+  Rig rig;
+  RecordingHealth health(rig.clock, rig.link);
+  rig.health = &health;
+  rig.work.slow_cycle_ = 20;
+  rig.work.slow_ns_ = kP;  // overruns by one period: one skipped boundary
+  Executive& e = rig.make();
+  for (int i = 0; i < 40; ++i) (void)e.step();
+  LONGS_EQUAL(1, e.counters().cycle_overruns);
+  LONGS_EQUAL(40, health.kicks_);
+  CHECK_EQUAL(2 * kP, health.max_gap_ns());
+  LONGS_EQUAL(0, health.gaps_over(3 * kP));
+}
+
+TEST(ExecutiveWatchdog, HealthyFollowsTheCameraStatusAndFaultCyclesStillKick) {
+  Rig rig;
+  rig.config.frame_width = 8;
+  rig.config.frame_height = 8;
+  RecordingHealth health(rig.clock, rig.link);
+  rig.health = &health;
+  Executive& e = rig.make();
+  for (int i = 0; i < 3; ++i) (void)e.step();  // kicks 1-3: camera Ok
+  rig.camera.fail_next_ = 2;                   // kicks 4-5: Timeout
+  (void)e.step();
+  (void)e.step();
+  rig.camera.width_next_ = 4;  // kick 6: the executive refuses it as WrongFormat
+  CHECK_TRUE(e.step().camera == aarvis::hal::CameraStatus::WrongFormat);
+  for (auto& p : rig.camera.pixels_) p = 0;  // kick 7: black, Unusable, camera Ok
+  CHECK_TRUE(e.step().frame == FrameCondition::Unusable);
+  for (auto& p : rig.camera.pixels_) p = 100;
+  (void)e.step();  // kick 8: Ok again
+  LONGS_EQUAL(8, health.kicks_);
+  LONGS_EQUAL(8, health.healthy_calls_);
+  const bool expected[8] = {true, true, true, false, false, false, true, true};
+  for (int i = 0; i < 8; ++i) CHECK_EQUAL(expected[i], health.healthy_after_kick_[i]);
 }

@@ -1,13 +1,15 @@
 #pragma once
 // Test doubles for the executive: a virtual clock, a camera that makes a
-// frame on every acquire, a recording link and a work whose stages can be
-// made slow on purpose (they advance the virtual clock).
+// frame on every acquire, a recording link, a work whose stages can be made
+// slow on purpose (they advance the virtual clock) and a health output that
+// records when it was kicked.
 #include <cstdint>
 
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/executive/link.hpp"
 #include "aarvis/hal/camera.hpp"
 #include "aarvis/hal/clock.hpp"
+#include "aarvis/hal/health.hpp"
 
 namespace aarvis::executive::test {
 
@@ -128,6 +130,50 @@ class ScriptedWork final : public CycleWork {
   int slow_cycle_ = -1;
   int slow_cycle2_ = -1;
   std::int64_t slow_ns_ = 0;
+};
+
+// Records each kick's virtual time, how many DROGUE_POS the link had sent
+// by then, and the healthy value set after it (the first kMaxKicks kicks).
+class RecordingHealth final : public hal::Health {
+ public:
+  static constexpr int kMaxKicks = 512;
+  RecordingHealth(const FakeClock& clock, const RecordingLink& link) noexcept
+      : clock_(clock), link_(link) {}
+  void kick_watchdog() noexcept override {
+    if (kicks_ < kMaxKicks) {
+      kick_ns_[kicks_] = clock_.now_ns();
+      positions_at_kick_[kicks_] = link_.positions_;
+    }
+    ++kicks_;
+  }
+  void set_healthy(bool healthy) noexcept override {
+    if (kicks_ >= 1 && kicks_ <= kMaxKicks) healthy_after_kick_[kicks_ - 1] = healthy;
+    ++healthy_calls_;
+  }
+  // Longest time between two consecutive recorded kicks, and how many such
+  // gaps exceed `timeout_ns` (how often a watchdog of that timeout fires).
+  std::int64_t max_gap_ns() const noexcept {
+    std::int64_t m = 0;
+    for (int i = 1; i < kicks_ && i < kMaxKicks; ++i) {
+      if (kick_ns_[i] - kick_ns_[i - 1] > m) m = kick_ns_[i] - kick_ns_[i - 1];
+    }
+    return m;
+  }
+  int gaps_over(std::int64_t timeout_ns) const noexcept {
+    int n = 0;
+    for (int i = 1; i < kicks_ && i < kMaxKicks; ++i) {
+      if (kick_ns_[i] - kick_ns_[i - 1] > timeout_ns) ++n;
+    }
+    return n;
+  }
+
+  const FakeClock& clock_;
+  const RecordingLink& link_;
+  int kicks_ = 0;
+  int healthy_calls_ = 0;
+  std::int64_t kick_ns_[kMaxKicks] = {};
+  int positions_at_kick_[kMaxKicks] = {};
+  bool healthy_after_kick_[kMaxKicks] = {};
 };
 
 }  // namespace aarvis::executive::test
