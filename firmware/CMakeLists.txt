@@ -1,20 +1,20 @@
 # firmware: the flight application (60 Hz executive, detect/track pipeline,
 # CAN ICD) and the ground-support programs (gse/).
-foreach(part io icd calibration config executive pipeline gse)
+foreach(part io icd calibration config executive can_link pipeline gse)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()
 endforeach()
 
 # aarvis-fw: the application (firmware/app): options, init, the 60 Hz loop of
-# the executive, the CAN link (ICD), the summary. The app library is what the
-# end-to-end tests drive; the host-sim board is linked where it is built.
-add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/can_link.cpp
-                               app/src/board_arm64_mc.cpp)
+# the executive, the CAN link (firmware/can_link), the summary. The app library is
+# what the end-to-end tests drive; the host-sim board is linked where it is built.
+add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/board_arm64_mc.cpp)
 target_include_directories(aarvis_fw_app PUBLIC app/src)
-target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::icd aarvis::io
-                                            aarvis::calibration aarvis::pipeline aarvis::algo
-                                            aarvis::hal aarvis::hal_linux)
+target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::can_link aarvis::config
+                                            aarvis::icd aarvis::io aarvis::calibration
+                                            aarvis::pipeline aarvis::algo aarvis::hal
+                                            aarvis::hal_linux)
 target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"
                                                  AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET aarvis::sim_board)

@@ -17,12 +17,12 @@
 #include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
+#include "aarvis/can_link/can_link.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "board_arm64_mc.hpp"
-#include "can_link.hpp"
 
 #ifdef AARVIS_HAVE_SIM_BOARD
 #include "aarvis/sim/board/candump_can.hpp"

@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "aarvis/calibration/calibration.hpp"
+#include "aarvis/can_link/can_link.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/board/candump_can.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "alloc_guard.hpp"
-#include "can_link.hpp"
 #include "firmware.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.

@@ -1,4 +1,4 @@
-#include "can_link.hpp"
+#include "aarvis/can_link/can_link.hpp"
 
 #include <cmath>
 
