@@ -1,0 +1,623 @@
+// CanLink on a fake hal::CanBus: what goes on the bus is decoded with
+// firmware/icd and compared with what the executive reported; COMMAND frames
+// are injected and checked against the ICD's acceptance rules (docs/icd.md).
+// Requirement ids (CANLINK-nnn) are those of README.md.
+#include <cstdint>
+
+#include "aarvis/can_link/can_link.hpp"
+#include "aarvis/icd/e2e.hpp"
+#include "aarvis/icd/messages.hpp"
+#include "alloc_guard.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis;
+using app::CanLink;
+using app::CanLinkConfig;
+
+namespace {
+
+// Captures every frame sent (up to kCapacity; sends beyond are still counted),
+// refuses the next `refuse_next` sends with `refuse_result`, and hands out
+// the injected frames in order.
+class FakeCanBus final : public hal::CanBus {
+ public:
+  static constexpr int kCapacity = 256;
+
+  hal::CanTxResult send(const hal::CanFrame& frame) noexcept override {
+    ++send_calls;
+    if (refuse_next > 0) {
+      --refuse_next;
+      return refuse_result;
+    }
+    if (sent_count < kCapacity) sent[sent_count] = frame;
+    ++sent_count;
+    return hal::CanTxResult::Sent;
+  }
+  bool receive(hal::CanFrame& out) noexcept override {
+    if (rx_head >= rx_count) return false;
+    out = rx[rx_head++];
+    return true;
+  }
+  hal::CanStatus status() const noexcept override { return bus_status; }
+
+  void inject(const hal::CanFrame& f) noexcept {
+    if (rx_count < kCapacity) rx[rx_count++] = f;
+  }
+  // The last frame sent with this CAN ID (fails the test if there is none).
+  const hal::CanFrame& last(std::uint32_t id) const {
+    for (int i = (sent_count < kCapacity ? sent_count : kCapacity) - 1; i >= 0; --i) {
+      if (sent[i].id == id) return sent[i];
+    }
+    FAIL("no frame with that ID was sent");
+    return sent[0];
+  }
+
+  hal::CanFrame sent[kCapacity];
+  int sent_count = 0;
+  int send_calls = 0;
+  int refuse_next = 0;
+  hal::CanTxResult refuse_result = hal::CanTxResult::QueueFull;
+  hal::CanFrame rx[kCapacity];
+  int rx_count = 0;
+  int rx_head = 0;
+  hal::CanStatus bus_status;
+};
+
+const icd::IdMap kIds{icd::kDefaultBaseId};
+
+std::uint32_t id_of(icd::MessageType t) { return kIds.id(t); }
+
+executive::PositionReport tracking_report() {
+  executive::PositionReport r;
+  r.state = executive::OutputState::Tracking;
+  r.send_ns = 5'000'000'000LL;
+  r.latency_ns = 12'340'000;  // 12.34 ms
+  r.raw_valid = true;
+  r.raw_state = executive::VisionState::Tracking;
+  r.raw_m << 0.5, -0.25, 4.0;
+  r.filtered_valid = true;
+  r.filtered_m << 1.234, -0.5, 3.75;
+  r.filtered_sigma_m << 0.01, 0.02, 0.125;
+  r.criteria.mae = 20.5;
+  r.criteria.jump_xy_px = 1.5;
+  r.criteria.jump_width_px = 0.5;
+  r.criteria.inside_percent = 87.5;
+  return r;
+}
+
+hal::CanFrame command(icd::Command c, std::uint8_t counter, const icd::IdMap& ids = kIds) {
+  hal::CanFrame f;
+  icd::encode(c, counter, ids, f);
+  return f;
+}
+
+icd::DrogueCriteria criteria_sent(const FakeCanBus& bus) {
+  icd::DrogueCriteria c;
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::DrogueCriteria)), c) == icd::DecodeStatus::Ok);
+  return c;
+}
+
+icd::StatusA status_a_sent(const FakeCanBus& bus) {
+  icd::StatusA a;
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::StatusA)), a) == icd::DecodeStatus::Ok);
+  return a;
+}
+
+icd::StatusB status_b_sent(const FakeCanBus& bus) {
+  icd::StatusB b;
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::StatusB)), b) == icd::DecodeStatus::Ok);
+  return b;
+}
+
+}  // namespace
+
+// ---- CANLINK-001: the four DROGUE frames of a cycle ---------------------------
+
+TEST_GROUP(CanLinkPosition) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-001: DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW, in this
+// order at base + 0..3, stamped with the report's send time, decode to the
+// reported values (quantised as the ICD says).
+TEST(CanLinkPosition, FourFramesDecodeToTheReport_CANLINK_001) {
+  CanLink link(config, bus);
+  const executive::PositionReport r = tracking_report();
+  link.publish_position(r);
+
+  LONGS_EQUAL(4, bus.sent_count);
+  for (int i = 0; i < 4; ++i) {
+    LONGS_EQUAL(icd::kDefaultBaseId + static_cast<std::uint32_t>(i), bus.sent[i].id);
+    CHECK_FALSE(bus.sent[i].extended);
+    LONGS_EQUAL(8, bus.sent[i].dlc);
+    CHECK_EQUAL(r.send_ns, bus.sent[i].timestamp_ns);
+  }
+
+  icd::DroguePos pos;
+  CHECK(icd::decode(bus.sent[0], pos) == icd::DecodeStatus::Ok);
+  DOUBLES_EQUAL(icd::quantize_position_m(1.234), pos.x_m, 0.0);
+  DOUBLES_EQUAL(icd::quantize_position_m(-0.5), pos.y_m, 0.0);
+  DOUBLES_EQUAL(icd::quantize_position_m(3.75), pos.z_m, 0.0);
+  CHECK(pos.state == icd::TrackState::Tracking);
+  CHECK_TRUE(pos.valid);
+
+  icd::DrogueQuality q;
+  CHECK(icd::decode(bus.sent[1], q) == icd::DecodeStatus::Ok);
+  DOUBLES_EQUAL(0.010, q.sigma_x_m, 1e-12);
+  DOUBLES_EQUAL(0.020, q.sigma_y_m, 1e-12);
+  DOUBLES_EQUAL(0.125, q.sigma_z_m, 1e-12);
+
+  icd::DrogueCriteria c;
+  CHECK(icd::decode(bus.sent[2], c) == icd::DecodeStatus::Ok);
+  DOUBLES_EQUAL(20.5, c.mae_coarse, 1e-12);
+  DOUBLES_EQUAL(1.5, c.roi_jump_xy_px, 1e-12);
+  DOUBLES_EQUAL(0.5, c.roi_jump_w_px, 1e-12);
+  DOUBLES_EQUAL(87.5, c.in_image_pct, 1e-12);
+  DOUBLES_EQUAL(12.34, c.latency_ms, 1e-9);
+  CHECK_FALSE(c.fired_mae);
+  CHECK_FALSE(c.fired_jump);
+  CHECK_FALSE(c.fired_in_image);
+
+  icd::DrogueRaw raw;
+  CHECK(icd::decode(bus.sent[3], raw) == icd::DecodeStatus::Ok);
+  CHECK_TRUE(raw.valid);
+  CHECK(raw.source == icd::RawSource::Tracker);
+  DOUBLES_EQUAL(0.5, raw.x_m, 1e-12);
+  DOUBLES_EQUAL(-0.25, raw.y_m, 1e-12);
+  DOUBLES_EQUAL(4.0, raw.z_m, 1e-12);
+
+  const executive::LinkCounters lc = link.counters();
+  LONGS_EQUAL(4, lc.sent);
+  LONGS_EQUAL(0, lc.send_failures);
+}
+
+// CANLINK-001: every output state maps to the ICD's state; an invalid raw
+// measurement goes out as invalid, source none, position zero; a detector
+// measurement is marked as such.
+TEST(CanLinkPosition, StatesAndRawSource_CANLINK_001) {
+  CanLink link(config, bus);
+  const executive::OutputState states[] = {
+      executive::OutputState::Standby, executive::OutputState::Detecting,
+      executive::OutputState::Tracking, executive::OutputState::Coasting,
+      executive::OutputState::Lost};
+  const icd::TrackState expected[] = {icd::TrackState::Standby, icd::TrackState::Detecting,
+                                      icd::TrackState::Tracking, icd::TrackState::Coasting,
+                                      icd::TrackState::Lost};
+  for (int i = 0; i < 5; ++i) {
+    CHECK(app::to_icd(states[i]) == expected[i]);
+    executive::PositionReport r = tracking_report();
+    r.state = states[i];
+    r.filtered_valid = i == 2 || i == 3;
+    link.publish_position(r);
+    icd::DroguePos pos;
+    CHECK(icd::decode(bus.last(id_of(icd::MessageType::DroguePos)), pos) == icd::DecodeStatus::Ok);
+    CHECK(pos.state == expected[i]);
+    CHECK_EQUAL(i == 2 || i == 3, pos.valid);
+  }
+
+  executive::PositionReport r = tracking_report();
+  r.raw_valid = false;  // raw_m still holds numbers: they must not go out
+  link.publish_position(r);
+  icd::DrogueRaw raw;
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::DrogueRaw)), raw) == icd::DecodeStatus::Ok);
+  CHECK_FALSE(raw.valid);
+  CHECK(raw.source == icd::RawSource::None);
+  DOUBLES_EQUAL(0.0, raw.x_m, 0.0);
+  DOUBLES_EQUAL(0.0, raw.z_m, 0.0);
+
+  r.raw_valid = true;
+  r.raw_state = executive::VisionState::Detecting;
+  link.publish_position(r);
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::DrogueRaw)), raw) == icd::DecodeStatus::Ok);
+  CHECK_TRUE(raw.valid);
+  CHECK(raw.source == icd::RawSource::Detector);
+}
+
+// ---- CANLINK-002: the criteria's fired bits -----------------------------------
+
+TEST_GROUP(CanLinkFired) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+  void setup() override {
+    // Not the defaults: the bits must follow the configured thresholds.
+    config.thr_a = 40.0;
+    config.thr_b_xy_px = 6.0;
+    config.thr_b_width_px = 4.0;
+    config.thr_c_percent = 20.0;
+  }
+};
+
+// CANLINK-002: fired_mae = MAE > thrA (strictly).
+TEST(CanLinkFired, MaeAboveThrA_CANLINK_002) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.criteria.mae = 40.0;
+  link.publish_position(r);
+  CHECK_FALSE(criteria_sent(bus).fired_mae);
+  r.criteria.mae = 40.5;
+  link.publish_position(r);
+  const icd::DrogueCriteria c = criteria_sent(bus);
+  CHECK_TRUE(c.fired_mae);
+  CHECK_FALSE(c.fired_jump);
+  CHECK_FALSE(c.fired_in_image);
+}
+
+// CANLINK-002: fired_jump = x/y jump > thrB x/y, or width jump > thrB width.
+TEST(CanLinkFired, JumpAboveThrB_CANLINK_002) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.criteria.jump_xy_px = 6.0;
+  r.criteria.jump_width_px = 4.0;
+  link.publish_position(r);
+  CHECK_FALSE(criteria_sent(bus).fired_jump);
+  r.criteria.jump_xy_px = 6.5;
+  link.publish_position(r);
+  CHECK_TRUE(criteria_sent(bus).fired_jump);
+  r.criteria.jump_xy_px = 1.0;
+  r.criteria.jump_width_px = 4.5;
+  link.publish_position(r);
+  const icd::DrogueCriteria c = criteria_sent(bus);
+  CHECK_TRUE(c.fired_jump);
+  CHECK_FALSE(c.fired_mae);
+}
+
+// CANLINK-002: fired_in_image = vision state tracking and in-image share <
+// thrC; while detecting it never fires.
+TEST(CanLinkFired, InImageBelowThrCWhileTracking_CANLINK_002) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.criteria.inside_percent = 20.0;
+  link.publish_position(r);
+  CHECK_FALSE(criteria_sent(bus).fired_in_image);
+  r.criteria.inside_percent = 19.5;
+  link.publish_position(r);
+  CHECK_TRUE(criteria_sent(bus).fired_in_image);
+  r.raw_state = executive::VisionState::Detecting;
+  link.publish_position(r);
+  CHECK_FALSE(criteria_sent(bus).fired_in_image);
+}
+
+// CANLINK-002 (README, "fired bits"): on the cycle a detection hands over to
+// the tracker the pipeline reports state tracking with criteria all zero, so
+// the in-image bit is set (0 % < thrC) although no tracker step ran; the
+// tracker's TrackResult::fired says nothing about that frame. Kept as it
+// is (issue 16 changes no behaviour); this test pins it.
+TEST(CanLinkFired, DetectionHandOverSetsInImageBit_CANLINK_002) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.raw_state = executive::VisionState::Tracking;
+  r.criteria = executive::TrackCriteria{};
+  link.publish_position(r);
+  const icd::DrogueCriteria c = criteria_sent(bus);
+  CHECK_TRUE(c.fired_in_image);
+  CHECK_FALSE(c.fired_mae);
+  CHECK_FALSE(c.fired_jump);
+}
+
+// ---- CANLINK-003: STATUS_A/B/C --------------------------------------------------
+
+TEST_GROUP(CanLinkStatus) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-003: STATUS_A, STATUS_B, STATUS_C in this order at base + 4..6 carry
+// the executive's status and the link's own counters.
+TEST(CanLinkStatus, ThreeFramesDecodeToTheStatus_CANLINK_003) {
+  config.version[0] = 1;
+  config.version[1] = 2;
+  config.version[2] = 3;
+  CanLink link(config, bus);
+  executive::StatusReport s;
+  s.health = executive::kHealthCameraFault | executive::kHealthStaleFrames |
+             executive::kHealthOverrun | executive::kHealthCoasting;
+  s.late_wakeups = 2;
+  s.budget_overruns = 3;
+  s.skipped_periods = 4;
+  s.stale_frames = 5;
+  s.dropped_frames = 6;
+  s.max_cycle_ns = 12'300'000;
+  s.uptime_ns = 3'700'000'000LL;
+  link.publish_status(s);
+
+  LONGS_EQUAL(3, bus.sent_count);
+  for (int i = 0; i < 3; ++i) {
+    LONGS_EQUAL(icd::kDefaultBaseId + 4U + static_cast<std::uint32_t>(i), bus.sent[i].id);
+  }
+  icd::StatusA a;
+  CHECK(icd::decode(bus.sent[0], a) == icd::DecodeStatus::Ok);
+  CHECK_TRUE(a.tracking_enabled);
+  LONGS_EQUAL(icd::health::kCameraFault | icd::health::kFrameStale | icd::health::kOverrun,
+              a.health);
+  LONGS_EQUAL(2 + 3 + 4, a.overruns);
+  LONGS_EQUAL(5 + 6, a.dropped_frames);
+  DOUBLES_EQUAL(12.3, a.cycle_time_max_ms, 1e-9);
+
+  icd::StatusB b;
+  CHECK(icd::decode(bus.sent[1], b) == icd::DecodeStatus::Ok);
+  LONGS_EQUAL(0, b.can_errors);
+  LONGS_EQUAL(0, b.commands_accepted);
+  LONGS_EQUAL(0, b.commands_rejected);
+
+  icd::StatusC c;
+  CHECK(icd::decode(bus.sent[2], c) == icd::DecodeStatus::Ok);
+  LONGS_EQUAL(1, c.version_major);
+  LONGS_EQUAL(2, c.version_minor);
+  LONGS_EQUAL(3, c.version_patch);
+  LONGS_EQUAL(3, c.uptime_s);
+}
+
+// CANLINK-003: standby (executive health bit) is TrackingEnabled = 0.
+TEST(CanLinkStatus, StandbyClearsTrackingEnabled_CANLINK_003) {
+  CanLink link(config, bus);
+  executive::StatusReport s;
+  s.health = executive::kHealthStandby;
+  link.publish_status(s);
+  const icd::StatusA a = status_a_sent(bus);
+  CHECK_FALSE(a.tracking_enabled);
+  LONGS_EQUAL(0, a.health);
+}
+
+// ---- CANLINK-004: E2E protection and alive counters -------------------------------
+
+TEST_GROUP(CanLinkE2e) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-004: every frame passes the receiver's E2E check of its own message
+// (CRC with its data ID, counter +1 per transmission of that message, mod 16),
+// over more than one counter wrap, positions and status interleaved.
+TEST(CanLinkE2e, EveryFramePassesTheReceiverCheck_CANLINK_004) {
+  CanLink link(config, bus);
+  icd::E2eChecker checkers[icd::kMessageCount];
+  for (std::uint8_t m = 0; m < icd::kMessageCount; ++m) {
+    checkers[m] = icd::E2eChecker(icd::kDataIds[m], 0, 0);
+  }
+  constexpr int kCycles = 40;
+  int next = 0;
+  for (int cycle = 0; cycle < kCycles; ++cycle) {
+    link.publish_position(tracking_report());
+    if (cycle % 3 == 0) link.publish_status(executive::StatusReport{});
+    for (; next < bus.sent_count; ++next) {
+      icd::MessageType type{};
+      CHECK_TRUE(kIds.lookup(bus.sent[next].id, type));
+      const icd::E2eResult res = checkers[static_cast<int>(type)].check(bus.sent[next]);
+      CHECK_TEXT(res.status == icd::E2eStatus::Ok, icd::to_string(res.status));
+    }
+  }
+  LONGS_EQUAL(kCycles, checkers[0].counters().accepted);
+  LONGS_EQUAL(14, checkers[static_cast<int>(icd::MessageType::StatusC)].counters().accepted);
+  // The counter of the last DROGUE_POS: 40 transmissions from 0 -> 39 mod 16.
+  LONGS_EQUAL(39 % 16, icd::e2e_counter(bus.last(id_of(icd::MessageType::DroguePos))));
+  LONGS_EQUAL(13 % 16, icd::e2e_counter(bus.last(id_of(icd::MessageType::StatusB))));
+}
+
+// ---- CANLINK-005 / 006: COMMAND frames ------------------------------------------
+
+TEST_GROUP(CanLinkCommand) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-005: valid COMMAND frames are handed to the executive, one per poll,
+// and counted as accepted (LinkCounters and STATUS_B).
+TEST(CanLinkCommand, ValidCommandsAreAccepted_CANLINK_005) {
+  CanLink link(config, bus);
+  executive::Command out = executive::Command::Reset;
+  CHECK_FALSE(link.poll_command(out));  // nothing waiting
+  bus.inject(command(icd::Command::Standby, 1));
+  bus.inject(command(icd::Command::Track, 2));
+  bus.inject(command(icd::Command::Reset, 3));
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Standby);
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Track);
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Reset);
+  CHECK_FALSE(link.poll_command(out));
+
+  LONGS_EQUAL(3, link.counters().commands_accepted);
+  LONGS_EQUAL(0, link.counters().commands_rejected);
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(3, status_b_sent(bus).commands_accepted);
+  LONGS_EQUAL(0, status_a_sent(bus).health & icd::health::kCommandReject);
+}
+
+// CANLINK-006: a COMMAND with a bad CRC, a repeated or old counter, another
+// message's data ID, an unknown code or the wrong length is never acted on
+// and is counted; a later valid command is still accepted.
+TEST(CanLinkCommand, InvalidCommandsAreRejectedAndCounted_CANLINK_006) {
+  CanLink link(config, bus);
+  executive::Command out = executive::Command::Reset;
+  bus.inject(command(icd::Command::Standby, 1));  // accepted: the counter reference
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Standby);
+
+  hal::CanFrame bad_crc = command(icd::Command::Track, 2);
+  bad_crc.data[0] ^= 0x01U;
+  bus.inject(bad_crc);
+  bus.inject(command(icd::Command::Track, 1));   // repeated counter
+  bus.inject(command(icd::Command::Track, 12));  // 11 ahead: an old frame
+  hal::CanFrame other_id = command(icd::Command::Track, 2);
+  icd::e2e_protect(other_id, icd::data_id(icd::MessageType::StatusA), 2);
+  bus.inject(other_id);
+  hal::CanFrame bad_value = command(icd::Command::Track, 2);
+  bad_value.data[2] = 9;
+  icd::e2e_protect(bad_value, icd::data_id(icd::MessageType::Command), 2);
+  bus.inject(bad_value);
+  hal::CanFrame short_frame = command(icd::Command::Track, 2);
+  short_frame.dlc = 7;
+  bus.inject(short_frame);
+  out = executive::Command::Standby;
+  CHECK_FALSE(link.poll_command(out));  // six frames, none valid
+  CHECK(out == executive::Command::Standby);
+
+  const icd::CommandCounters& cc = link.command_counters();
+  LONGS_EQUAL(1, cc.bad_crc);
+  LONGS_EQUAL(2, cc.bad_counter);
+  LONGS_EQUAL(1, cc.wrong_data_id);
+  LONGS_EQUAL(1, cc.bad_value);
+  LONGS_EQUAL(1, cc.wrong_length);
+  LONGS_EQUAL(6, link.counters().commands_rejected);
+  LONGS_EQUAL(1, link.counters().commands_accepted);
+
+  // STATUS: the rejections are in STATUS_B and flagged once in STATUS_A.
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCommandReject);
+  LONGS_EQUAL(6, status_b_sent(bus).commands_rejected);
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(0, status_a_sent(bus).health & icd::health::kCommandReject);
+
+  bus.inject(command(icd::Command::Track, 2));  // the reference did not move
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Track);
+}
+
+// CANLINK-005: frames on other IDs (another node's traffic, our own
+// messages, an extended frame with the COMMAND ID) are not commands: not
+// acted on and not counted as rejected.
+TEST(CanLinkCommand, OtherIdsAreIgnored_CANLINK_005) {
+  CanLink link(config, bus);
+  executive::Command out = executive::Command::Reset;
+  hal::CanFrame f = command(icd::Command::Standby, 1);
+  f.id = id_of(icd::MessageType::StatusC);
+  bus.inject(f);
+  f = command(icd::Command::Standby, 1);
+  f.extended = true;
+  bus.inject(f);
+  f = command(icd::Command::Standby, 1);
+  f.id = 0x123;
+  bus.inject(f);
+  CHECK_FALSE(link.poll_command(out));
+  CHECK(out == executive::Command::Reset);
+  LONGS_EQUAL(0, link.counters().commands_rejected);
+  LONGS_EQUAL(0, link.counters().commands_accepted);
+}
+
+// CANLINK-008: one poll reads at most 8 frames; the rest wait for the next.
+TEST(CanLinkCommand, PollReadsAtMostEightFrames_CANLINK_008) {
+  CanLink link(config, bus);
+  hal::CanFrame foreign;
+  foreign.id = 0x123;
+  foreign.dlc = 8;
+  for (int i = 0; i < 8; ++i) bus.inject(foreign);
+  bus.inject(command(icd::Command::Standby, 1));
+  executive::Command out = executive::Command::Reset;
+  CHECK_FALSE(link.poll_command(out));
+  LONGS_EQUAL(8, bus.rx_head);
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Standby);
+}
+
+// ---- CANLINK-007: send failures and the controller state ---------------------------
+
+TEST_GROUP(CanLinkFaults) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-007: a frame the bus refuses is counted (LinkCounters, STATUS_B
+// CanErrors with the controller's error frames) and STATUS_A reports
+// CanDegraded for the interval; the next interval without a fault clears it.
+TEST(CanLinkFaults, RefusedSendIsCounted_CANLINK_007) {
+  CanLink link(config, bus);
+  bus.bus_status.error_frames = 2;
+  bus.refuse_next = 1;
+  link.publish_position(tracking_report());
+  LONGS_EQUAL(4, bus.send_calls);
+  LONGS_EQUAL(3, bus.sent_count);
+  LONGS_EQUAL(3, link.counters().sent);
+  LONGS_EQUAL(1, link.counters().send_failures);
+
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCanDegraded);
+  LONGS_EQUAL(1 + 2, status_b_sent(bus).can_errors);
+
+  link.publish_position(tracking_report());
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(0, status_a_sent(bus).health & icd::health::kCanDegraded);
+  LONGS_EQUAL(1 + 2, status_b_sent(bus).can_errors);
+}
+
+// CANLINK-007: if the STATUS_A carrying CanDegraded is itself refused, the
+// bit stays for the next STATUS_A (the fault is not lost).
+TEST(CanLinkFaults, RefusedStatusKeepsTheBit_CANLINK_007) {
+  CanLink link(config, bus);
+  bus.refuse_next = 1;
+  bus.refuse_result = hal::CanTxResult::BusOff;
+  link.publish_position(tracking_report());
+  bus.refuse_next = 1;  // the STATUS_A of this interval
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(2, link.counters().send_failures);
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCanDegraded);
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(0, status_a_sent(bus).health & icd::health::kCanDegraded);
+}
+
+// CANLINK-007: the controller seen error-passive during a cycle sets
+// CanDegraded for that interval even if it is error-active again at the
+// STATUS; bus-off at the STATUS sets it too.
+TEST(CanLinkFaults, ControllerStateSetsDegraded_CANLINK_007) {
+  CanLink link(config, bus);
+  bus.bus_status.state = hal::CanControllerState::ErrorPassive;
+  link.publish_position(tracking_report());
+  bus.bus_status.state = hal::CanControllerState::ErrorActive;
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCanDegraded);
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(0, status_a_sent(bus).health & icd::health::kCanDegraded);
+  bus.bus_status.state = hal::CanControllerState::BusOff;
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCanDegraded);
+  LONGS_EQUAL(0, link.counters().send_failures);
+}
+
+// ---- CANLINK-008 / 009: flight path, base ID ---------------------------------------
+
+TEST_GROUP(CanLinkFlight) {
+  FakeCanBus bus;
+  CanLinkConfig config;
+};
+
+// CANLINK-008: publishing and polling allocate nothing.
+TEST(CanLinkFlight, NoHeap_CANLINK_008) {
+  CanLink link(config, bus);
+  bus.inject(command(icd::Command::Track, 1));
+  bus.inject(command(icd::Command::Track, 1));
+  const executive::PositionReport r = tracking_report();
+  executive::Command out = executive::Command::Reset;
+  aarvis::test::AllocGuard guard;
+  for (int i = 0; i < 20; ++i) {
+    link.publish_position(r);
+    if (i % 6 == 0) link.publish_status(executive::StatusReport{});
+    (void)link.poll_command(out);
+  }
+  LONGS_EQUAL(0, guard.allocations());
+  CHECK(out == executive::Command::Track);
+  LONGS_EQUAL(1, link.counters().commands_rejected);
+}
+
+// CANLINK-009: the configured base ID places every message, and COMMAND is
+// taken only at the configured base + 7.
+TEST(CanLinkFlight, ConfiguredBaseId_CANLINK_009) {
+  config.base_id = 0x100;
+  CanLink link(config, bus);
+  LONGS_EQUAL(0x100, link.ids().base_id);
+  link.publish_position(tracking_report());
+  link.publish_status(executive::StatusReport{});
+  LONGS_EQUAL(7, bus.sent_count);
+  for (int i = 0; i < 7; ++i) LONGS_EQUAL(0x100U + static_cast<unsigned>(i), bus.sent[i].id);
+
+  executive::Command out = executive::Command::Reset;
+  bus.inject(command(icd::Command::Standby, 1));  // at 0x307: not ours any more
+  CHECK_FALSE(link.poll_command(out));
+  bus.inject(command(icd::Command::Standby, 1, icd::IdMap{0x100}));
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::Standby);
+  LONGS_EQUAL(0, link.counters().commands_rejected);
+}
