@@ -3,7 +3,8 @@
 // hal::CanBus (DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW every
 // cycle; STATUS_A/B/C at the status rate), and COMMAND frames -> validated
 // commands (aarvis::icd::CommandReceiver: bad CRC, counter or value is
-// counted and never acted on). This is the one file that knows the ICD.
+// counted and never acted on). The one component that knows the ICD's frames
+// (README.md).
 #include <cstdint>
 
 #include "aarvis/executive/link.hpp"
@@ -14,7 +15,9 @@ namespace aarvis::app {
 
 struct CanLinkConfig {
   std::uint32_t base_id = icd::kDefaultBaseId;
-  double thr_a = 50.0;  // for the criteria's "fired" bits
+  // thrA..C for the criteria's "fired" bits (README.md, CANLINK-002): the
+  // tracker's TrackResult::fired differs on hand-over and loss frames.
+  double thr_a = 50.0;
   double thr_b_xy_px = 8.0;
   double thr_b_width_px = 5.0;
   double thr_c_percent = 15.0;
