@@ -9,5 +9,5 @@ cd "$(dirname "$0")/../.."
 ./toolchains/bootstrap-debian12.sh
 cmake --preset host-release >/dev/null
 cmake --build --preset host-release -j "$(nproc)"
-exec ./build/host-release/firmware/aarvis-fw --board host-sim --scenario light \
+exec ./build/host-release/bsp/host-sim/aarvis-fw --board host-sim --scenario light \
   --config bsp/host-sim/config.toml --can-log build/host-release/aarvis-fw.candump.log "$@"

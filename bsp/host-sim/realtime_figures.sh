@@ -23,8 +23,8 @@ cd "$(dirname "$0")/../.."
 build=${1:-build/host-release}
 duration=60
 doc=docs/results/firmware.md
-fw=$build/firmware/aarvis-fw
-sim=$build/hal/sim/scene/aarvis-sim
+fw=$build/bsp/host-sim/aarvis-fw
+sim=$build/tests/sim/scene/aarvis-sim
 if [ ! -x "$fw" ] || [ ! -x "$sim" ]; then
   cmake --preset host-release -B "$build" >/dev/null
   cmake --build "$build" --target aarvis-fw aarvis-sim -j "$(nproc)"

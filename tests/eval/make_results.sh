@@ -69,7 +69,7 @@ echo "make_results: benchmarks" >&2
 run "$build/algo/tracker/bench_tracker" >"$out/bench_tracker.log" 2>&1 || true
 run "$build/algo/detector/bench_detector" >"$out/bench_detector.log" 2>&1 || true
 run "$build/algo/pose/bench_pose" >"$out/bench_pose.log" 2>&1 || true
-run "$build/hal/sim/scene/bench_sim" >"$out/bench_sim.log" 2>&1 || true
+run "$build/tests/sim/scene/bench_sim" >"$out/bench_sim.log" 2>&1 || true
 
 # ------------------------------------------- replay pictures, firmware runs --
 scen="$build/tests/eval/scenarios"
@@ -77,7 +77,7 @@ mkdir -p "$scen"
 for s in light moderate; do
   if [ ! -f "$scen/$s/frames/000000.pgm" ]; then
     echo "make_results: aarvis-sim $s" >&2
-    run "$build/hal/sim/scene/aarvis-sim" "$s" --out "$scen/$s" --rate 60 --seed 1 >"$out/sim_$s.log"
+    run "$build/tests/sim/scene/aarvis-sim" "$s" --out "$scen/$s" --rate 60 --seed 1 >"$out/sim_$s.log"
   fi
   echo "make_results: aarvis-replay $s" >&2
   run "$build/firmware/gse/replay/aarvis-replay" "$scen/$s" --out "$out/replay-$s" \
@@ -92,9 +92,9 @@ for s in light moderate; do
   for p in $first $redetect; do cp "$p" "$img/eval-$s-overlay-$(basename "$p")"; done
 done
 echo "make_results: aarvis-fw lock-step and real time (light)" >&2
-(cd "$src" && run "$build/firmware/aarvis-fw" --board host-sim --scenario "$scen/light" \
+(cd "$src" && run "$build/bsp/host-sim/aarvis-fw" --board host-sim --scenario "$scen/light" \
   --lockstep --quiet --can-log "$out/fw_lockstep.candump.log" >"$out/fw_lockstep.log" 2>&1) || true
-(cd "$src" && run "$build/firmware/aarvis-fw" --board host-sim --scenario "$scen/light" \
+(cd "$src" && run "$build/bsp/host-sim/aarvis-fw" --board host-sim --scenario "$scen/light" \
   --duration 30 --quiet --can-log "$out/fw_realtime.candump.log" >"$out/fw_realtime.log" 2>&1) || true
 
 fi  # PAGE_ONLY

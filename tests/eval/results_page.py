@@ -251,7 +251,7 @@ def main():
     for name, path in (("bench_tracker", "algo/tracker/bench_tracker"),
                        ("bench_detector", "algo/detector/bench_detector"),
                        ("bench_pose", "algo/pose/bench_pose"),
-                       ("bench_sim", "hal/sim/scene/bench_sim")):
+                       ("bench_sim", "tests/sim/scene/bench_sim")):
         p.append(f"### {name}\n\n`{os.path.relpath(a.build, a.src)}/{path}`\n")
         p.append(code(read(os.path.join(o, name + ".log"))) + "\n")
 

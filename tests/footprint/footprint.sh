@@ -41,14 +41,14 @@ biggest() {  # nm binary count
   echo
   echo "| build | text | data | bss | total (dec) | total |"
   echo "|---|---:|---:|---:|---:|---:|"
-  row "host-release (x86_64, -O3, dynamically linked)" size "$host/firmware/aarvis-fw"
-  row "aarch64 (-O2, static, incl. libc/libstdc++)" aarch64-linux-gnu-size "$a64/firmware/aarvis-fw"
+  row "host-release (x86_64, -O3, dynamically linked)" size "$host/bsp/host-sim/aarvis-fw"
+  row "aarch64 (-O2, static, incl. libc/libstdc++)" aarch64-linux-gnu-size "$a64/bsp/arm64-mc/aarvis-fw"
   echo
   echo "## Largest static objects, host-release"
-  biggest nm "$host/firmware/aarvis-fw" 12
+  biggest nm "$host/bsp/host-sim/aarvis-fw" 12
   echo
   echo "## Largest static objects, aarch64"
-  biggest aarch64-linux-gnu-nm "$a64/firmware/aarvis-fw" 12
+  biggest aarch64-linux-gnu-nm "$a64/bsp/arm64-mc/aarvis-fw" 12
   cat <<'NOTE'
 
 ## Notes

@@ -43,7 +43,7 @@ for b in "$fw" "$feeder" "$canmon"; do
   file -b "$b" | grep -q "ARM aarch64.*statically linked" \
     || fail "$b is not a static aarch64 executable: $(file -b "$b")"
 done
-sim=$host_build/hal/sim/scene/aarvis-sim
+sim=$host_build/tests/sim/scene/aarvis-sim
 replay=$host_build/firmware/gse/replay/aarvis-replay
 hcanmon=$host_build/firmware/gse/canmon/aarvis-canmon
 for b in "$replay" "$hcanmon"; do

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "aarvis/calibration/calibration.hpp"
+#include "aarvis/can_link/can_link.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/hal/sim/candump_can.hpp"

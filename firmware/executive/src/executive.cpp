@@ -361,7 +361,7 @@ StatusReport Executive::status() const noexcept {
   if (stale_since_status_) h |= kHealthStaleFrames;
   if (overrun_since_status_) h |= kHealthOverrun;
   // CAN faults of the interval are latched by the link (it sees every send
-  // and the controller state); see firmware/app/src/can_link.cpp.
+  // and the controller state); see firmware/can_link/src/can_link.cpp.
   if (mode_ == Mode::Standby) h |= kHealthStandby;
   if (record_.report.state == OutputState::Coasting) h |= kHealthCoasting;
   s.health = h;

@@ -1,6 +1,6 @@
 #include "aarvis/hal/sim/counting_health.hpp"
 
-#include "aarvis/hal/sim/clocks.hpp"
+#include "aarvis/hal/sim/lockstep_clock.hpp"
 
 #include <CppUTest/TestHarness.h>
 

@@ -2,12 +2,13 @@
 // bad inputs, the report with all its pictures.
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
-#include "firmware.hpp"
+#include "board.hpp"
 #include "png_writer.hpp"
 #include "replay.hpp"
 
@@ -70,7 +71,8 @@ TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
   // The firmware's own lock-step run of the scenario.
   Recorded fw_run;
   {
-    app::Firmware fw;
+    const auto host = std::make_unique<bsp::HostSimFirmware>();
+    app::Firmware& fw = host->firmware;
     app::Options o;
     o.scenario = dir.c_str();
     const std::string log = tmp("fw.candump.log");
