@@ -34,6 +34,18 @@ add_subdirectory(flight_rules)
 # Static checks of the flight sources: always (cheap).
 add_test(NAME lint_flight_path_grep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/flight_path_grep.sh)
 set_tests_properties(lint_flight_path_grep PROPERTIES LABELS "lint")
+# Issue 16, layers only point down: upward includes (sources) and upward links
+# (the target graph, written at the end of configure by lint/layering.cmake);
+# the layer table is at the top of lint/layering.py. Host builds only.
+# lint_layering_selftest proves both halves fire, on a small fixture project.
+if(NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/lint/layering.cmake)
+  add_test(NAME lint_layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/layering.py
+           --root ${PROJECT_SOURCE_DIR} --targets ${CMAKE_BINARY_DIR}/layering_targets.tsv)
+  add_test(NAME lint_layering_selftest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/layering_selftest.sh
+           ${CMAKE_CURRENT_BINARY_DIR}/layering_selftest)
+  set_tests_properties(lint_layering lint_layering_selftest PROPERTIES LABELS "lint" TIMEOUT 60)
+endif()
 if(AARVIS_LINT)
   add_test(NAME lint_clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/clang_tidy.sh ${CMAKE_BINARY_DIR})
   add_test(NAME lint_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/cppcheck.sh ${CMAKE_BINARY_DIR})
