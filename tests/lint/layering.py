@@ -85,7 +85,7 @@ EXEMPT = {"test", "tests", "bench", "tools"}
 GROUPS = ["algo/", "hal/", "firmware/", "firmware/gse/", "bsp/", "tests/", "tests/sim/"]
 # ---------------------------------------------------------------------------
 
-SOURCE_SUFFIXES = (".hpp", ".h", ".cpp", ".cc")
+SOURCE_SUFFIXES = (".hpp", ".h", ".cpp", ".cc", ".c")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^">]+)[">]')
 
 
@@ -104,7 +104,10 @@ def layer_of_path(rel):
 
 
 def is_test_path(rel):
+    """A file of test code: in an EXEMPT folder, or in the "test" layer's folders."""
     p = longest(DIRS, rel) or ""
+    if p and DIRS[p] == "test":
+        return True
     return any(part in EXEMPT for part in rel[len(p):].split("/")[:-1])
 
 
