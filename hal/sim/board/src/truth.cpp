@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -13,21 +13,35 @@ struct TruthTable::Impl {
   std::vector<double> t;
   std::vector<double> p;  // 3 per row
   std::string used;
+  bool has_frames = false;
+  std::map<std::uint32_t, std::uint32_t> frame_row;  // frame -> row
+  std::vector<std::string> extra_names;              // extra columns found in the header
+  std::vector<double> extra;                         // extra_names.size() per row
 };
 
 TruthTable::TruthTable() : impl_(std::make_unique<Impl>()) {}
 TruthTable::~TruthTable() = default;
 
 namespace {
+// Every field of a CSV line (an empty one too), trimmed of spaces and '\r'.
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) {
-    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
-    while (!cell.empty() && cell.front() == ' ') cell.erase(0, 1);
-    out.push_back(cell);
+  std::string cur;
+  auto push = [&] {
+    while (!cur.empty() && (cur.back() == '\r' || cur.back() == ' ')) cur.pop_back();
+    std::size_t b = 0;
+    while (b < cur.size() && cur[b] == ' ') ++b;
+    out.push_back(cur.substr(b));
+    cur.clear();
+  };
+  for (const char c : line) {
+    if (c == ',') {
+      push();
+    } else {
+      cur.push_back(c);
+    }
   }
+  push();
   return out;
 }
 int find(const std::vector<std::string>& h, const std::string& name) {
@@ -36,23 +50,31 @@ int find(const std::vector<std::string>& h, const std::string& name) {
   }
   return -1;
 }
+bool blank(const std::string& line) { return line.empty() || line == "\r" || line[0] == '#'; }
 }  // namespace
 
-bool TruthTable::load(const char* path, io::ErrorText& error) {
+TruthLoad TruthTable::read(const char* path, io::ErrorText& error,
+                           std::initializer_list<const char*> extra) {
+  impl_ = std::make_unique<Impl>();
+  Impl& m = *impl_;
   std::ifstream in(path);
   if (!in) {
     error.set("%s: cannot open", path);
-    return false;
+    return TruthLoad::Error;
   }
   std::string line;
   if (!std::getline(in, line)) {
-    error.set("%s: empty", path);
-    return false;
+    error.set("%s:1: empty file (no header)", path);
+    return TruthLoad::Error;
   }
   const auto header = split(line);
   int ct = -1;
   for (const char* n : {"t_s", "time_s", "t", "time"}) {
     if (ct < 0) ct = find(header, n);
+  }
+  if (ct < 0) {
+    error.set("%s:1: no time column (t_s, time_s, t or time) in the header", path);
+    return TruthLoad::Error;
   }
   const char* patterns[][3] = {{"x_probe", "y_probe", "z_probe"},
                                {"x_probe_m", "y_probe_m", "z_probe_m"},
@@ -69,39 +91,78 @@ bool TruthTable::load(const char* path, io::ErrorText& error) {
       cx[0] = a;
       cx[1] = b;
       cx[2] = c;
-      impl_->used = std::string(pat[0]) + "," + pat[1] + "," + pat[2];
+      m.used = std::string(pat[0]) + "," + pat[1] + "," + pat[2];
       break;
     }
   }
-  if (ct < 0 || cx[0] < 0) {
-    error.set("%s: no time or probe-frame position columns in the header", path);
-    return false;
+  if (cx[0] < 0) {
+    error.set(
+        "%s:1: no probe-frame position columns in the header (x_probe_m, y_probe_m, z_probe_m; "
+        "or x_probe, probe_x, probe_x_m, px, x and their y, z)",
+        path);
+    return TruthLoad::Error;
   }
-  impl_->used = header[static_cast<std::size_t>(ct)] + "," + impl_->used;
+  m.used = header[static_cast<std::size_t>(ct)] + "," + m.used;
+  const int cf = find(header, "frame");
+  m.has_frames = cf >= 0;
+  std::vector<int> ce;
+  for (const char* n : extra) {
+    const int c = find(header, n);
+    if (c >= 0) {
+      m.extra_names.emplace_back(n);
+      ce.push_back(c);
+    }
+  }
   int lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
-    if (line.empty() || line[0] == '#') continue;
+    if (blank(line)) continue;
     const auto cells = split(line);
-    double v[4];
-    const int cols[4] = {ct, cx[0], cx[1], cx[2]};
-    for (int i = 0; i < 4; ++i) {
-      const auto c = static_cast<std::size_t>(cols[i]);
-      char* end = nullptr;
-      v[i] = c < cells.size() ? std::strtod(cells[c].c_str(), &end) : NAN;
-      if (c >= cells.size() || end == cells[c].c_str()) {
-        error.set("%s:%d: bad number in column %d", path, lineno, cols[i] + 1);
-        return false;
-      }
+    if (cells.size() != header.size()) {
+      error.set("%s:%d: %zu fields, the header has %zu", path, lineno, cells.size(), header.size());
+      return TruthLoad::Error;
     }
-    impl_->t.push_back(v[0]);
-    for (int i = 1; i < 4; ++i) impl_->p.push_back(v[i]);
+    bool ok = true;
+    auto num = [&](int c) -> double {
+      const std::string& s = cells[static_cast<std::size_t>(c)];
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (ok && (s.empty() || *end != '\0' || !std::isfinite(v))) {
+        error.set("%s:%d: column '%s': '%s' is not a number", path, lineno,
+                  header[static_cast<std::size_t>(c)].c_str(), s.c_str());
+        ok = false;
+      }
+      return v;
+    };
+    const auto k = static_cast<std::uint32_t>(m.t.size());
+    if (cf >= 0) {
+      const double fr = num(cf);
+      if (!ok) return TruthLoad::Error;
+      if (fr < 0 || fr != std::floor(fr) || fr > 4294967295.0) {
+        error.set("%s:%d: frame '%s' is not a frame index", path, lineno,
+                  cells[static_cast<std::size_t>(cf)].c_str());
+        return TruthLoad::Error;
+      }
+      m.frame_row[static_cast<std::uint32_t>(fr)] = k;
+    }
+    const double t = num(ct);
+    double xyz[3];
+    for (int i = 0; i < 3; ++i) xyz[i] = num(cx[i]);
+    for (const int c : ce) m.extra.push_back(num(c));
+    if (!ok) return TruthLoad::Error;
+    m.t.push_back(t);
+    for (const double v : xyz) m.p.push_back(v);
   }
-  if (impl_->t.empty()) {
+  if (m.t.empty()) {
     error.set("%s: no rows", path);
-    return false;
+    return TruthLoad::NoRows;
   }
-  return true;
+  return TruthLoad::Ok;
+}
+
+bool TruthTable::load(const char* path, io::ErrorText& error,
+                      std::initializer_list<const char*> extra) {
+  return read(path, error, extra) == TruthLoad::Ok;
 }
 
 std::uint32_t TruthTable::rows() const noexcept {
@@ -134,5 +195,31 @@ bool TruthTable::at_time(double t_s, double xyz[3]) const noexcept {
 }
 
 const char* TruthTable::columns() const noexcept { return impl_->used.c_str(); }
+
+bool TruthTable::has_frames() const noexcept { return impl_->has_frames; }
+
+bool TruthTable::find_frame(std::uint32_t frame, std::uint32_t& k) const noexcept {
+  const auto it = impl_->frame_row.find(frame);
+  if (it == impl_->frame_row.end()) return false;
+  k = it->second;
+  return true;
+}
+
+bool TruthTable::has_column(const char* name) const noexcept {
+  for (const std::string& n : impl_->extra_names) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+double TruthTable::value(std::uint32_t k, const char* name) const noexcept {
+  const std::size_t n = impl_->extra_names.size();
+  for (std::size_t c = 0; c < n; ++c) {
+    if (impl_->extra_names[c] == name && k < rows()) {
+      return impl_->extra[static_cast<std::size_t>(k) * n + c];
+    }
+  }
+  return std::nan("");
+}
 
 }  // namespace aarvis::sim

@@ -1,9 +1,11 @@
 #include "aarvis/sim/board/truth.hpp"
 
-#include <CppUTest/TestHarness.h>
-
+#include <cmath>
 #include <fstream>
 #include <string>
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
 
 using namespace aarvis;
 
@@ -49,4 +51,65 @@ TEST(Truth, MissingColumnsAndBadNumbersAreErrors) {
   sim::TruthTable t2;
   CHECK_FALSE(t2.load(p.c_str(), err));
   STRCMP_CONTAINS(":3:", err.c_str());
+}
+
+TEST(Truth, FrameColumnAndExtraColumnsByName) {
+  const std::string p = std::string(AARVIS_TEST_TMP) + "/truth_extra.csv";
+  {
+    std::ofstream o(p);
+    o << "frame,t_s,x_probe_m,y_probe_m,z_probe_m,u_px,frac_inside\n"
+      << "# a comment line\n"
+      << "5,0.0,6.0,0.1,-0.2,320.5,1.0\n"
+      << "\n"
+      << "7,0.5,5.0,0.3,-0.2,300.25,0.75\n";
+  }
+  sim::TruthTable t;
+  io::ErrorText err;
+  CHECK_TEXT(t.read(p.c_str(), err, {"u_px", "frac_inside", "v_px"}) == sim::TruthLoad::Ok,
+             err.c_str());
+  LONGS_EQUAL(2, t.rows());
+  CHECK_TRUE(t.has_frames());
+  std::uint32_t k = 99;
+  CHECK_TRUE(t.find_frame(7, k));
+  LONGS_EQUAL(1, k);
+  CHECK_FALSE(t.find_frame(6, k));
+  CHECK_TRUE(t.has_column("u_px"));
+  CHECK_FALSE(t.has_column("v_px"));       // named, not in the header
+  CHECK_FALSE(t.has_column("x_probe_m"));  // not named at load
+  DOUBLES_EQUAL(300.25, t.value(1, "u_px"), 0.0);
+  DOUBLES_EQUAL(0.75, t.value(1, "frac_inside"), 0.0);
+  CHECK_TRUE(std::isnan(t.value(1, "v_px")));
+  CHECK_TRUE(std::isnan(t.value(2, "u_px")));
+}
+
+TEST(Truth, RowsOfAnotherWidthBadFramesAndNoRowsAreNamed) {
+  const std::string p = std::string(AARVIS_TEST_TMP) + "/truth_rows.csv";
+  io::ErrorText err;
+  {
+    std::ofstream o(p);
+    o << "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n0,0,1,2,3\n1,0.016,1,2\n";
+  }
+  sim::TruthTable t;
+  CHECK_TRUE(t.read(p.c_str(), err) == sim::TruthLoad::Error);
+  STRCMP_CONTAINS("truth_rows.csv:3: 4 fields, the header has 5", err.c_str());
+  {
+    std::ofstream o(p);
+    o << "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n0,0,1,2,abc\n";
+  }
+  CHECK_TRUE(t.read(p.c_str(), err) == sim::TruthLoad::Error);
+  STRCMP_CONTAINS(":2: column 'z_probe_m': 'abc' is not a number", err.c_str());
+  {
+    std::ofstream o(p);
+    o << "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n1.5,0,1,2,3\n";
+  }
+  CHECK_TRUE(t.read(p.c_str(), err) == sim::TruthLoad::Error);
+  STRCMP_CONTAINS(":2: frame '1.5' is not a frame index", err.c_str());
+  {
+    std::ofstream o(p);
+    o << "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n";
+  }
+  CHECK_TRUE(t.read(p.c_str(), err) == sim::TruthLoad::NoRows);
+  CHECK_FALSE(t.load(p.c_str(), err));
+  STRCMP_CONTAINS("no rows", err.c_str());
+  LONGS_EQUAL(0, t.rows());
 }
