@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "aarvis/sim/board/truth.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 
 namespace aarvis::eval {
@@ -38,21 +39,6 @@ std::string options_key(const std::string& name, const sim::Options& o) {
     << " effects=" << (o.camera_effects ? 1 : 0) << " noise=" << o.noise_scale
     << " exposure=" << o.exposure_scale;
   return k.str();
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (const char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur.push_back(c);
-    }
-  }
-  out.push_back(cur);
-  return out;
 }
 
 }  // namespace
@@ -110,31 +96,26 @@ std::string board_config(const std::string& root, const std::string& source_dir,
 }
 
 std::vector<VisTruth> load_vis_truth(const std::string& truth_csv) {
-  std::ifstream in(truth_csv);
-  if (!in) throw std::runtime_error(truth_csv + ": cannot open");
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> head = split(line);
-  auto col = [&](const char* n) {
-    for (std::size_t i = 0; i < head.size(); ++i) {
-      if (head[i] == n) return static_cast<int>(i);
-    }
-    throw std::runtime_error(truth_csv + ": no column " + n);
-  };
-  const int c_in = col("frac_inside"), c_occ = col("frac_occluded"), c_cv = col("centre_visible");
-  const int c_u = col("u_px"), c_v = col("v_px"), c_d = col("diameter_px"), c_p = col("pitch_deg");
+  const char* const cols[] = {"frac_inside", "frac_occluded", "centre_visible", "u_px",
+                              "v_px",        "diameter_px",   "pitch_deg"};
+  sim::TruthTable truth;
+  io::ErrorText err;
+  const sim::TruthLoad st = truth.read(
+      truth_csv.c_str(), err, {cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], cols[6]});
+  if (st == sim::TruthLoad::Error) throw std::runtime_error(err.c_str());
+  for (const char* n : cols) {
+    if (!truth.has_column(n)) throw std::runtime_error(truth_csv + ": no column " + n);
+  }
   std::vector<VisTruth> v;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split(line);
+  for (std::uint32_t k = 0; k < truth.rows(); ++k) {
     VisTruth t;
-    t.frac_inside = std::stod(f.at(static_cast<std::size_t>(c_in)));
-    t.frac_occluded = std::stod(f.at(static_cast<std::size_t>(c_occ)));
-    t.centre_visible = std::stoi(f.at(static_cast<std::size_t>(c_cv))) != 0;
-    t.u_px = std::stod(f.at(static_cast<std::size_t>(c_u)));
-    t.v_px = std::stod(f.at(static_cast<std::size_t>(c_v)));
-    t.diameter_px = std::stod(f.at(static_cast<std::size_t>(c_d)));
-    t.pitch_deg = std::stod(f.at(static_cast<std::size_t>(c_p)));
+    t.frac_inside = truth.value(k, "frac_inside");
+    t.frac_occluded = truth.value(k, "frac_occluded");
+    t.centre_visible = truth.value(k, "centre_visible") != 0.0;
+    t.u_px = truth.value(k, "u_px");
+    t.v_px = truth.value(k, "v_px");
+    t.diameter_px = truth.value(k, "diameter_px");
+    t.pitch_deg = truth.value(k, "pitch_deg");
     v.push_back(t);
   }
   return v;

@@ -12,10 +12,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include "aarvis/config/config.hpp"
+#include "aarvis/io/pgm.hpp"
+#include "aarvis/sim/board/truth.hpp"
 #include "firmware.hpp"
 #include "png_writer.hpp"
 
@@ -44,189 +45,42 @@ bool is_file(const std::string& p) {
 
 // ---------------------------------------------------------------- PGM ----
 
-struct PgmHeader {
-  int width = 0;
-  int height = 0;
-  std::size_t data_offset = 0;
-};
-
-// Reads the P5 header: magic, width, height, maxval (comments allowed).
-PgmHeader read_pgm_header(const std::string& path, std::ifstream& in) {
-  std::string magic;
-  auto token = [&](const char* what) -> long {
-    std::string t;
-    while (true) {
-      int c = in.peek();
-      if (c == EOF) throw InputError(path + ": truncated PGM header (no " + what + ")");
-      if (c == '#') {
-        std::string comment;
-        std::getline(in, comment);
-        continue;
-      }
-      if (std::isspace(c) != 0) {
-        (void)in.get();
-        continue;
-      }
-      break;
-    }
-    in >> t;
-    char* end = nullptr;
-    const long v = std::strtol(t.c_str(), &end, 10);
-    if (t.empty() || *end != '\0' || v <= 0) {
-      throw InputError(path + ": bad PGM header: " + what + " '" + t + "'");
-    }
-    return v;
-  };
-  char m[2] = {0, 0};
-  in.read(m, 2);
-  if (!in || m[0] != 'P' || m[1] != '5') {
-    throw InputError(path + ": not an 8-bit binary PGM (P5) file");
-  }
-  PgmHeader h;
-  h.width = static_cast<int>(token("width"));
-  h.height = static_cast<int>(token("height"));
-  const long maxval = token("maxval");
-  if (maxval > 255) {
-    throw InputError(path + ": maxval " + std::to_string(maxval) + ": 16-bit PGM, need 8-bit");
-  }
-  (void)in.get();  // the single whitespace after maxval
-  h.data_offset = static_cast<std::size_t>(in.tellg());
-  return h;
-}
-
-std::vector<std::uint8_t> read_pgm_pixels(const std::string& path, int& w, int& h) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  const PgmHeader hd = read_pgm_header(path, in);
-  w = hd.width;
-  h = hd.height;
-  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  in.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
-  if (in.gcount() != static_cast<std::streamsize>(px.size())) {
-    throw InputError(path + ": truncated PGM: " + std::to_string(in.gcount()) + " of " +
-                     std::to_string(px.size()) + " pixel bytes");
+// A width x height frame read with io::read_pgm (the firmware's own reader);
+// InputError naming the file and what is wrong otherwise.
+std::vector<std::uint8_t> read_frame(const std::string& path, int width, int height) {
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  int w = 0;
+  int h = 0;
+  io::ErrorText err;
+  const io::PgmStatus st = io::read_pgm(path.c_str(), px.data(), px.size(), w, h, err);
+  const std::string says =
+      "the configuration says " + std::to_string(width) + "x" + std::to_string(height);
+  if (st == io::PgmStatus::TooLarge) throw InputError(std::string(err.c_str()) + "; " + says);
+  if (st != io::PgmStatus::Ok) throw InputError(err.c_str());
+  if (w != width || h != height) {
+    throw InputError(path + ": frame is " + std::to_string(w) + "x" + std::to_string(h) + ", " +
+                     says);
   }
   return px;
 }
 
-void write_pgm(const std::string& path, const std::uint8_t* px, int w, int h) {
-  std::ofstream out(path, std::ios::binary);
-  out << "P5\n" << w << " " << h << "\n255\n";
-  out.write(
-      reinterpret_cast<const char*>(px),
-      static_cast<std::streamsize>(static_cast<std::size_t>(w) * static_cast<std::size_t>(h)));
-  if (!out) throw InputError(path + ": cannot write");
+void write_frame(const std::string& path, const std::uint8_t* px, int w, int h) {
+  io::ErrorText err;
+  if (io::write_pgm(path.c_str(), imaging::ConstImageU8(px, w, h), err) != io::PgmStatus::Ok) {
+    throw InputError(err.c_str());
+  }
 }
 
 // ---------------------------------------------------------------- truth ----
 
-struct TruthRow {
-  double t_s = 0, x = 0, y = 0, z = 0, u = 0, v = 0, frac_inside = 1.0;
-  int centre_visible = 1;
-};
+// truth.csv's columns the rows carry beyond the position (sim::TruthTable).
+constexpr const char* kTruthU = "u_px";
+constexpr const char* kTruthV = "v_px";
+constexpr const char* kTruthInside = "frac_inside";
+constexpr const char* kTruthCentre = "centre_visible";
 
-struct Truth {
-  std::map<std::uint32_t, TruthRow> rows;
-  bool at_time(double t, double out[3]) const {
-    if (rows.empty()) return false;
-    const TruthRow* prev = nullptr;
-    for (const auto& kv : rows) {
-      const TruthRow& r = kv.second;
-      if (r.t_s >= t) {
-        if (prev == nullptr) return false;
-        const double a = (t - prev->t_s) / (r.t_s - prev->t_s);
-        out[0] = prev->x + a * (r.x - prev->x);
-        out[1] = prev->y + a * (r.y - prev->y);
-        out[2] = prev->z + a * (r.z - prev->z);
-        return true;
-      }
-      prev = &r;
-    }
-    return false;
-  }
-};
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> f;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      f.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur.push_back(c);
-    }
-  }
-  f.push_back(cur);
-  return f;
-}
-
-Truth load_truth(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path + ":1: empty file (no header)");
-  const std::vector<std::string> header = split_csv(line);
-  auto col = [&](const char* name, bool required) -> int {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    if (required) throw InputError(path + ":1: no column '" + name + "' in the header");
-    return -1;
-  };
-  const int c_frame = col("frame", true);
-  const int c_t = col("t_s", true);
-  const int c_x = col("x_probe_m", true);
-  const int c_y = col("y_probe_m", true);
-  const int c_z = col("z_probe_m", true);
-  const int c_u = col("u_px", false);
-  const int c_v = col("v_px", false);
-  const int c_in = col("frac_inside", false);
-  const int c_cv = col("centre_visible", false);
-  Truth t;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = split_csv(line);
-    const std::string where = path + ":" + std::to_string(lineno) + ": ";
-    if (f.size() != header.size()) {
-      throw InputError(where + std::to_string(f.size()) + " fields, the header has " +
-                       std::to_string(header.size()));
-    }
-    auto num = [&](int c) -> double {
-      if (c < 0) return std::nan("");
-      const std::string& s = f[static_cast<std::size_t>(c)];
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || *end != '\0' || !std::isfinite(v)) {
-        std::string m = where;
-        m += "column '";
-        m += header[static_cast<std::size_t>(c)];
-        m += "': '";
-        m += s;
-        m += "' is not a number";
-        throw InputError(m);
-      }
-      return v;
-    };
-    TruthRow r;
-    const double fr = num(c_frame);
-    if (fr < 0 || fr != std::floor(fr)) {
-      throw InputError(where + "frame '" + f[static_cast<std::size_t>(c_frame)] +
-                       "' is not a frame index");
-    }
-    r.t_s = num(c_t);
-    r.x = num(c_x);
-    r.y = num(c_y);
-    r.z = num(c_z);
-    if (c_u >= 0) r.u = num(c_u);
-    if (c_v >= 0) r.v = num(c_v);
-    if (c_in >= 0) r.frac_inside = num(c_in);
-    if (c_cv >= 0) r.centre_visible = num(c_cv) != 0.0 ? 1 : 0;
-    t.rows[static_cast<std::uint32_t>(fr)] = r;
-  }
-  return t;
+double truth_value(const sim::TruthTable& t, std::uint32_t k, const char* name, double absent) {
+  return t.has_column(name) ? t.value(k, name) : absent;
 }
 
 // ---------------------------------------------------------------- names ----
@@ -399,23 +253,7 @@ bool in_view(const FrameRow& r, double thr_c) {
 // ---------------------------------------------------------------- public ----
 
 void check_pgm(const std::string& path, int width, int height) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  const PgmHeader h = read_pgm_header(path, in);
-  if (h.width != width || h.height != height) {
-    throw InputError(path + ": frame is " + std::to_string(h.width) + "x" +
-                     std::to_string(h.height) + ", the configuration says " +
-                     std::to_string(width) + "x" + std::to_string(height));
-  }
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const std::size_t need =
-      h.data_offset + static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  if (ec || size < need) {
-    throw InputError(path + ": truncated PGM: " + std::to_string(ec ? 0 : size) + " bytes, a " +
-                     std::to_string(width) + "x" + std::to_string(height) + " frame needs " +
-                     std::to_string(need));
-  }
+  (void)read_frame(path, width, height);
 }
 
 std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
@@ -441,7 +279,7 @@ std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
   for (std::uint32_t k = 0; k < n; ++k) {
     in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(frame));
     if (!in) throw InputError(raw_file + ": read error at frame " + std::to_string(k));
-    write_pgm(dir + "/frames/" + frame_name(k), buf.data(), width, height);
+    write_frame(dir + "/frames/" + frame_name(k), buf.data(), width, height);
   }
   return n;
 }
@@ -619,10 +457,14 @@ Result run(const Options& opt) {
   }
   s.scenario_dir = scenario;
   std::string truth_path = pick(opt.truth, asset_dir, "truth.csv");
-  Truth truth;
+  sim::TruthTable truth;
   if (!truth_path.empty() && (is_file(truth_path) || !opt.truth.empty())) {
-    truth = load_truth(truth_path);
-    s.have_truth = !truth.rows.empty();
+    io::ErrorText terr;
+    const sim::TruthLoad st =
+        truth.read(truth_path.c_str(), terr, {kTruthU, kTruthV, kTruthInside, kTruthCentre});
+    if (st == sim::TruthLoad::Error) throw InputError(terr.c_str());
+    if (!truth.has_frames()) throw InputError(truth_path + ":1: no column 'frame' in the header");
+    s.have_truth = st == sim::TruthLoad::Ok;
   }
 
   // The flight firmware, lock-step.
@@ -649,16 +491,13 @@ Result run(const Options& opt) {
   bool prev_valid = true;
   for (std::size_t i = 0; i < res.rows.size(); ++i) {
     FrameRow& r = res.rows[i];
-    auto it = truth.rows.find(r.frame);
-    if (it != truth.rows.end()) {
+    std::uint32_t k = 0;
+    if (s.have_truth && truth.find_frame(r.frame, k) && truth.row(k, r.truth_m)) {
       r.truth_valid = true;
-      r.truth_m[0] = it->second.x;
-      r.truth_m[1] = it->second.y;
-      r.truth_m[2] = it->second.z;
-      r.truth_uv[0] = it->second.u;
-      r.truth_uv[1] = it->second.v;
-      r.frac_inside = it->second.frac_inside;
-      r.centre_visible = it->second.centre_visible;
+      r.truth_uv[0] = truth_value(truth, k, kTruthU, 0.0);
+      r.truth_uv[1] = truth_value(truth, k, kTruthV, 0.0);
+      r.frac_inside = truth_value(truth, k, kTruthInside, 1.0);
+      r.centre_visible = truth_value(truth, k, kTruthCentre, 1.0) != 0.0 ? 1 : 0;
     }
     ++s.processed;
     if (r.ran == "detect" && r.roi_valid) ++s.detections;
@@ -729,10 +568,9 @@ Result run(const Options& opt) {
                       std::to_string(r.frame));
       break;
     }
-    int fw = 0, fh = 0;
     const std::vector<std::uint8_t> px =
-        read_pgm_pixels(scenario + "/frames/" + frame_name(r.frame), fw, fh);
-    Overlay ov(px.data(), fw, fh);
+        read_frame(scenario + "/frames/" + frame_name(r.frame), w, h);
+    Overlay ov(px.data(), w, h);
     const Colour box = r.ran == "track" ? Colour::Green : Colour::Yellow;
     if (r.roi_valid) {
       ov.rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3], box);
