@@ -12,7 +12,8 @@ endforeach()
 add_library(aarvis_fw_app STATIC app/src/firmware.cpp app/src/can_link.cpp
                                app/src/board_arm64_mc.cpp)
 target_include_directories(aarvis_fw_app PUBLIC app/src)
-target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::icd aarvis::io
+target_link_libraries(aarvis_fw_app PUBLIC aarvis::executive aarvis::config aarvis::config_mapping
+                                            aarvis::icd aarvis::io
                                             aarvis::calibration aarvis::pipeline aarvis::algo
                                             aarvis::hal aarvis::hal_linux)
 target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"

@@ -15,6 +15,14 @@ target_include_directories(aarvis_config SYSTEM PRIVATE ${AARVIS_TOMLPP_DIR})
 target_link_libraries(aarvis_config PUBLIC aarvis::io)
 aarvis_flight_rules(aarvis_config)
 
+# The configuration -> component mapping (mapping.hpp; the firmware and
+# tests/eval use it): a library of its own, so the parser above depends on
+# nothing but io.
+add_library(aarvis_config_mapping STATIC src/mapping.cpp)
+add_library(aarvis::config_mapping ALIAS aarvis_config_mapping)
+target_link_libraries(aarvis_config_mapping PUBLIC aarvis::config aarvis::pipeline)
+aarvis_flight_rules(aarvis_config_mapping)
+
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(config_tests SOURCES test/config_test.cpp test/toml_subset_test.cpp
                   LIBS aarvis::config)
@@ -24,4 +32,5 @@ if(AARVIS_BUILD_TESTS)
   target_compile_definitions(config_tests PRIVATE
     AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
     AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  aarvis_add_test(config_mapping_tests SOURCES test/mapping_test.cpp LIBS aarvis::config_mapping)
 endif()

@@ -21,7 +21,7 @@ option(AARVIS_EVAL_STRICT "assert every issue 9 gate, known failing ones include
 add_library(aarvis_eval_support STATIC eval_support.cpp tracker_eval.cpp)
 target_include_directories(aarvis_eval_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aarvis_eval_support PUBLIC aarvis_replay_core aarvis::sim_scene
-                      aarvis::tracker aarvis::config)
+                      aarvis::tracker aarvis::config aarvis::config_mapping)
 string(JOIN "," _known ${AARVIS_EVAL_KNOWN_FAILING})
 target_compile_definitions(aarvis_eval_support PUBLIC
   AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

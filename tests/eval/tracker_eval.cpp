@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "aarvis/config/config.hpp"
+#include "aarvis/config/mapping.hpp"
 #include "aarvis/io/error_text.hpp"
 
 namespace aarvis::eval {
@@ -19,19 +20,7 @@ tracker::TrackerConfig board_tracker_config(const std::string& source_dir) {
   if (!config::load(path.c_str(), "/nonexistent-scenario", c, err)) {
     throw std::runtime_error(err.c_str());
   }
-  tracker::TrackerConfig t;
-  t.levels = c.tracker.pyramid_levels;
-  t.thr_mae = static_cast<float>(c.tracker.thr_a);
-  t.thr_jump_px = static_cast<float>(c.tracker.thr_b_xy_px);
-  t.thr_jump_width_px = static_cast<float>(c.tracker.thr_b_width_px);
-  t.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
-  t.eps = static_cast<float>(c.tracker.epsilon);
-  t.max_iterations = c.tracker.max_iterations;
-  t.mae_patience = c.tracker.patience;
-  t.illumination =
-      c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
-  t.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
-  return t;
+  return config::to_tracker_config(c);
 }
 
 tracker::RoiF truth_roi(const sim::TruthRow& t) {

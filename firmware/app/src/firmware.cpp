@@ -17,6 +17,7 @@
 #include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
+#include "aarvis/config/mapping.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
@@ -334,28 +335,7 @@ bool Firmware::Impl::check_scenario_rate(io::ErrorText& error) const noexcept {
 // The paper's pipeline from the board configuration: every threshold comes
 // from the config file; what it does not name keeps the component default.
 bool Firmware::Impl::configure_pipeline(io::ErrorText& error) noexcept {
-  const config::Config& c = config;
-  pipeline::PipelineConfig pc;
-  pc.tracker.levels = c.tracker.pyramid_levels;
-  pc.tracker.thr_mae = static_cast<float>(c.tracker.thr_a);
-  pc.tracker.thr_jump_px = static_cast<float>(c.tracker.thr_b_xy_px);
-  pc.tracker.thr_jump_width_px = static_cast<float>(c.tracker.thr_b_width_px);
-  pc.tracker.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
-  pc.tracker.eps = static_cast<float>(c.tracker.epsilon);
-  pc.tracker.max_iterations = c.tracker.max_iterations;
-  pc.tracker.mae_patience = c.tracker.patience;
-  pc.tracker.illumination =
-      c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
-  pc.tracker.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
-  pc.detector.cc_thr = static_cast<float>(c.detector.ncc_threshold);
-  pc.detector.dark_threshold = c.detector.dark_threshold;
-  pc.detector.drogue_to_centre_ratio =
-      static_cast<float>(c.pose.drogue_diameter_m / c.pose.centre_diameter_m);
-  pc.pose.drogue_diameter_m = c.pose.drogue_diameter_m;
-  pc.pose.centre_diameter_m = c.pose.centre_diameter_m;
-  pc.pose.pixel_sigma = c.pose.pixel_sigma;
-  pc.estimator = c.pose.estimator == config::PoseEstimator::Ellipse ? pose::Estimator::Ellipse
-                                                                    : pose::Estimator::Homography;
+  const pipeline::PipelineConfig pc = config::to_pipeline_config(config);
   pipeline = &g_pipeline;
   if (!pipeline->configure(pc, pose::CameraModel(intrinsics), mask.view())) {
     error.set(
@@ -543,22 +523,7 @@ void Firmware::Impl::make_executive(hal::Clock& clock, hal::CanBus& bus) noexcep
   for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
   link.emplace(lc, bus);
 
-  executive::ExecutiveConfig ec;
-  ec.period_ns = c.loop.period_ns;
-  ec.late_wakeup_ns = c.loop.late_wakeup_ns;
-  ec.stage_budget_ns[executive::kAcquire] = c.loop.acquire_budget_ns;
-  ec.stage_budget_ns[executive::kDetectTrack] = c.loop.detect_track_budget_ns;
-  ec.stage_budget_ns[executive::kPose] = c.loop.pose_budget_ns;
-  ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
-  ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
-  ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
-  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
-  ec.frame_height = c.camera.height;
-  const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
-  ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
-  ec.filter.accel_noise = c.filter.accel_noise;
-  ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
-  ec.filter.coast_time_ns = c.filter.coast_time_ns;
+  const executive::ExecutiveConfig ec = config::to_executive_config(c);
   exec.emplace(ec, clock, *camera, work != nullptr ? *work : *pipeline, *link, nullptr);
 }
 

@@ -1,0 +1,43 @@
+#pragma once
+// The one mapping from the board configuration (config::Config, read by
+// config::load) to the components' configurations. Every threshold the
+// config file names comes from it; what it does not name keeps the
+// component's default. The firmware (configure_pipeline, make_executive) and
+// the evaluation suite (tests/eval) both map through here.
+//
+// The CAN link's configuration (firmware/app's CanLinkConfig) is mapped by
+// the firmware itself.
+//
+// Plain functions of fixed-size data: no heap, no exceptions.
+#include "aarvis/config/config.hpp"
+#include "aarvis/detector/detector.hpp"
+#include "aarvis/executive/executive.hpp"
+#include "aarvis/pipeline/drogue_pipeline.hpp"
+#include "aarvis/pose/pose.hpp"
+#include "aarvis/tracker/tracker.hpp"
+
+namespace aarvis::config {
+
+// [tracker]: levels, thrA, thrB (x/y, width), thrC (percent -> share),
+// epsilon, iterations, patience, illumination, the MAE's photometric band.
+tracker::TrackerConfig to_tracker_config(const Config& c) noexcept;
+
+// [detector]: ccThr, the dark threshold; [pose]: the drogue-to-centre
+// diameter ratio.
+detector::DetectorConfig to_detector_config(const Config& c) noexcept;
+
+// [pose]: the drogue and centre diameters, the pixel noise. (The estimator is
+// the pipeline's: to_estimator.)
+pose::PoseConfig to_pose_config(const Config& c) noexcept;
+pose::Estimator to_estimator(const Config& c) noexcept;
+
+// The three above and the estimator; the pipeline's other settings keep
+// their defaults.
+pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept;
+
+// [loop] (period, late wake-up, stage budgets, acquire timeout, stale-frame
+// age, STATUS rate -> every Nth cycle), [camera] (the frame size the
+// executive accepts), [filter].
+executive::ExecutiveConfig to_executive_config(const Config& c) noexcept;
+
+}  // namespace aarvis::config

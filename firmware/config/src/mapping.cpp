@@ -1,0 +1,74 @@
+#include "aarvis/config/mapping.hpp"
+
+#include <cmath>
+
+namespace aarvis::config {
+
+tracker::TrackerConfig to_tracker_config(const Config& c) noexcept {
+  tracker::TrackerConfig t;
+  t.levels = c.tracker.pyramid_levels;
+  t.thr_mae = static_cast<float>(c.tracker.thr_a);
+  t.thr_jump_px = static_cast<float>(c.tracker.thr_b_xy_px);
+  t.thr_jump_width_px = static_cast<float>(c.tracker.thr_b_width_px);
+  t.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
+  t.eps = static_cast<float>(c.tracker.epsilon);
+  t.max_iterations = c.tracker.max_iterations;
+  t.mae_patience = c.tracker.patience;
+  t.illumination =
+      c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
+  t.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
+  return t;
+}
+
+detector::DetectorConfig to_detector_config(const Config& c) noexcept {
+  detector::DetectorConfig d;
+  d.cc_thr = static_cast<float>(c.detector.ncc_threshold);
+  d.dark_threshold = c.detector.dark_threshold;
+  d.drogue_to_centre_ratio =
+      static_cast<float>(c.pose.drogue_diameter_m / c.pose.centre_diameter_m);
+  return d;
+}
+
+pose::PoseConfig to_pose_config(const Config& c) noexcept {
+  pose::PoseConfig p;
+  p.drogue_diameter_m = c.pose.drogue_diameter_m;
+  p.centre_diameter_m = c.pose.centre_diameter_m;
+  p.pixel_sigma = c.pose.pixel_sigma;
+  return p;
+}
+
+pose::Estimator to_estimator(const Config& c) noexcept {
+  return c.pose.estimator == PoseEstimator::Ellipse ? pose::Estimator::Ellipse
+                                                    : pose::Estimator::Homography;
+}
+
+pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept {
+  pipeline::PipelineConfig pc;
+  pc.tracker = to_tracker_config(c);
+  pc.detector = to_detector_config(c);
+  pc.pose = to_pose_config(c);
+  pc.estimator = to_estimator(c);
+  return pc;
+}
+
+executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {
+  executive::ExecutiveConfig ec;
+  ec.period_ns = c.loop.period_ns;
+  ec.late_wakeup_ns = c.loop.late_wakeup_ns;
+  ec.stage_budget_ns[executive::kAcquire] = c.loop.acquire_budget_ns;
+  ec.stage_budget_ns[executive::kDetectTrack] = c.loop.detect_track_budget_ns;
+  ec.stage_budget_ns[executive::kPose] = c.loop.pose_budget_ns;
+  ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
+  ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
+  ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
+  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
+  ec.frame_height = c.camera.height;
+  const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
+  ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
+  ec.filter.accel_noise = c.filter.accel_noise;
+  ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
+  ec.filter.coast_time_ns = c.filter.coast_time_ns;
+  return ec;
+}
+
+}  // namespace aarvis::config
