@@ -387,20 +387,33 @@ std::string format_summary(const Summary& s) {
   return o.str();
 }
 
-Result run(const Options& opt) {
-  Result res;
-  Summary& s = res.summary;
-  const std::string out = opt.out_dir;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+namespace {
 
-  const std::string config_path = opt.config.empty()
-                                      ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
-                                      : opt.config;
+// ---------------------------------------------------------------- run steps ----
+
+// What stage_input made of the input.
+struct Staged {
+  std::string config_path;  // the configuration the firmware runs with
+  config::Config cfg;       // ... read here for the frame size, rate, thresholds
+  std::string scenario;     // the directory the firmware plays
+  std::string asset_dir;  // where calib.yaml, probe_mask.pgm, templates/, truth.csv are looked for
+};
+
+using Overlays = std::vector<std::pair<std::string, std::string>>;  // file, caption
+
+// The configuration decides the frame size and rate (the firmware checks the
+// same file again at init); the input is staged as a scenario directory the
+// host-sim camera plays (frames linked or converted, assets linked).
+void stage_input(const Options& opt, const std::string& out, Staged& st, Summary& s) {
+  std::string& config_path = st.config_path;
+  config::Config& cfg = st.cfg;
+  std::string& scenario = st.scenario;
+  std::string& asset_dir = st.asset_dir;
+  std::error_code ec;
+  config_path = opt.config.empty() ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
+                                   : opt.config;
   // The configuration decides the frame size and rate (the firmware checks the
   // same file again at init).
-  config::Config cfg;
   io::ErrorText err;
   const std::string staged = out + "/scenario";
   if (!config::load(config_path.c_str(), staged.c_str(), cfg, err)) throw InputError(err.c_str());
@@ -410,8 +423,8 @@ Result run(const Options& opt) {
   s.config = config_path;
 
   // Stage the input as a scenario directory the host-sim camera plays.
-  std::string scenario = opt.input;
-  std::string asset_dir = opt.input;
+  scenario = opt.input;
+  asset_dir = opt.input;
   const bool overrides =
       !opt.calib.empty() || !opt.mask.empty() || !opt.templates.empty() || !opt.truth.empty();
   if (!opt.raw_file.empty()) {
@@ -456,20 +469,26 @@ Result run(const Options& opt) {
                   "template directory");
   }
   s.scenario_dir = scenario;
+}
+
+// truth.csv (given, or the input directory's); whether it has rows.
+bool read_truth(const Options& opt, const std::string& asset_dir, sim::TruthTable& truth) {
   std::string truth_path = pick(opt.truth, asset_dir, "truth.csv");
-  sim::TruthTable truth;
   if (!truth_path.empty() && (is_file(truth_path) || !opt.truth.empty())) {
     io::ErrorText terr;
-    const sim::TruthLoad st =
+    const sim::TruthLoad status =
         truth.read(truth_path.c_str(), terr, {kTruthU, kTruthV, kTruthInside, kTruthCentre});
-    if (st == sim::TruthLoad::Error) throw InputError(terr.c_str());
+    if (status == sim::TruthLoad::Error) throw InputError(terr.c_str());
     if (!truth.has_frames()) throw InputError(truth_path + ":1: no column 'frame' in the header");
-    s.have_truth = st == sim::TruthLoad::Ok;
+    return status == sim::TruthLoad::Ok;
   }
+  return false;
+}
 
-  // The flight firmware, lock-step.
+// The flight firmware, lock-step, on the staged scenario: one row per frame.
+std::vector<FrameRow> play(const Options& opt, const std::string& scenario, const std::string& out,
+                           std::uint32_t total) {
   auto last = std::chrono::steady_clock::now();
-  const std::uint32_t total = s.frames;
   std::function<void(std::uint32_t)> progress;
   if (opt.progress) {
     progress = [&](std::uint32_t k) {
@@ -481,16 +500,19 @@ Result run(const Options& opt) {
       (void)std::fflush(stderr);
     };
   }
-  res.rows =
+  std::vector<FrameRow> rows =
       run_firmware(scenario, opt.config, out + "/replay.candump.log", opt.count_compute, progress);
   if (opt.progress) (void)std::fprintf(stderr, "\n");
+  return rows;
+}
 
-  // Truth per row, summary.
-  const double thr_c = cfg.tracker.thr_c_percent / 100.0;
+// Truth per row, and the summary: counts, RMSE against truth, loss spells.
+void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double thr_c,
+               Summary& s) {
   double sq[3] = {}, sqf[3] = {};
   bool prev_valid = true;
-  for (std::size_t i = 0; i < res.rows.size(); ++i) {
-    FrameRow& r = res.rows[i];
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    FrameRow& r = rows[i];
     std::uint32_t k = 0;
     if (s.have_truth && truth.find_frame(r.frame, k) && truth.row(k, r.truth_m)) {
       r.truth_valid = true;
@@ -550,13 +572,16 @@ Result run(const Options& opt) {
     s.rmse_filtered_m[a] =
         s.rmse_filtered_samples > 0 ? std::sqrt(sqf[a] / s.rmse_filtered_samples) : 0.0;
   }
-  write_csv(res.rows, out + "/frames.csv");
-  if (!opt.pictures) return res;
+}
 
-  // Overlays: every Nth frame and every state change.
-  std::vector<std::string> notes;
+// Overlays: every Nth frame and every state change.
+Overlays write_overlays(const Options& opt, const Staged& st, const std::string& out, Result& res,
+                        std::vector<std::string>& notes) {
+  const std::string& scenario = st.scenario;
+  const int w = st.cfg.camera.width;
+  const int h = st.cfg.camera.height;
   fs::create_directories(out + "/overlays");
-  std::vector<std::pair<std::string, std::string>> overlays;  // file, caption
+  Overlays overlays;
   for (std::size_t i = 0; i < res.rows.size(); ++i) {
     const FrameRow& r = res.rows[i];
     const bool change = i > 0 && (res.rows[i - 1].state != r.state || res.rows[i - 1].ran != r.ran);
@@ -587,8 +612,13 @@ Result run(const Options& opt) {
                         r.ran.c_str(), r.state.c_str(), change ? " (state change)" : "");
     overlays.emplace_back(name, cap);
   }
+  return overlays;
+}
 
-  // Plot data (NaN where undefined) and gnuplot scripts.
+// Plot data (NaN where undefined), gnuplot scripts and their pictures.
+void write_plots(const std::string& out, const config::Config& cfg, Result& res,
+                 std::vector<std::string>& notes) {
+  const Summary& s = res.summary;
   const std::string abs_out = fs::absolute(out).string();
   {
     std::ofstream d(out + "/plot.dat");
@@ -658,8 +688,13 @@ Result run(const Options& opt) {
   for (const char* p : {"criteria.png", "position.png"}) {
     if (is_file(out + "/" + p)) res.pictures.emplace_back(p);
   }
+}
 
-  // report.md
+// report.md, and the notes on stderr.
+void write_report(const Options& opt, const Staged& st, const std::string& out, const Summary& s,
+                  const Overlays& overlays, const std::vector<std::string>& notes) {
+  const std::string& scenario = st.scenario;
+  const std::string& config_path = st.config_path;
   std::ofstream md(out + "/report.md");
   md << "# aarvis-replay report\n\n"
      << "| | |\n|---|---|\n"
@@ -713,6 +748,31 @@ Result run(const Options& opt) {
   md << "\n## Summary (as printed)\n\n```\n" << format_summary(s) << "```\n";
   for (const std::string& n : notes)
     (void)std::fprintf(stderr, "aarvis-replay: note: %s\n", n.c_str());
+}
+
+}  // namespace
+
+Result run(const Options& opt) {
+  Result res;
+  Summary& s = res.summary;
+  const std::string out = opt.out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+
+  Staged st;
+  stage_input(opt, out, st, s);
+  sim::TruthTable truth;
+  s.have_truth = read_truth(opt, st.asset_dir, truth);
+  res.rows = play(opt, st.scenario, out, s.frames);
+  summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
+  write_csv(res.rows, out + "/frames.csv");
+  if (!opt.pictures) return res;
+
+  std::vector<std::string> notes;
+  const Overlays overlays = write_overlays(opt, st, out, res, notes);
+  write_plots(out, st.cfg, res, notes);
+  write_report(opt, st, out, s, overlays, notes);
   return res;
 }
 
