@@ -1,6 +1,7 @@
 #include "aarvis/topology/topology.hpp"
 
-#include <cmath>
+#include "aarvis/config/mapping.hpp"
+
 #include <cstdint>
 #include <cstdio>
 
@@ -14,27 +15,7 @@ bool Topology::configure_pipeline(const config::Config& c, const pose::CameraInt
                                   imaging::ConstImageU8 probe_mask,
                                   const io::TemplateBank& templates,
                                   io::ErrorText& error) noexcept {
-  pipeline::PipelineConfig pc;
-  pc.tracker.levels = c.tracker.pyramid_levels;
-  pc.tracker.thr_mae = static_cast<float>(c.tracker.thr_a);
-  pc.tracker.thr_jump_px = static_cast<float>(c.tracker.thr_b_xy_px);
-  pc.tracker.thr_jump_width_px = static_cast<float>(c.tracker.thr_b_width_px);
-  pc.tracker.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
-  pc.tracker.eps = static_cast<float>(c.tracker.epsilon);
-  pc.tracker.max_iterations = c.tracker.max_iterations;
-  pc.tracker.mae_patience = c.tracker.patience;
-  pc.tracker.illumination =
-      c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;
-  pc.tracker.mae_photometric_band = static_cast<float>(c.tracker.mae_photometric_band);
-  pc.detector.cc_thr = static_cast<float>(c.detector.ncc_threshold);
-  pc.detector.dark_threshold = c.detector.dark_threshold;
-  pc.detector.drogue_to_centre_ratio =
-      static_cast<float>(c.pose.drogue_diameter_m / c.pose.centre_diameter_m);
-  pc.pose.drogue_diameter_m = c.pose.drogue_diameter_m;
-  pc.pose.centre_diameter_m = c.pose.centre_diameter_m;
-  pc.pose.pixel_sigma = c.pose.pixel_sigma;
-  pc.estimator = c.pose.estimator == config::PoseEstimator::Ellipse ? pose::Estimator::Ellipse
-                                                                    : pose::Estimator::Homography;
+  const pipeline::PipelineConfig pc = config::to_pipeline_config(c);
   if (!pipeline_.configure(pc, pose::CameraModel(intrinsics), probe_mask)) {
     error.set(
         "%s: the tracker or detector refused the configuration (check [tracker], "
@@ -65,22 +46,7 @@ void Topology::connect(const config::Config& c, const hal::Board& board,
   for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
   link_.emplace(lc, board.can);
 
-  executive::ExecutiveConfig ec;
-  ec.period_ns = c.loop.period_ns;
-  ec.late_wakeup_ns = c.loop.late_wakeup_ns;
-  ec.stage_budget_ns[executive::kAcquire] = c.loop.acquire_budget_ns;
-  ec.stage_budget_ns[executive::kDetectTrack] = c.loop.detect_track_budget_ns;
-  ec.stage_budget_ns[executive::kPose] = c.loop.pose_budget_ns;
-  ec.stage_budget_ns[executive::kPublish] = c.loop.publish_budget_ns;
-  ec.acquire_timeout_ns = c.loop.acquire_timeout_ns;
-  ec.stale_frame_age_ns = c.loop.stale_frame_age_ns;
-  ec.frame_width = c.camera.width;  // the executive refuses frames of another size
-  ec.frame_height = c.camera.height;
-  const double rate = 1e9 / static_cast<double>(c.loop.period_ns);
-  ec.status_period_cycles = static_cast<int>(std::lround(rate / c.loop.status_rate_hz));
-  ec.filter.accel_noise = c.filter.accel_noise;
-  ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
-  ec.filter.coast_time_ns = c.filter.coast_time_ns;
+  const executive::ExecutiveConfig ec = config::to_executive_config(c);
   exec_.emplace(ec, board.clock, board.camera, work, *link_, &board.health);
 }
 

@@ -13,10 +13,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <map>
 #include <sstream>
 
 #include "aarvis/config/config.hpp"
+#include "aarvis/io/pgm.hpp"
+#include "aarvis/sim/truth_table.hpp"
 #include "board.hpp"
 #include "png_writer.hpp"
 
@@ -45,189 +46,42 @@ bool is_file(const std::string& p) {
 
 // ---------------------------------------------------------------- PGM ----
 
-struct PgmHeader {
-  int width = 0;
-  int height = 0;
-  std::size_t data_offset = 0;
-};
-
-// Reads the P5 header: magic, width, height, maxval (comments allowed).
-PgmHeader read_pgm_header(const std::string& path, std::ifstream& in) {
-  std::string magic;
-  auto token = [&](const char* what) -> long {
-    std::string t;
-    while (true) {
-      int c = in.peek();
-      if (c == EOF) throw InputError(path + ": truncated PGM header (no " + what + ")");
-      if (c == '#') {
-        std::string comment;
-        std::getline(in, comment);
-        continue;
-      }
-      if (std::isspace(c) != 0) {
-        (void)in.get();
-        continue;
-      }
-      break;
-    }
-    in >> t;
-    char* end = nullptr;
-    const long v = std::strtol(t.c_str(), &end, 10);
-    if (t.empty() || *end != '\0' || v <= 0) {
-      throw InputError(path + ": bad PGM header: " + what + " '" + t + "'");
-    }
-    return v;
-  };
-  char m[2] = {0, 0};
-  in.read(m, 2);
-  if (!in || m[0] != 'P' || m[1] != '5') {
-    throw InputError(path + ": not an 8-bit binary PGM (P5) file");
-  }
-  PgmHeader h;
-  h.width = static_cast<int>(token("width"));
-  h.height = static_cast<int>(token("height"));
-  const long maxval = token("maxval");
-  if (maxval > 255) {
-    throw InputError(path + ": maxval " + std::to_string(maxval) + ": 16-bit PGM, need 8-bit");
-  }
-  (void)in.get();  // the single whitespace after maxval
-  h.data_offset = static_cast<std::size_t>(in.tellg());
-  return h;
-}
-
-std::vector<std::uint8_t> read_pgm_pixels(const std::string& path, int& w, int& h) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  const PgmHeader hd = read_pgm_header(path, in);
-  w = hd.width;
-  h = hd.height;
-  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  in.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
-  if (in.gcount() != static_cast<std::streamsize>(px.size())) {
-    throw InputError(path + ": truncated PGM: " + std::to_string(in.gcount()) + " of " +
-                     std::to_string(px.size()) + " pixel bytes");
+// A width x height frame read with io::read_pgm (the firmware's own reader);
+// InputError naming the file and what is wrong otherwise.
+std::vector<std::uint8_t> read_frame(const std::string& path, int width, int height) {
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  int w = 0;
+  int h = 0;
+  io::ErrorText err;
+  const io::PgmStatus st = io::read_pgm(path.c_str(), px.data(), px.size(), w, h, err);
+  const std::string says =
+      "the configuration says " + std::to_string(width) + "x" + std::to_string(height);
+  if (st == io::PgmStatus::TooLarge) throw InputError(std::string(err.c_str()) + "; " + says);
+  if (st != io::PgmStatus::Ok) throw InputError(err.c_str());
+  if (w != width || h != height) {
+    throw InputError(path + ": frame is " + std::to_string(w) + "x" + std::to_string(h) + ", " +
+                     says);
   }
   return px;
 }
 
-void write_pgm(const std::string& path, const std::uint8_t* px, int w, int h) {
-  std::ofstream out(path, std::ios::binary);
-  out << "P5\n" << w << " " << h << "\n255\n";
-  out.write(
-      reinterpret_cast<const char*>(px),
-      static_cast<std::streamsize>(static_cast<std::size_t>(w) * static_cast<std::size_t>(h)));
-  if (!out) throw InputError(path + ": cannot write");
+void write_frame(const std::string& path, const std::uint8_t* px, int w, int h) {
+  io::ErrorText err;
+  if (io::write_pgm(path.c_str(), imaging::ConstImageU8(px, w, h), err) != io::PgmStatus::Ok) {
+    throw InputError(err.c_str());
+  }
 }
 
 // ---------------------------------------------------------------- truth ----
 
-struct TruthRow {
-  double t_s = 0, x = 0, y = 0, z = 0, u = 0, v = 0, frac_inside = 1.0;
-  int centre_visible = 1;
-};
+// truth.csv's columns the rows carry beyond the position (sim::TruthTable).
+constexpr const char* kTruthU = "u_px";
+constexpr const char* kTruthV = "v_px";
+constexpr const char* kTruthInside = "frac_inside";
+constexpr const char* kTruthCentre = "centre_visible";
 
-struct Truth {
-  std::map<std::uint32_t, TruthRow> rows;
-  bool at_time(double t, double out[3]) const {
-    if (rows.empty()) return false;
-    const TruthRow* prev = nullptr;
-    for (const auto& kv : rows) {
-      const TruthRow& r = kv.second;
-      if (r.t_s >= t) {
-        if (prev == nullptr) return false;
-        const double a = (t - prev->t_s) / (r.t_s - prev->t_s);
-        out[0] = prev->x + a * (r.x - prev->x);
-        out[1] = prev->y + a * (r.y - prev->y);
-        out[2] = prev->z + a * (r.z - prev->z);
-        return true;
-      }
-      prev = &r;
-    }
-    return false;
-  }
-};
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> f;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      f.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur.push_back(c);
-    }
-  }
-  f.push_back(cur);
-  return f;
-}
-
-Truth load_truth(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path + ":1: empty file (no header)");
-  const std::vector<std::string> header = split_csv(line);
-  auto col = [&](const char* name, bool required) -> int {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    if (required) throw InputError(path + ":1: no column '" + name + "' in the header");
-    return -1;
-  };
-  const int c_frame = col("frame", true);
-  const int c_t = col("t_s", true);
-  const int c_x = col("x_probe_m", true);
-  const int c_y = col("y_probe_m", true);
-  const int c_z = col("z_probe_m", true);
-  const int c_u = col("u_px", false);
-  const int c_v = col("v_px", false);
-  const int c_in = col("frac_inside", false);
-  const int c_cv = col("centre_visible", false);
-  Truth t;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = split_csv(line);
-    const std::string where = path + ":" + std::to_string(lineno) + ": ";
-    if (f.size() != header.size()) {
-      throw InputError(where + std::to_string(f.size()) + " fields, the header has " +
-                       std::to_string(header.size()));
-    }
-    auto num = [&](int c) -> double {
-      if (c < 0) return std::nan("");
-      const std::string& s = f[static_cast<std::size_t>(c)];
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || *end != '\0' || !std::isfinite(v)) {
-        std::string m = where;
-        m += "column '";
-        m += header[static_cast<std::size_t>(c)];
-        m += "': '";
-        m += s;
-        m += "' is not a number";
-        throw InputError(m);
-      }
-      return v;
-    };
-    TruthRow r;
-    const double fr = num(c_frame);
-    if (fr < 0 || fr != std::floor(fr)) {
-      throw InputError(where + "frame '" + f[static_cast<std::size_t>(c_frame)] +
-                       "' is not a frame index");
-    }
-    r.t_s = num(c_t);
-    r.x = num(c_x);
-    r.y = num(c_y);
-    r.z = num(c_z);
-    if (c_u >= 0) r.u = num(c_u);
-    if (c_v >= 0) r.v = num(c_v);
-    if (c_in >= 0) r.frac_inside = num(c_in);
-    if (c_cv >= 0) r.centre_visible = num(c_cv) != 0.0 ? 1 : 0;
-    t.rows[static_cast<std::uint32_t>(fr)] = r;
-  }
-  return t;
+double truth_value(const sim::TruthTable& t, std::uint32_t k, const char* name, double absent) {
+  return t.has_column(name) ? t.value(k, name) : absent;
 }
 
 // ---------------------------------------------------------------- names ----
@@ -400,23 +254,7 @@ bool in_view(const FrameRow& r, double thr_c) {
 // ---------------------------------------------------------------- public ----
 
 void check_pgm(const std::string& path, int width, int height) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  const PgmHeader h = read_pgm_header(path, in);
-  if (h.width != width || h.height != height) {
-    throw InputError(path + ": frame is " + std::to_string(h.width) + "x" +
-                     std::to_string(h.height) + ", the configuration says " +
-                     std::to_string(width) + "x" + std::to_string(height));
-  }
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const std::size_t need =
-      h.data_offset + static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  if (ec || size < need) {
-    throw InputError(path + ": truncated PGM: " + std::to_string(ec ? 0 : size) + " bytes, a " +
-                     std::to_string(width) + "x" + std::to_string(height) + " frame needs " +
-                     std::to_string(need));
-  }
+  (void)read_frame(path, width, height);
 }
 
 std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
@@ -442,7 +280,7 @@ std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
   for (std::uint32_t k = 0; k < n; ++k) {
     in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(frame));
     if (!in) throw InputError(raw_file + ": read error at frame " + std::to_string(k));
-    write_pgm(dir + "/frames/" + frame_name(k), buf.data(), width, height);
+    write_frame(dir + "/frames/" + frame_name(k), buf.data(), width, height);
   }
   return n;
 }
@@ -551,20 +389,33 @@ std::string format_summary(const Summary& s) {
   return o.str();
 }
 
-Result run(const Options& opt) {
-  Result res;
-  Summary& s = res.summary;
-  const std::string out = opt.out_dir;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+namespace {
 
-  const std::string config_path = opt.config.empty()
-                                      ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
-                                      : opt.config;
+// ---------------------------------------------------------------- run steps ----
+
+// What stage_input made of the input.
+struct Staged {
+  std::string config_path;  // the configuration the firmware runs with
+  config::Config cfg;       // ... read here for the frame size, rate, thresholds
+  std::string scenario;     // the directory the firmware plays
+  std::string asset_dir;  // where calib.yaml, probe_mask.pgm, templates/, truth.csv are looked for
+};
+
+using Overlays = std::vector<std::pair<std::string, std::string>>;  // file, caption
+
+// The configuration decides the frame size and rate (the firmware checks the
+// same file again at init); the input is staged as a scenario directory the
+// host-sim camera plays (frames linked or converted, assets linked).
+void stage_input(const Options& opt, const std::string& out, Staged& st, Summary& s) {
+  std::string& config_path = st.config_path;
+  config::Config& cfg = st.cfg;
+  std::string& scenario = st.scenario;
+  std::string& asset_dir = st.asset_dir;
+  std::error_code ec;
+  config_path = opt.config.empty() ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
+                                   : opt.config;
   // The configuration decides the frame size and rate (the firmware checks the
   // same file again at init).
-  config::Config cfg;
   io::ErrorText err;
   const std::string staged = out + "/scenario";
   if (!config::load(config_path.c_str(), staged.c_str(), cfg, err)) throw InputError(err.c_str());
@@ -574,8 +425,8 @@ Result run(const Options& opt) {
   s.config = config_path;
 
   // Stage the input as a scenario directory the host-sim camera plays.
-  std::string scenario = opt.input;
-  std::string asset_dir = opt.input;
+  scenario = opt.input;
+  asset_dir = opt.input;
   const bool overrides =
       !opt.calib.empty() || !opt.mask.empty() || !opt.templates.empty() || !opt.truth.empty();
   if (!opt.raw_file.empty()) {
@@ -620,16 +471,26 @@ Result run(const Options& opt) {
                   "template directory");
   }
   s.scenario_dir = scenario;
-  std::string truth_path = pick(opt.truth, asset_dir, "truth.csv");
-  Truth truth;
-  if (!truth_path.empty() && (is_file(truth_path) || !opt.truth.empty())) {
-    truth = load_truth(truth_path);
-    s.have_truth = !truth.rows.empty();
-  }
+}
 
-  // The flight firmware, lock-step.
+// truth.csv (given, or the input directory's); whether it has rows.
+bool read_truth(const Options& opt, const std::string& asset_dir, sim::TruthTable& truth) {
+  std::string truth_path = pick(opt.truth, asset_dir, "truth.csv");
+  if (!truth_path.empty() && (is_file(truth_path) || !opt.truth.empty())) {
+    io::ErrorText terr;
+    const sim::TruthLoad status =
+        truth.read(truth_path.c_str(), terr, {kTruthU, kTruthV, kTruthInside, kTruthCentre});
+    if (status == sim::TruthLoad::Error) throw InputError(terr.c_str());
+    if (!truth.has_frames()) throw InputError(truth_path + ":1: no column 'frame' in the header");
+    return status == sim::TruthLoad::Ok;
+  }
+  return false;
+}
+
+// The flight firmware, lock-step, on the staged scenario: one row per frame.
+std::vector<FrameRow> play(const Options& opt, const std::string& scenario, const std::string& out,
+                           std::uint32_t total) {
   auto last = std::chrono::steady_clock::now();
-  const std::uint32_t total = s.frames;
   std::function<void(std::uint32_t)> progress;
   if (opt.progress) {
     progress = [&](std::uint32_t k) {
@@ -641,26 +502,26 @@ Result run(const Options& opt) {
       (void)std::fflush(stderr);
     };
   }
-  res.rows =
+  std::vector<FrameRow> rows =
       run_firmware(scenario, opt.config, out + "/replay.candump.log", opt.count_compute, progress);
   if (opt.progress) (void)std::fprintf(stderr, "\n");
+  return rows;
+}
 
-  // Truth per row, summary.
-  const double thr_c = cfg.tracker.thr_c_percent / 100.0;
+// Truth per row, and the summary: counts, RMSE against truth, loss spells.
+void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double thr_c,
+               Summary& s) {
   double sq[3] = {}, sqf[3] = {};
   bool prev_valid = true;
-  for (std::size_t i = 0; i < res.rows.size(); ++i) {
-    FrameRow& r = res.rows[i];
-    auto it = truth.rows.find(r.frame);
-    if (it != truth.rows.end()) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    FrameRow& r = rows[i];
+    std::uint32_t k = 0;
+    if (s.have_truth && truth.find_frame(r.frame, k) && truth.row(k, r.truth_m)) {
       r.truth_valid = true;
-      r.truth_m[0] = it->second.x;
-      r.truth_m[1] = it->second.y;
-      r.truth_m[2] = it->second.z;
-      r.truth_uv[0] = it->second.u;
-      r.truth_uv[1] = it->second.v;
-      r.frac_inside = it->second.frac_inside;
-      r.centre_visible = it->second.centre_visible;
+      r.truth_uv[0] = truth_value(truth, k, kTruthU, 0.0);
+      r.truth_uv[1] = truth_value(truth, k, kTruthV, 0.0);
+      r.frac_inside = truth_value(truth, k, kTruthInside, 1.0);
+      r.centre_visible = truth_value(truth, k, kTruthCentre, 1.0) != 0.0 ? 1 : 0;
     }
     ++s.processed;
     if (r.ran == "detect" && r.roi_valid) ++s.detections;
@@ -713,13 +574,16 @@ Result run(const Options& opt) {
     s.rmse_filtered_m[a] =
         s.rmse_filtered_samples > 0 ? std::sqrt(sqf[a] / s.rmse_filtered_samples) : 0.0;
   }
-  write_csv(res.rows, out + "/frames.csv");
-  if (!opt.pictures) return res;
+}
 
-  // Overlays: every Nth frame and every state change.
-  std::vector<std::string> notes;
+// Overlays: every Nth frame and every state change.
+Overlays write_overlays(const Options& opt, const Staged& st, const std::string& out, Result& res,
+                        std::vector<std::string>& notes) {
+  const std::string& scenario = st.scenario;
+  const int w = st.cfg.camera.width;
+  const int h = st.cfg.camera.height;
   fs::create_directories(out + "/overlays");
-  std::vector<std::pair<std::string, std::string>> overlays;  // file, caption
+  Overlays overlays;
   for (std::size_t i = 0; i < res.rows.size(); ++i) {
     const FrameRow& r = res.rows[i];
     const bool change = i > 0 && (res.rows[i - 1].state != r.state || res.rows[i - 1].ran != r.ran);
@@ -731,10 +595,9 @@ Result run(const Options& opt) {
                       std::to_string(r.frame));
       break;
     }
-    int fw = 0, fh = 0;
     const std::vector<std::uint8_t> px =
-        read_pgm_pixels(scenario + "/frames/" + frame_name(r.frame), fw, fh);
-    Overlay ov(px.data(), fw, fh);
+        read_frame(scenario + "/frames/" + frame_name(r.frame), w, h);
+    Overlay ov(px.data(), w, h);
     const Colour box = r.ran == "track" ? Colour::Green : Colour::Yellow;
     if (r.roi_valid) {
       ov.rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3], box);
@@ -751,8 +614,13 @@ Result run(const Options& opt) {
                         r.ran.c_str(), r.state.c_str(), change ? " (state change)" : "");
     overlays.emplace_back(name, cap);
   }
+  return overlays;
+}
 
-  // Plot data (NaN where undefined) and gnuplot scripts.
+// Plot data (NaN where undefined), gnuplot scripts and their pictures.
+void write_plots(const std::string& out, const config::Config& cfg, Result& res,
+                 std::vector<std::string>& notes) {
+  const Summary& s = res.summary;
   const std::string abs_out = fs::absolute(out).string();
   {
     std::ofstream d(out + "/plot.dat");
@@ -822,8 +690,13 @@ Result run(const Options& opt) {
   for (const char* p : {"criteria.png", "position.png"}) {
     if (is_file(out + "/" + p)) res.pictures.emplace_back(p);
   }
+}
 
-  // report.md
+// report.md, and the notes on stderr.
+void write_report(const Options& opt, const Staged& st, const std::string& out, const Summary& s,
+                  const Overlays& overlays, const std::vector<std::string>& notes) {
+  const std::string& scenario = st.scenario;
+  const std::string& config_path = st.config_path;
   std::ofstream md(out + "/report.md");
   md << "# aarvis-replay report\n\n"
      << "| | |\n|---|---|\n"
@@ -877,6 +750,31 @@ Result run(const Options& opt) {
   md << "\n## Summary (as printed)\n\n```\n" << format_summary(s) << "```\n";
   for (const std::string& n : notes)
     (void)std::fprintf(stderr, "aarvis-replay: note: %s\n", n.c_str());
+}
+
+}  // namespace
+
+Result run(const Options& opt) {
+  Result res;
+  Summary& s = res.summary;
+  const std::string out = opt.out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(out + ": cannot create: " + ec.message());
+
+  Staged st;
+  stage_input(opt, out, st, s);
+  sim::TruthTable truth;
+  s.have_truth = read_truth(opt, st.asset_dir, truth);
+  res.rows = play(opt, st.scenario, out, s.frames);
+  summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
+  write_csv(res.rows, out + "/frames.csv");
+  if (!opt.pictures) return res;
+
+  std::vector<std::string> notes;
+  const Overlays overlays = write_overlays(opt, st, out, res, notes);
+  write_plots(out, st.cfg, res, notes);
+  write_report(opt, st, out, s, overlays, notes);
   return res;
 }
 
