@@ -57,14 +57,14 @@ biggest() {  # nm binary count
   matters on the mission computer (about 16 MiB, identical on both
   architectures), text is under 1 MiB even with the static libc/libstdc++
   of the aarch64 build.
-- `g_pipeline` (~13.1 MiB) is the `DroguePipeline` instance: it holds the
-  detector (~7 MB: the half-resolution edge pyramid, integral images and the
-  16-template bank, sized for 1280x1024 frames and 512 px templates), the
+- `g_pipeline` (~15.8 MiB) is the `DroguePipeline` instance: it holds the
+  detector (~10 MB: the half-resolution edge pyramid, integral images, the
+  16-template bank, sized for 1280x1024 frames and 512 px templates, and the
+  ~2.8 MB contour workspace: one region label per full-resolution pixel,
+  4096 labels), the
   HMPMR-ICIA tracker (~5 MB: image and template pyramids up to 512 px
   regions, masks), the pose stage and the pipeline's own full-size luma copy
   of the frame (1280x1024 bytes).
-- `g_contour_labels` / `g_contour_table` (~2.7 MB): the detector's region
-  labelling scratch (one label per full-resolution pixel, 4096 labels).
 - `config::load::text` (64 KiB): the init-time copy of the configuration
   file that the pre-scan before toml++ reads (issue 11 fuzzing fix).
 - The sizes follow the capacity constants (`imaging::kMaxFrameWidth/Height`,

@@ -729,29 +729,30 @@ Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
   return d;
 }
 
-namespace {
-RegionTable g_contour_table;
-imaging::FixedImage<std::uint16_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight>
-    g_contour_labels;
-}  // namespace
+int Detector::extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect& roi,
+                                          int threshold, ContourPoint* out, int capacity,
+                                          imaging::ConstImageU8 probe_mask) noexcept {
+  return detector::extract_dark_centre_contour(contour_, frame, roi, threshold, out, capacity,
+                                               probe_mask);
+}
 
-int extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect& roi,
-                                int threshold, ContourPoint* out, int capacity,
-                                imaging::ConstImageU8 probe_mask) noexcept {
+int extract_dark_centre_contour(ContourWorkspace& ws, imaging::ConstImageU8 frame,
+                                const imaging::Rect& roi, int threshold, ContourPoint* out,
+                                int capacity, imaging::ConstImageU8 probe_mask) noexcept {
   if (frame.empty() || out == nullptr || capacity <= 0 || frame.width() > imaging::kMaxFrameWidth ||
       frame.height() > imaging::kMaxFrameHeight) {
     return 0;
   }
-  if (!g_contour_labels.resize(frame.width(), frame.height())) return 0;
+  if (!ws.labels.resize(frame.width(), frame.height())) return 0;
   const bool mask_ok = !probe_mask.empty() && probe_mask.width() == frame.width() &&
                        probe_mask.height() == frame.height();
   const imaging::ConstImageU8 m = mask_ok ? probe_mask : imaging::ConstImageU8{};
-  const int n = g_contour_table.label(frame, m, roi, threshold, g_contour_labels.view());
+  const int n = ws.table.label(frame, m, roi, threshold, ws.labels.view());
   if (n <= 0) return 0;
-  const imaging::Rect a = g_contour_table.area();
+  const imaging::Rect a = ws.table.area();
   int largest = 0;
   for (int i = 1; i <= n; ++i) {
-    const int ar = g_contour_table.region(i).area;
+    const int ar = ws.table.region(i).area;
     if (ar > largest) largest = ar;
   }
   // Among the sizeable regions (>= 1/5 of the largest), the nearest the centre.
@@ -760,7 +761,7 @@ int extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect
   int pick = 0;
   float pick_d2 = 0.0F;
   for (int i = 1; i <= n; ++i) {
-    const Region& r = g_contour_table.region(i);
+    const Region& r = ws.table.region(i);
     if (r.area < 4 || r.area * 5 < largest) continue;
     const float dx = r.centroid_x() - rcx;
     const float dy = r.centroid_y() - rcy;
@@ -772,7 +773,7 @@ int extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect
   }
   (void)a;
   if (pick == 0) return 0;
-  return g_contour_table.contour(pick, g_contour_labels.view(), m, 1.0F, 0.0F, out, capacity);
+  return ws.table.contour(pick, ws.labels.view(), m, 1.0F, 0.0F, out, capacity);
 }
 
 }  // namespace aarvis::detector

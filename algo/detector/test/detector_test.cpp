@@ -385,8 +385,8 @@ TEST(Detector, DetectAllocatesNothing) {
   synth::random_pixels(f, 5);
   (void)g_det.detect(f);
   ContourPoint pts[64];
-  (void)aarvis::detector::extract_dark_centre_contour(f, aarvis::imaging::Rect{100, 60, 120, 120},
-                                                      60, pts, 64, m);
+  (void)g_det.extract_dark_centre_contour(f, aarvis::imaging::Rect{100, 60, 120, 120}, 60, pts, 64,
+                                          m);
   LONGS_EQUAL(0, guard.allocations());
 }
 
@@ -450,7 +450,7 @@ TEST(Detector, ContourOfDarkCentreLiesOnItsCircleAndSkipsProbeBoundary) {
   synth::draw_disc(f, 60.0F, 60.0F, 8.0F, 20);  // another dark blob in the ROI corner
   ContourPoint pts[400];
   const aarvis::imaging::Rect roi{50, 50, 200, 140};
-  const int n = aarvis::detector::extract_dark_centre_contour(f, roi, 100, pts, 400);
+  const int n = g_det.extract_dark_centre_contour(f, roi, 100, pts, 400);
   CHECK(n > 100);
   for (int i = 0; i < n; ++i) {
     const float d = std::hypot(pts[i].x - cx, pts[i].y - cy);
@@ -458,17 +458,42 @@ TEST(Detector, ContourOfDarkCentreLiesOnItsCircleAndSkipsProbeBoundary) {
   }
   // Capacity is honoured with even subsampling.
   ContourPoint few[16];
-  LONGS_EQUAL(16, aarvis::detector::extract_dark_centre_contour(f, roi, 100, few, 16));
+  LONGS_EQUAL(16, g_det.extract_dark_centre_contour(f, roi, 100, few, 16));
   // With the probe over the right half, no point lies on the probe boundary.
   auto m = clear_mask();
   for (int y = 0; y < kH; ++y)
     for (int x = static_cast<int>(cx) + 5; x < kW; ++x) m.at(x, y) = 255;
-  const int nm = aarvis::detector::extract_dark_centre_contour(f, roi, 100, pts, 400, m);
+  const int nm = g_det.extract_dark_centre_contour(f, roi, 100, pts, 400, m);
   CHECK(nm > 20);
   CHECK(nm < n);
   for (int i = 0; i < nm; ++i) {
     CHECK(pts[i].x < cx + 5.0F);
     DOUBLES_EQUAL(r, std::hypot(pts[i].x - cx, pts[i].y - cy), 0.8);
+  }
+}
+
+TEST(Detector, ContourOfADetectorIsTheContourOnItsOwnWorkspace) {
+  static aarvis::detector::ContourWorkspace ws;  // ~2.8 MB: static
+  auto f = frame();
+  synth::sky(f, 180, 180);
+  synth::draw_disc(f, 150.3F, 118.7F, 20.0F, 20);
+  auto m = clear_mask();
+  for (int y = 0; y < kH; ++y)
+    for (int x = 155; x < kW; ++x) m.at(x, y) = 255;
+  const aarvis::imaging::Rect roi{50, 50, 200, 140};
+  ContourPoint a[400];
+  ContourPoint b[400];
+  const int na = g_det.extract_dark_centre_contour(f, roi, 100, a, 400, m);
+  // Another detector's call in between leaves nothing behind in g_det.
+  ContourPoint c[400];
+  CHECK(g_tm_only.extract_dark_centre_contour(f, aarvis::imaging::Rect{0, 0, 100, 100}, 250, c,
+                                              400) >= 0);
+  const int nb = aarvis::detector::extract_dark_centre_contour(ws, f, roi, 100, b, 400, m);
+  CHECK(na > 20);
+  LONGS_EQUAL(nb, na);
+  for (int i = 0; i < na; ++i) {
+    DOUBLES_EQUAL(b[i].x, a[i].x, 0.0);
+    DOUBLES_EQUAL(b[i].y, a[i].y, 0.0);
   }
 }
 

@@ -14,6 +14,7 @@ namespace {
 aarvis::imaging::FixedImage<std::uint8_t, 160, 120> g_img;
 aarvis::imaging::FixedImage<std::uint8_t, 160, 120> g_mask;
 aarvis::detector::ContourPoint g_pts[1024];
+aarvis::detector::ContourWorkspace g_ws;  // ~2.8 MB: static
 
 // Throat (10) inside 0.55 rc, coupling (32) to rc, collar (185) to rc + 2.6,
 // canopy (130) beyond; 4x4 supersampled.
@@ -51,7 +52,7 @@ TEST(EdgeRefine, RemovesTheThresholdBiasOfTheDarkCentre) {
   const float rc = 14.2F;  // the simulator's centre at 7.6 m
   render(cx, cy, rc);
   const int n = aarvis::detector::extract_dark_centre_contour(
-      g_img.view(), aarvis::imaging::Rect{40, 20, 80, 80}, 60, g_pts, 1024);
+      g_ws, g_img.view(), aarvis::imaging::Rect{40, 20, 80, 80}, 60, g_pts, 1024);
   CHECK(n > 50);
   const double raw = mean_radius(g_pts, n, cx, cy);
   // The thresholded boundary is inside the edge (this is what the refinement fixes).
@@ -78,7 +79,7 @@ TEST(EdgeRefine, DropsProbePointsAndCoverageSeesThePartialArc) {
     for (int x = 0; x < 160; ++x) m.row(y)[x] = x >= 80 ? 255 : 0;
   }
   const int n = aarvis::detector::extract_dark_centre_contour(
-      g_img.view(), aarvis::imaging::Rect{30, 10, 100, 100}, 60, g_pts, 1024, g_mask.view());
+      g_ws, g_img.view(), aarvis::imaging::Rect{30, 10, 100, 100}, 60, g_pts, 1024, g_mask.view());
   CHECK(n > 20);
   const int k =
       aarvis::detector::refine_contour_subpixel(g_img.view(), cx, cy, g_pts, n, g_mask.view());

@@ -48,7 +48,7 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int /*sig*/) { g_stop = 1; }
 
-// The vision pipeline holds ~13 MB of fixed buffers: one static instance.
+// The vision pipeline holds ~16 MB of fixed buffers: one static instance.
 pipeline::DroguePipeline g_pipeline;
 using MaskImage =
     imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight>;

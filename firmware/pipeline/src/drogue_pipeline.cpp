@@ -220,7 +220,7 @@ void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept
 // The dark centre's refined contour, checked for coverage and size; its
 // point count (0: not usable).
 int DroguePipeline::centre_contour(imaging::ConstImageU8 grey) noexcept {
-  int n = detector::extract_dark_centre_contour(grey, covering_rect(report_.roi),
+  int n = detector_.extract_dark_centre_contour(grey, covering_rect(report_.roi),
                                                 config_.detector.dark_threshold, contour_,
                                                 config_.ellipse_max_points, probe_mask_);
   if (n < pose::kMinEllipsePoints) return 0;

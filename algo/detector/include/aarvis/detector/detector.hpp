@@ -32,7 +32,7 @@
 // and the frame size, never on pixel values (worst_case_macs()); segmentation
 // and region tests are O(pixels) with fixed tables. See README.md.
 //
-// Memory: every buffer is a member with fixed capacity (a Detector is ~7.5 MB:
+// Memory: every buffer is a member with fixed capacity (a Detector is ~10.3 MB:
 // create one static instance at init). detect() allocates nothing.
 #include <cstddef>
 #include <cstdint>
@@ -42,6 +42,14 @@
 #include "aarvis/imaging/image.hpp"
 
 namespace aarvis::detector {
+
+// Workspace of extract_dark_centre_contour(): a region table and a label
+// image of the largest frame (~2.8 MB: static storage only, e.g. the member
+// of a Detector, never a local).
+struct ContourWorkspace {
+  RegionTable table;
+  imaging::FixedImage<std::uint16_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> labels;
+};
 
 struct DetectorConfig {
   // --- template matching
@@ -150,7 +158,7 @@ class Detector {
 
   // Re-configures in place (init time): applies config, empties the bank and
   // clears the probe mask. Use this, not assignment from a temporary: a
-  // Detector is ~7.5 MB and a temporary would live on the stack.
+  // Detector is ~10.3 MB and a temporary would live on the stack.
   void configure(const DetectorConfig& config) noexcept;
 
   const DetectorConfig& config() const noexcept { return config_; }
@@ -182,6 +190,12 @@ class Detector {
   Detection detect(imaging::ConstImageU8 frame) noexcept;
 
   const WorkStats& last_work() const noexcept { return work_; }
+
+  // extract_dark_centre_contour() (below) on this detector's own workspace:
+  // two detectors share no state.
+  int extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect& roi,
+                                  int threshold, ContourPoint* out, int capacity,
+                                  imaging::ConstImageU8 probe_mask = {}) noexcept;
 
   // Half-resolution edge image of the last frame (for tools and tests).
   imaging::ConstImageU8 last_edges() const noexcept { return edge_[0]; }
@@ -263,6 +277,7 @@ class Detector {
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> labels_;
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> blur_tmp_;
   RegionTable regions_;
+  ContourWorkspace contour_;  // full-resolution labels of extract_dark_centre_contour()
 
   Template bank_[kMaxTemplates];
   Candidate cand_[kMaxTemplates * kMaxCandidatesPerTemplate];
@@ -275,10 +290,11 @@ class Detector {
 // pixel and a 4-neighbour outside it; points next to the probe mask or the
 // image border are left out (they bound the occluder, not the centre). At
 // most `capacity` points, evenly subsampled if there are more. Returns the
-// number written (0 if no region). Uses a static workspace: not reentrant.
-// probe_mask is frame-sized (nonzero = probe) or empty.
-int extract_dark_centre_contour(imaging::ConstImageU8 frame, const imaging::Rect& roi,
-                                int threshold, ContourPoint* out, int capacity,
-                                imaging::ConstImageU8 probe_mask = {}) noexcept;
+// number written (0 if no region). All state is in `ws` (the caller's; one
+// workspace per concurrent caller). probe_mask is frame-sized (nonzero =
+// probe) or empty.
+int extract_dark_centre_contour(ContourWorkspace& ws, imaging::ConstImageU8 frame,
+                                const imaging::Rect& roi, int threshold, ContourPoint* out,
+                                int capacity, imaging::ConstImageU8 probe_mask = {}) noexcept;
 
 }  // namespace aarvis::detector
