@@ -14,9 +14,10 @@ namespace aarvis::eval {
 
 tracker::TrackerConfig board_tracker_config(const std::string& source_dir) {
   const std::string path = source_dir + "/bsp/host-sim/config.toml";
-  static config::Config c;  // large fixed-size struct
+  static config::Config c;         // large fixed-size struct
+  static config::ConfigText text;  // the file's bytes while it is read (64 KiB)
   io::ErrorText err;
-  if (!config::load(path.c_str(), "/nonexistent-scenario", c, err)) {
+  if (!config::load(path.c_str(), "/nonexistent-scenario", text, c, err)) {
     throw std::runtime_error(err.c_str());
   }
   tracker::TrackerConfig t;

@@ -65,8 +65,9 @@ biggest() {  # nm binary count
   HMPMR-ICIA tracker (~5 MB: image and template pyramids up to 512 px
   regions, masks), the pose stage and the pipeline's own full-size luma copy
   of the frame (1280x1024 bytes).
-- `config::load::text` (64 KiB): the init-time copy of the configuration
-  file that the pre-scan before toml++ reads (issue 11 fuzzing fix).
+- the `config::ConfigText` (64 KiB) in the firmware's `Impl`: the init-time
+  copy of the configuration file that the TOML subset check reads before
+  toml++ parses it (issue 11 fuzzing fix; the caller's since issue 16).
 - The sizes follow the capacity constants (`imaging::kMaxFrameWidth/Height`,
   `detector::kMaxTemplates`, `kMaxTemplateSide`, `tracker::kMaxRegionSide`):
   a 640x480-only build would need about a quarter of the frame-sized parts.

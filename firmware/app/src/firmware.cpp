@@ -144,6 +144,7 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
 struct Firmware::Impl {
   Options options;
   config::Config config;
+  config::ConfigText config_text;  // the file's bytes while load_config() reads it
   char config_path[config::kPathCapacity] = {};
   char scenario_dir[config::kPathCapacity] = {};
   MaskImage mask;
@@ -482,7 +483,8 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
     (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
                         options.board);
   }
-  if (!config::load(config_path, scenario_dir[0] != '\0' ? scenario_dir : nullptr, config, error)) {
+  if (!config::load(config_path, scenario_dir[0] != '\0' ? scenario_dir : nullptr, config_text,
+                    config, error)) {
     return false;
   }
   if (std::strcmp(config.board, options.board) != 0) {

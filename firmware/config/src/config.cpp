@@ -61,7 +61,6 @@ class Reader {
  public:
   Reader(const char* file, io::ErrorText& err) noexcept : file_(file), err_(err) {}
   bool ok() const noexcept { return ok_; }
-  bool ascii() const noexcept { return ascii_; }
 
   const toml::table* table(const toml::table& root, const char* name) noexcept {
     if (!ok_) return nullptr;
@@ -238,7 +237,6 @@ class Reader {
   const char* file_;
   io::ErrorText& err_;
   bool ok_ = true;
-  bool ascii_ = true;
 };
 
 bool resolve(const char* file, int line, const char* key, const char* value, const char* base_dir,
@@ -328,184 +326,227 @@ void read_linux_board(Reader& r, const toml::table& t, const char* name, BoardCo
   b.linux_board = r.ok();
 }
 
+// One reader per top-level table, called in the file's documented order
+// (docs/configuration.md): each reads its whole table, and once a read has
+// failed every later one is a no-op (Reader keeps the first error).
+
+// [board]: name, then the Linux board's keys (arm64-mc) or nothing more.
+// Returns the line of board.name (0 if not read), for the checks below.
+int read_board(Reader& r, const toml::table& root, const char* name, Config& c) noexcept {
+  const toml::table* t = r.table(root, "board");
+  if (t == nullptr) return 0;
+  int line = 0;
+  if (r.string(*t, "board", "name", c.board, kNameCapacity, &line) &&
+      std::strcmp(c.board, "host-sim") != 0 && std::strcmp(c.board, "arm64-mc") != 0) {
+    r.fail("%s:%d: 'board.name' = \"%s\" is not one of host-sim, arm64-mc", name, line, c.board);
+  }
+  if (r.ok() && std::strcmp(c.board, "arm64-mc") == 0) {
+    read_linux_board(r, *t, name, c.board_hw);
+  } else {
+    static const char* const k[] = {"name"};
+    r.only(*t, "board", k, 1);
+  }
+  return line;
+}
+
+void read_loop(Reader& r, const toml::table& root, LoopConfig& l) noexcept {
+  const toml::table* t = r.table(root, "loop");
+  if (t == nullptr) return;
+  static const char* const k[] = {
+      "period_ns",      "late_wakeup_us",    "acquire_budget_us",  "detect_track_budget_us",
+      "pose_budget_us", "publish_budget_us", "acquire_timeout_us", "stale_frame_age_ms",
+      "status_rate_hz"};
+  r.only(*t, "loop", k, 9);
+  std::int64_t v = 0;
+  (void)r.integer(*t, "loop", "period_ns", 1'000'000, 1'000'000'000, "ns", l.period_ns);
+  const std::int64_t period_us = l.period_ns / 1000;
+  if (r.integer(*t, "loop", "late_wakeup_us", 1, period_us, "us", v)) l.late_wakeup_ns = v * 1000;
+  if (r.integer(*t, "loop", "acquire_budget_us", 1, period_us, "us", v))
+    l.acquire_budget_ns = v * 1000;
+  if (r.integer(*t, "loop", "detect_track_budget_us", 1, period_us, "us", v))
+    l.detect_track_budget_ns = v * 1000;
+  if (r.integer(*t, "loop", "pose_budget_us", 1, period_us, "us", v)) l.pose_budget_ns = v * 1000;
+  if (r.integer(*t, "loop", "publish_budget_us", 1, period_us, "us", v))
+    l.publish_budget_ns = v * 1000;
+  if (r.integer(*t, "loop", "acquire_timeout_us", 0, period_us, "us", v))
+    l.acquire_timeout_ns = v * 1000;
+  if (r.integer(*t, "loop", "stale_frame_age_ms", 1, 1000, "ms", v))
+    l.stale_frame_age_ns = v * 1'000'000;
+  (void)r.integer(*t, "loop", "status_rate_hz", 1, 10, "Hz", l.status_rate_hz);
+}
+
+void read_camera(Reader& r, const toml::table& root, CameraConfig& cam) noexcept {
+  const toml::table* t = r.table(root, "camera");
+  if (t == nullptr) return;
+  static const char* const k[] = {"device", "width", "height", "frame_rate_hz", "sim_readout_ms"};
+  r.only(*t, "camera", k, 5);
+  (void)r.string(*t, "camera", "device", cam.device, kPathCapacity);
+  (void)r.integer(*t, "camera", "width", 16, 1280, "px", cam.width);
+  (void)r.integer(*t, "camera", "height", 16, 1024, "px", cam.height);
+  (void)r.real(*t, "camera", "frame_rate_hz", 1.0, 240.0, "Hz", cam.frame_rate_hz);
+  double ms = 0.0;
+  if (r.real(*t, "camera", "sim_readout_ms", 0.0, 100.0, "ms", ms)) {
+    cam.sim_readout_ns = static_cast<std::int64_t>(std::llround(ms * 1e6));
+  }
+}
+
+// False if a path does not resolve (error set; nothing more is read).
+bool read_paths(Reader& r, const toml::table& root, const char* name, const char* base_dir,
+                const char* scenario_dir, PathsConfig& p, io::ErrorText& error) noexcept {
+  const toml::table* t = r.table(root, "paths");
+  if (t == nullptr) return true;
+  static const char* const k[] = {"calibration", "probe_mask", "templates"};
+  r.only(*t, "paths", k, 3);
+  char* outs[] = {p.calibration, p.probe_mask, p.templates};
+  for (int i = 0; i < 3; ++i) {
+    char raw[kPathCapacity];
+    int line = 0;
+    if (r.string(*t, "paths", k[i], raw, kPathCapacity, &line) &&
+        !resolve(name, line, k[i], raw, base_dir, scenario_dir, outs[i], error)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void read_can(Reader& r, const toml::table& root, CanConfig& can) noexcept {
+  const toml::table* t = r.table(root, "can");
+  if (t == nullptr) return;
+  static const char* const k[] = {"interface", "base_id"};
+  r.only(*t, "can", k, 2);
+  (void)r.string(*t, "can", "interface", can.interface, kNameCapacity);
+  std::int64_t id = 0;
+  // The ICD's 8 messages use the 11-bit IDs base_id .. base_id + 7.
+  if (r.integer(*t, "can", "base_id", 0, 0x7F8, "(11-bit CAN ID)", id)) {
+    can.base_id = static_cast<std::uint32_t>(id);
+  }
+}
+
+// The Linux board's keys against [can] and [camera] (read before).
+void check_linux_board(Reader& r, const char* name, int board_line, const Config& c) noexcept {
+  if (!r.ok() || !c.board_hw.linux_board) return;
+  // The firmware must hear its COMMAND frames (ICD message 7).
+  const std::uint32_t command_id = c.can.base_id + 7U;
+  bool heard = false;
+  for (int i = 0; i < c.board_hw.can_rx_id_count; ++i)
+    heard = heard || c.board_hw.can_rx_ids[i] == command_id;
+  if (!heard) {
+    r.fail(
+        "%s:%d: 'board.can_rx_ids' does not hold the COMMAND ID 0x%03X (can.base_id + 7): "
+        "the firmware would never receive a command",
+        name, board_line, command_id);
+  }
+  const double fps = c.camera.frame_rate_hz;
+  if (std::fabs(fps - std::round(fps)) > 1e-9) {
+    r.fail("%s: 'camera.frame_rate_hz' = %g: board %s sets whole frame rates (V4L2 1/fps)", name,
+           fps, c.board);
+  }
+}
+
+void read_pose(Reader& r, const toml::table& root, const char* name, PoseConfig& p) noexcept {
+  const toml::table* t = r.table(root, "pose");
+  if (t == nullptr) return;
+  static const char* const k[] = {"estimator", "drogue_diameter_m", "centre_diameter_m",
+                                  "pixel_sigma"};
+  r.only(*t, "pose", k, 4);
+  char est[kNameCapacity];
+  int line = 0;
+  if (r.string(*t, "pose", "estimator", est, kNameCapacity, &line)) {
+    if (std::strcmp(est, "homography") == 0) {
+      p.estimator = PoseEstimator::Homography;
+    } else if (std::strcmp(est, "ellipse") == 0) {
+      p.estimator = PoseEstimator::Ellipse;
+    } else {
+      r.fail("%s:%d: 'pose.estimator' = \"%s\" is not one of homography, ellipse", name, line, est);
+    }
+  }
+  (void)r.real(*t, "pose", "drogue_diameter_m", 0.1, 3.0, "m", p.drogue_diameter_m);
+  int cline = 0;
+  if (r.real(*t, "pose", "centre_diameter_m", 0.01, 3.0, "m", p.centre_diameter_m, &cline) &&
+      p.centre_diameter_m >= p.drogue_diameter_m) {
+    r.fail("%s:%d: 'pose.centre_diameter_m' = %g must be less than drogue_diameter_m = %g", name,
+           cline, p.centre_diameter_m, p.drogue_diameter_m);
+  }
+  (void)r.real(*t, "pose", "pixel_sigma", 0.01, 10.0, "px", p.pixel_sigma);
+}
+
+void read_filter(Reader& r, const toml::table& root, FilterSettings& f) noexcept {
+  const toml::table* t = r.table(root, "filter");
+  if (t == nullptr) return;
+  static const char* const k[] = {"accel_noise", "initial_velocity_sigma", "coast_time_ms"};
+  r.only(*t, "filter", k, 3);
+  (void)r.real(*t, "filter", "accel_noise", 1e-3, 100.0, "m/s^2/sqrt(Hz)", f.accel_noise);
+  (void)r.real(*t, "filter", "initial_velocity_sigma", 1e-3, 100.0, "m/s",
+               f.initial_velocity_sigma);
+  std::int64_t ms = 0;
+  if (r.integer(*t, "filter", "coast_time_ms", 0, 10'000, "ms", ms)) {
+    f.coast_time_ns = ms * 1'000'000;
+  }
+}
+
+void read_tracker(Reader& r, const toml::table& root, const char* name,
+                  TrackerSettings& s) noexcept {
+  const toml::table* t = r.table(root, "tracker");
+  if (t == nullptr) return;
+  static const char* const k[] = {
+      "thr_a",   "thr_b_xy_px",    "thr_b_width_px", "thr_c_percent", "pyramid_levels",
+      "epsilon", "max_iterations", "patience",       "illumination",  "mae_photometric_band"};
+  r.only(*t, "tracker", k, 10);
+  (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
+  (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
+  (void)r.real(*t, "tracker", "thr_b_width_px", 0.0, 1000.0, "px", s.thr_b_width_px);
+  (void)r.real(*t, "tracker", "thr_c_percent", 0.0, 100.0, "%", s.thr_c_percent);
+  (void)r.integer(*t, "tracker", "pyramid_levels", 1, 5, "levels", s.pyramid_levels);
+  (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
+  (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
+  (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
+  int bline = 0;
+  if (r.real(*t, "tracker", "mae_photometric_band", 0.0, 8.0, "(gain factor)",
+             s.mae_photometric_band, &bline) &&
+      s.mae_photometric_band > 0.0 && s.mae_photometric_band < 1.0) {
+    r.fail("%s:%d: 'tracker.mae_photometric_band' = %g must be 0 (free fit) or 1 .. 8", name, bline,
+           s.mae_photometric_band);
+  }
+  char illum[kNameCapacity];
+  int iline = 0;
+  if (r.string(*t, "tracker", "illumination", illum, kNameCapacity, &iline)) {
+    if (std::strcmp(illum, "gain-bias") == 0) {
+      s.gain_bias = true;
+    } else if (std::strcmp(illum, "none") == 0) {
+      s.gain_bias = false;
+    } else {
+      r.fail("%s:%d: 'tracker.illumination' = \"%s\" is not one of gain-bias, none", name, iline,
+             illum);
+    }
+  }
+}
+
+void read_detector(Reader& r, const toml::table& root, DetectorSettings& d) noexcept {
+  const toml::table* t = r.table(root, "detector");
+  if (t == nullptr) return;
+  static const char* const k[] = {"ncc_threshold", "dark_threshold", "max_templates"};
+  r.only(*t, "detector", k, 3);
+  (void)r.real(*t, "detector", "ncc_threshold", 0.0, 1.0, "(NCC)", d.ncc_threshold);
+  (void)r.integer(*t, "detector", "dark_threshold", 0, 255, "grey levels", d.dark_threshold);
+  (void)r.integer(*t, "detector", "max_templates", 1, 10, "templates", d.max_templates);
+}
+
 bool read_all(const toml::table& root, const char* name, const char* base_dir,
               const char* scenario_dir, Config& c, io::ErrorText& error) noexcept {
   Reader r(name, error);
   static const char* const kTables[] = {"board", "loop",   "camera",  "paths",   "can",
                                         "pose",  "filter", "tracker", "detector"};
   r.only(root, nullptr, kTables, 9);
-
-  int board_line = 0;
-  if (const toml::table* t = r.table(root, "board")) {
-    int line = 0;
-    if (r.string(*t, "board", "name", c.board, kNameCapacity, &line) &&
-        std::strcmp(c.board, "host-sim") != 0 && std::strcmp(c.board, "arm64-mc") != 0) {
-      r.fail("%s:%d: 'board.name' = \"%s\" is not one of host-sim, arm64-mc", name, line, c.board);
-    }
-    board_line = line;
-    if (r.ok() && std::strcmp(c.board, "arm64-mc") == 0) {
-      read_linux_board(r, *t, name, c.board_hw);
-    } else {
-      static const char* const k[] = {"name"};
-      r.only(*t, "board", k, 1);
-    }
-  }
-  if (const toml::table* t = r.table(root, "loop")) {
-    static const char* const k[] = {
-        "period_ns",      "late_wakeup_us",    "acquire_budget_us",  "detect_track_budget_us",
-        "pose_budget_us", "publish_budget_us", "acquire_timeout_us", "stale_frame_age_ms",
-        "status_rate_hz"};
-    r.only(*t, "loop", k, 9);
-    LoopConfig& l = c.loop;
-    std::int64_t v = 0;
-    (void)r.integer(*t, "loop", "period_ns", 1'000'000, 1'000'000'000, "ns", l.period_ns);
-    const std::int64_t period_us = l.period_ns / 1000;
-    if (r.integer(*t, "loop", "late_wakeup_us", 1, period_us, "us", v)) l.late_wakeup_ns = v * 1000;
-    if (r.integer(*t, "loop", "acquire_budget_us", 1, period_us, "us", v))
-      l.acquire_budget_ns = v * 1000;
-    if (r.integer(*t, "loop", "detect_track_budget_us", 1, period_us, "us", v))
-      l.detect_track_budget_ns = v * 1000;
-    if (r.integer(*t, "loop", "pose_budget_us", 1, period_us, "us", v)) l.pose_budget_ns = v * 1000;
-    if (r.integer(*t, "loop", "publish_budget_us", 1, period_us, "us", v))
-      l.publish_budget_ns = v * 1000;
-    if (r.integer(*t, "loop", "acquire_timeout_us", 0, period_us, "us", v))
-      l.acquire_timeout_ns = v * 1000;
-    if (r.integer(*t, "loop", "stale_frame_age_ms", 1, 1000, "ms", v))
-      l.stale_frame_age_ns = v * 1'000'000;
-    (void)r.integer(*t, "loop", "status_rate_hz", 1, 10, "Hz", l.status_rate_hz);
-  }
-  if (const toml::table* t = r.table(root, "camera")) {
-    static const char* const k[] = {"device", "width", "height", "frame_rate_hz", "sim_readout_ms"};
-    r.only(*t, "camera", k, 5);
-    CameraConfig& cam = c.camera;
-    (void)r.string(*t, "camera", "device", cam.device, kPathCapacity);
-    (void)r.integer(*t, "camera", "width", 16, 1280, "px", cam.width);
-    (void)r.integer(*t, "camera", "height", 16, 1024, "px", cam.height);
-    (void)r.real(*t, "camera", "frame_rate_hz", 1.0, 240.0, "Hz", cam.frame_rate_hz);
-    double ms = 0.0;
-    if (r.real(*t, "camera", "sim_readout_ms", 0.0, 100.0, "ms", ms)) {
-      cam.sim_readout_ns = static_cast<std::int64_t>(std::llround(ms * 1e6));
-    }
-  }
-  if (const toml::table* t = r.table(root, "paths")) {
-    static const char* const k[] = {"calibration", "probe_mask", "templates"};
-    r.only(*t, "paths", k, 3);
-    char* outs[] = {c.paths.calibration, c.paths.probe_mask, c.paths.templates};
-    for (int i = 0; i < 3; ++i) {
-      char raw[kPathCapacity];
-      int line = 0;
-      if (r.string(*t, "paths", k[i], raw, kPathCapacity, &line) &&
-          !resolve(name, line, k[i], raw, base_dir, scenario_dir, outs[i], error)) {
-        return false;
-      }
-    }
-  }
-  if (const toml::table* t = r.table(root, "can")) {
-    static const char* const k[] = {"interface", "base_id"};
-    r.only(*t, "can", k, 2);
-    (void)r.string(*t, "can", "interface", c.can.interface, kNameCapacity);
-    std::int64_t id = 0;
-    // The ICD's 8 messages use the 11-bit IDs base_id .. base_id + 7.
-    if (r.integer(*t, "can", "base_id", 0, 0x7F8, "(11-bit CAN ID)", id)) {
-      c.can.base_id = static_cast<std::uint32_t>(id);
-    }
-  }
-  if (r.ok() && c.board_hw.linux_board) {
-    // The firmware must hear its COMMAND frames (ICD message 7).
-    const std::uint32_t command_id = c.can.base_id + 7U;
-    bool heard = false;
-    for (int i = 0; i < c.board_hw.can_rx_id_count; ++i)
-      heard = heard || c.board_hw.can_rx_ids[i] == command_id;
-    if (!heard) {
-      r.fail(
-          "%s:%d: 'board.can_rx_ids' does not hold the COMMAND ID 0x%03X (can.base_id + 7): "
-          "the firmware would never receive a command",
-          name, board_line, command_id);
-    }
-    const double fps = c.camera.frame_rate_hz;
-    if (std::fabs(fps - std::round(fps)) > 1e-9) {
-      r.fail("%s: 'camera.frame_rate_hz' = %g: board %s sets whole frame rates (V4L2 1/fps)", name,
-             fps, c.board);
-    }
-  }
-  if (const toml::table* t = r.table(root, "pose")) {
-    static const char* const k[] = {"estimator", "drogue_diameter_m", "centre_diameter_m",
-                                    "pixel_sigma"};
-    r.only(*t, "pose", k, 4);
-    char est[kNameCapacity];
-    int line = 0;
-    if (r.string(*t, "pose", "estimator", est, kNameCapacity, &line)) {
-      if (std::strcmp(est, "homography") == 0) {
-        c.pose.estimator = PoseEstimator::Homography;
-      } else if (std::strcmp(est, "ellipse") == 0) {
-        c.pose.estimator = PoseEstimator::Ellipse;
-      } else {
-        r.fail("%s:%d: 'pose.estimator' = \"%s\" is not one of homography, ellipse", name, line,
-               est);
-      }
-    }
-    (void)r.real(*t, "pose", "drogue_diameter_m", 0.1, 3.0, "m", c.pose.drogue_diameter_m);
-    int cline = 0;
-    if (r.real(*t, "pose", "centre_diameter_m", 0.01, 3.0, "m", c.pose.centre_diameter_m, &cline) &&
-        c.pose.centre_diameter_m >= c.pose.drogue_diameter_m) {
-      r.fail("%s:%d: 'pose.centre_diameter_m' = %g must be less than drogue_diameter_m = %g", name,
-             cline, c.pose.centre_diameter_m, c.pose.drogue_diameter_m);
-    }
-    (void)r.real(*t, "pose", "pixel_sigma", 0.01, 10.0, "px", c.pose.pixel_sigma);
-  }
-  if (const toml::table* t = r.table(root, "filter")) {
-    static const char* const k[] = {"accel_noise", "initial_velocity_sigma", "coast_time_ms"};
-    r.only(*t, "filter", k, 3);
-    (void)r.real(*t, "filter", "accel_noise", 1e-3, 100.0, "m/s^2/sqrt(Hz)", c.filter.accel_noise);
-    (void)r.real(*t, "filter", "initial_velocity_sigma", 1e-3, 100.0, "m/s",
-                 c.filter.initial_velocity_sigma);
-    std::int64_t ms = 0;
-    if (r.integer(*t, "filter", "coast_time_ms", 0, 10'000, "ms", ms)) {
-      c.filter.coast_time_ns = ms * 1'000'000;
-    }
-  }
-  if (const toml::table* t = r.table(root, "tracker")) {
-    static const char* const k[] = {
-        "thr_a",   "thr_b_xy_px",    "thr_b_width_px", "thr_c_percent", "pyramid_levels",
-        "epsilon", "max_iterations", "patience",       "illumination",  "mae_photometric_band"};
-    r.only(*t, "tracker", k, 10);
-    TrackerSettings& s = c.tracker;
-    (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
-    (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
-    (void)r.real(*t, "tracker", "thr_b_width_px", 0.0, 1000.0, "px", s.thr_b_width_px);
-    (void)r.real(*t, "tracker", "thr_c_percent", 0.0, 100.0, "%", s.thr_c_percent);
-    (void)r.integer(*t, "tracker", "pyramid_levels", 1, 5, "levels", s.pyramid_levels);
-    (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
-    (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
-    (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
-    int bline = 0;
-    if (r.real(*t, "tracker", "mae_photometric_band", 0.0, 8.0, "(gain factor)",
-               s.mae_photometric_band, &bline) &&
-        s.mae_photometric_band > 0.0 && s.mae_photometric_band < 1.0) {
-      r.fail("%s:%d: 'tracker.mae_photometric_band' = %g must be 0 (free fit) or 1 .. 8", name,
-             bline, s.mae_photometric_band);
-    }
-    char illum[kNameCapacity];
-    int iline = 0;
-    if (r.string(*t, "tracker", "illumination", illum, kNameCapacity, &iline)) {
-      if (std::strcmp(illum, "gain-bias") == 0) {
-        s.gain_bias = true;
-      } else if (std::strcmp(illum, "none") == 0) {
-        s.gain_bias = false;
-      } else {
-        r.fail("%s:%d: 'tracker.illumination' = \"%s\" is not one of gain-bias, none", name, iline,
-               illum);
-      }
-    }
-  }
-  if (const toml::table* t = r.table(root, "detector")) {
-    static const char* const k[] = {"ncc_threshold", "dark_threshold", "max_templates"};
-    r.only(*t, "detector", k, 3);
-    (void)r.real(*t, "detector", "ncc_threshold", 0.0, 1.0, "(NCC)", c.detector.ncc_threshold);
-    (void)r.integer(*t, "detector", "dark_threshold", 0, 255, "grey levels",
-                    c.detector.dark_threshold);
-    (void)r.integer(*t, "detector", "max_templates", 1, 10, "templates", c.detector.max_templates);
-  }
+  const int board_line = read_board(r, root, name, c);
+  read_loop(r, root, c.loop);
+  read_camera(r, root, c.camera);
+  if (!read_paths(r, root, name, base_dir, scenario_dir, c.paths, error)) return false;
+  read_can(r, root, c.can);
+  check_linux_board(r, name, board_line, c);
+  read_pose(r, root, name, c.pose);
+  read_filter(r, root, c.filter);
+  read_tracker(r, root, name, c.tracker);
+  read_detector(r, root, c.detector);
   return r.ok();
 }
 
@@ -536,129 +577,6 @@ bool finish(toml::parse_result& result, const char* name, const char* base_dir,
   return true;
 }
 
-// toml++ 3.3 asserts (and, with NDEBUG, assumes) that a table header's key
-// starts with a bare-key character or a quote: "[!" or "[\n" at the start of a
-// line aborts (or is undefined behaviour) instead of returning a parse error
-// (found by tests/fuzz/fuzz_config; regression input in
-// tests/fuzz/corpus/fuzz_config/regress-table-header-bang). This scanner
-// refuses such headers before toml++ sees the text. It tracks just enough of
-// TOML (strings, comments, bracket depth of values) to tell a header from a
-// nested array that starts a line.
-class HeaderScan {
- public:
-  // Scans the whole text.
-  void feed(const char* s, std::size_t n) noexcept {
-    for (std::size_t i = 0; i < n && ok_; ++i) step(s, n, i);
-  }
-  bool ok() const noexcept { return ok_; }
-  bool ascii() const noexcept { return ascii_; }
-  int line() const noexcept { return line_; }
-
- private:
-  static bool bare(char c) noexcept {
-    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
-           c == '-';
-  }
-  void step(const char* s, std::size_t n, std::size_t& i) noexcept {
-    const char c = s[i];
-    if (c == '\n') {
-      ++line_;
-      line_start_ = true;
-      comment_ = false;
-      header_ = false;
-      if (quote_ != 0 && !multi_) quote_ = 0;  // unterminated: toml++ reports it
-      return;
-    }
-    if (comment_) return;
-    if (quote_ != 0) {
-      // toml++ 3.3 hits TOML_UNREACHABLE on some non-ASCII code points next
-      // to a value (regress-string-non-ascii): strings are ASCII here too.
-      if (static_cast<unsigned char>(c) >= 0x80U) {
-        ok_ = false;
-        ascii_ = false;
-        return;
-      }
-      if (c == '\\' && quote_ == '"') {
-        ++i;
-        return;
-      }
-      if (c == quote_) {
-        if (!multi_) {
-          quote_ = 0;
-        } else if (i + 2 < n && s[i + 1] == quote_ && s[i + 2] == quote_) {
-          quote_ = 0;
-          i += 2;
-        }
-      }
-      return;
-    }
-    // Outside strings and comments a configuration is ASCII: a BOM or other
-    // bytes next to a '[' also reach the assertion (regress-table-header-bom).
-    const auto u = static_cast<unsigned char>(c);
-    if (u >= 0x7FU || (u < 0x20U && c != '\t' && c != '\r')) {
-      ok_ = false;
-      ascii_ = false;
-      return;
-    }
-    const bool first = line_start_ && c != ' ' && c != '\t' && c != '\r';
-    if (first) line_start_ = false;
-    if (c == '#') {
-      comment_ = true;
-    } else if (c == '"' || c == '\'') {
-      quote_ = c;
-      multi_ = i + 2 < n && s[i + 1] == c && s[i + 2] == c;
-      if (multi_) i += 2;
-    } else if (c == '[' && first && depth_ == 0) {
-      std::size_t j = i + 1;
-      if (j < n && s[j] == '[') ++j;
-      while (j < n && (s[j] == ' ' || s[j] == '\t')) ++j;
-      if (j >= n || !(bare(s[j]) || s[j] == '"' || s[j] == '\'' || s[j] == ']')) ok_ = false;
-      // The rest of the header line: its brackets are not values' (still
-      // ASCII outside quotes: "[5]" + U+040B is another toml++ fault,
-      // regress-header-non-ascii).
-      header_ = true;
-    } else if (header_) {
-      // Header brackets: toml++ checks them.
-    } else if (c == '[' || c == '{') {
-      // Values nest at most kMaxDepth deep here (toml++ allows 256).
-      if (depth_ >= kMaxDepth) {
-        ok_ = false;
-        return;
-      }
-      open_[depth_++] = c;
-    } else if (c == ']' || c == '}') {
-      // An unbalanced closer inside a value also reaches a toml++ assertion
-      // (parse_value: "x = [\n}", regress-array-brace).
-      if (depth_ == 0 || open_[depth_ - 1] != (c == ']' ? '[' : '{')) {
-        ok_ = false;
-        return;
-      }
-      --depth_;
-    }
-  }
-  int line_ = 1;
-  static constexpr int kMaxDepth = 32;
-  char open_[kMaxDepth] = {};
-  int depth_ = 0;
-  char quote_ = 0;
-  bool multi_ = false;
-  bool comment_ = false;
-  bool header_ = false;
-  bool line_start_ = true;
-  bool ok_ = true;
-  bool ascii_ = true;
-};
-
-bool headers_ok(const char* name, const char* text, std::size_t n, io::ErrorText& error) noexcept {
-  HeaderScan scan;
-  scan.feed(text, n);
-  if (scan.ok()) return true;
-  error.set("%s:%d: TOML syntax error: %s", name, scan.line(),
-            scan.ascii() ? "unbalanced brackets, or a table header not starting with a key"
-                         : "a byte that is not ASCII text outside a comment");
-  return false;
-}
-
 }  // namespace
 
 bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
@@ -666,31 +584,29 @@ bool parse(const char* text, const char* name, const char* base_dir, const char*
   const std::size_t n = std::strlen(text);
   // The strict subset first (toml++ 3.3 asserts on malformed input, toml_subset.hpp).
   if (!check_toml_subset(name, text, n, error)) return false;
-  if (!headers_ok(name, text, n, error)) return false;
   toml::parse_result result = toml::parse(std::string_view(text), std::string_view(name));
   return finish(result, name, base_dir, scenario_dir, out, error);
 }
 
-bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText& error) noexcept {
+bool load(const char* path, const char* scenario_dir, ConfigText& text, Config& out,
+          io::ErrorText& error) noexcept {
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) {
     error.set("%s: cannot open the configuration file", path);
     return false;
   }
-  // The header check needs the text: configurations are a few KiB.
-  static char text[1 << 16];
-  const std::size_t n = std::fread(text, 1, sizeof text, f);
+  // The subset check needs the text: configurations are a few KiB.
+  const std::size_t n = std::fread(text.bytes, 1, sizeof text.bytes, f);
   (void)std::fclose(f);
-  if (n == sizeof text) {
-    error.set("%s: larger than %zu bytes", path, sizeof text - 1);
+  if (n == sizeof text.bytes) {
+    error.set("%s: larger than %zu bytes", path, sizeof text.bytes - 1);
     return false;
   }
-  if (!check_toml_subset(path, text, n, error)) return false;
-  if (!headers_ok(path, text, n, error)) return false;
+  if (!check_toml_subset(path, text.bytes, n, error)) return false;
   char base[kPathCapacity];
   dirname_of(path, base, kPathCapacity);
   // Parse the bytes just checked, not the file again.
-  toml::parse_result result = toml::parse(std::string_view(text, n), std::string_view(path));
+  toml::parse_result result = toml::parse(std::string_view(text.bytes, n), std::string_view(path));
   return finish(result, path, base, scenario_dir, out, error);
 }
 

@@ -1,15 +1,16 @@
 #include "aarvis/config/config.hpp"
 
-#include <CppUTest/TestHarness.h>
-
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <CppUTest/TestHarness.h>
 
 using aarvis::config::Config;
 using aarvis::io::ErrorText;
 
 namespace {
+aarvis::config::ConfigText g_text;  // 64 KiB: static, as load()'s callers hold it
 const std::string kBoardFile = std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml";
 
 std::string board_text() {
@@ -46,7 +47,7 @@ TEST_GROUP(Config){};
 TEST(Config, TheHostSimBoardFileLoadsWithThePaperDefaults) {
   Config c;
   ErrorText e;
-  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", c, e), e.c_str());
+  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", g_text, c, e), e.c_str());
   STRCMP_EQUAL("host-sim", c.board);
   LONGS_EQUAL(16'666'667, c.loop.period_ns);
   LONGS_EQUAL(50'000'000, c.loop.stale_frame_age_ns);
@@ -128,8 +129,31 @@ TEST(Config, SyntaxErrorAndMissingFile) {
   expect_error(edit("[loop]", "[loop"), "TOML syntax error", "board.toml:");
   Config c;
   ErrorText e;
-  CHECK_FALSE(aarvis::config::load("/nonexistent/aarvis.toml", nullptr, c, e));
+  CHECK_FALSE(aarvis::config::load("/nonexistent/aarvis.toml", nullptr, g_text, c, e));
   STRCMP_CONTAINS("/nonexistent/aarvis.toml", e.c_str());
+}
+
+TEST(Config, LoadRefusesAFileThatFillsTheCallersTextBuffer) {
+  const std::string path = std::string(AARVIS_TEST_TMP) + "/config_too_large.toml";
+  const std::string text = board_text();
+  {
+    // The board file padded with a comment to exactly kCapacity bytes.
+    std::ofstream out(path, std::ios::binary);
+    out << text << '#' << std::string(aarvis::config::ConfigText::kCapacity - text.size() - 2, 'x')
+        << '\n';
+  }
+  Config c;
+  ErrorText e;
+  CHECK_FALSE(aarvis::config::load(path.c_str(), "/tmp/scn", g_text, c, e));
+  STRCMP_EQUAL((path + ": larger than 65535 bytes").c_str(), e.c_str());
+  {
+    // One byte less fits, and the padded file is the board file.
+    std::ofstream out(path, std::ios::binary);
+    out << text << '#' << std::string(aarvis::config::ConfigText::kCapacity - text.size() - 3, 'x')
+        << '\n';
+  }
+  CHECK_TEXT(aarvis::config::load(path.c_str(), "/tmp/scn", g_text, c, e), e.c_str());
+  STRCMP_EQUAL("host-sim", c.board);
 }
 
 TEST(Config, ScenarioPathWithoutAScenarioIsAnError) {
@@ -188,7 +212,7 @@ std::string arm_edit(const std::string& from, const std::string& to) {
 TEST(Config, TheArm64McBoardFileLoadsItsBoardKeys) {
   Config c;
   ErrorText e;
-  CHECK_TEXT(aarvis::config::load(kArmFile.c_str(), nullptr, c, e), e.c_str());
+  CHECK_TEXT(aarvis::config::load(kArmFile.c_str(), nullptr, g_text, c, e), e.c_str());
   STRCMP_EQUAL("arm64-mc", c.board);
   const aarvis::config::BoardConfig& b = c.board_hw;
   CHECK_TRUE(b.linux_board);
@@ -204,7 +228,7 @@ TEST(Config, TheArm64McBoardFileLoadsItsBoardKeys) {
   STRCMP_EQUAL("/opt/aarvis/share/calibration.yaml", c.paths.calibration);
   // host-sim has no Linux board keys.
   Config h;
-  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", h, e), e.c_str());
+  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/tmp/scn", g_text, h, e), e.c_str());
   CHECK_FALSE(h.board_hw.linux_board);
 }
 

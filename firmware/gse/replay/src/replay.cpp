@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "aarvis/config/config.hpp"
@@ -463,7 +464,10 @@ std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::s
   config::Config cfg;
   const std::string cpath =
       config.empty() ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml" : config;
-  if (!config::load(cpath.c_str(), scenario_dir.c_str(), cfg, err)) throw InputError(err.c_str());
+  const auto text = std::make_unique<config::ConfigText>();  // 64 KiB: not on the stack
+  if (!config::load(cpath.c_str(), scenario_dir.c_str(), *text, cfg, err)) {
+    throw InputError(err.c_str());
+  }
   std::vector<FrameRow> rows;
   ObserverContext ctx;
   ctx.fw = &fw;
@@ -565,7 +569,10 @@ Result run(const Options& opt) {
   config::Config cfg;
   io::ErrorText err;
   const std::string staged = out + "/scenario";
-  if (!config::load(config_path.c_str(), staged.c_str(), cfg, err)) throw InputError(err.c_str());
+  const auto text = std::make_unique<config::ConfigText>();  // 64 KiB: not on the stack
+  if (!config::load(config_path.c_str(), staged.c_str(), *text, cfg, err)) {
+    throw InputError(err.c_str());
+  }
   const int w = cfg.camera.width;
   const int h = cfg.camera.height;
   s.rate_hz = cfg.camera.frame_rate_hz;

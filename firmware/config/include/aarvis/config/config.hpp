@@ -10,6 +10,7 @@
 // to load() (host-sim). Every key is documented in docs/configuration.md.
 //
 // Plain fixed-size data: no heap after load() returns.
+#include <cstddef>
 #include <cstdint>
 
 #include "aarvis/io/error_text.hpp"
@@ -127,9 +128,19 @@ struct Config {
   DetectorSettings detector;
 };
 
-// Reads and validates `path`. scenario_dir may be null (then a
-// "{scenario}/" path is an error). On failure returns false with the error.
-bool load(const char* path, const char* scenario_dir, Config& out, io::ErrorText& error) noexcept;
+// The caller's copy of a configuration file while load() checks and parses
+// it (init only; a file of kCapacity bytes or more is refused). 64 KiB:
+// static storage or a member of a once-allocated object, never a local.
+struct ConfigText {
+  static constexpr std::size_t kCapacity = std::size_t{1} << 16;
+  char bytes[kCapacity];
+};
+
+// Reads and validates `path`, using `text` for the file's bytes. scenario_dir
+// may be null (then a "{scenario}/" path is an error). On failure returns
+// false with the error.
+bool load(const char* path, const char* scenario_dir, ConfigText& text, Config& out,
+          io::ErrorText& error) noexcept;
 
 // Same, from text (tests); `name` stands for the file in messages and
 // relative paths are resolved against base_dir.
