@@ -1,7 +1,8 @@
 // aarvis-fw-libcamera: aarvis-fw with the libcamera camera backend
 // (board.camera_backend = "libcamera" on arm64-mc; docs/target.md). The
-// board's factory hook gets the process's one LibcameraCamera (static
-// storage, started once at init to check the format and size).
+// board's factory hook gets the process's one LibcameraCamera, owned by this
+// entry point (static storage here, started once at init to check the format
+// and size).
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -16,6 +17,10 @@ namespace {
 
 using aarvis::config::CameraFormat;
 namespace lnx = aarvis::hal::lnx;
+
+// The process's one libcamera camera: the factory below configures it, the
+// board and the loop use it until exit.
+lnx::LibcameraCamera g_camera{lnx::LibcameraConfig{}};
 
 lnx::LibcameraFormat format_of(CameraFormat f) noexcept {
   switch (f) {
@@ -51,7 +56,7 @@ aarvis::hal::Camera* make_libcamera(const aarvis::config::Config& c,
   lc.buffer_count = c.board_hw.camera_buffers;
   aarvis::hal::CameraStatus st = aarvis::hal::CameraStatus::Ok;
   lnx::LibcameraExtra x;
-  aarvis::hal::Camera* cam = lnx::open_static_libcamera(lc, st, x);
+  aarvis::hal::Camera* cam = lnx::open_libcamera(g_camera, lc, st, x);
   if (cam == nullptr) {
     const char* hint = "";
     if (x.failed_step == lnx::LibcameraStep::NoCamera) {

@@ -557,9 +557,8 @@ bool LibcameraCamera::reconfigure(const LibcameraConfig& config) noexcept {
   return true;
 }
 
-Camera* open_static_libcamera(const LibcameraConfig& config, CameraStatus& status,
-                              LibcameraExtra& extra) noexcept {
-  static LibcameraCamera camera{LibcameraConfig{}};
+Camera* open_libcamera(LibcameraCamera& camera, const LibcameraConfig& config, CameraStatus& status,
+                       LibcameraExtra& extra) noexcept {
   camera.stop();
   static_cast<void>(camera.reconfigure(config));
   status = camera.start();

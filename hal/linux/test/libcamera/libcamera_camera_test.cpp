@@ -56,14 +56,19 @@ TEST(LibcameraCamera, MissingCameraIsDeviceLostAndTheLoopCallsStaySafe) {
   UNSIGNED_LONGS_EQUAL(0, k.timeouts);
 }
 
-TEST(LibcameraCamera, StaticFactoryNamesTheFailure) {
+TEST(LibcameraCamera, FactoryOpensTheCallersCameraAndNamesTheFailure) {
   LibcameraConfig c;
   std::strncpy(c.camera_id, "no-such-camera-aarvis", sizeof c.camera_id - 1);
   CameraStatus st = CameraStatus::Ok;
   LibcameraExtra x;
-  CHECK(open_static_libcamera(c, st, x) == nullptr);
+  LibcameraCamera cam{LibcameraConfig{}};
+  CHECK(open_libcamera(cam, c, st, x) == nullptr);
   CHECK(st == CameraStatus::DeviceLost);
   CHECK(x.failed_step == LibcameraStep::NoCamera);
+  // The configuration went to the caller's camera: its own start() fails the same way.
+  CHECK_FALSE(cam.streaming());
+  CHECK(cam.start() == CameraStatus::DeviceLost);
+  CHECK(cam.extra().failed_step == LibcameraStep::NoCamera);
 }
 
 TEST(LibcameraCamera, FormatNames) {

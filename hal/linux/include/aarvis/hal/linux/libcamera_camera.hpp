@@ -120,13 +120,14 @@ class LibcameraCamera final : public Camera {
 };
 
 // For a board's camera factory (e.g. the arm64-mc board's libcamera hook):
-// the process's one LibcameraCamera, in static storage (no heap), made from
-// `config` and started once to check that the camera gives the configured
-// format and size, then stopped (the loop starts it). Returns it, or
-// nullptr with the start() status and the failed step in `extra`. A second
-// call replaces the first camera (init only).
-Camera* open_static_libcamera(const LibcameraConfig& config, CameraStatus& status,
-                              LibcameraExtra& extra) noexcept;
+// the caller's `camera` (init-time storage that outlives its users, e.g. the
+// entry point's one camera) stopped, given `config` and started once to
+// check that the camera gives the configured format and size, then stopped
+// (the loop starts it). Returns &camera, or nullptr with the start() status
+// and the failed step in `extra`. A second call replaces the configuration
+// (init only).
+Camera* open_libcamera(LibcameraCamera& camera, const LibcameraConfig& config, CameraStatus& status,
+                       LibcameraExtra& extra) noexcept;
 
 const char* to_string(LibcameraStep step) noexcept;
 const char* to_string(LibcameraFormat format) noexcept;
