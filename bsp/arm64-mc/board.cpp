@@ -101,7 +101,7 @@ bool Arm64McBoard::open_can(const config::Config& c, io::ErrorText& error) noexc
 bool Arm64McBoard::open_camera(const config::Config& c, io::ErrorText& error) noexcept {
   const config::BoardConfig& b = c.board_hw;
   if (b.camera_backend == config::CameraBackend::Libcamera) {
-    camera_ = libcamera_(c, error);  // present: checked in open()
+    camera_ = libcamera_(libcamera_storage_, c, error);  // present: checked in open()
     return camera_ != nullptr;
   }
   hal::lnx::V4l2Config vc;
@@ -176,8 +176,7 @@ void Arm64McBoard::describe(const app::Options& options,
   } else {
     std::printf("  watchdog: none (no NOTIFY_SOCKET)\n");
   }
-  std::printf("  %d templates; pose %s; %s\n", facts.templates,
-              config::to_string(c.pose.estimator),
+  std::printf("  %d templates; pose %s; %s\n", facts.templates, config::to_string(c.pose.estimator),
               options.duration_s > 0.0 ? "runs for --duration" : "runs until SIGINT/SIGTERM");
 }
 

@@ -28,12 +28,16 @@ namespace aarvis::bsp {
 // AARVIS_WITH_LIBCAMERA) constructs the board with a factory. It returns a
 // camera that lives for the process (init-time storage), or null with the
 // reason in `error`. Without one, the board refuses the backend.
-using LibcameraFactory = hal::Camera* (*)(const config::Config& config,
+// `storage` is the context the board was given with the factory (the
+// variant's camera object, owned by its main()).
+using LibcameraFactory = hal::Camera* (*)(void* storage, const config::Config& config,
                                           io::ErrorText& error) noexcept;
 
 class Arm64McBoard final : public app::BoardPort {
  public:
-  explicit Arm64McBoard(LibcameraFactory libcamera = nullptr) noexcept : libcamera_(libcamera) {}
+  explicit Arm64McBoard(LibcameraFactory libcamera = nullptr,
+                        void* libcamera_storage = nullptr) noexcept
+      : libcamera_(libcamera), libcamera_storage_(libcamera_storage) {}
 
   const char* name() const noexcept override { return "arm64-mc"; }
   int check_options(const app::Options& /*options*/,
@@ -50,8 +54,8 @@ class Arm64McBoard final : public app::BoardPort {
   hal::Board hal() noexcept override { return hal::Board{clock_, *camera_, *can_, health_}; }
   // --duration is time on the monotonic clock: a cycle that overruns skips
   // periods, so a cycle count would run longer than asked.
-  void plan_run(const app::Options& options, const config::Config& config,
-                std::int64_t& max_cycles, std::int64_t& run_ns) const noexcept override;
+  void plan_run(const app::Options& options, const config::Config& config, std::int64_t& max_cycles,
+                std::int64_t& run_ns) const noexcept override;
   // Init lines (devices, real-time steps) and the end-of-run driver counters.
   void describe(const app::Options& options, const app::InitFacts& facts) const noexcept override;
   void print_summary(const app::Options& options) const noexcept override;
@@ -62,6 +66,7 @@ class Arm64McBoard final : public app::BoardPort {
 
   const config::Config* config_ = nullptr;
   LibcameraFactory libcamera_ = nullptr;
+  void* libcamera_storage_ = nullptr;
   hal::lnx::PosixClock clock_;
   hal::lnx::SystemdHealth health_;
   std::optional<hal::lnx::V4l2Camera> v4l2_;

@@ -45,8 +45,7 @@ bool find_simulator(char* out, std::size_t size) noexcept {
 
 }  // namespace
 
-int HostSimBoard::check_options(const app::Options& options,
-                                io::ErrorText& error) const noexcept {
+int HostSimBoard::check_options(const app::Options& options, io::ErrorText& error) const noexcept {
   if (options.scenario == nullptr) {
     error.set("--scenario DIR|NAME is required on the host-sim board");
     return 1;

@@ -33,8 +33,8 @@ class HostSimBoard final : public app::BoardPort {
             io::ErrorText& error) noexcept override;
   hal::Board hal() noexcept override;
   executive::CycleWork& decorate(executive::CycleWork& pipeline) noexcept override;
-  void plan_run(const app::Options& options, const config::Config& config,
-                std::int64_t& max_cycles, std::int64_t& run_ns) const noexcept override;
+  void plan_run(const app::Options& options, const config::Config& config, std::int64_t& max_cycles,
+                std::int64_t& run_ns) const noexcept override;
   void describe(const app::Options& options, const app::InitFacts& facts) const noexcept override;
   void describe_tail(const app::Options& options,
                      const app::InitFacts& facts) const noexcept override;

@@ -18,13 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/icd/e2e.hpp"
 #include "aarvis/icd/messages.hpp"
-#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/sim/faults.hpp"
-#include "aarvis/sim/truth_table.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
+#include "aarvis/sim/truth_table.hpp"
 #include "board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.

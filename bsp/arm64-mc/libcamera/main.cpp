@@ -1,15 +1,16 @@
 // aarvis-fw-libcamera: aarvis-fw with the libcamera camera backend
 // (board.camera_backend = "libcamera" on arm64-mc; docs/target.md). The
-// board is constructed with the factory that opens the process's one
-// LibcameraCamera (started once at init to check the format and size).
+// (board.camera_backend = "libcamera" on arm64-mc; docs/target.md). main()
+// owns the process's one LibcameraCamera and constructs the board with a
+// factory that opens it (started once at init to check the format and size).
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
-#include "aarvis/hal/linux/libcamera_camera.hpp"
 #include "aarvis/app/firmware.hpp"
+#include "aarvis/hal/linux/libcamera_camera.hpp"
 #include "aarvis/hal/strings.hpp"
 #include "board.hpp"
 
@@ -32,7 +33,7 @@ lnx::LibcameraFormat format_of(CameraFormat f) noexcept {
   return lnx::LibcameraFormat::R8;
 }
 
-aarvis::hal::Camera* make_libcamera(const aarvis::config::Config& c,
+aarvis::hal::Camera* make_libcamera(void* storage, const aarvis::config::Config& c,
                                     aarvis::io::ErrorText& error) noexcept {
   lnx::LibcameraConfig lc;
   // camera.device: part of a libcamera camera id ("Sensor B"); a /dev path or
@@ -52,7 +53,8 @@ aarvis::hal::Camera* make_libcamera(const aarvis::config::Config& c,
   lc.buffer_count = c.board_hw.camera_buffers;
   aarvis::hal::CameraStatus st = aarvis::hal::CameraStatus::Ok;
   lnx::LibcameraExtra x;
-  aarvis::hal::Camera* cam = lnx::open_static_libcamera(lc, st, x);
+  aarvis::hal::Camera* cam =
+      lnx::open_libcamera(*static_cast<lnx::LibcameraCamera*>(storage), lc, st, x);
   if (cam == nullptr) {
     const char* hint = "";
     if (x.failed_step == lnx::LibcameraStep::NoCamera) {
@@ -80,6 +82,10 @@ int main(int argc, char** argv) {
       break;
     }
   }
-  const auto board = std::make_unique<aarvis::bsp::Arm64McBoard>(&make_libcamera);  // flight-ok: init
+  // Init-time storage for the whole process: the camera, then the board.
+  const auto camera =
+      std::make_unique<lnx::LibcameraCamera>(lnx::LibcameraConfig{});  // flight-ok: init
+  const auto board = std::make_unique<aarvis::bsp::Arm64McBoard>(&make_libcamera,
+                                                                 camera.get());  // flight-ok: init
   return aarvis::app::run(argc, argv, *board);
 }

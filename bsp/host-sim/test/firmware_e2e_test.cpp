@@ -12,13 +12,12 @@
 
 #include "aarvis/calibration/calibration.hpp"
 #include "aarvis/can_link/can_link.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "aarvis/io/pgm.hpp"
-#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "alloc_guard.hpp"
-#include "aarvis/can_link/can_link.hpp"
 #include "board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.

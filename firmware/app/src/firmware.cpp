@@ -39,6 +39,7 @@ struct Firmware::Impl {
   BoardPort& board;
   Options options;
   config::Config config;
+  config::ConfigText config_text;  // the file's bytes while load_config() reads it
   char config_path[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
@@ -64,9 +65,7 @@ void Firmware::set_observer(Observer fn, void* context) noexcept {
   impl_->observer_context = context;
 }
 const Summary& Firmware::summary() const noexcept { return impl_->summary; }
-const executive::Executive& Firmware::executive() const noexcept {
-  return impl_->topo.executive();
-}
+const executive::Executive& Firmware::executive() const noexcept { return impl_->topo.executive(); }
 const pipeline::PipelineReport& Firmware::pipeline_report() const noexcept {
   return impl_->topo.pipeline().report();
 }
@@ -78,7 +77,7 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
     (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
                         board.name());
   }
-  if (!config::load(config_path, board.scenario_dir(), config, error)) return false;
+  if (!config::load(config_path, board.scenario_dir(), config_text, config, error)) return false;
   if (std::strcmp(config.board, board.name()) != 0) {
     error.set("%s: board.name is \"%s\", but --board is %s", config_path, config.board,
               board.name());

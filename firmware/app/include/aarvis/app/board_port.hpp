@@ -58,8 +58,8 @@ class BoardPort {
                         std::int64_t& max_cycles, std::int64_t& run_ns) const noexcept = 0;
   // Init lines: describe() before the vision line, describe_tail() after it.
   virtual void describe(const Options& options, const InitFacts& facts) const noexcept = 0;
-  virtual void describe_tail(const Options& /*options*/, const InitFacts& /*facts*/) const noexcept {
-  }
+  virtual void describe_tail(const Options& /*options*/,
+                             const InitFacts& /*facts*/) const noexcept {}
   // The anchor of the executive's deadline grid (false: now).
   virtual bool start_anchor(const config::Config& /*config*/,
                             std::int64_t& /*anchor_ns*/) const noexcept {

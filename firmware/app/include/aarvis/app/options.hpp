@@ -14,9 +14,9 @@ struct Options {
   const char* faults = nullptr;  // host-sim: fault script (docs/faults.md)
   bool lockstep = false;
   bool lockstep_counts_compute = true;  // false: pure virtual time (bit-reproducible tests)
-  bool quiet = false;             // no live line
-  bool realtime_priority = true;  // real-time clock: SCHED_FIFO + mlockall if permitted
-  double duration_s = 0.0;        // 0: until the scenario ends
+  bool quiet = false;                   // no live line
+  bool realtime_priority = true;        // real-time clock: SCHED_FIFO + mlockall if permitted
+  double duration_s = 0.0;              // 0: until the scenario ends
 };
 
 // Parses argv. Returns 0 to go on, 1 for a usage error (message in error),
