@@ -6,7 +6,7 @@ add_library(aarvis_executive STATIC
   src/kalman.cpp)
 add_library(aarvis::executive ALIAS aarvis_executive)
 target_include_directories(aarvis_executive PUBLIC include)
-target_link_libraries(aarvis_executive PUBLIC aarvis::hal aarvis::imaging Eigen3::Eigen)
+target_link_libraries(aarvis_executive PUBLIC aarvis::hal Eigen3::Eigen)
 aarvis_flight_rules(aarvis_executive)
 
 if(AARVIS_BUILD_TESTS)
