@@ -53,11 +53,13 @@ biggest() {  # nm binary count
 
 ## Notes
 
-- Everything the flight loop needs is static: bss is the footprint that
-  matters on the mission computer (about 16 MiB, identical on both
-  architectures), text is under 1 MiB even with the static libc/libstdc++
-  of the aarch64 build.
-- `g_pipeline` (~15.8 MiB) is the `DroguePipeline` instance: it holds the
+- Everything the flight loop needs is reserved before the loop starts:
+  since each `Firmware` owns its components (no globals hold flight state),
+  the largest part is no longer bss but one init-time allocation, the
+  `Firmware` object with its topology (allocated once by the board's
+  `main()`, locked by mlockall where the board may). text is under 1 MiB
+  even with the static libc/libstdc++ of the aarch64 build.
+- The `DroguePipeline` (~15.8 MiB) in the `Firmware`'s topology holds the
   detector (~10 MB: the half-resolution edge pyramid, integral images, the
   16-template bank, sized for 1280x1024 frames and 512 px templates, and the
   ~2.8 MB contour workspace: one region label per full-resolution pixel,
