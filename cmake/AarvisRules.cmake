@@ -19,7 +19,7 @@ function(aarvis_flight_rules target)
   else()
     target_compile_options(${target} PRIVATE ${AARVIS_FLIGHT_FLAGS})
     target_compile_definitions(${target} PUBLIC EIGEN_NO_MALLOC)
-    # Stack usage per function, checked against a bound by tests (issue 11).
+    # Stack usage per function, checked against a bound by tests/stack.
     target_compile_options(${target} PRIVATE -fstack-usage)
   endif()
   set_property(GLOBAL APPEND PROPERTY AARVIS_FLIGHT_TARGETS ${target})

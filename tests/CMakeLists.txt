@@ -34,7 +34,7 @@ add_subdirectory(flight_rules)
 # Static checks of the flight sources: always (cheap).
 add_test(NAME lint_flight_path_grep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/flight_path_grep.sh)
 set_tests_properties(lint_flight_path_grep PROPERTIES LABELS "lint")
-# Issue 16, layers only point down: upward includes (sources) and upward links
+# Layers only point down: upward includes (sources) and upward links
 # (the target graph, written at the end of configure by lint/layering.cmake);
 # the layer table is at the top of lint/layering.py. Host builds only.
 # lint_layering_selftest proves both halves fire, on a small fixture project.
@@ -52,11 +52,11 @@ if(AARVIS_LINT)
   set_tests_properties(lint_clang_tidy lint_cppcheck PROPERTIES LABELS "lint" TIMEOUT 1200)
 endif()
 
-# Issue 11: fuzzing (clang libFuzzer, host), stack bound (.su), valgrind memcheck.
+# Fuzzing (clang libFuzzer, host), stack bound (.su), valgrind memcheck.
 add_subdirectory(fuzz)
 add_subdirectory(stack)
 add_subdirectory(valgrind)
-add_subdirectory(faults)  # issue 11: fault injection scenarios, bad-input catalogue
+add_subdirectory(faults)  # fault injection scenarios, bad-input catalogue
 
-# Issue 9: evaluation suite (scenario tests, sweep benchmark, results page).
+# Evaluation suite (scenario tests, sweep benchmark, results page).
 add_subdirectory(eval)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 7 "real-time run": flies the light scenario for 60 s at 60 Hz in real
+# The real-time run: flies the light scenario for 60 s at 60 Hz in real
 # time on host-release (SCHED_FIFO 50 + mlockall when permitted) and rewrites
 # the figures table of docs/results/firmware.md (between the rt-figures
 # markers) with wake-up jitter p50/p99/max, cycle time p50/p99/max, overruns,

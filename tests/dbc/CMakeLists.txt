@@ -1,4 +1,4 @@
-# Third-party DBC check (issue 7): docs/aarvis.dbc must load in an independent
+# Third-party DBC check: docs/aarvis.dbc must load in an independent
 # DBC decoder from the npm registry (candied, pinned by package-lock.json) and
 # decode the frames aarvis::icd encodes to the values aarvis::icd decodes.
 # Host builds only (node does not run in the aarch64 test stage); added by

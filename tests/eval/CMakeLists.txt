@@ -1,4 +1,4 @@
-# Evaluation suite (issue 9): the paper's tests 1-3 and the two approaches on
+# Evaluation suite: the paper's tests 1-3 and the two approaches on
 # the simulator, gated on the paper's figures (CTest label scenario, run in the
 # host-release stage), the robustness sweep benchmark (bench_eval_sweep, not a
 # test) and the results page generator (make_results.sh). Host only: needs
@@ -16,7 +16,7 @@ endif()
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
   set(AARVIS_EVAL_KNOWN_FAILING "")
 endif()
-option(AARVIS_EVAL_STRICT "assert every issue 9 gate, known failing ones included" OFF)
+option(AARVIS_EVAL_STRICT "assert every evaluation gate, known failing ones included" OFF)
 
 add_library(aarvis_eval_support STATIC eval_support.cpp tracker_eval.cpp)
 target_include_directories(aarvis_eval_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,10 +1,10 @@
-// bench_eval_sweep: the robustness sweep of issue 9 (a benchmark, not a gate).
+// bench_eval_sweep: the robustness sweep (a benchmark, not a gate).
 //
 // Plays the light and moderate approaches through the flight firmware (replay
 // core, homography pose, board configuration) across seeds, backgrounds,
 // sensor-noise levels and exposure scales, and prints the distribution of
 // RMSE per axis, losses and recovery times, and how often each approach gate
-// of issue 9 holds. Output: one RUN line per run, then markdown tables.
+// (docs/evaluation.md) holds. Output: one RUN line per run, then markdown tables.
 //
 //   bench_eval_sweep [--seeds N] [--variation-seeds M] [--only light|moderate]
 //                    [--scratch DIR] [--keep]

@@ -1,4 +1,4 @@
-// Issue 9, approach tests (paper sec. 5.2): the light and moderate approaches
+// Approach tests (paper sec. 5.2): the light and moderate approaches
 // played through the flight firmware by the replay core (aarvis_replay_core),
 // gated on the paper's figures:
 //   RMSE per axis at most the paper's (light 5.5 / 1.3 / 1.6 cm, moderate

@@ -1,4 +1,4 @@
-// Issue 9, test 2 (paper sec. 5.1.2): the limits of tracking and of each pose
+// Test 2 (paper sec. 5.1.2): the limits of tracking and of each pose
 // estimator, played through the flight firmware by the replay core.
 //   Straight moves at 400 / 1000 / 2000 mm/s along each axis: tracking holds
 //   (lost only while out of view or > 80 % occluded, nothing wrong flagged

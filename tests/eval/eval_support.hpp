@@ -1,5 +1,5 @@
 #pragma once
-// Evaluation suite support (issue 9): stage a simulator scenario as a
+// Evaluation suite support: stage a simulator scenario as a
 // directory, play it through the flight firmware with the replay core
 // (aarvis_replay_core: the same per-frame rows and summary as aarvis-replay),
 // and compute the issue's gates from those rows and the simulator's truth.
@@ -26,7 +26,7 @@ struct VisTruth {
   double visible() const noexcept { return frac_inside * (1.0 - frac_occluded); }
 };
 
-// Thresholds of the gates, as issue 9 states them.
+// Thresholds of the gates, as docs/evaluation.md states them.
 struct GateLimits {
   double occluded_lost_ok = 0.80;   // lost allowed while more than 80 % occluded
   double recover_visible = 0.50;    // recovery clock starts when at least half visible

@@ -1,4 +1,4 @@
-// Issue 9, tests 1 and 3, on the tracker in-process (simulator frames, the
+// Tests 1 and 3, on the tracker in-process (simulator frames, the
 // board's tracker configuration, oracle initialisation from the truth).
 //
 // Test 1: masks M and P. With them the tracker holds on sequences with

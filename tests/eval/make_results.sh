@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/results.md (issue 9) from a fresh run: the evaluation
+# Regenerates docs/results.md from a fresh run: the evaluation
 # suite's scenario tests (tests 1-3, the two approaches) side by side with the
 # paper's figures, the robustness sweep, the tracker / detector / pose /
 # simulator benchmarks, the firmware's lock-step and real-time runs, and the

@@ -4,7 +4,7 @@
 Every figure on the page is read from those logs (GATE / RUN / MASKS /
 CRITERION lines of the evaluation tests, the sweep's tables, the benchmarks'
 and the firmware's own output). The paper's figures are the constants below,
-quoted from the paper (Martinez et al., sec. 5) and DESIGN.md.
+quoted from the paper (Martinez et al., sec. 5) and the design brief's method table.
 """
 import argparse
 import datetime

@@ -1,5 +1,5 @@
 #pragma once
-// In-process tracker runs on simulator frames for issue 9's tests 1 (masks)
+// In-process tracker runs on simulator frames for the evaluation's tests 1 (masks)
 // and 3 (switching criteria): the HMPMR-ICIA tracker of algo/tracker with
 // the board's thresholds, initialised from the truth's ROI (an oracle
 // detector, so what is measured is the tracker alone).

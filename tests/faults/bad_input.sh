@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad-input catalogue (issue 11, docs/faults.md): runs a real executable on one
+# Bad-input catalogue (docs/faults.md): runs a real executable on one
 # broken input and requires
 #   - a non-zero exit that is not a crash (exit code 1..125, no signal),
 #   - no sanitizer report,

@@ -1,4 +1,4 @@
-// Fault injection scenario tests (issue 11, docs/faults.md): the firmware
+// Fault injection scenario tests (docs/faults.md): the firmware
 // flies the first seconds of the light approach in lock-step on the host-sim
 // board with one fault script per test (aarvis-fw --faults); the CAN log is
 // decoded with the ICD decoder and checked against truth.csv and against

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Static memory footprint of the flight binary aarvis-fw (issue 11): `size`
+# Static memory footprint of the flight binary aarvis-fw: `size`
 # (Berkeley format: text, data, bss) for the host-release and aarch64 builds,
 # the largest static objects (nm --size-sort), written as Markdown.
 #
@@ -69,7 +69,7 @@ biggest() {  # nm binary count
   of the frame (1280x1024 bytes).
 - the `config::ConfigText` (64 KiB) in the firmware's `Impl`: the init-time
   copy of the configuration file that the TOML subset check reads before
-  toml++ parses it (issue 11 fuzzing fix; the caller's since issue 16).
+  toml++ parses it (a fuzzing fix; the buffer is the caller's).
 - The sizes follow the capacity constants (`imaging::kMaxFrameWidth/Height`,
   `detector::kMaxTemplates`, `kMaxTemplateSide`, `tracker::kMaxRegionSide`):
   a 640x480-only build would need about a quarter of the frame-sized parts.

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 11), built with clang (Debian clang-14,
+# libFuzzer targets, built with clang (Debian clang-14,
 # libclang-rt-14-dev) with -fsanitize=fuzzer,address,undefined.
 #
 # This file has two roles:

@@ -1,4 +1,4 @@
-# Layering check, link half (issue 16): writes the project's target graph for
+# Layering check, link half: writes the project's target graph for
 # tests/lint/layering.py, which holds the layer table and does the checking.
 #
 # include(tests/lint/layering.cmake) from anywhere in the project: the dump is

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Layering check (issue 16): layers only point down.
+"""Layering check: layers only point down.
 
 A file or a CMake target may use (include headers of, link libraries of) its
 own layer and the layers below it, never a layer above.

@@ -1,4 +1,4 @@
-# Stack bound of the flight code (issue 11): check_stack.py reads the .su
+# Stack bound of the flight code: check_stack.py reads the .su
 # files that -fstack-usage writes for the flight targets and fails if a frame
 # exceeds 16 KiB or is unbounded (dynamic). It runs on the uninstrumented
 # host build (host-release): ASan's redzones inflate every frame of the

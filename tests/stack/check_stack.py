@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Stack-usage check of the flight code (issue 11).
+"""Stack-usage check of the flight code.
 
 Flight targets are built with -fstack-usage (cmake/AarvisRules.cmake), which
 writes a .su file next to each object: one line per function,

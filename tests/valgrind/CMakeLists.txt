@@ -1,4 +1,4 @@
-# valgrind memcheck of a short lock-step firmware run (issue 11). Registered
+# valgrind memcheck of a short lock-step firmware run. Registered
 # in uninstrumented host builds only (ASan binaries cannot run under
 # valgrind; the cross build has no valgrind); labels valgrind and
 # release-only, so the host-release stage of tests/run_all.sh runs it.

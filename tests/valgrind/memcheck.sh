@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# valgrind memcheck of a short lock-step firmware run (issue 11):
+# valgrind memcheck of a short lock-step firmware run:
 # renders a 0.5 s x-400 scenario with aarvis-sim, then runs aarvis-fw on the
 # host-sim board in lock step under memcheck. Fails on any memcheck error
 # (invalid read/write, uninitialised value used, invalid free) and on any

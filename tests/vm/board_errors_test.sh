@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The arm64-mc board refuses bad values and missing devices before the loop,
-# with exit code 1 and a message naming the cause (issue 10). Runs on the
+# with exit code 1 and a message naming the cause. Runs on the
 # build machine (no AF_CAN, no video devices), so the CAN check is the
 # kernel's refusal. Registered as the CTest test arm64_mc_board_errors.
 #   board_errors_test.sh AARVIS_FW SOURCE_DIR WORK_DIR

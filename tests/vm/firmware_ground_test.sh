@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The firmware ground test on an emulated ARM mission computer (issue 10):
+# The firmware ground test on an emulated ARM mission computer:
 # Debian's arm64 kernel in qemu-system-aarch64 (virt, Cortex-A72) with vcan,
 # vivid and the static cross-built aarvis-fw on the arm64-mc board. A slice
 # of the simulator's `light` scenario is played into vivid's output node by

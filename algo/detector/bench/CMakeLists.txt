@@ -1,4 +1,4 @@
-# bench_detector_vs_opencv (issue 4): our detector side by side with OpenCV's
+# bench_detector_vs_opencv: our detector side by side with OpenCV's
 # cv::matchTemplate on the same edge images and templates. OpenCV is a
 # reference only: found here, for this host benchmark, never linked into
 # algo/ or firmware/. Skipped with a message when cross-compiling or when

@@ -1,4 +1,4 @@
-# bench_tracker_vs_opencv (issue 3): our tracker side by side with OpenCV's
+# bench_tracker_vs_opencv: our tracker side by side with OpenCV's
 # cv::findTransformECC. OpenCV is a reference only: found here, for this
 # host benchmark, never linked into algo/ or firmware/. Skipped with a message
 # when cross-compiling or when libopencv-dev is not installed.

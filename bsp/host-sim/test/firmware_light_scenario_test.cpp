@@ -1,4 +1,4 @@
-// Issue 7 acceptance on the whole `light` scenario (the main job's approach:
+// The firmware's acceptance run on the whole `light` scenario (the main job's approach:
 // 2189 frames at 60 Hz, 36.5 s), flown in lock-step through the real firmware
 // (app::Firmware, host-sim board, bsp/host-sim/config.toml, the real detector,
 // tracker, pose and filter). Label `scenario` (host-release stage only).

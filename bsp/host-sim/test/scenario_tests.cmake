@@ -1,4 +1,4 @@
-# Whole-scenario firmware tests (issue 7 acceptance), included from
+# Whole-scenario firmware tests (the acceptance runs), included from
 # bsp/host-sim/CMakeLists.txt. Label scenario: host-release stage only.
 # AARVIS_TEST_LIGHT_NO_LOSS: the check that the light scenario never declares
 # the drogue lost while it is in view (passes since the tracker/pipeline fixes

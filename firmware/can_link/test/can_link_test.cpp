@@ -284,7 +284,7 @@ TEST(CanLinkFired, InImageBelowThrCWhileTracking_CANLINK_002) {
 // the tracker the pipeline reports state tracking with criteria all zero, so
 // the in-image bit is set (0 % < thrC) although no tracker step ran; the
 // tracker's TrackResult::fired says nothing about that frame. Kept as it
-// is (issue 16 changes no behaviour); this test pins it.
+// is (the architecture step changed no behaviour); this test pins it.
 TEST(CanLinkFired, DetectionHandOverSetsInImageBit_CANLINK_002) {
   CanLink link(config, bus);
   executive::PositionReport r = tracking_report();

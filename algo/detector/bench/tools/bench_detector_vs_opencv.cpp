@@ -1,6 +1,6 @@
 // bench_detector_vs_opencv: our detector side by side with OpenCV's
 // cv::matchTemplate on the same half-resolution edge images and the same K = 10
-// edge templates, in one run (issue 4). Prints figures; asserts nothing.
+// edge templates, in one run. Prints figures; asserts nothing.
 //
 // OpenCV is a reference only: this host benchmark is the only code that links
 // it (never algo/ or firmware/). Run on host-release:

@@ -1,6 +1,6 @@
 // bench_tracker_vs_opencv: HMPMR-ICIA (aarvis::tracker) side by side with
 // OpenCV's cv::findTransformECC on the same synthetic frames, template, ROI
-// and start points, in one run (issue 3). Prints figures; asserts nothing.
+// and start points, in one run. Prints figures; asserts nothing.
 //
 // OpenCV is a reference only: this host benchmark is the only code that
 // links it (never algo/ or firmware/). Run on host-release:

@@ -83,7 +83,7 @@ struct DetectorConfig {
   float min_centre_diameter = 10.0F;
   float max_centre_diameter = 180.0F;
   // The fallback covers drogues between and somewhat beyond the bank's
-  // scales (beyond the paper, issue 9 sweep): with a bank, its smallest
+  // scales (beyond the paper, found by the robustness sweep): with a bank, its smallest
   // centre diameter is also at least the smallest template's side /
   // drogue_to_centre_ratio / fallback_bank_margin. Small dark squares of
   // hangar clutter (a 10.8 px "centre", a 27 px drogue ~24 m away while the

@@ -70,7 +70,7 @@ struct PipelineConfig {
   // within this share of the tracked width.
   int refresh_rim_min_rays = 40;
   float refresh_rim_tolerance = 0.05F;
-  // Incomplete-template refresh (issue 9, spiral at 91 % occlusion): a
+  // Incomplete-template refresh (found on the spiral at 91 % occlusion): a
   // template taken while the probe hid half of the drogue (a re-detection as
   // it comes out from behind the probe) keeps those pixels unused after the
   // drogue is back in full view: the tracker's share (thrC) stays near 50 %,

@@ -32,7 +32,7 @@ struct ScenarioCameraConfig {
   bool wait_for_loader = true;
 };
 
-// Faults a test can inject (issue 11 extends this).
+// Faults a test can inject (tests/sim/faults decorates any camera with more).
 struct CameraFaults {
   std::uint32_t timeout_from_frame = 0;  // frames [from, from + count) never arrive
   std::uint32_t timeout_count = 0;

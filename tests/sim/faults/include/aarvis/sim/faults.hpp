@@ -1,5 +1,5 @@
 #pragma once
-// Fault injection on the host-sim board (issue 11; docs/faults.md).
+// Fault injection on the host-sim board (docs/faults.md).
 //
 // A fault script is a small text file, one fault per line:
 //

@@ -28,7 +28,7 @@ struct DrydenParams {
   double sigma_v_mps = 0.74;
   double sigma_w_mps = 0.74;
 
-  // MIL-F-8785C at 8000 m, 200 m/s (see DESIGN.md): light and moderate.
+  // MIL-F-8785C at 8000 m, 200 m/s (docs/simulator.md): light and moderate.
   static DrydenParams light() noexcept;
   static DrydenParams moderate() noexcept;
   static DrydenParams calm() noexcept;  // sigma = 0
