@@ -8,9 +8,10 @@
 #   can_link     the executive's Link on a hal::CanBus
 #   topology     wiring only: owns and connects pipeline, CAN link, executive
 #   app          aarvis-fw's options, init, loop and summary on any board
-# and the ground-support programs (gse/, host only). The boards and their
+# (version/ writes the version once, for all of them), and the
+# ground-support programs (gse/, host only). The boards and their
 # executables are in bsp/.
-foreach(part icd calibration config executive pipeline can_link topology app gse)
+foreach(part version icd calibration config executive pipeline can_link topology app gse)
   add_subdirectory(${part})
 endforeach()
 

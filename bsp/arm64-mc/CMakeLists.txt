@@ -4,7 +4,7 @@
 # board's init-error tests (this machine has no SocketCAN).
 add_library(aarvis_bsp_arm64_mc STATIC board.cpp)
 add_library(aarvis::bsp_arm64_mc ALIAS aarvis_bsp_arm64_mc)
-target_include_directories(aarvis_bsp_arm64_mc PUBLIC .)
+target_include_directories(aarvis_bsp_arm64_mc PUBLIC include)
 target_link_libraries(aarvis_bsp_arm64_mc PUBLIC aarvis::app aarvis::hal_linux)
 aarvis_flight_rules(aarvis_bsp_arm64_mc)
 

@@ -1,4 +1,4 @@
-#include "board.hpp"
+#include "aarvis/bsp/arm64_mc_board.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -170,17 +170,30 @@ void Arm64McBoard::describe(const app::Options& options,
                 b.rt_fifo_priority, step_text(rt_.scheduler), step_text(rt_.memory_lock), b.rt_cpu,
                 step_text(rt_.affinity), b.rt_prefault_stack_kib, step_text(rt_.stack_prefault));
   }
-  if (health_.enabled()) {
-    std::printf("  watchdog: systemd (sd_notify), WatchdogSec %.3f s\n",
-                static_cast<double>(health_.watchdog_period_ns()) * 1e-9);
+  if (!health_.enabled()) {
+    std::printf("  watchdog: none (%s: the executive's kicks are no-ops)\n",
+                hal::lnx::to_string(health_.init_status()));
+  } else if (health_.watchdog_period_ns() <= 0) {
+    std::printf("  watchdog: systemd notify socket, no WatchdogSec for this process\n");
   } else {
-    std::printf("  watchdog: none (no NOTIFY_SOCKET)\n");
+    // Kicks come once per completed cycle; systemd advises kicking within
+    // half the period, so a period under two loop periods fires on one slip.
+    const std::int64_t wd = health_.watchdog_period_ns();
+    std::printf("  watchdog: systemd (sd_notify), WatchdogSec %.3f s%s\n",
+                static_cast<double>(wd) * 1e-9,
+                wd < 2 * c.loop.period_ns ? " -- warning: under two loop periods" : "");
   }
   std::printf("  %d templates; pose %s; %s\n", facts.templates, config::to_string(c.pose.estimator),
               options.duration_s > 0.0 ? "runs for --duration" : "runs until SIGINT/SIGTERM");
 }
 
+void Arm64McBoard::ready() noexcept { (void)health_.notify_ready(); }
+
 void Arm64McBoard::print_summary(const app::Options& /*options*/) const noexcept {
+  const hal::lnx::SystemdHealthCounters h = health_.counters();
+  std::printf("watchdog: kicks %u, sent %u, status sent %u, send failures %u%s%s\n", h.kicks,
+              h.kicks_sent, h.status_sent, h.send_failures, h.last_errno != 0 ? ", last: " : "",
+              h.last_errno != 0 ? std::strerror(h.last_errno) : "");
   if (camera_ != nullptr) {
     const hal::CameraCounters cc = camera_->counters();
     std::printf(

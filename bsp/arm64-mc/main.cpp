@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "aarvis/app/firmware.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/arm64_mc_board.hpp"
 
 int main(int argc, char** argv) {
   // Init-time storage for the whole process.

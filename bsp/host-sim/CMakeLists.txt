@@ -4,9 +4,9 @@
 # flight rules, as the application it runs.
 add_library(aarvis_bsp_host_sim STATIC board.cpp)
 add_library(aarvis::bsp_host_sim ALIAS aarvis_bsp_host_sim)
-target_include_directories(aarvis_bsp_host_sim PUBLIC .)
+target_include_directories(aarvis_bsp_host_sim PUBLIC include)
 target_link_libraries(aarvis_bsp_host_sim PUBLIC aarvis::app aarvis::sim_board aarvis::sim_faults
-                                                  aarvis::sim_scene aarvis::hal_linux)
+                                                  aarvis::sim_truth aarvis::hal_linux)
 aarvis_flight_rules(aarvis_bsp_host_sim)
 
 add_executable(aarvis-fw main.cpp)

@@ -1,4 +1,4 @@
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 
 #include <spawn.h>
 #include <sys/stat.h>
@@ -294,6 +294,11 @@ void HostSimBoard::print_summary(const app::Options& options) const noexcept {
     }
     std::printf("; CAN sends refused %u, bus-off events %u\n", t.can_refused, t.bus_off_events);
   }
+  const sim::CountingHealth& h = *health_;
+  std::printf("watchdog: kicks %llu, longest gap %.3f ms; unhealthy reports %llu\n",
+              static_cast<unsigned long long>(h.kicks()),
+              static_cast<double>(h.max_kick_gap_ns()) * 1e-6,
+              static_cast<unsigned long long>(h.unhealthy_reports()));
   std::printf("CAN log written to %s\n", options.can_log);
 }
 

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "aarvis/app/firmware.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 
 int main(int argc, char** argv) {
   // The board and the firmware are init-time storage for the whole process.

@@ -7,6 +7,6 @@ target_include_directories(aarvis_fw_app PUBLIC include)
 target_link_libraries(aarvis_fw_app PUBLIC aarvis::topology aarvis::config aarvis::calibration
                                             aarvis::io aarvis::executive aarvis::pipeline
                                             aarvis::hal)
-target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_VERSION="${PROJECT_VERSION}"
-                                                 AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(aarvis_fw_app PRIVATE aarvis::version)
+target_compile_definitions(aarvis_fw_app PRIVATE AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 aarvis_flight_rules(aarvis_fw_app)

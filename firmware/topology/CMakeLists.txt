@@ -6,5 +6,5 @@ add_library(aarvis::topology ALIAS aarvis_topology)
 target_include_directories(aarvis_topology PUBLIC include)
 target_link_libraries(aarvis_topology PUBLIC aarvis::pipeline aarvis::can_link aarvis::executive
                                               aarvis::config aarvis::config_mapping aarvis::io aarvis::pose aarvis::hal)
-target_compile_definitions(aarvis_topology PRIVATE AARVIS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(aarvis_topology PRIVATE aarvis::version)
 aarvis_flight_rules(aarvis_topology)

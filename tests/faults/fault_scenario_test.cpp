@@ -25,7 +25,7 @@
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "aarvis/sim/truth_table.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>

@@ -60,7 +60,9 @@ HEADERS = {
     "aarvis/can_link/": "firmware",
     "aarvis/topology/": "firmware",
     "aarvis/app/": "firmware",
+    "aarvis/version/": "firmware",  # generated (firmware/version)
     "aarvis/sim/": "boards",  # the world model (tests/sim)
+    "aarvis/bsp/": "boards",  # a board's own header (bsp/<board>/include)
 }
 
 # Narrower rules inside a layer: files in the folder (longest matching prefix
@@ -71,8 +73,25 @@ ONLY = {
     "hal/io/": ["aarvis/io/", "aarvis/imaging/"],
 }
 
+# Prefixes a folder must not use although the layers would allow them
+# (longest matching folder prefix wins; includes and links alike): the
+# flight application sees the HAL's interfaces, never a board's drivers; a
+# board uses no other board and the flight board nothing of the simulator.
+FORBID = {
+    "firmware/": ["aarvis/hal/linux/", "aarvis/hal/sim/"],
+    "firmware/gse/": [],
+    "bsp/arm64-mc/": ["aarvis/hal/sim/", "aarvis/sim/", "aarvis/bsp/host_sim"],
+    "bsp/host-sim/": ["aarvis/bsp/arm64_mc"],
+}
+FORBID_LINKS = {
+    "firmware/": ["hal/linux/", "hal/sim/"],
+    "firmware/gse/": [],
+    "bsp/arm64-mc/": ["hal/sim/", "tests/sim/", "bsp/host-sim/"],
+    "bsp/host-sim/": ["bsp/arm64-mc/"],
+}
+
 # The folders whose sources are read by the include check.
-SCAN = ["algo", "hal", "firmware", "bsp"]
+SCAN = ["algo", "hal", "firmware", "bsp", "tests/sim"]
 
 # Test code: a path with one of these folder names below its DIRS prefix.
 # Exempt from the include rule; as a target, exempt from the link rule as the
@@ -161,6 +180,7 @@ def include_findings(root):
         if layer is None:
             continue
         only_key = longest(ONLY, rel)
+        forbid_key = longest(FORBID, rel)
         comp = component_of(rel)
         for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
             m = INCLUDE.match(line)
@@ -181,6 +201,8 @@ def include_findings(root):
                 elif only_key and not any(inc.startswith(a) for a in ONLY[only_key]):
                     findings.append(f"{where} {layer} includes {inc}, not allowed in {only_key}"
                                     f" (only {', '.join(ONLY[only_key])})")
+                elif forbid_key and any(inc.startswith(a) for a in FORBID[forbid_key]):
+                    findings.append(f"{where} {layer} includes {inc}, forbidden in {forbid_key}")
                 continue
             if delim != '"':
                 continue
@@ -206,6 +228,11 @@ def include_findings(root):
                 low = min(layers, key=rank)
                 findings.append(f"{where} {layer} includes \"{inc}\" ({matches[0]})"
                                 f" of a higher layer ({low})")
+            else:
+                # Another component's header by a bare name: which one the
+                # include path picks is not visible here, so say it by path.
+                findings.append(f"{where} {layer} includes \"{inc}\" ({matches[0]}) of another"
+                                f" component by a bare name: use its aarvis/ path")
     return findings
 
 
@@ -240,6 +267,12 @@ def link_findings(targets_file):
             what = "test code" if dtest else "a higher layer"
             findings.append(f"{usdir}: target {user} ({ulayer}) links {dep} ({dsdir}) of {what}"
                             f" ({dlayer}) [{', '.join(via)}]")
+            continue
+        fk = longest(FORBID_LINKS, usdir.rstrip("/") + "/")
+        dk = dsdir.rstrip("/") + "/"
+        if fk and any(dk.startswith(a) for a in FORBID_LINKS[fk]):
+            findings.append(f"{usdir}: target {user} ({ulayer}) links {dep} ({dsdir}),"
+                            f" forbidden in {fk} [{', '.join(via)}]")
     return findings
 
 

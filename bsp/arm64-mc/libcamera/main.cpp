@@ -12,7 +12,7 @@
 #include "aarvis/app/firmware.hpp"
 #include "aarvis/hal/linux/libcamera_camera.hpp"
 #include "aarvis/hal/strings.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/arm64_mc_board.hpp"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "alloc_guard.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>

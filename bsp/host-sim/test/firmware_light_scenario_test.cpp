@@ -20,16 +20,15 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "aarvis/bsp/host_sim_board.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
+#include "aarvis/sim/truth_table.hpp"
 #include "alloc_guard.hpp"
-#include "board.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>
@@ -74,33 +73,19 @@ void observe(const executive::CycleRecord& r, void* ctx) {
   if (o->cycles.size() < o->cycles.capacity()) o->cycles.push_back(c);
 }
 
-// truth.csv: per frame, is the drogue in view (centre visible, frac_inside >= thrC)?
+// truth.csv (sim::TruthTable): per frame, is the drogue in view (centre
+// visible, frac_inside >= thrC)?
 std::vector<bool> in_view_per_frame(const std::string& dir) {
-  std::ifstream in(dir + "/truth.csv");
-  std::string line;
   std::vector<bool> out;
-  if (!std::getline(in, line)) return out;
-  int c_in = -1;
-  int c_cv = -1;
-  {
-    std::stringstream h(line);
-    std::string name;
-    for (int i = 0; std::getline(h, name, ','); ++i) {
-      if (name == "frac_inside") c_in = i;
-      if (name == "centre_visible") c_cv = i;
-    }
+  sim::TruthTable truth;
+  io::ErrorText err;
+  if (!truth.load((dir + "/truth.csv").c_str(), err, {"frac_inside", "centre_visible"}) ||
+      !truth.has_column("frac_inside") || !truth.has_column("centre_visible")) {
+    return out;
   }
-  if (c_in < 0 || c_cv < 0) return out;
-  while (std::getline(in, line)) {
-    std::stringstream row(line);
-    std::string cell;
-    double frac = 0;
-    int visible = 0;
-    for (int i = 0; std::getline(row, cell, ','); ++i) {
-      if (i == c_in) frac = std::stod(cell);
-      if (i == c_cv) visible = std::stoi(cell);
-    }
-    out.push_back(visible != 0 && frac >= kThrC);
+  for (std::uint32_t k = 0; k < truth.rows(); ++k) {
+    out.push_back(truth.value(k, "centre_visible") != 0.0 &&
+                  truth.value(k, "frac_inside") >= kThrC);
   }
   return out;
 }

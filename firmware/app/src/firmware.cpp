@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 
 #include "aarvis/calibration/calibration.hpp"
 #include "aarvis/config/config.hpp"
@@ -12,10 +13,8 @@
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
 #include "aarvis/topology/topology.hpp"
+#include "aarvis/version/version.hpp"
 
-#ifndef AARVIS_VERSION
-#define AARVIS_VERSION "0.0.0"
-#endif
 #ifndef AARVIS_SOURCE_DIR
 #define AARVIS_SOURCE_DIR "."
 #endif
@@ -31,6 +30,14 @@ extern "C" void on_signal(int /*sig*/) { g_stop = 1; }
 using MaskImage =
     imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight>;
 
+// --board, if given, must name this executable's board.
+bool board_name_ok(const Options& options, const BoardPort& board, io::ErrorText& error) noexcept {
+  if (options.board == nullptr || std::strcmp(options.board, board.name()) == 0) return true;
+  error.set("--board %s: this aarvis-fw is the %s board's (each board in bsp/ has its own)",
+            options.board, board.name());
+  return false;
+}
+
 }  // namespace
 
 struct Firmware::Impl {
@@ -39,12 +46,14 @@ struct Firmware::Impl {
   BoardPort& board;
   Options options;
   config::Config config;
-  config::ConfigText config_text;  // the file's bytes while load_config() reads it
+  config::ConfigText config_text{};  // the file's bytes while load_config() reads it
   char config_path[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
   pose::CameraIntrinsics intrinsics;  // from paths.calibration
   topology::Topology topo;            // pipeline, CAN link, executive
+  std::optional<hal::Board> devices;  // the board's, once it is open
+  bool init_called = false;
   std::int64_t max_cycles = 0;
   std::int64_t run_ns = 0;  // > 0: stop after this much board time
   Summary summary;
@@ -120,34 +129,40 @@ bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
 
 bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   Impl& m = *impl_;
-  m.options = options;
-  BoardPort& b = m.board;
-  if (options.board != nullptr && std::strcmp(options.board, b.name()) != 0) {
-    error.set("--board %s: this aarvis-fw is the %s board's (bsp/%s; each board has its own)",
-              options.board, b.name(), options.board);
+  // One init per Firmware: a second would reopen the board under a running
+  // camera and rebuild the executive's link.
+  if (m.init_called) {
+    error.set("aarvis-fw: init() called twice on one Firmware");
     return false;
   }
+  m.init_called = true;
+  m.options = options;
+  BoardPort& b = m.board;
+  if (!board_name_ok(options, b, error)) return false;
   if (b.check_options(options, error) != 0) return false;
   if (!b.prepare(options, error)) return false;
   if (!m.load_config(error)) return false;
   if (!m.load_assets(error)) return false;
   if (!b.open(options, m.config, error)) return false;
+  m.devices.emplace(b.hal());
   if (!m.topo.configure_pipeline(m.config, m.intrinsics, m.mask.view(), m.templates, error)) {
     return false;
   }
   executive::CycleWork& work = b.decorate(m.topo.pipeline());
-  m.topo.connect(m.config, b.hal(), work);
+  m.topo.connect(m.config, *m.devices, work);
   b.plan_run(options, m.config, m.max_cycles, m.run_ns);
 
-  std::printf("aarvis-fw %s: board %s, config %s\n", AARVIS_VERSION, b.name(), m.config_path);
-  b.describe(options, InitFacts{m.config, m.config_path, m.templates.count()});
+  std::printf("aarvis-fw %s: board %s, config %s\n", version::kText, b.name(), m.config_path);
+  const InitFacts facts{m.config, m.config_path, m.templates.count()};
+  b.describe(options, facts);
   const config::Config& c = m.config;
   std::printf("  vision: detector (K = %d, ccThr %.2f) -> HMPMR-ICIA (%d levels, %s) -> %s pose\n",
               m.topo.pipeline().template_count(), c.detector.ncc_threshold,
               c.tracker.pyramid_levels, c.tracker.gain_bias ? "gain-bias" : "plain",
               config::to_string(c.pose.estimator));
-  b.describe_tail(options, InitFacts{m.config, m.config_path, m.templates.count()});
+  b.describe_tail(options, facts);
   (void)std::fflush(stdout);
+  b.ready();
   return true;
 }
 
@@ -168,7 +183,7 @@ void Firmware::Impl::live_line(const executive::CycleRecord& r,
 void Firmware::run_loop() noexcept {
   Impl& m = *impl_;
   executive::Executive& exec = m.topo.executive();
-  hal::Camera& camera = m.board.hal().camera;
+  hal::Camera& camera = m.devices->camera;
   (void)std::signal(SIGINT, on_signal);
   (void)std::signal(SIGTERM, on_signal);
   (void)camera.start();
@@ -216,7 +231,7 @@ void Firmware::print_summary() const noexcept {
   std::printf("\n== aarvis-fw summary ==\n");
   std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
-              m.board.hal().camera.counters().stale_skipped);
+              m.devices->camera.counters().stale_skipped);
   std::printf("camera faults %u (wrong format %u, unusable images %u); sequence gaps %u\n",
               c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.sequence_gaps);
   std::printf(
@@ -256,8 +271,12 @@ int run(int argc, char** argv, BoardPort& board) noexcept {
   Options opt;
   io::ErrorText error;
   int p = parse_options(argc, argv, opt, error);
-  if (p == 0) p = board.check_options(opt, error);
   if (p == 2) return 0;
+  if (p == 0 && !board_name_ok(opt, board, error)) {
+    (void)std::fprintf(stderr, "aarvis-fw: error: %s\n", error.c_str());
+    return 1;
+  }
+  if (p == 0) p = board.check_options(opt, error);
   if (p != 0) {
     (void)std::fprintf(stderr, "aarvis-fw: %s\n", error.c_str());
     return 2;

@@ -5,9 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#ifndef AARVIS_VERSION
-#define AARVIS_VERSION "0.0.0"
-#endif
+#include "aarvis/version/version.hpp"
 
 namespace aarvis::app {
 
@@ -51,7 +49,7 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       return 2;
     }
     if (std::strcmp(a, "--version") == 0) {
-      std::printf("aarvis-fw %s\n", AARVIS_VERSION);
+      std::printf("aarvis-fw %s\n", version::kText);
       return 2;
     }
     if (std::strcmp(a, "--lockstep") == 0) {

@@ -392,6 +392,7 @@ void read_camera(Reader& r, const toml::table& root, CameraConfig& cam) noexcept
 
 // False if a path does not resolve (error set; nothing more is read).
 bool read_paths(Reader& r, const toml::table& root, const char* name, const char* base_dir,
+                // cppcheck-suppress constParameter -- p's paths are written through outs[]
                 const char* scenario_dir, PathsConfig& p, io::ErrorText& error) noexcept {
   const toml::table* t = r.table(root, "paths");
   if (t == nullptr) return true;

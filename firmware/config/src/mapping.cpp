@@ -71,4 +71,14 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {
   return ec;
 }
 
+app::CanLinkConfig to_can_link_config(const Config& c) noexcept {
+  app::CanLinkConfig lc;
+  lc.base_id = c.can.base_id;
+  lc.thr_a = c.tracker.thr_a;
+  lc.thr_b_xy_px = c.tracker.thr_b_xy_px;
+  lc.thr_b_width_px = c.tracker.thr_b_width_px;
+  lc.thr_c_percent = c.tracker.thr_c_percent;
+  return lc;
+}
+
 }  // namespace aarvis::config

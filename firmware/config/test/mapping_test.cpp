@@ -43,6 +43,7 @@ config::Config board() {
   c.filter.accel_noise = 3.0;
   c.filter.initial_velocity_sigma = 1.5;
   c.filter.coast_time_ns = 250'000'000;
+  c.can.base_id = 0x420;
   return c;
 }
 }  // namespace
@@ -106,4 +107,13 @@ TEST(Mapping, ExecutiveLoopCameraAndFilter) {
   c.loop.period_ns = 16'666'667;
   c.loop.status_rate_hz = 5;
   LONGS_EQUAL(12, config::to_executive_config(c).status_period_cycles);
+}
+
+TEST(Mapping, CanLinkBaseIdAndCriteriaThresholds) {
+  const app::CanLinkConfig lc = config::to_can_link_config(board());
+  LONGS_EQUAL(0x420, lc.base_id);
+  DOUBLES_EQUAL(42.5, lc.thr_a, 0.0);
+  DOUBLES_EQUAL(7.0, lc.thr_b_xy_px, 0.0);
+  DOUBLES_EQUAL(3.5, lc.thr_b_width_px, 0.0);
+  DOUBLES_EQUAL(25.0, lc.thr_c_percent, 0.0);
 }

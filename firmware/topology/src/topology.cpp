@@ -1,13 +1,7 @@
 #include "aarvis/topology/topology.hpp"
 
 #include "aarvis/config/mapping.hpp"
-
-#include <cstdint>
-#include <cstdio>
-
-#ifndef AARVIS_VERSION
-#define AARVIS_VERSION "0.0.0"
-#endif
+#include "aarvis/version/version.hpp"
 
 namespace aarvis::topology {
 
@@ -35,15 +29,10 @@ bool Topology::configure_pipeline(const config::Config& c, const pose::CameraInt
 
 void Topology::connect(const config::Config& c, const hal::Board& board,
                        executive::CycleWork& work) noexcept {
-  app::CanLinkConfig lc;
-  lc.base_id = c.can.base_id;
-  lc.thr_a = c.tracker.thr_a;
-  lc.thr_b_xy_px = c.tracker.thr_b_xy_px;
-  lc.thr_b_width_px = c.tracker.thr_b_width_px;
-  lc.thr_c_percent = c.tracker.thr_c_percent;
-  unsigned v[3] = {0, 0, 0};
-  (void)std::sscanf(AARVIS_VERSION, "%u.%u.%u", &v[0], &v[1], &v[2]);  // NOLINT(cert-err34-c)
-  for (int i = 0; i < 3; ++i) lc.version[i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
+  app::CanLinkConfig lc = config::to_can_link_config(c);
+  lc.version[0] = version::kMajor;
+  lc.version[1] = version::kMinor;
+  lc.version[2] = version::kPatch;
   link_.emplace(lc, board.can);
 
   const executive::ExecutiveConfig ec = config::to_executive_config(c);

@@ -1,14 +1,14 @@
 # tests/sim/scene: the refuelling scenario simulator (host only).
 #   library aarvis::sim_scene  trajectories, Dryden turbulence, receiver +
-#                              LQR, synthetic camera, scenario writer,
-#                              the truth.csv reader (TruthTable)
+#                              LQR, synthetic camera, scenario writer
 #   aarvis-sim                 writes scenario directories (app/)
 #   bench_sim                  rendering throughput (bench/)
 file(GLOB sim_scene_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(aarvis_sim_scene STATIC ${sim_scene_sources})
 add_library(aarvis::sim_scene ALIAS aarvis_sim_scene)
 target_include_directories(aarvis_sim_scene PUBLIC include)
-target_link_libraries(aarvis_sim_scene PUBLIC aarvis::imaging aarvis::pose aarvis::io Eigen3::Eigen)
+target_link_libraries(aarvis_sim_scene PUBLIC aarvis::imaging aarvis::pose aarvis::io aarvis::sim_truth
+                                               Eigen3::Eigen)
 aarvis_host_rules(aarvis_sim_scene)
 # Host code: dynamic-size Eigen (LQR, matrix exponentials) is allowed here;
 # aarvis::pose puts EIGEN_NO_MALLOC on its users, so take it off again.
@@ -27,9 +27,7 @@ if(AARVIS_BUILD_TESTS)
   # long-run statistics and whole-scenario tests (scenario, host-release).
   aarvis_add_test(sim_scene_tests
     SOURCES test/dryden_test.cpp test/receiver_test.cpp test/render_test.cpp
-            test/truth_table_test.cpp
     LIBS aarvis::sim_scene)
-  target_compile_definitions(sim_scene_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
   aarvis_add_test(sim_scenario_tests
     SOURCES test/dryden_statistics_test.cpp test/scenario_test.cpp
     LIBS aarvis::sim_scene LABELS scenario TIMEOUT 600)

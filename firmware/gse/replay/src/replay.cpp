@@ -18,7 +18,7 @@
 #include "aarvis/config/config.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/truth_table.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 #include "png_writer.hpp"
 
 #ifndef AARVIS_SOURCE_DIR

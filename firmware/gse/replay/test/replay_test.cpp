@@ -8,7 +8,7 @@
 
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
-#include "board.hpp"
+#include "aarvis/bsp/host_sim_board.hpp"
 #include "png_writer.hpp"
 #include "replay.hpp"
 

@@ -3,9 +3,9 @@
 // opens its devices from the configuration, hands them over as a hal::Board,
 // and owns everything the board alone knows (a scenario and its truth on
 // host-sim, the Linux drivers' counters on arm64-mc). The application calls
-// these in this order: check_options, prepare, [config + assets], open,
-// decorate, plan_run, describe, describe_tail; then start_anchor, and after_cycle/finished
-// every cycle; after_loop; print_summary.
+// these in this order: check_options, prepare, [config + assets], open, hal,
+// decorate, plan_run, describe, describe_tail, ready; then start_anchor, and
+// after_cycle/finished every cycle; after_loop, fill_summary; print_summary.
 #include <cstdint>
 
 #include "aarvis/app/options.hpp"
@@ -46,7 +46,8 @@ class BoardPort {
   // Devices, clock and real-time set-up, from the loaded configuration.
   virtual bool open(const Options& options, const config::Config& config,
                     io::ErrorText& error) noexcept = 0;
-  // After open(): the devices the topology wires into the executive.
+  // After open(), once: the devices the topology wires into the executive
+  // (the application keeps the copy).
   virtual hal::Board hal() noexcept = 0;
   // The work the executive runs: the pipeline, or a board's decorator of it.
   virtual executive::CycleWork& decorate(executive::CycleWork& pipeline) noexcept {
@@ -60,6 +61,9 @@ class BoardPort {
   virtual void describe(const Options& options, const InitFacts& facts) const noexcept = 0;
   virtual void describe_tail(const Options& /*options*/,
                              const InitFacts& /*facts*/) const noexcept {}
+  // Init succeeded: the board may tell its supervisor (arm64-mc: sd_notify
+  // READY=1, so a Type=notify service is up only once camera and CAN are).
+  virtual void ready() noexcept {}
   // The anchor of the executive's deadline grid (false: now).
   virtual bool start_anchor(const config::Config& /*config*/,
                             std::int64_t& /*anchor_ns*/) const noexcept {

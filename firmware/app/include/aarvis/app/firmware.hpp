@@ -2,8 +2,9 @@
 // aarvis-fw on one board: init (config, calibration, mask, templates, the
 // board's devices, the topology), the 60 Hz loop and the end-of-run summary.
 // Init may allocate; run_loop() allocates nothing (tested with the
-// allocation guard). Each Firmware owns its components: two instances share
-// nothing.
+// allocation guard). Each Firmware owns its components (pipeline, CAN link,
+// executive): two instances share none. The stop request (request_stop(),
+// SIGINT/SIGTERM) is a process-wide flag.
 #include <cstdint>
 #include <memory>
 

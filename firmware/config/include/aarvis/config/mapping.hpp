@@ -2,13 +2,11 @@
 // The one mapping from the board configuration (config::Config, read by
 // config::load) to the components' configurations. Every threshold the
 // config file names comes from it; what it does not name keeps the
-// component's default. The firmware (configure_pipeline, make_executive) and
-// the evaluation suite (tests/eval) both map through here.
-//
-// The CAN link's configuration (firmware/app's CanLinkConfig) is mapped by
-// the firmware itself.
+// component's default. The firmware's topology (firmware/topology) and the
+// evaluation suite (tests/eval) both map through here.
 //
 // Plain functions of fixed-size data: no heap, no exceptions.
+#include "aarvis/can_link/can_link.hpp"
 #include "aarvis/config/config.hpp"
 #include "aarvis/detector/detector.hpp"
 #include "aarvis/executive/executive.hpp"
@@ -39,5 +37,10 @@ pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept;
 // age, STATUS rate -> every Nth cycle), [camera] (the frame size the
 // executive accepts), [filter].
 executive::ExecutiveConfig to_executive_config(const Config& c) noexcept;
+
+// [can] base ID; [tracker] thrA, thrB, thrC for the DROGUE_CRITERIA fired
+// bits (firmware/can_link/README.md says why the link compares them itself).
+// The version bytes are the topology's (firmware/version).
+app::CanLinkConfig to_can_link_config(const Config& c) noexcept;
 
 }  // namespace aarvis::config

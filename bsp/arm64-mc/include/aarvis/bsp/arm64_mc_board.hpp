@@ -58,6 +58,8 @@ class Arm64McBoard final : public app::BoardPort {
                 std::int64_t& run_ns) const noexcept override;
   // Init lines (devices, real-time steps) and the end-of-run driver counters.
   void describe(const app::Options& options, const app::InitFacts& facts) const noexcept override;
+  // READY=1 to systemd (a no-op without NOTIFY_SOCKET).
+  void ready() noexcept override;
   void print_summary(const app::Options& options) const noexcept override;
 
  private:
