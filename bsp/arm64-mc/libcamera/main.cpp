@@ -1,5 +1,4 @@
 // aarvis-fw-libcamera: aarvis-fw with the libcamera camera backend
-// (board.camera_backend = "libcamera" on arm64-mc; docs/target.md). The
 // (board.camera_backend = "libcamera" on arm64-mc; docs/target.md). main()
 // owns the process's one LibcameraCamera and constructs the board with a
 // factory that opens it (started once at init to check the format and size).

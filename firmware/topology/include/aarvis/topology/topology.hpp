@@ -11,7 +11,7 @@
 //                            mask and template bank;
 //   connect(board, work)     the CAN link on board.can and the executive on
 //                            board.clock/camera/health running `work`.
-// Init only; nothing here allocates (the owner places the Topology, ~13 MB of
+// Init only; nothing here allocates (the owner places the Topology, ~16 MB of
 // fixed buffers, in init-time storage).
 #include <optional>
 
