@@ -98,7 +98,7 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
 }
 
 void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
-  report_.mode = Mode::Detect;
+  report_.stage = Stage::Detect;
   report_.detection = detector_.detect(grey);
   if (!report_.detection.found) return;
   report_.found = true;
@@ -129,7 +129,7 @@ void DroguePipeline::refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept {
 }
 
 void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
-  report_.mode = Mode::Track;
+  report_.stage = Stage::Track;
   report_.track = tracker_.step(grey);
   if (report_.track.lost) {
     tracking_ = false;
@@ -307,10 +307,10 @@ bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {
 
 void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   out = executive::Measurement{};
-  out.state = tracking_ ? executive::VisionState::Tracking : executive::VisionState::Detecting;
+  out.state = state();
   out.exposure_ns = exposure_ns_;
   out.frame_sequence = sequence_;
-  if (report_.mode == Mode::Track) {
+  if (report_.stage == Stage::Track) {
     const tracker::TrackResult& t = report_.track;
     out.criteria.mae = static_cast<double>(t.mae_coarse);
     out.criteria.inside_percent = 100.0 * static_cast<double>(t.in_image_share);

@@ -15,7 +15,8 @@ using aarvis::executive::CycleInput;
 using aarvis::executive::FrameCondition;
 using aarvis::executive::Measurement;
 using aarvis::pipeline::DroguePipeline;
-using aarvis::pipeline::Mode;
+using aarvis::executive::VisionState;
+using aarvis::pipeline::Stage;
 using aarvis::pipeline::PipelineConfig;
 
 namespace {
@@ -81,7 +82,7 @@ RunStats fly(const char* name, double duration_s, aarvis::pose::Estimator estima
     g_pipeline.estimate_pose(m);
     st.allocations += guard.allocations();
     ++st.frames;
-    if (g_pipeline.report().mode == Mode::Track && g_pipeline.report().found) ++st.tracked;
+    if (g_pipeline.report().stage == Stage::Track && g_pipeline.report().found) ++st.tracked;
     const bool in_view = truth.centre_visible && truth.frac_inside > 0.99;
     if (m.valid) {
       ++st.valid;
@@ -147,9 +148,9 @@ TEST(DroguePipeline, EllipsePoseOnTheRefinedContourIsAsAccurateAsTheHomography) 
 
 TEST(DroguePipeline, ResetReturnsToDetection) {
   (void)fly("x-400", 0.5, aarvis::pose::Estimator::Homography);
-  CHECK(g_pipeline.mode() == Mode::Track);
+  CHECK(g_pipeline.state() == VisionState::Tracking);
   g_pipeline.reset();
-  CHECK(g_pipeline.mode() == Mode::Detect);
+  CHECK(g_pipeline.state() == VisionState::Detecting);
 }
 
 TEST(DroguePipeline, FrameThatIsNotFreshIsNotProcessed) {

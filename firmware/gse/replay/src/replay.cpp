@@ -143,7 +143,7 @@ void observe(const executive::CycleRecord& r, void* c) {
   row.t_s = static_cast<double>(r.frame_sequence) / ctx.rate_hz;
   row.cycle = r.report.cycle;
   row.state = state_name(r.report.state);
-  row.ran = pr.mode == pipeline::Mode::Track ? "track" : "detect";
+  row.ran = pr.stage == pipeline::Stage::Track ? "track" : "detect";
   row.lost_flag = pr.found ? 0 : 1;
   row.roi_valid = pr.found;
   if (pr.found) {
@@ -152,7 +152,7 @@ void observe(const executive::CycleRecord& r, void* c) {
     row.roi[2] = static_cast<double>(pr.roi.width);
     row.roi[3] = static_cast<double>(pr.roi.height);
   }
-  if (pr.mode == pipeline::Mode::Track) {
+  if (pr.stage == pipeline::Stage::Track) {
     row.levels = pr.track.levels_used;
     for (int l = 0; l < pr.track.levels_used && l < 4; ++l) {
       row.mae[l] = static_cast<double>(pr.track.mae[l]);

@@ -83,7 +83,9 @@ struct PipelineConfig {
   float incomplete_refresh_margin = 0.15F;
 };
 
-enum class Mode : std::uint8_t { Detect, Track };
+// Which stage ran on a frame (the state after it is executive::VisionState:
+// a successful detection runs Detect and leaves the pipeline Tracking).
+enum class Stage : std::uint8_t { Detect, Track };
 
 // Pose source actually used this frame (the ellipse pose falls back to the
 // homography pose when its contour does not give an ellipse).
@@ -92,7 +94,7 @@ enum class PoseSource : std::uint8_t { None, Homography, Ellipse };
 // Everything the pipeline knows about its last frame: for the replay tool,
 // the ground reports and tests.
 struct PipelineReport {
-  Mode mode = Mode::Detect;         // what ran on this frame
+  Stage stage = Stage::Detect;      // what ran on this frame
   bool processed = false;           // a fresh frame was processed
   bool found = false;               // detector found / tracker kept the drogue
   tracker::RoiF roi{};              // drogue ROI (frame pixels, corner convention)
@@ -129,7 +131,9 @@ class DroguePipeline final : public executive::CycleWork {
   void estimate_pose(executive::Measurement& out) noexcept override;
   void reset() noexcept override;
 
-  Mode mode() const noexcept { return tracking_ ? Mode::Track : Mode::Detect; }
+  executive::VisionState state() const noexcept {
+    return tracking_ ? executive::VisionState::Tracking : executive::VisionState::Detecting;
+  }
   const PipelineReport& report() const noexcept { return report_; }
 
  private:
