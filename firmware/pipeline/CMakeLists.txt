@@ -9,7 +9,7 @@ aarvis_flight_rules(aarvis_pipeline)
 
 # Tests fly simulator scenarios, so they exist only where the simulator is
 # built (host). Label scenario: they render and process hundreds of frames.
-if(AARVIS_BUILD_TESTS AND TARGET aarvis::sim_scene)
+if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
   aarvis_add_test(pipeline_tests SOURCES test/drogue_pipeline_test.cpp
                   LIBS aarvis::pipeline aarvis::sim_scene LABELS scenario TIMEOUT 600)
 endif()
