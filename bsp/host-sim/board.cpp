@@ -167,7 +167,7 @@ bool HostSimBoard::open(const app::Options& options, const config::Config& c,
     }
   }
   sim_camera_.emplace(*clock_);
-  sim::ScenarioCameraConfig cc;
+  hal::sim::ScenarioCameraConfig cc;
   cc.scenario_dir = scenario_dir_;
   cc.frame_rate_hz = c.camera.frame_rate_hz;
   cc.readout_ns = c.camera.sim_readout_ns;
@@ -294,7 +294,7 @@ void HostSimBoard::print_summary(const app::Options& options) const noexcept {
     }
     std::printf("; CAN sends refused %u, bus-off events %u\n", t.can_refused, t.bus_off_events);
   }
-  const sim::CountingHealth& h = *health_;
+  const hal::sim::CountingHealth& h = *health_;
   std::printf("watchdog: kicks %llu, longest gap %.3f ms; unhealthy reports %llu\n",
               static_cast<unsigned long long>(h.kicks()),
               static_cast<double>(h.max_kick_gap_ns()) * 1e-6,

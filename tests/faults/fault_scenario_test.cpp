@@ -151,7 +151,7 @@ Run fly(const std::string& name, const std::string& script) {
   double last_tracking = -1.0;
   while (std::getline(in, line)) {
     hal::CanFrame f;
-    CHECK_TEXT(sim::parse_candump_line(line.c_str(), f), line.c_str());
+    CHECK_TEXT(hal::sim::parse_candump_line(line.c_str(), f), line.c_str());
     ++r.logged;
     const double t = static_cast<double>(f.timestamp_ns) * 1e-9;
     icd::MessageType type{};

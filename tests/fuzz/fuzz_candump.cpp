@@ -1,5 +1,5 @@
 // libFuzzer target: the two candump line parsers, the host-sim board's
-// (sim::parse_candump_line, C string, fixed iface buffer) and canmon's
+// (hal::sim::parse_candump_line, C string, fixed iface buffer) and canmon's
 // (canmon::parse_candump_line, std::string). The input is split at '\n'.
 // Invariants: no crash / UB; a parsed frame has dlc <= 8 and an ID within
 // 11 (standard) or 29 (extended) bits; the iface text fits its buffer;
@@ -36,15 +36,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       aarvis::hal::CanFrame f;
       char iface[16];
       std::memset(iface, 0x55, sizeof iface);
-      if (aarvis::sim::parse_candump_line(g_line, f, iface, static_cast<int>(sizeof iface))) {
+      if (aarvis::hal::sim::parse_candump_line(g_line, f, iface, static_cast<int>(sizeof iface))) {
         if (!frame_ok(f)) std::abort();
         if (std::memchr(iface, '\0', sizeof iface) == nullptr) std::abort();
         char out[128];
-        const int len = aarvis::sim::format_candump_line(f, f.timestamp_ns, iface, out,
+        const int len = aarvis::hal::sim::format_candump_line(f, f.timestamp_ns, iface, out,
                                                          static_cast<int>(sizeof out));
         if (len > 0) {
           aarvis::hal::CanFrame g;
-          if (!aarvis::sim::parse_candump_line(out, g, nullptr, 0) || !same(f, g)) std::abort();
+          if (!aarvis::hal::sim::parse_candump_line(out, g, nullptr, 0) || !same(f, g)) std::abort();
         }
       }
       aarvis::canmon::CandumpLine line;

@@ -112,7 +112,7 @@ TEST(FirmwareE2e, LockStepRunAllocatesNothingAndTheCanLogDecodesToThePipelineOut
   int status_frames = 0;
   while (std::getline(in, line)) {
     hal::CanFrame f;
-    CHECK_TEXT(sim::parse_candump_line(line.c_str(), f), line.c_str());
+    CHECK_TEXT(hal::sim::parse_candump_line(line.c_str(), f), line.c_str());
     f.timestamp_ns = 0;
     icd::MessageType type{};
     CHECK_TRUE(ids.lookup(f.id, type));
@@ -123,7 +123,7 @@ TEST(FirmwareE2e, LockStepRunAllocatesNothingAndTheCanLogDecodesToThePipelineOut
       CHECK_TRUE(n < rec.reports.size());
       const executive::PositionReport& r = rec.reports[n];
       CHECK_EQUAL(r.filtered_valid, p.valid);
-      CHECK_TRUE(app::to_icd(r.state) == p.state);
+      CHECK_TRUE(can_link::to_icd(r.state) == p.state);
       CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[0]), p.x_m);
       CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[1]), p.y_m);
       CHECK_EQUAL(icd::quantize_position_m(r.filtered_m[2]), p.z_m);

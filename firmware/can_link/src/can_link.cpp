@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace aarvis::app {
+namespace aarvis::can_link {
 
 icd::TrackState to_icd(executive::OutputState s) noexcept {
   switch (s) {
@@ -154,4 +154,4 @@ executive::LinkCounters CanLink::counters() const noexcept {
   return c;
 }
 
-}  // namespace aarvis::app
+}  // namespace aarvis::can_link

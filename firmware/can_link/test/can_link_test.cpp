@@ -13,8 +13,8 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace aarvis;
-using app::CanLink;
-using app::CanLinkConfig;
+using can_link::CanLink;
+using can_link::CanLinkConfig;
 
 namespace {
 
@@ -187,7 +187,7 @@ TEST(CanLinkPosition, StatesAndRawSource_CANLINK_001) {
                                       icd::TrackState::Tracking, icd::TrackState::Coasting,
                                       icd::TrackState::Lost};
   for (int i = 0; i < 5; ++i) {
-    CHECK(app::to_icd(states[i]) == expected[i]);
+    CHECK(can_link::to_icd(states[i]) == expected[i]);
     executive::PositionReport r = tracking_report();
     r.state = states[i];
     r.filtered_valid = i == 2 || i == 3;

@@ -110,7 +110,7 @@ TEST(Mapping, ExecutiveLoopCameraAndFilter) {
 }
 
 TEST(Mapping, CanLinkBaseIdAndCriteriaThresholds) {
-  const app::CanLinkConfig lc = config::to_can_link_config(board());
+  const can_link::CanLinkConfig lc = config::to_can_link_config(board());
   LONGS_EQUAL(0x420, lc.base_id);
   DOUBLES_EQUAL(42.5, lc.thr_a, 0.0);
   DOUBLES_EQUAL(7.0, lc.thr_b_xy_px, 0.0);

@@ -29,7 +29,7 @@ bool Topology::configure_pipeline(const config::Config& c, const pose::CameraInt
 
 void Topology::connect(const config::Config& c, const hal::Board& board,
                        executive::CycleWork& work) noexcept {
-  app::CanLinkConfig lc = config::to_can_link_config(c);
+  can_link::CanLinkConfig lc = config::to_can_link_config(c);
   lc.version[0] = version::kMajor;
   lc.version[1] = version::kMinor;
   lc.version[2] = version::kPatch;

@@ -9,7 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 namespace {
 constexpr long kWriterPeriodNs = 20'000'000;  // the writer drains and flushes every 20 ms
@@ -359,4 +359,4 @@ bool CandumpCanBus::receive(hal::CanFrame& out) noexcept {
   return true;
 }
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

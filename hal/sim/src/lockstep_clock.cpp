@@ -2,7 +2,7 @@
 
 #include "aarvis/hal/linux/posix_clock.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 using hal::lnx::monotonic_now_ns;
 
@@ -22,4 +22,4 @@ void LockStepClock::sleep_until(std::int64_t t_ns) noexcept {
   real_mark_ns_ = monotonic_now_ns();
 }
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

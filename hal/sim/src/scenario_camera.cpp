@@ -12,7 +12,7 @@
 
 #include "aarvis/io/pgm.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 namespace {
 constexpr int kRing = 32;  // ~0.5 s of read-ahead at 60 Hz absorbs file-system stalls
@@ -255,4 +255,4 @@ std::int64_t ScenarioCamera::exposure_ns(std::uint32_t k) const noexcept {
   return impl_->exposure(k);
 }
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

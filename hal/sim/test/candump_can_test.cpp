@@ -26,18 +26,18 @@ TEST(Candump, FormatsTheCandumpLogLine) {
   f.data[2] = 0xA0;
   f.data[3] = 0xFF;
   char line[64];
-  const int n = sim::format_candump_line(f, 1'500'000'999LL, "vcan0", line, sizeof line);
+  const int n = hal::sim::format_candump_line(f, 1'500'000'999LL, "vcan0", line, sizeof line);
   STRCMP_EQUAL("(1.500000) vcan0 190#0102A0FF\n", line);
   LONGS_EQUAL(30, n);
   f.id = 0x5;
   f.dlc = 0;
-  (void)sim::format_candump_line(f, 0, "can1", line, sizeof line);
+  (void)hal::sim::format_candump_line(f, 0, "can1", line, sizeof line);
   STRCMP_EQUAL("(0.000000) can1 005#\n", line);
   f.extended = true;
   f.id = 0x18DAF110;
   f.dlc = 1;
   f.data[0] = 0x7;
-  (void)sim::format_candump_line(f, 12'000'001'000LL, "vcan0", line, sizeof line);
+  (void)hal::sim::format_candump_line(f, 12'000'001'000LL, "vcan0", line, sizeof line);
   STRCMP_EQUAL("(12.000001) vcan0 18DAF110#07\n", line);
 }
 
@@ -47,10 +47,10 @@ TEST(Candump, ParsesWhatItFormats) {
   in.dlc = 8;
   for (int i = 0; i < 8; ++i) in.data[i] = static_cast<std::uint8_t>(0x11 * i);
   char line[64];
-  (void)sim::format_candump_line(in, 3'141'592'000LL, "vcan0", line, sizeof line);
+  (void)hal::sim::format_candump_line(in, 3'141'592'000LL, "vcan0", line, sizeof line);
   hal::CanFrame out;
   char iface[16];
-  CHECK_TRUE(sim::parse_candump_line(line, out, iface, sizeof iface));
+  CHECK_TRUE(hal::sim::parse_candump_line(line, out, iface, sizeof iface));
   STRCMP_EQUAL("vcan0", iface);
   LONGS_EQUAL(0x7FF, out.id);
   LONGS_EQUAL(8, out.dlc);
@@ -72,7 +72,7 @@ TEST(Candump, RejectsMalformedLines) {
                        "(1.500000) vcan0 190#R",                   // remote
                        "(1.500000) vcan0 190#00 junk",
                        "(1.500000)vcan0 190#00"};
-  for (const char* line : bad) CHECK_FALSE_TEXT(sim::parse_candump_line(line, f), line);
+  for (const char* line : bad) CHECK_FALSE_TEXT(hal::sim::parse_candump_line(line, f), line);
 }
 
 TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
@@ -84,8 +84,8 @@ TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
       << "garbage line\n"
       << "(0.050000) vcan0 1A0#03\n";
   }
-  sim::LockStepClock clock(5'000'000'000);
-  sim::CandumpCanBus bus(clock);
+  hal::sim::LockStepClock clock(5'000'000'000);
+  hal::sim::CandumpCanBus bus(clock);
   io::ErrorText err;
   // A regular file is checked whole at init: the garbage line is named.
   CHECK_FALSE(bus.open("vcan0", log.c_str(), input.c_str(), err));
@@ -146,16 +146,16 @@ TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
 TEST(Candump, CommandInputOutOfTimeOrderIsAnInitError) {
   const std::string input = std::string(AARVIS_TEST_TMP) + "/can_in_order.log";
   std::ofstream(input) << "# comment\n(0.050000) vcan0 307#00\n(0.010000) vcan0 307#00\n";
-  sim::LockStepClock clock;
-  sim::CandumpCanBus bus(clock);
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
   io::ErrorText err;
   CHECK_FALSE(bus.open("vcan0", nullptr, input.c_str(), err));
   STRCMP_CONTAINS("can_in_order.log:3: time goes backwards", err.c_str());
 }
 
 TEST(Candump, UnwritableLogIsAnInitError) {
-  sim::LockStepClock clock;
-  sim::CandumpCanBus bus(clock);
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
   io::ErrorText err;
   CHECK_FALSE(bus.open("vcan0", "/nonexistent-dir/x.log", nullptr, err));
   STRCMP_CONTAINS("/nonexistent-dir/x.log", err.c_str());
@@ -173,15 +173,15 @@ int count_lines(const std::string& path) {
 
 TEST(Candump, LockStepWaitsForTheLogWriterAndLosesNoLine) {
   const std::string log = std::string(AARVIS_TEST_TMP) + "/can_burst_lockstep.log";
-  sim::LockStepClock clock;
-  sim::CandumpCanBus bus(clock);
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
   io::ErrorText err;
   CHECK_TEXT(bus.open("vcan0", log.c_str(), nullptr, err, true), err.c_str());
   hal::CanFrame tx;
   tx.id = 0x180;
   tx.dlc = 8;
   // Three rings' worth in one burst: faster than the writer drains.
-  const int n = 3 * static_cast<int>(sim::CandumpCanBus::kLogSlots);
+  const int n = 3 * static_cast<int>(hal::sim::CandumpCanBus::kLogSlots);
   int sent = 0;
   for (int i = 0; i < n; ++i) {
     tx.data[0] = static_cast<std::uint8_t>(i);
@@ -196,21 +196,21 @@ TEST(Candump, LockStepWaitsForTheLogWriterAndLosesNoLine) {
   std::string line;
   for (int i = 0; i < n && std::getline(in, line); ++i) {
     hal::CanFrame f;
-    CHECK_TRUE(sim::parse_candump_line(line.c_str(), f));
+    CHECK_TRUE(hal::sim::parse_candump_line(line.c_str(), f));
     LONGS_EQUAL(i & 0xFF, f.data[0]);  // in send order
   }
 }
 
 TEST(Candump, RealTimeNeverWaitsAFullLogRingIsAFullTxQueue) {
   const std::string log = std::string(AARVIS_TEST_TMP) + "/can_burst_rt.log";
-  sim::LockStepClock clock;
-  sim::CandumpCanBus bus(clock);
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
   io::ErrorText err;
   CHECK_TEXT(bus.open("vcan0", log.c_str(), nullptr, err, false), err.c_str());
   hal::CanFrame tx;
   tx.id = 0x181;
   tx.dlc = 8;
-  const int n = 3 * static_cast<int>(sim::CandumpCanBus::kLogSlots);
+  const int n = 3 * static_cast<int>(hal::sim::CandumpCanBus::kLogSlots);
   int sent = 0;
   int full = 0;
   for (int i = 0; i < n; ++i) {
@@ -223,7 +223,7 @@ TEST(Candump, RealTimeNeverWaitsAFullLogRingIsAFullTxQueue) {
   LONGS_EQUAL(n, sent + full);
   LONGS_EQUAL(static_cast<long>(full), static_cast<long>(bus.log_overflows()));
   LONGS_EQUAL(static_cast<long>(full), static_cast<long>(bus.status().tx_dropped));
-  CHECK(sent >= static_cast<int>(sim::CandumpCanBus::kLogSlots));
+  CHECK(sent >= static_cast<int>(hal::sim::CandumpCanBus::kLogSlots));
   bus.close();
   LONGS_EQUAL(sent, count_lines(log));
 }

@@ -4,8 +4,8 @@
 
 #include <CppUTest/TestHarness.h>
 
-using aarvis::sim::CountingHealth;
-using aarvis::sim::LockStepClock;
+using aarvis::hal::sim::CountingHealth;
+using aarvis::hal::sim::LockStepClock;
 
 TEST_GROUP(CountingHealth){};
 

@@ -2,7 +2,7 @@
 
 #include <CppUTest/TestHarness.h>
 
-using aarvis::sim::LockStepClock;
+using aarvis::hal::sim::LockStepClock;
 
 TEST_GROUP(Clocks){};
 

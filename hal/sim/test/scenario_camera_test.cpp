@@ -34,8 +34,8 @@ std::string make_scenario(const char* name, int frames) {
   return dir;
 }
 
-sim::ScenarioCameraConfig config_for(const std::string& dir) {
-  sim::ScenarioCameraConfig c;
+hal::sim::ScenarioCameraConfig config_for(const std::string& dir) {
+  hal::sim::ScenarioCameraConfig c;
   c.scenario_dir = dir.c_str();
   c.frame_rate_hz = 60.0;
   c.readout_ns = 4'000'000;
@@ -49,8 +49,8 @@ TEST_GROUP(ScenarioCamera){};
 
 TEST(ScenarioCamera, PlaysNewestFrameWithExposureTimesAndSequence) {
   const std::string dir = make_scenario("cam_play", 10);
-  sim::LockStepClock clock(1'000'000'000);
-  sim::ScenarioCamera cam(clock);
+  hal::sim::LockStepClock clock(1'000'000'000);
+  hal::sim::ScenarioCamera cam(clock);
   io::ErrorText err;
   CHECK_TEXT(cam.open(config_for(dir), err), err.c_str());
   LONGS_EQUAL(10, cam.frame_count());
@@ -92,8 +92,8 @@ TEST(ScenarioCamera, PlaysNewestFrameWithExposureTimesAndSequence) {
 
 TEST(ScenarioCamera, EveryFrameInLockStepAllocatesNothing) {
   const std::string dir = make_scenario("cam_alloc", 30);
-  sim::LockStepClock clock(1'000'000'000);
-  sim::ScenarioCamera cam(clock);
+  hal::sim::LockStepClock clock(1'000'000'000);
+  hal::sim::ScenarioCamera cam(clock);
   io::ErrorText err;
   CHECK_TEXT(cam.open(config_for(dir), err), err.c_str());
   (void)cam.start();
@@ -113,11 +113,11 @@ TEST(ScenarioCamera, EveryFrameInLockStepAllocatesNothing) {
 
 TEST(ScenarioCamera, InjectedTimeouts) {
   const std::string dir = make_scenario("cam_fault", 10);
-  sim::LockStepClock clock(1'000'000'000);
-  sim::ScenarioCamera cam(clock);
+  hal::sim::LockStepClock clock(1'000'000'000);
+  hal::sim::ScenarioCamera cam(clock);
   io::ErrorText err;
   CHECK_TRUE(cam.open(config_for(dir), err));
-  cam.set_faults(sim::CameraFaults{2, 3});
+  cam.set_faults(hal::sim::CameraFaults{2, 3});
   (void)cam.start();
   const std::int64_t t0 = clock.now_ns();
   int timeouts = 0;
@@ -135,17 +135,17 @@ TEST(ScenarioCamera, InjectedTimeouts) {
 
 TEST(ScenarioCamera, WrongSizeAndMissingFramesAreInitErrors) {
   const std::string dir = make_scenario("cam_size", 2);
-  sim::LockStepClock clock;
-  sim::ScenarioCamera cam(clock);
+  hal::sim::LockStepClock clock;
+  hal::sim::ScenarioCamera cam(clock);
   io::ErrorText err;
-  sim::ScenarioCameraConfig c = config_for(dir);
+  hal::sim::ScenarioCameraConfig c = config_for(dir);
   c.width = 640;
   c.height = 480;
   CHECK_FALSE(cam.open(c, err));
   STRCMP_CONTAINS("000000.pgm", err.c_str());
   STRCMP_CONTAINS("640x480", err.c_str());
 
-  sim::ScenarioCamera cam2(clock);
+  hal::sim::ScenarioCamera cam2(clock);
   const std::string missing = std::string(AARVIS_TEST_TMP) + "/no_such_scenario";
   c.scenario_dir = missing.c_str();
   CHECK_FALSE(cam2.open(c, err));

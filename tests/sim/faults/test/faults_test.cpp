@@ -100,7 +100,7 @@ TEST(FaultScript, ErrorsNameTheFileTheLineAndTheField) {
 TEST_GROUP(FaultyParts){};
 
 TEST(FaultyParts, CameraFaultsAtTheirFramesAndNoAllocation) {
-  sim::LockStepClock clock;
+  hal::sim::LockStepClock clock;
   GreyCamera inner;
   sim::FaultState state(
       parse_ok("camera_timeout 2 2\nrepeat_frame 5 1\nwrong_size 6 1\n"
@@ -142,7 +142,7 @@ TEST(FaultyParts, CameraFaultsAtTheirFramesAndNoAllocation) {
 }
 
 TEST(FaultyParts, CanFaultsRefuseAndRecover) {
-  sim::LockStepClock clock;
+  hal::sim::LockStepClock clock;
   NullBus inner;
   sim::FaultState state(
       parse_ok("can_tx_queue_full 1 3\ncan_bus_off 4 2\n"

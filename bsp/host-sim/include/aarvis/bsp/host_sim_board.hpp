@@ -55,11 +55,11 @@ class HostSimBoard final : public app::BoardPort {
   char scenario_dir_[config::kPathCapacity] = {};
   const char* rt_text_ = "normal scheduling";
   std::optional<hal::lnx::PosixClock> rt_clock_;
-  std::optional<sim::LockStepClock> ls_clock_;
+  std::optional<hal::sim::LockStepClock> ls_clock_;
   hal::Clock* clock_ = nullptr;
-  std::optional<sim::ScenarioCamera> sim_camera_;
-  std::optional<sim::CandumpCanBus> sim_can_;
-  std::optional<sim::CountingHealth> health_;
+  std::optional<hal::sim::ScenarioCamera> sim_camera_;
+  std::optional<hal::sim::CandumpCanBus> sim_can_;
+  std::optional<hal::sim::CountingHealth> health_;
   std::optional<sim::FaultState> fault_state_;  // --faults: the decorators below
   std::optional<sim::FaultyCamera> faulty_camera_;
   std::optional<sim::FaultyCanBus> faulty_can_;

@@ -11,7 +11,7 @@
 #include "aarvis/hal/can_bus.hpp"
 #include "aarvis/icd/messages.hpp"
 
-namespace aarvis::app {
+namespace aarvis::can_link {
 
 struct CanLinkConfig {
   std::uint32_t base_id = icd::kDefaultBaseId;
@@ -55,4 +55,4 @@ class CanLink final : public executive::Link {
 
 icd::TrackState to_icd(executive::OutputState s) noexcept;
 
-}  // namespace aarvis::app
+}  // namespace aarvis::can_link

@@ -41,6 +41,6 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept;
 // [can] base ID; [tracker] thrA, thrB, thrC for the DROGUE_CRITERIA fired
 // bits (firmware/can_link/README.md says why the link compares them itself).
 // The version bytes are the topology's (firmware/version).
-app::CanLinkConfig to_can_link_config(const Config& c) noexcept;
+can_link::CanLinkConfig to_can_link_config(const Config& c) noexcept;
 
 }  // namespace aarvis::config

@@ -45,12 +45,12 @@ class Topology {
   // Valid after connect().
   executive::Executive& executive() noexcept { return *exec_; }
   const executive::Executive& executive() const noexcept { return *exec_; }
-  const app::CanLink& link() const noexcept { return *link_; }
+  const can_link::CanLink& link() const noexcept { return *link_; }
   bool connected() const noexcept { return exec_.has_value(); }
 
  private:
   pipeline::DroguePipeline pipeline_;
-  std::optional<app::CanLink> link_;
+  std::optional<can_link::CanLink> link_;
   std::optional<executive::Executive> exec_;
 };
 

@@ -29,7 +29,7 @@
 #include "aarvis/hal/clock.hpp"
 #include "aarvis/io/error_text.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 // Parses one candump -l line. Returns false if malformed. On success fills
 // `frame` (timestamp_ns = the line's time) and copies the interface name
@@ -112,4 +112,4 @@ class CandumpCanBus final : public hal::CanBus {
   pthread_t writer_{};
 };
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

@@ -9,7 +9,7 @@
 #include "aarvis/hal/clock.hpp"
 #include "aarvis/hal/health.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 class CountingHealth final : public hal::Health {
  public:
@@ -60,4 +60,4 @@ class CountingHealth final : public hal::Health {
   std::uint64_t unhealthy_reports_ = 0;
 };
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

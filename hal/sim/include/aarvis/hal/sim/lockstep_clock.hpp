@@ -10,7 +10,7 @@
 
 #include "aarvis/hal/clock.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 class LockStepClock final : public hal::Clock {
  public:
@@ -26,4 +26,4 @@ class LockStepClock final : public hal::Clock {
   std::int64_t real_mark_ns_ = 0;
 };
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim

@@ -18,7 +18,7 @@
 #include "aarvis/hal/clock.hpp"
 #include "aarvis/io/error_text.hpp"
 
-namespace aarvis::sim {
+namespace aarvis::hal::sim {
 
 struct ScenarioCameraConfig {
   const char* scenario_dir = nullptr;
@@ -68,4 +68,4 @@ class ScenarioCamera final : public hal::Camera {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace aarvis::sim
+}  // namespace aarvis::hal::sim
