@@ -3,6 +3,7 @@
 #   icd          CAN frames and E2E protection (the ICD)
 #   calibration  camera calibration files
 #   config       the board configuration (TOML)
+#   integrity    reason codes and protection levels
 #   executive    the 60 Hz rate group and the position filter
 #   pipeline     detector -> tracker -> pose: one cycle's work
 #   can_link     the executive's Link on a hal::CanBus
@@ -11,7 +12,7 @@
 # (version/ writes the version once, for all of them), and the
 # ground-support programs (gse/, host only). The boards and their
 # executables are in bsp/.
-foreach(part version icd calibration config executive pipeline can_link topology app gse)
+foreach(part version icd calibration config integrity executive pipeline can_link topology app gse)
   add_subdirectory(${part})
 endforeach()
 

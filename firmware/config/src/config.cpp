@@ -485,6 +485,30 @@ void read_filter(Reader& r, const toml::table& root, FilterSettings& f) noexcept
   }
 }
 
+void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) noexcept {
+  const toml::table* t = r.table(root, "integrity");
+  if (t == nullptr) return;
+  static const char* const k[] = {"alert_limit_m",     "k",
+                                  "floor_x_m",         "floor_y_m",
+                                  "floor_z_m",         "unmonitored_scale",
+                                  "gate_sigma",        "confirm_measurements",
+                                  "max_rejections",    "min_appearance_zncc",
+                                  "rim_tolerance"};
+  r.only(*t, "integrity", k, 11);
+  const char* tn = "integrity";
+  (void)r.real(*t, tn, "alert_limit_m", 0.01, 10.0, "m", g.alert_limit_m);
+  (void)r.real(*t, tn, "k", 1.0, 10.0, "(sigma multiple)", g.k);
+  (void)r.real(*t, tn, "floor_x_m", 0.0, 10.0, "m", g.floor_m[0]);
+  (void)r.real(*t, tn, "floor_y_m", 0.0, 10.0, "m", g.floor_m[1]);
+  (void)r.real(*t, tn, "floor_z_m", 0.0, 10.0, "m", g.floor_m[2]);
+  (void)r.real(*t, tn, "unmonitored_scale", 0.0, 1.0, "(share)", g.unmonitored_scale);
+  (void)r.real(*t, tn, "gate_sigma", 1.0, 100.0, "(sigma multiple)", g.gate_sigma);
+  (void)r.integer(*t, tn, "confirm_measurements", 1, 60, "measurements", g.confirm_measurements);
+  (void)r.integer(*t, tn, "max_rejections", 1, 600, "measurements", g.max_rejections);
+  (void)r.real(*t, tn, "min_appearance_zncc", -1.0, 1.0, "(ZNCC)", g.min_appearance_zncc);
+  (void)r.real(*t, tn, "rim_tolerance", 0.001, 0.5, "(share)", g.rim_tolerance);
+}
+
 void read_tracker(Reader& r, const toml::table& root, const char* name,
                   TrackerSettings& s) noexcept {
   const toml::table* t = r.table(root, "tracker");
@@ -535,9 +559,10 @@ void read_detector(Reader& r, const toml::table& root, DetectorSettings& d) noex
 bool read_all(const toml::table& root, const char* name, const char* base_dir,
               const char* scenario_dir, Config& c, io::ErrorText& error) noexcept {
   Reader r(name, error);
-  static const char* const kTables[] = {"board", "loop",   "camera",  "paths",   "can",
-                                        "pose",  "filter", "tracker", "detector"};
-  r.only(root, nullptr, kTables, 9);
+  static const char* const kTables[] = {"board",  "loop",      "camera",  "paths",
+                                        "can",    "pose",      "filter",  "integrity",
+                                        "tracker", "detector"};
+  r.only(root, nullptr, kTables, 10);
   const int board_line = read_board(r, root, name, c);
   read_loop(r, root, c.loop);
   read_camera(r, root, c.camera);
@@ -546,6 +571,7 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
   check_linux_board(r, name, board_line, c);
   read_pose(r, root, name, c.pose);
   read_filter(r, root, c.filter);
+  read_integrity(r, root, c.integrity);
   read_tracker(r, root, name, c.tracker);
   read_detector(r, root, c.detector);
   return r.ok();

@@ -48,6 +48,9 @@ pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept {
   pc.detector = to_detector_config(c);
   pc.pose = to_pose_config(c);
   pc.estimator = to_estimator(c);
+  pc.min_appearance_zncc = static_cast<float>(c.integrity.min_appearance_zncc);
+  pc.rim_check_tolerance = static_cast<float>(c.integrity.rim_tolerance);
+  pc.unmonitored_scale = c.integrity.unmonitored_scale;
   return pc;
 }
 
@@ -68,6 +71,13 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {
   ec.filter.accel_noise = c.filter.accel_noise;
   ec.filter.initial_velocity_sigma = c.filter.initial_velocity_sigma;
   ec.filter.coast_time_ns = c.filter.coast_time_ns;
+  integrity::IntegrityConfig& ic = ec.integrity;
+  ic.alert_limit_m = c.integrity.alert_limit_m;
+  ic.k = c.integrity.k;
+  for (int i = 0; i < 3; ++i) ic.floor_m[i] = c.integrity.floor_m[i];
+  ic.gate_sigma = c.integrity.gate_sigma;
+  ic.confirm_measurements = c.integrity.confirm_measurements;
+  ic.max_rejections = c.integrity.max_rejections;
   return ec;
 }
 

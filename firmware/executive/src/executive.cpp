@@ -1,5 +1,7 @@
 #include "aarvis/executive/executive.hpp"
 
+#include "aarvis/integrity/faults.hpp"
+
 namespace aarvis::executive {
 
 const char* to_string(OutputState s) noexcept {
@@ -66,15 +68,13 @@ void Executive::apply_commands() noexcept {
         break;
       case Command::Track:
         if (mode_ == Mode::Standby) {
-          work_.reset();
-          filter_.reset();
+          restart_track();
           had_track_ = false;
         }
         mode_ = Mode::Track;
         break;
       case Command::Reset:
-        work_.reset();
-        filter_.reset();
+        restart_track();
         last_tracking_ = false;
         had_track_ = false;
         break;
@@ -144,6 +144,44 @@ FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
   return FrameCondition::Fresh;
 }
 
+void Executive::restart_track() noexcept {
+  work_.reset();
+  filter_.reset();
+  confirmed_ = 0;
+  rejections_ = 0;
+  lost_reset_ = true;  // the work is back to detection already: Lost does not reset it again
+}
+
+bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexcept {
+  const integrity::IntegrityConfig& ic = config_.integrity;
+  // The measurement's bound, and the noise the filter fuses it with: PL / k,
+  // so the filter's sigma carries the error-model floor and the monitored
+  // bias (the filtered PL is then k times the filter's sigma).
+  const Eigen::Vector3d pl = integrity::protection_level(m.sigma_m, m.bias_m, ic);
+  const Eigen::Vector3d fuse_sigma = pl / ic.k;
+  r.raw_pl_m = pl;
+  if (!filter_.initialized()) confirmed_ = 0;  // a new track (start, reset, expiry)
+  Eigen::Vector3d nu = Eigen::Vector3d::Zero();
+  if (filter_.initialized() && filter_.innovation(m.exposure_ns, m.position_m, fuse_sigma, nu) &&
+      !(nu.maxCoeff() <= ic.gate_sigma)) {
+    r.integrity |= integrity::kFaultInnovation;
+    ++counters_.gate_rejections;
+    return false;
+  }
+  if (!filter_.update(m.exposure_ns, m.position_m, fuse_sigma)) return false;
+  ++confirmed_;
+  if (confirmed_ < ic.confirm_measurements) {
+    r.integrity |= integrity::kFaultUnconfirmed;
+    ++counters_.unconfirmed;
+  } else if (!integrity::within_alert_limit(pl, ic)) {
+    r.integrity |= integrity::kFaultProtection;
+    ++counters_.over_alert_limit;
+  } else {
+    r.raw_valid = true;
+  }
+  return true;
+}
+
 void Executive::build_report(const Measurement& m, const CycleInput& in,
                              std::int64_t send_ns) noexcept {
   PositionReport& r = record_.report;
@@ -155,12 +193,23 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   overrun_pending_ = false;
 
   bool measured = false;
-  if (mode_ == Mode::Track && m.valid) {
-    measured = filter_.update(m.exposure_ns, m.position_m, m.sigma_m);
+  r.integrity = m.integrity;
+  const bool attempted = m.valid || integrity::has_fault(m.integrity);
+  if (mode_ == Mode::Track && integrity::has_fault(m.integrity)) ++counters_.integrity_faults;
+  if (mode_ == Mode::Track && m.valid && !integrity::has_fault(m.integrity)) {
+    measured = fuse_measurement(m, r);
     if (measured) {
       ++counters_.measurements;
       last_exposure_ns_ = m.exposure_ns;
+      rejections_ = 0;
     }
+  }
+  // A track whose measurements keep failing the checks has lost the drogue
+  // (or follows something else): back to detection and a new filter.
+  if (mode_ == Mode::Track && attempted && !measured && filter_.initialized() &&
+      ++rejections_ >= config_.integrity.max_rejections) {
+    restart_track();
+    ++counters_.integrity_resets;
   }
   if (in.condition == FrameCondition::Fresh && in.frame != nullptr) {
     r.exposure_ns = in.frame->exposure_ns;
@@ -168,7 +217,7 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   } else {
     r.exposure_ns = last_exposure_ns_;
   }
-  r.raw_valid = measured;
+  r.raw_fused = measured;
   if (measured) {
     r.raw_m = m.position_m;
     r.raw_sigma_m = m.sigma_m;
@@ -178,15 +227,19 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
 
   if (mode_ == Mode::Standby) {
     filter_.reset();
+    confirmed_ = 0;
+    rejections_ = 0;
     had_track_ = false;
     r.state = OutputState::Standby;
     return;
   }
   const FilterEstimate e = filter_.evaluate(send_ns, measured);
-  r.filtered_valid = e.valid;
   if (e.valid) {
     r.filtered_m = e.position;
     r.filtered_sigma_m = e.sigma;
+    r.filtered_pl_m = config_.integrity.k * e.sigma;
+    r.filtered_valid = confirmed_ >= config_.integrity.confirm_measurements &&
+                       integrity::within_alert_limit(r.filtered_pl_m, config_.integrity);
   }
   if (measured) {
     r.state = OutputState::Tracking;
@@ -201,6 +254,8 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
     // detection, once per loss.
     if (!lost_reset_) {
       work_.reset();
+      confirmed_ = 0;
+      rejections_ = 0;
       lost_reset_ = true;
       ++counters_.lost_resets;
     }

@@ -65,6 +65,26 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
   return true;
 }
 
+bool DroguePositionFilter::innovation(std::int64_t t_ns, const Eigen::Vector3d& z,
+                                      const Eigen::Vector3d& sigma,
+                                      Eigen::Vector3d& normalised) const noexcept {
+  if (!initialized_ || t_ns <= t_ns_) return false;
+  const double dt = static_cast<double>(t_ns - t_ns_) * 1e-9;
+  const Mat2 f = transition(dt);
+  const Mat2 q = process_noise(dt);
+  Eigen::Vector3d out;
+  for (int a = 0; a < 3; ++a) {
+    if (!std::isfinite(z[a]) || !std::isfinite(sigma[a])) return false;
+    const Vec2 xp = f * x_[a];
+    const Mat2 pp = f * p_[a] * f.transpose() + q;
+    const double s = pp(0, 0) + sigma[a] * sigma[a];
+    if (!(s > 0.0)) return false;
+    out[a] = std::fabs(z[a] - xp[0]) / std::sqrt(s);
+  }
+  normalised = out;
+  return true;
+}
+
 FilterEstimate DroguePositionFilter::evaluate(std::int64_t t_ns, bool measured_now) noexcept {
   FilterEstimate e;
   if (!initialized_) return e;

@@ -112,9 +112,12 @@ class ScriptedWork final : public CycleWork {
     out.state = VisionState::Tracking;
     if (!fresh_) return;
     out.valid = true;
-    out.position_m << 0.1, -0.2, 5.0;
-    out.sigma_m << 0.01, 0.01, 0.05;
+    out.position_m = position_;
+    out.sigma_m = sigma_;
     out.exposure_ns = exposure_;
+    out.integrity = integrity_;
+    out.bias_m = bias_;
+    if ((integrity_ & 0x00FFU) != 0U) out.valid = false;  // a pipeline fault
   }
   void reset() noexcept override { ++resets_; }
 
@@ -130,6 +133,10 @@ class ScriptedWork final : public CycleWork {
   int slow_cycle_ = -1;
   int slow_cycle2_ = -1;
   std::int64_t slow_ns_ = 0;
+  Eigen::Vector3d position_{0.1, -0.2, 5.0};
+  Eigen::Vector3d sigma_{0.01, 0.01, 0.05};
+  Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  std::uint16_t integrity_ = 0;
 };
 
 // Records each kick's virtual time, how many DROGUE_POS the link had sent

@@ -4,6 +4,8 @@
 
 #include "aarvis/detector/edge_refine.hpp"
 #include "aarvis/detector/rim_fit.hpp"
+#include "aarvis/integrity/faults.hpp"
+#include "aarvis/integrity/protection.hpp"
 
 namespace aarvis::pipeline {
 namespace {
@@ -54,6 +56,7 @@ void DroguePipeline::reset() noexcept {
   tracking_ = false;
   have_last_position_ = false;
   have_previous_roi_ = false;
+  appearance_.clear();
   pose_.reset();
 }
 
@@ -83,6 +86,10 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   report_.ellipse_coverage = 0.0F;
   report_.rim_points = 0;
   report_.ellipse_on_rim = false;
+  report_.appearance_zncc = std::nanf("");
+  report_.rim_scale_error = std::nanf("");
+  report_.integrity = 0;
+  scale_error_ = config_.unmonitored_scale;
   grey_ = {};
   if (in.frame == nullptr || in.condition != executive::FrameCondition::Fresh) return;
   grey_ = luma_view(*in.frame);
@@ -110,6 +117,12 @@ void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
   // image) keeps the pipeline detecting.
   report_.init = tracker_.init(grey, report_.roi);
   tracking_ = report_.init == tracker::InitStatus::Ok;
+  if (tracking_) appearance_.capture(grey, report_.roi, probe_mask_);
+  // The ROI is the rim's measurement itself (no second opinion on this
+  // frame), and the template was taken from it: the scale bias is the
+  // unmonitored share (the frame only starts a track: it is not confirmed).
+  if (!report_.rim.ok) report_.integrity |= integrity::kInfoRimUnmonitored;
+  report_.integrity |= integrity::kInfoAppearanceUnmonitored;
   previous_roi_ = report_.roi;
   have_previous_roi_ = true;
 }
@@ -140,6 +153,31 @@ void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
   report_.found = true;
   report_.roi = report_.track.roi;
   maybe_refresh_template(grey);
+  check_integrity(grey);
+}
+
+void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
+  float zncc = 0.0F;
+  if (appearance_.score(grey, report_.roi, probe_mask_, &zncc)) {
+    report_.appearance_zncc = zncc;
+    if (!(zncc >= config_.min_appearance_zncc)) report_.integrity |= integrity::kFaultAppearance;
+  } else {
+    report_.integrity |= integrity::kInfoAppearanceUnmonitored;
+  }
+  const tracker::RoiF& r = report_.roi;
+  const float cx = r.x + 0.5F * r.width - 0.5F;  // corner convention -> pixel centres
+  const float cy = r.y + 0.5F * r.height - 0.5F;
+  const detector::RimFit rim = detector::fit_rim_radius(grey, cx, cy, 0.5F * r.width, probe_mask_);
+  if (rim.ok && rim.rays_used >= config_.rim_check_min_rays && r.width > 0.0F) {
+    const float e = 2.0F * rim.radius / r.width - 1.0F;
+    report_.rim_scale_error = e;
+    scale_error_ = static_cast<double>(std::fabs(e));
+    if (!(std::fabs(e) <= config_.rim_check_tolerance)) {
+      report_.integrity |= integrity::kFaultRimMismatch;
+    }
+  } else {
+    report_.integrity |= integrity::kInfoRimUnmonitored;
+  }
 }
 
 // Share of the disc inscribed in the ROI that is inside the image and off
@@ -207,6 +245,7 @@ void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept
   }
   report_.init = tracker_.refresh(grey, report_.roi);
   if (report_.init == tracker::InitStatus::Ok) {
+    appearance_.capture(grey, report_.roi, probe_mask_);
     report_.refreshed = true;
     ++report_.refreshes;
     return;
@@ -364,11 +403,15 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   // The step test compares ellipse positions only: after a homography frame
   // (biased by inclination) it would hold the estimate on the homography.
   have_last_position_ = ok && report_.pose_source == PoseSource::Ellipse;
+  if (!ok) report_.integrity |= integrity::kFaultPose;
+  out.integrity = report_.integrity;
   if (!ok) return;
   last_position_ = report_.pose.t_cam;
-  out.valid = true;
   out.position_m = report_.pose.t_probe;
   out.sigma_m = report_.pose.sigma_probe;
+  out.bias_m =
+      integrity::scale_bias(scale_error_, report_.pose.t_cam, config_.pose.extrinsic.R_probe_cam);
+  out.valid = !integrity::has_fault(report_.integrity);
 }
 
 }  // namespace aarvis::pipeline

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "aarvis/config/config.hpp"
+#include "aarvis/integrity/faults.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/truth_table.hpp"
 #include "aarvis/bsp/host_sim_board.hpp"
@@ -168,8 +169,9 @@ void observe(const executive::CycleRecord& r, void* c) {
   row.inside_percent = k.inside_percent;
   row.jump_xy_px = k.jump_xy_px;
   row.jump_w_px = k.jump_width_px;
-  row.raw_valid = r.measurement.valid;
-  if (r.measurement.valid) {
+  row.raw_valid = r.report.raw_valid;
+  row.measured = r.measurement.valid || integrity::has_fault(r.measurement.integrity);
+  if (row.measured && pr.pose_status == pose::PoseStatus::Ok) {
     for (int a = 0; a < 3; ++a) {
       row.cam_m[a] = pr.pose.t_cam[a];
       row.raw_m[a] = r.measurement.position_m[a];
@@ -184,6 +186,16 @@ void observe(const executive::CycleRecord& r, void* c) {
     }
   }
   row.latency_s = static_cast<double>(r.report.latency_ns) * 1e-9;
+  char reasons[128];
+  row.integrity = integrity::describe(r.report.integrity, reasons, sizeof reasons);
+  row.pl_valid = r.report.raw_pl_m.maxCoeff() > 0.0;
+  row.have_filt_pl = r.report.filtered_pl_m.maxCoeff() > 0.0;
+  for (int a = 0; a < 3; ++a) {
+    row.pl_m[a] = r.report.raw_pl_m[a];
+    row.filt_pl_m[a] = r.report.filtered_pl_m[a];
+  }
+  row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
+  row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
   ctx.rows->push_back(row);
   if (*ctx.progress) (*ctx.progress)(r.frame_sequence);
 }
@@ -326,7 +338,8 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
        "mae_coarse,inside_pct,jump_xy_px,jump_w_px,criterion,raw_valid,cam_x_m,cam_y_m,cam_z_m,"
        "probe_x_m,probe_y_m,probe_z_m,probe_sx_m,probe_sy_m,probe_sz_m,filt_valid,filt_x_m,"
        "filt_y_m,filt_z_m,filt_sx_m,filt_sy_m,filt_sz_m,latency_s,true_x_m,true_y_m,true_z_m,"
-       "frac_inside,centre_visible\n";
+       "frac_inside,centre_visible,measured,integrity,pl_x_m,pl_y_m,pl_z_m,filt_pl_x_m,"
+       "filt_pl_y_m,filt_pl_z_m,appearance_zncc,rim_scale_err\n";
   char b[64];
   auto num = [&](bool ok, double v) {
     if (!ok) return std::string();
@@ -343,9 +356,9 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
     o << ',' << num(tr, r.mae_coarse) << ',' << num(tr, r.inside_percent) << ','
       << num(tr, r.jump_xy_px) << ',' << num(tr, r.jump_w_px) << ',' << r.criterion << ','
       << (r.raw_valid ? 1 : 0);
-    for (double v : r.cam_m) o << ',' << num(r.raw_valid, v);
-    for (double v : r.raw_m) o << ',' << num(r.raw_valid, v);
-    for (double v : r.raw_sigma_m) o << ',' << num(r.raw_valid, v);
+    for (double v : r.cam_m) o << ',' << num(r.measured, v);
+    for (double v : r.raw_m) o << ',' << num(r.measured, v);
+    for (double v : r.raw_sigma_m) o << ',' << num(r.measured, v);
     o << ',' << (r.filtered_valid ? 1 : 0);
     for (double v : r.filt_m) o << ',' << num(r.filtered_valid, v);
     for (double v : r.filt_sigma_m) o << ',' << num(r.filtered_valid, v);
@@ -353,6 +366,11 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
     for (double v : r.truth_m) o << ',' << num(r.truth_valid, v);
     o << ',' << num(r.truth_valid, r.frac_inside) << ',';
     if (r.truth_valid) o << r.centre_visible;
+    o << ',' << (r.measured ? 1 : 0) << ',' << r.integrity;
+    for (double v : r.pl_m) o << ',' << num(r.pl_valid, v);
+    for (double v : r.filt_pl_m) o << ',' << num(r.have_filt_pl, v);
+    o << ',' << num(std::isfinite(r.appearance_zncc), r.appearance_zncc) << ','
+      << num(std::isfinite(r.rim_scale_error), r.rim_scale_error);
     o << '\n';
   }
   if (!o) throw InputError(path + ": write failed");

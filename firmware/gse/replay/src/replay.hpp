@@ -67,6 +67,16 @@ struct FrameRow {
   double filt_m[3] = {};
   double filt_sigma_m[3] = {};
   double latency_s = 0.0;
+  // Integrity (docs/integrity.md): raw_valid above is the published flag;
+  // `measured` says a position was computed (raw_m holds it, valid or not).
+  bool measured = false;
+  std::string integrity = "none";  // reason names, '+'-separated
+  bool pl_valid = false;           // a protection level was computed
+  double pl_m[3] = {};
+  double filt_pl_m[3] = {};        // when the filter has an estimate
+  bool have_filt_pl = false;
+  double appearance_zncc = 0.0;    // NaN when not monitored
+  double rim_scale_error = 0.0;    // NaN when not monitored
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};

@@ -66,6 +66,20 @@ struct FilterSettings {
   std::int64_t coast_time_ns = 500'000'000;
 };
 
+// [integrity] (docs/integrity.md): the alert limit, the protection level's
+// error model and the checks' thresholds. Every key optional.
+struct IntegritySettings {
+  double alert_limit_m = 0.25;
+  double k = 5.33;                            // quantile of the integrity risk
+  double floor_m[3] = {0.015, 0.003, 0.003};  // floor_x_m, floor_y_m, floor_z_m
+  double unmonitored_scale = 0.01;
+  double gate_sigma = 5.0;
+  int confirm_measurements = 3;
+  int max_rejections = 6;
+  double min_appearance_zncc = 0.5;
+  double rim_tolerance = 0.05;
+};
+
 struct TrackerSettings {
   double thr_a = 50.0;  // MAE, grey levels
   double thr_b_xy_px = 8.0;
@@ -124,6 +138,7 @@ struct Config {
   CanConfig can;
   PoseConfig pose;
   FilterSettings filter;
+  IntegritySettings integrity;
   TrackerSettings tracker;
   DetectorSettings detector;
 };

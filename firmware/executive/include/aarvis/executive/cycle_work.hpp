@@ -51,6 +51,11 @@ struct Measurement {
   std::int64_t exposure_ns = 0;
   std::uint32_t frame_sequence = 0;
   TrackCriteria criteria;
+  // Integrity (docs/integrity.md): the pipeline's reason word (integrity::Fault
+  // bits; with a fault bit set, valid is false) and the bound its scale
+  // monitor puts on the position's bias, per probe axis [m].
+  std::uint16_t integrity = 0;
+  Eigen::Vector3d bias_m = Eigen::Vector3d::Zero();
 };
 
 class CycleWork {

@@ -24,6 +24,7 @@
 #include "aarvis/hal/camera.hpp"
 #include "aarvis/hal/clock.hpp"
 #include "aarvis/hal/health.hpp"
+#include "aarvis/integrity/protection.hpp"
 
 namespace aarvis::executive {
 
@@ -52,6 +53,8 @@ struct ExecutiveConfig {
   int bright_level = 247;
   double unusable_fraction = 0.98;
   FilterConfig filter;
+  // Innovation gate, track confirmation, protection levels, alert limit.
+  integrity::IntegrityConfig integrity;
 };
 
 struct StageTimes {
@@ -78,6 +81,12 @@ struct ExecutiveCounters {
   std::uint32_t coasting_cycles = 0;
   std::uint32_t lost_resets = 0;  // Lost entered: the vision work was sent back to detection
   std::uint32_t commands = 0;
+  // Integrity (docs/integrity.md): measurements not fused, by the first reason.
+  std::uint32_t integrity_faults = 0;    // the pipeline flagged the measurement
+  std::uint32_t gate_rejections = 0;     // outside the innovation gate
+  std::uint32_t unconfirmed = 0;         // fused, but the track was not yet confirmed
+  std::uint32_t over_alert_limit = 0;    // fused, PL above the alert limit
+  std::uint32_t integrity_resets = 0;    // tracks ended by max_rejections in a row
   DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
   DurationHistogram wake_latency{2'000};   // wake minus deadline, 2 us bins (4 ms range)
   DurationHistogram send_latency{20'000};  // exposure to send, 20 us bins
@@ -133,6 +142,9 @@ class Executive {
   bool frame_format_ok(const hal::Frame& f) const noexcept;
   bool frame_image_usable(const hal::Frame& f) const noexcept;
   void build_report(const Measurement& m, const CycleInput& in, std::int64_t send_ns) noexcept;
+  // Gate, fuse and bound this cycle's measurement; returns whether it was fused.
+  bool fuse_measurement(const Measurement& m, PositionReport& r) noexcept;
+  void restart_track() noexcept;
 
   ExecutiveConfig config_;
   hal::Clock& clock_;
@@ -153,6 +165,8 @@ class Executive {
   bool last_tracking_ = false;
   bool had_track_ = false;  // a track existed and coasted out: Lost, not Detecting
   bool lost_reset_ = false;  // the work was reset to detection on entering Lost
+  int confirmed_ = 0;        // consecutive fused measurements of this track
+  int rejections_ = 0;       // consecutive measurements not fused while the filter runs
   std::int64_t last_exposure_ns_ = 0;
   std::uint32_t status_sequence_ = 0;
   std::int64_t max_cycle_since_status_ = 0;

@@ -41,6 +41,14 @@ class DroguePositionFilter {
   // unchanged) if rejected.
   bool update(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma) noexcept;
 
+  // Innovation of a measurement z (1-sigma `sigma`) at exposure t_ns against
+  // the prediction, per axis in sigmas of the innovation: |z - x_pred| /
+  // sqrt(P_pred + sigma^2). False (nothing written) when the filter is not
+  // initialised, t_ns is not after the state's time, or a value is not
+  // finite. The state is unchanged (the integrity gate asks before update()).
+  bool innovation(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma,
+                  Eigen::Vector3d& normalised) const noexcept;
+
   // Estimate at t_ns (>= the last measurement time). `measured_now` says
   // whether this cycle fused a measurement (else the output is coasting).
   // Expires (and resets) the filter if the measurement is too old.

@@ -30,13 +30,20 @@ struct PositionReport {
   std::int64_t send_ns = 0;
   std::int64_t exposure_ns = 0;  // of the frame measured (or last measured)
   std::int64_t latency_ns = 0;   // send_ns - exposure_ns of this cycle's frame (0 if none)
+  // raw_valid: published as valid (fused, the track confirmed, its PL within
+  // the alert limit); raw_fused: fused into the filter (it passed the gate).
   bool raw_valid = false;
+  bool raw_fused = false;
   VisionState raw_state = VisionState::Detecting;  // detector or tracker measured it
   Eigen::Vector3d raw_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d raw_sigma_m = Eigen::Vector3d::Zero();
-  bool filtered_valid = false;
+  Eigen::Vector3d raw_pl_m = Eigen::Vector3d::Zero();  // protection level, when measured
+  bool filtered_valid = false;  // an estimate whose PL is within the alert limit
   Eigen::Vector3d filtered_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d filtered_sigma_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d filtered_pl_m = Eigen::Vector3d::Zero();  // when an estimate exists
+  // integrity::Fault bits of this cycle: the pipeline's and the executive's.
+  std::uint16_t integrity = 0;
   TrackCriteria criteria;
   bool overrun_flag = false;  // the previous cycle overran (see docs/firmware.md)
   bool stale_flag = false;    // this cycle's frame was stale

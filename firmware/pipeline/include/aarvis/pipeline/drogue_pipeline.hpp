@@ -20,6 +20,7 @@
 #include "aarvis/detector/rim_fit.hpp"
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/imaging/image.hpp"
+#include "aarvis/pipeline/appearance_monitor.hpp"
 #include "aarvis/pose/pose.hpp"
 #include "aarvis/tracker/tracker.hpp"
 
@@ -81,6 +82,18 @@ struct PipelineConfig {
   // the template is retaken, only with the side re-measured on the rim (the
   // half-hidden detection measured it +3.5 %). 0 disables.
   float incomplete_refresh_margin = 0.15F;
+  // Integrity monitors on every tracked frame (docs/integrity.md):
+  // - appearance: the ZNCC of the tracked region's cells against the
+  //   template's (AppearanceMonitor) below min_appearance_zncc is a fault;
+  // - rim: the rim measured around the tracked centre (fit_rim_radius) with
+  //   at least rim_check_min_rays rays: |2 r / side - 1| above
+  //   rim_check_tolerance is a fault, below it the scale error whose
+  //   position bias the protection level carries; unmeasured, the bias is
+  //   unmonitored_scale of the position.
+  float min_appearance_zncc = 0.5F;
+  int rim_check_min_rays = 24;
+  float rim_check_tolerance = 0.05F;
+  double unmonitored_scale = 0.01;
 };
 
 // Which stage ran on a frame (the state after it is executive::VisionState:
@@ -113,6 +126,10 @@ struct PipelineReport {
   float ellipse_coverage = 0;    // their angular coverage
   int rim_points = 0;            // rim edge points found (ellipse pose)
   bool ellipse_on_rim = false;   // the ellipse pose fitted the rim (else the centre)
+  // Integrity monitors of this frame (tracked frames; NaN when not measured).
+  float appearance_zncc = 0.0F;
+  float rim_scale_error = 0.0F;  // 2 r_rim / ROI side - 1
+  std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 
 class DroguePipeline final : public executive::CycleWork {
@@ -144,6 +161,7 @@ class DroguePipeline final : public executive::CycleWork {
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
   void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
+  void check_integrity(imaging::ConstImageU8 grey) noexcept;
   float visible_share(const tracker::RoiF& roi, int width, int height) const noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
   int centre_contour(imaging::ConstImageU8 grey) noexcept;
@@ -163,6 +181,8 @@ class DroguePipeline final : public executive::CycleWork {
   std::int64_t exposure_ns_ = 0;
   std::uint32_t sequence_ = 0;
   PipelineReport report_{};
+  AppearanceMonitor appearance_{};
+  double scale_error_ = 0.0;  // this frame's scale error bound for the bias (share)
   imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> luma_;
   static constexpr int kMaxContour = 1024;
   detector::ContourPoint contour_[kMaxContour] = {};

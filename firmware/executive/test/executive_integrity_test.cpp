@@ -1,0 +1,161 @@
+// The executive's integrity checks (docs/integrity.md): track confirmation,
+// the innovation gate, the end of a track whose measurements keep failing,
+// pipeline faults, and the protection level against the alert limit.
+#include <cmath>
+#include <optional>
+
+#include "aarvis/executive/executive.hpp"
+#include "aarvis/integrity/faults.hpp"
+#include "fakes.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis::executive;
+namespace integrity = aarvis::integrity;
+using aarvis::executive::test::FakeCamera;
+using aarvis::executive::test::FakeClock;
+using aarvis::executive::test::RecordingLink;
+using aarvis::executive::test::ScriptedWork;
+
+namespace {
+struct Rig {
+  FakeClock clock;
+  FakeCamera camera{clock};
+  ScriptedWork work{clock};
+  RecordingLink link;
+  ExecutiveConfig config;
+  std::optional<Executive> exec;
+  Rig() { work.sigma_ << 0.01, 0.005, 0.005; }  // PL ~ 9.6 / 3.1 / 3.1 cm: within 25 cm
+  Executive& make() {
+    exec.emplace(config, clock, camera, work, link, nullptr);
+    exec->start();
+    return *exec;
+  }
+};
+}  // namespace
+
+TEST_GROUP(ExecutiveIntegrity){};
+
+TEST(ExecutiveIntegrity, ANewTrackPublishesFromItsConfirmingMeasurement) {
+  Rig rig;
+  rig.config.integrity.confirm_measurements = 3;
+  Executive& e = rig.make();
+  for (int k = 1; k <= 2; ++k) {
+    const PositionReport& r = e.step().report;
+    CHECK_TRUE(r.raw_fused);
+    CHECK_FALSE(r.raw_valid);
+    CHECK_FALSE(r.filtered_valid);
+    CHECK_TRUE((r.integrity & integrity::kFaultUnconfirmed) != 0U);
+  }
+  const PositionReport& r = e.step().report;
+  CHECK_TRUE(r.raw_valid);
+  CHECK_TRUE(r.filtered_valid);
+  LONGS_EQUAL(0, r.integrity);
+  LONGS_EQUAL(2, e.counters().unconfirmed);
+}
+
+TEST(ExecutiveIntegrity, TheProtectionLevelIsKSigmaEffectivePlusBias) {
+  Rig rig;
+  rig.config.integrity.k = 5.0;
+  rig.config.integrity.floor_m[0] = 0.0;
+  rig.config.integrity.floor_m[1] = 0.03;
+  rig.config.integrity.floor_m[2] = 0.0;
+  rig.work.sigma_ << 0.02, 0.04, 0.01;
+  rig.work.bias_ << 0.01, 0.0, 0.02;
+  Executive& e = rig.make();
+  const PositionReport& r = e.step().report;
+  DOUBLES_EQUAL(5.0 * 0.02 + 0.01, r.raw_pl_m[0], 1e-12);
+  DOUBLES_EQUAL(5.0 * 0.05, r.raw_pl_m[1], 1e-12);
+  DOUBLES_EQUAL(5.0 * 0.01 + 0.02, r.raw_pl_m[2], 1e-12);
+}
+
+TEST(ExecutiveIntegrity, APositionAboveTheAlertLimitIsFusedButNotValid) {
+  Rig rig;
+  rig.work.sigma_ << 0.06, 0.005, 0.005;  // PL_x = 5.33 * 0.0618 = 33 cm > 25 cm
+  Executive& e = rig.make();
+  for (int k = 0; k < 10; ++k) e.step();
+  const PositionReport& r = e.last().report;
+  CHECK_TRUE(r.raw_fused);
+  CHECK_FALSE(r.raw_valid);
+  CHECK_TRUE((r.integrity & integrity::kFaultProtection) != 0U);
+  CHECK_TRUE(r.raw_pl_m[0] > 0.25);
+  CHECK_TRUE(e.counters().over_alert_limit >= 7);
+  // Raising the alert limit makes the same positions valid: the limit decides.
+  Rig wide;
+  wide.work.sigma_ = rig.work.sigma_;
+  wide.config.integrity.alert_limit_m = 0.5;
+  Executive& w = wide.make();
+  for (int k = 0; k < 10; ++k) w.step();
+  CHECK_TRUE(w.last().report.raw_valid);
+}
+
+TEST(ExecutiveIntegrity, AJumpOutsideTheGateIsNotFusedAndTheTrackGoesOn) {
+  Rig rig;
+  Executive& e = rig.make();
+  for (int k = 0; k < 20; ++k) e.step();
+  CHECK_TRUE(e.last().report.raw_valid);
+  rig.work.position_[1] += 0.5;  // 50 cm sideways in 17 ms: a corrupt frame
+  const PositionReport& bad = e.step().report;
+  CHECK_FALSE(bad.raw_fused);
+  CHECK_FALSE(bad.raw_valid);
+  CHECK_TRUE((bad.integrity & integrity::kFaultInnovation) != 0U);
+  LONGS_EQUAL(1, e.counters().gate_rejections);
+  CHECK_TRUE(bad.filtered_valid);  // the estimate coasts on the good track
+  DOUBLES_EQUAL(-0.2, bad.filtered_m[1], 0.01);
+  rig.work.position_[1] -= 0.5;
+  const PositionReport& good = e.step().report;
+  CHECK_TRUE(good.raw_valid);
+  LONGS_EQUAL(0, rig.work.resets_);
+}
+
+TEST(ExecutiveIntegrity, MeasurementsThatKeepFailingEndTheTrack) {
+  Rig rig;
+  rig.config.integrity.max_rejections = 4;
+  Executive& e = rig.make();
+  for (int k = 0; k < 20; ++k) e.step();
+  rig.work.position_[0] += 2.0;  // the tracker now follows something 2 m off
+  for (int k = 0; k < 3; ++k) CHECK_FALSE(e.step().report.raw_fused);
+  LONGS_EQUAL(0, rig.work.resets_);
+  e.step();  // the 4th in a row: back to detection, a new filter
+  LONGS_EQUAL(1, rig.work.resets_);
+  LONGS_EQUAL(1, e.counters().integrity_resets);
+  // A new track at the new place is confirmed again before it is valid.
+  CHECK_FALSE(e.step().report.raw_valid);
+  CHECK_FALSE(e.step().report.raw_valid);
+  CHECK_TRUE(e.step().report.raw_valid);
+}
+
+TEST(ExecutiveIntegrity, APipelineFaultIsNeverFused) {
+  Rig rig;
+  Executive& e = rig.make();
+  for (int k = 0; k < 10; ++k) e.step();
+  rig.work.integrity_ = integrity::kFaultAppearance;
+  const PositionReport& r = e.step().report;
+  CHECK_FALSE(r.raw_fused);
+  CHECK_FALSE(r.raw_valid);
+  LONGS_EQUAL(integrity::kFaultAppearance, r.integrity & integrity::kFaultMask);
+  LONGS_EQUAL(1, e.counters().integrity_faults);
+  // Information bits alone are not faults.
+  rig.work.integrity_ = integrity::kInfoRimUnmonitored;
+  CHECK_TRUE(e.step().report.raw_valid);
+}
+
+TEST(ExecutiveIntegrity, CoastingEndsWhenTheFilteredBoundPassesTheAlertLimit) {
+  Rig rig;
+  rig.config.filter.coast_time_ns = 5'000'000'000;  // the bound, not the coast time, ends it
+  Executive& e = rig.make();
+  for (int k = 0; k < 20; ++k) e.step();
+  rig.camera.fail_next_ = 1000;
+  int valid_cycles = 0;
+  for (int k = 0; k < 200; ++k) {
+    const PositionReport& r = e.step().report;
+    if (r.filtered_valid) {
+      ++valid_cycles;
+      CHECK_TRUE(r.filtered_pl_m.maxCoeff() <= 0.25);
+    }
+  }
+  CHECK_TRUE(valid_cycles > 0);
+  CHECK_TRUE(valid_cycles < 200);
+  CHECK_TRUE(e.last().report.state == OutputState::Coasting);
+}
