@@ -4,6 +4,7 @@
 //   {"message":"DROGUE_POS","id":768,"data":[...],"values":{"X":1.234,...},
 //    "names":{"State":"tracking"}}
 // Usage: icd_dbc_vectors OUTPUT_FILE
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -164,6 +165,23 @@ int main(int argc, char** argv) {
     v.values.emplace_back("Y", dr.y_m);
     v.values.emplace_back("Z", dr.z_m);
     v.names.emplace_back("Source", to_string(dr.source));
+    out.push_back(v);
+
+    DrogueIntegrity in;
+    in.pl_x_m = edge ? 41.0 : rng.uniform(0.0, 40.0);  // 41 m: raw 4095, the DBC's 40.95
+    in.pl_y_m = rng.uniform(0.0, 2.0);
+    in.pl_z_m = rng.uniform(0.0, 2.0);
+    in.reasons = static_cast<std::uint16_t>((i * 97) & kReasonsDefinedMask);
+    encode(in, counter, ids, f);
+    DrogueIntegrity di;
+    require_ok(decode(f, di), "DROGUE_INTEGRITY");
+    v = header(f);
+    // The DBC scales the raw value; 4095 (decoded +inf here) is 40.95 there.
+    auto dbc_pl = [](double m) { return std::isinf(m) ? 40.95 : m; };
+    v.values.emplace_back("PlX", dbc_pl(di.pl_x_m));
+    v.values.emplace_back("PlY", dbc_pl(di.pl_y_m));
+    v.values.emplace_back("PlZ", dbc_pl(di.pl_z_m));
+    v.values.emplace_back("Reasons", static_cast<double>(di.reasons));
     out.push_back(v);
 
     StatusA a;

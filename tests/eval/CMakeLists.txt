@@ -13,8 +13,11 @@ endif()
 # tracked in docs/notes.md; remove an id here when the fix lands, or configure
 # with -DAARVIS_EVAL_STRICT=ON to assert every gate.
 # -DAARVIS_EVAL_KNOWN_FAILING="id;id" overrides the list (empty: none known).
+# Availability (issue 18): beyond ~7 m the x protection level from the pose's
+# 0.5 px corner-noise model passes the 25 cm alert limit, so those frames are
+# found but not valid (docs/integrity.md, "Availability").
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
-  set(AARVIS_EVAL_KNOWN_FAILING "")
+  set(AARVIS_EVAL_KNOWN_FAILING "approach.light.availability;approach.moderate.availability")
 endif()
 option(AARVIS_EVAL_STRICT "assert every evaluation gate, known failing ones included" OFF)
 

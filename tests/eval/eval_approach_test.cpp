@@ -6,7 +6,9 @@
 //   lost only while out of view or more than 80 % occluded;
 //   recovery within 10 frames of the centre being back in view and at least
 //   half visible (the paper took about 60);
-//   no frame valid with an error above 25 cm.
+//   no frame valid with an error above 25 cm;
+//   no valid frame with an error above its protection level, and at least
+//   98 % (light) / 95 % (moderate) of the in-view frames valid (issue 18).
 #include <cstdio>
 #include <string>
 
@@ -21,7 +23,7 @@ using eval::gate;
 
 namespace {
 
-void approach_gates(const char* name, const double paper_cm[3]) {
+void approach_gates(const char* name, const double paper_cm[3], double min_availability) {
   sim::Options opt;
   opt.rate_hz = 60.0;
   opt.seed = 1;
@@ -51,6 +53,18 @@ void approach_gates(const char* name, const double paper_cm[3]) {
              std::to_string(r.wrong_valid) + " frames (max error " +
                  fmt("%.1f cm", 100.0 * r.max_error_m) + ")",
              "0 frames > 25 cm");
+  // Integrity (docs/integrity.md): no valid frame outside its protection
+  // level, and the share of in-view frames that are valid.
+  ok &= gate(id + ".no_misleading", r.misleading == 0,
+             std::to_string(r.misleading) + " frames (PL x median " +
+                 fmt("%.1f cm", 100.0 * r.pl_x_median_m) + ", p99 " +
+                 fmt("%.1f cm", 100.0 * r.pl_x_p99_m) + ")",
+             "0 frames |error| > PL");
+  ok &= gate(id + ".availability", r.availability() >= min_availability,
+             fmt("%.1f %%", 100.0 * r.availability()) + " (" + std::to_string(r.available) + " of " +
+                 std::to_string(r.in_view) + " in view; " + std::to_string(r.over_alert) +
+                 " found but not valid)",
+             fmt(">= %.0f %%", 100.0 * min_availability));
   CHECK_TEXT(ok, "a gate failed: see the GATE lines (tests/eval, docs/evaluation.md)");
 }
 
@@ -60,10 +74,10 @@ TEST_GROUP(EvalApproach){};
 
 TEST(EvalApproach, LightTurbulence) {
   const double paper[3] = {5.5, 1.3, 1.6};
-  approach_gates("light", paper);
+  approach_gates("light", paper, 0.98);
 }
 
 TEST(EvalApproach, ModerateTurbulence) {
   const double paper[3] = {8.6, 5.7, 6.1};
-  approach_gates("moderate", paper);
+  approach_gates("moderate", paper, 0.95);
 }

@@ -137,6 +137,11 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
   run.max_occlusion = 0;
   run.recoveries = 0;
   run.track_losses = 0;
+  run.misleading = 0;
+  run.in_view = 0;
+  run.available = 0;
+  run.over_alert = 0;
+  std::vector<double> pl_x;
   for (std::size_t i = 0; i < n; ++i) {
     const replay::FrameRow& r = run.rows[i];
     const std::size_t f = r.frame;
@@ -150,12 +155,20 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
     const bool recoverable = t.centre_visible && vis >= lim.recover_visible;
     recoverable_run = recoverable ? recoverable_run + 1 : 0;
     if (r.ran == "track" && !r.roi_valid) ++run.track_losses;
+    if (recoverable && !centre_out) {
+      ++run.in_view;
+      if (r.raw_valid) ++run.available;
+    }
     if (r.raw_valid) {
       double e2 = 0;
+      bool over_pl = false;
       for (int a = 0; a < 3; ++a) {
         const double e = r.raw_m[a] - r.truth_m[a];
         e2 += e * e;
+        over_pl = over_pl || std::fabs(e) > r.pl_m[a];
       }
+      if (over_pl) ++run.misleading;
+      pl_x.push_back(r.pl_m[0]);
       const double e = std::sqrt(e2);
       run.max_error_m = std::max(run.max_error_m, e);
       if (e > lim.wrong_valid_m) {
@@ -163,6 +176,9 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
       } else {
         run.max_occlusion_valid = std::max(run.max_occlusion_valid, 1.0 - vis);
       }
+    }
+    if (r.lost_flag == 0 && !r.raw_valid) ++run.over_alert;
+    if (r.lost_flag == 0) {
       if (!prev_valid && i > 0) ++run.recoveries;
       spell_len = 0;
       spell_excused = false;
@@ -188,6 +204,11 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
       if (run.first_unexcused < 0) run.first_unexcused = static_cast<int>(f);
       ++run.lost_unexcused;
     }
+  }
+  if (!pl_x.empty()) {
+    std::sort(pl_x.begin(), pl_x.end());
+    run.pl_x_median_m = pl_x[pl_x.size() / 2];
+    run.pl_x_p99_m = pl_x[std::min(pl_x.size() - 1, pl_x.size() * 99 / 100)];
   }
 }
 
@@ -216,16 +237,20 @@ EvalRun evaluate(const std::string& root, const std::string& source_dir, const s
 
 std::string format_run(const EvalRun& r) {
   const replay::Summary& s = r.summary;
-  char b[640];
+  char b[896];
   (void)std::snprintf(
       b, sizeof b,
       "RUN|%s|%s|%llu|rmse_cm=%.2f,%.2f,%.2f|frames=%d|valid=%u|lost=%u|lost_in_view=%u|"
       "lost_unexcused=%d|first_unexcused=%d|track_losses=%d|max_recovery_frames=%d|"
-      "recoveries=%d|wrong_valid=%d|max_err_cm=%.1f|max_occl_valid=%.2f|max_occl=%.2f",
+      "recoveries=%d|wrong_valid=%d|max_err_cm=%.1f|max_occl_valid=%.2f|max_occl=%.2f|"
+      "misleading=%d|in_view=%d|available=%d|availability=%.4f|over_alert=%d|"
+      "pl_x_cm=%.1f,%.1f",
       r.scenario.c_str(), r.estimator.c_str(), static_cast<unsigned long long>(r.seed),
       100 * s.rmse_m[0], 100 * s.rmse_m[1], 100 * s.rmse_m[2], r.frames, s.valid, s.lost,
       s.lost_in_view, r.lost_unexcused, r.first_unexcused, r.track_losses, r.max_recovery_frames,
-      r.recoveries, r.wrong_valid, 100 * r.max_error_m, r.max_occlusion_valid, r.max_occlusion);
+      r.recoveries, r.wrong_valid, 100 * r.max_error_m, r.max_occlusion_valid, r.max_occlusion,
+      r.misleading, r.in_view, r.available, r.availability(), r.over_alert,
+      100 * r.pl_x_median_m, 100 * r.pl_x_p99_m);
   return b;
 }
 

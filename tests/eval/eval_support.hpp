@@ -26,7 +26,10 @@ struct VisTruth {
   double visible() const noexcept { return frac_inside * (1.0 - frac_occluded); }
 };
 
-// Thresholds of the gates, as docs/evaluation.md states them.
+// Thresholds of the gates, as docs/evaluation.md states them. "Lost" is the
+// paper's L (the drogue not found or not kept); a frame found but not valid
+// (an integrity check fired, or its protection level passed the alert
+// limit) is not lost: it counts against availability.
 struct GateLimits {
   double occluded_lost_ok = 0.80;   // lost allowed while more than 80 % occluded
   double recover_visible = 0.50;    // recovery clock starts when at least half visible
@@ -51,7 +54,16 @@ struct EvalRun {
   int max_recovery_frames = 0; // worst frames without output after the drogue was recoverable
   int worst_recovery_frame = -1;
   int recoveries = 0;          // times the drogue became recoverable after a lost spell
-  int wrong_valid = 0;         // valid frames with |error| > 25 cm
+  int wrong_valid = 0;         // valid frames with |error| > 25 cm (hazardously misleading)
+  int misleading = 0;          // valid frames with |error| > PL on an axis
+  int in_view = 0;             // frames with the centre in view and at least half visible
+  int available = 0;           // ... of them valid
+  int over_alert = 0;          // frames found but not valid: a check fired or PL > alert limit
+  double pl_x_median_m = 0.0;  // PL of valid frames, x (range)
+  double pl_x_p99_m = 0.0;
+  double availability() const noexcept {
+    return in_view > 0 ? static_cast<double>(available) / in_view : 0.0;
+  }
   double max_error_m = 0.0;
   double max_occlusion_valid = 0.0;  // largest 1 - visible() on a valid frame with a good fix
   double max_occlusion = 0.0;        // largest 1 - visible() with the centre in the image

@@ -78,6 +78,16 @@ void CanLink::publish_position(const executive::PositionReport& r) noexcept {
   }
   icd::encode(raw, alive_.next(icd::MessageType::DrogueRaw), ids_, f);
   send(f, r.send_ns);
+
+  // The bound of the DROGUE_POS just sent (none without an estimate).
+  icd::DrogueIntegrity in;
+  const bool have_pl = r.filtered_pl_m.maxCoeff() > 0.0;
+  in.pl_x_m = have_pl ? r.filtered_pl_m[0] : HUGE_VAL;
+  in.pl_y_m = have_pl ? r.filtered_pl_m[1] : HUGE_VAL;
+  in.pl_z_m = have_pl ? r.filtered_pl_m[2] : HUGE_VAL;
+  in.reasons = r.integrity;
+  icd::encode(in, alive_.next(icd::MessageType::DrogueIntegrity), ids_, f);
+  send(f, r.send_ns);
 }
 
 void CanLink::publish_status(const executive::StatusReport& s) noexcept {

@@ -80,6 +80,8 @@ executive::PositionReport tracking_report() {
   r.filtered_valid = true;
   r.filtered_m << 1.234, -0.5, 3.75;
   r.filtered_sigma_m << 0.01, 0.02, 0.125;
+  r.filtered_pl_m << 0.1234, 0.04, 0.6;
+  r.integrity = 1U << 8;  // rim unmonitored (information only)
   r.criteria.mae = 20.5;
   r.criteria.jump_xy_px = 1.5;
   r.criteria.jump_width_px = 0.5;
@@ -120,17 +122,19 @@ TEST_GROUP(CanLinkPosition) {
   CanLinkConfig config;
 };
 
-// CANLINK-001: DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW, in this
-// order at base + 0..3, stamped with the report's send time, decode to the
-// reported values (quantised as the ICD says).
-TEST(CanLinkPosition, FourFramesDecodeToTheReport_CANLINK_001) {
+// CANLINK-001: DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW,
+// DROGUE_INTEGRITY, in this order at base + 0..3 and base + 8, stamped with
+// the report's send time, decode to the reported values (quantised as the
+// ICD says: a protection level rounded up).
+TEST(CanLinkPosition, FiveFramesDecodeToTheReport_CANLINK_001) {
   CanLink link(config, bus);
   const executive::PositionReport r = tracking_report();
   link.publish_position(r);
 
-  LONGS_EQUAL(4, bus.sent_count);
-  for (int i = 0; i < 4; ++i) {
-    LONGS_EQUAL(icd::kDefaultBaseId + static_cast<std::uint32_t>(i), bus.sent[i].id);
+  LONGS_EQUAL(5, bus.sent_count);
+  const std::uint32_t offsets[5] = {0, 1, 2, 3, 8};
+  for (int i = 0; i < 5; ++i) {
+    LONGS_EQUAL(icd::kDefaultBaseId + offsets[i], bus.sent[i].id);
     CHECK_FALSE(bus.sent[i].extended);
     LONGS_EQUAL(8, bus.sent[i].dlc);
     CHECK_EQUAL(r.send_ns, bus.sent[i].timestamp_ns);
@@ -169,8 +173,15 @@ TEST(CanLinkPosition, FourFramesDecodeToTheReport_CANLINK_001) {
   DOUBLES_EQUAL(-0.25, raw.y_m, 1e-12);
   DOUBLES_EQUAL(4.0, raw.z_m, 1e-12);
 
+  icd::DrogueIntegrity in;
+  CHECK(icd::decode(bus.sent[4], in) == icd::DecodeStatus::Ok);
+  DOUBLES_EQUAL(0.13, in.pl_x_m, 1e-12);  // 12.34 cm up to 13 cm
+  DOUBLES_EQUAL(0.04, in.pl_y_m, 1e-12);
+  DOUBLES_EQUAL(0.60, in.pl_z_m, 1e-12);
+  LONGS_EQUAL(1U << 8, in.reasons);
+
   const executive::LinkCounters lc = link.counters();
-  LONGS_EQUAL(4, lc.sent);
+  LONGS_EQUAL(5, lc.sent);
   LONGS_EQUAL(0, lc.send_failures);
 }
 
@@ -528,9 +539,9 @@ TEST(CanLinkFaults, RefusedSendIsCounted_CANLINK_007) {
   bus.bus_status.error_frames = 2;
   bus.refuse_next = 1;
   link.publish_position(tracking_report());
-  LONGS_EQUAL(4, bus.send_calls);
-  LONGS_EQUAL(3, bus.sent_count);
-  LONGS_EQUAL(3, link.counters().sent);
+  LONGS_EQUAL(5, bus.send_calls);
+  LONGS_EQUAL(4, bus.sent_count);
+  LONGS_EQUAL(4, link.counters().sent);
   LONGS_EQUAL(1, link.counters().send_failures);
 
   link.publish_status(executive::StatusReport{});
@@ -610,8 +621,9 @@ TEST(CanLinkFlight, ConfiguredBaseId_CANLINK_009) {
   LONGS_EQUAL(0x100, link.ids().base_id);
   link.publish_position(tracking_report());
   link.publish_status(executive::StatusReport{});
-  LONGS_EQUAL(7, bus.sent_count);
-  for (int i = 0; i < 7; ++i) LONGS_EQUAL(0x100U + static_cast<unsigned>(i), bus.sent[i].id);
+  LONGS_EQUAL(8, bus.sent_count);
+  const unsigned offsets[8] = {0, 1, 2, 3, 8, 4, 5, 6};  // position frames, then STATUS
+  for (int i = 0; i < 8; ++i) LONGS_EQUAL(0x100U + offsets[i], bus.sent[i].id);
 
   executive::Command out = executive::Command::Reset;
   bus.inject(command(icd::Command::Standby, 1));  // at 0x307: not ours any more

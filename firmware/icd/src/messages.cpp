@@ -95,6 +95,31 @@ void get_position(const CanFrame& f, double& x, double& y, double& z) noexcept {
   z = raw_to(get_i16(f, 6), kMm);
 }
 
+// 12-bit fields at bit offsets 16, 28, 40, 52 (little-endian, Intel).
+void put_u12(CanFrame& out, int bit_offset, std::uint32_t raw) noexcept {
+  for (int b = 0; b < 12; ++b) {
+    const int at = bit_offset + b;
+    const auto mask = static_cast<std::uint8_t>(1U << static_cast<unsigned>(at % 8));
+    const std::size_t byte = static_cast<std::size_t>(at / 8);
+    if (((raw >> static_cast<unsigned>(b)) & 1U) != 0U) {
+      out.data[byte] = static_cast<std::uint8_t>(out.data[byte] | mask);
+    } else {
+      out.data[byte] = static_cast<std::uint8_t>(out.data[byte] & ~mask);
+    }
+  }
+}
+
+std::uint32_t get_u12(const CanFrame& f, int bit_offset) noexcept {
+  std::uint32_t v = 0;
+  for (int b = 0; b < 12; ++b) {
+    const int at = bit_offset + b;
+    if (((f.data[static_cast<std::size_t>(at / 8)] >> static_cast<unsigned>(at % 8)) & 1U) != 0U) {
+      v |= 1U << static_cast<unsigned>(b);
+    }
+  }
+  return v;
+}
+
 }  // namespace
 
 // ---- names -------------------------------------------------------------------
@@ -117,6 +142,8 @@ const char* to_string(MessageType type) noexcept {
       return "STATUS_C";
     case MessageType::Command:
       return "COMMAND";
+    case MessageType::DrogueIntegrity:
+      return "DROGUE_INTEGRITY";
   }
   return "?";
 }
@@ -474,6 +501,48 @@ std::uint8_t AliveCounters::next(MessageType type) noexcept {
   const std::uint8_t now = c;
   c = static_cast<std::uint8_t>((c + 1U) & 0x0FU);
   return now;
+}
+
+
+// ---- DROGUE_INTEGRITY ----------------------------------------------------------
+
+std::uint32_t to_raw_pl(double metres) noexcept {
+  if (!(metres >= 0.0)) return metres < 0.0 ? 0U : kPlRawUnavailable;  // NaN: unavailable
+  const double cm = std::ceil(metres * 100.0);  // up: the bus never understates a bound
+  if (!(cm < static_cast<double>(kPlRawUnavailable))) return kPlRawUnavailable;
+  return static_cast<std::uint32_t>(cm);
+}
+
+double quantize_pl_m(double metres) noexcept {
+  const std::uint32_t raw = to_raw_pl(metres);
+  return raw == kPlRawUnavailable ? HUGE_VAL : static_cast<double>(raw) / 100.0;
+}
+
+void encode(const DrogueIntegrity& msg, std::uint8_t counter, const IdMap& ids,
+            CanFrame& out) noexcept {
+  start(out, MessageType::DrogueIntegrity, ids);
+  put_u12(out, 16, to_raw_pl(msg.pl_x_m));
+  put_u12(out, 28, to_raw_pl(msg.pl_y_m));
+  put_u12(out, 40, to_raw_pl(msg.pl_z_m));
+  put_u12(out, 52, static_cast<std::uint32_t>(msg.reasons & kReasonsDefinedMask));
+  finish(out, MessageType::DrogueIntegrity, counter);
+}
+
+DecodeStatus decode(const CanFrame& frame, DrogueIntegrity& out) noexcept {
+  if (!shape_ok(frame)) return DecodeStatus::WrongLength;
+  const std::uint32_t reasons = get_u12(frame, 52);
+  if (high_nibble(frame) != 0U || (reasons & ~static_cast<std::uint32_t>(kReasonsDefinedMask)) != 0U) {
+    return DecodeStatus::BadValue;
+  }
+  auto pl = [&](int at) {
+    const std::uint32_t raw = get_u12(frame, at);
+    return raw == kPlRawUnavailable ? HUGE_VAL : static_cast<double>(raw) / 100.0;
+  };
+  out.pl_x_m = pl(16);
+  out.pl_y_m = pl(28);
+  out.pl_z_m = pl(40);
+  out.reasons = static_cast<std::uint16_t>(reasons);
+  return DecodeStatus::Ok;
 }
 
 }  // namespace aarvis::icd

@@ -95,11 +95,60 @@ TEST(IcdGolden, IdMapLookupAndValidity) {
   MessageType t = MessageType::DroguePos;
   CHECK(ids.lookup(0x125, t));
   CHECK(t == MessageType::StatusB);
-  CHECK_FALSE(ids.lookup(0x128, t));
+  CHECK(ids.lookup(0x128, t));
+  CHECK(t == MessageType::DrogueIntegrity);
+  CHECK_FALSE(ids.lookup(0x129, t));
   CHECK_FALSE(ids.lookup(0x11F, t));
-  CHECK(IdMap{0x7F8}.valid());
-  CHECK_FALSE(IdMap{0x7F9}.valid());
+  CHECK(IdMap{0x7F7}.valid());
+  CHECK_FALSE(IdMap{0x7F8}.valid());
   STRCMP_EQUAL("DROGUE_QUALITY", to_string(MessageType::DrogueQuality));
+}
+
+TEST_GROUP(IcdIntegrity){};
+
+// DROGUE_INTEGRITY: 12-bit PLs at bits 16, 28, 40 rounded up to 1 cm, the
+// reason word at bits 52..63; 4095 = none / 40.95 m or more (+inf decoded).
+TEST(IcdIntegrity, GoldenBytesAndRoundingUp) {
+  DrogueIntegrity m;
+  m.pl_x_m = 0.2501;  // 25.01 cm -> 26
+  m.pl_y_m = 0.03;    // 3 cm, or 4 where 0.03 * 100 rounds above 3 in binary
+  m.pl_z_m = HUGE_VAL;
+  m.reasons = 0x0209;  // appearance + innovation + appearance-unmonitored
+  CanFrame f;
+  encode(m, 5, IdMap{}, f);
+  LONGS_EQUAL(0x308, f.id);
+  LONGS_EQUAL(26, f.data[2]);
+  DrogueIntegrity d;
+  CHECK(decode(f, d) == DecodeStatus::Ok);
+  DOUBLES_EQUAL(0.26, d.pl_x_m, 1e-12);
+  CHECK(d.pl_y_m >= 0.03);
+  CHECK(d.pl_y_m <= 0.04 + 1e-12);
+  CHECK(std::isinf(d.pl_z_m));
+  LONGS_EQUAL(0x0209, d.reasons);
+  DOUBLES_EQUAL(quantize_pl_m(0.2501), d.pl_x_m, 0.0);
+  CHECK(quantize_pl_m(40.94) <= 40.95);
+  CHECK(std::isinf(quantize_pl_m(40.95)));
+  CHECK(std::isinf(quantize_pl_m(std::nan(""))));
+}
+
+TEST(IcdIntegrity, NeverUnderstatesABound) {
+  for (int i = 0; i < 5000; ++i) {
+    const double pl = 0.000731 * i;
+    CHECK(quantize_pl_m(pl) >= pl);
+    CHECK(quantize_pl_m(pl) < pl + 0.0101);
+  }
+}
+
+TEST(IcdIntegrity, ReservedBitsAreRefused) {
+  DrogueIntegrity m;
+  CanFrame f;
+  encode(m, 1, IdMap{}, f);
+  f.data[7] |= 0x80;  // reason bit 11
+  DrogueIntegrity d;
+  CHECK(decode(f, d) == DecodeStatus::BadValue);
+  encode(m, 1, IdMap{}, f);
+  f.dlc = 7;
+  CHECK(decode(f, d) == DecodeStatus::WrongLength);
 }
 
 TEST_GROUP(IcdRoundTrip){};

@@ -31,15 +31,16 @@ enum class MessageType : std::uint8_t {
   StatusB = 5,         // CAN error and command counters, 1-10 Hz
   StatusC = 6,         // software version, uptime, 1-10 Hz
   Command = 7,         // flight controller -> aarvis, on demand
+  DrogueIntegrity = 8,  // protection levels and reason word of DroguePos, 60 Hz
 };
-inline constexpr std::uint8_t kMessageCount = 8;
+inline constexpr std::uint8_t kMessageCount = 9;
 
 inline constexpr std::uint32_t kDefaultBaseId = 0x300;
 inline constexpr std::uint32_t kMaxStandardId = 0x7FF;
 
 // Data IDs (E2E, never transmitted), indexed by MessageType.
-inline constexpr std::uint8_t kDataIds[kMessageCount] = {0xA1, 0xA2, 0xA3, 0xA4,
-                                                         0xB1, 0xB2, 0xB3, 0xC1};
+inline constexpr std::uint8_t kDataIds[kMessageCount] = {0xA1, 0xA2, 0xA3, 0xA4, 0xB1,
+                                                         0xB2, 0xB3, 0xC1, 0xA5};
 
 constexpr std::uint8_t data_id(MessageType type) noexcept {
   return kDataIds[static_cast<std::uint8_t>(type)];
@@ -47,11 +48,11 @@ constexpr std::uint8_t data_id(MessageType type) noexcept {
 
 const char* to_string(MessageType type) noexcept;  // "DROGUE_POS", ...
 
-// CAN ID assignment: message m has ID base_id + m (8 consecutive IDs).
+// CAN ID assignment: message m has ID base_id + m (9 consecutive IDs).
 struct IdMap {
   std::uint32_t base_id = kDefaultBaseId;
 
-  // base_id + 7 must be a valid 11-bit ID.
+  // base_id + 8 must be a valid 11-bit ID.
   constexpr bool valid() const noexcept { return base_id + kMessageCount - 1U <= kMaxStandardId; }
   constexpr std::uint32_t id(MessageType type) const noexcept {
     return base_id + static_cast<std::uint32_t>(type);
@@ -120,6 +121,22 @@ struct DrogueRaw {
   bool valid = false;
 };
 
+// DROGUE_INTEGRITY (docs/icd.md, docs/integrity.md): the protection level of
+// this cycle's DROGUE_POS per axis and the integrity reason word. A PL is
+// rounded up to the next 0.01 m (the bus never understates a bound); one of
+// 40.95 m or more, or none (no estimate), is sent as raw 4095 and decodes as
+// +infinity.
+struct DrogueIntegrity {
+  double pl_x_m = 0.0;
+  double pl_y_m = 0.0;
+  double pl_z_m = 0.0;
+  std::uint16_t reasons = 0;  // integrity::Fault bits 0..9; 10, 11 reserved (0)
+};
+inline constexpr std::uint32_t kPlRawUnavailable = 4095;
+inline constexpr std::uint16_t kReasonsDefinedMask = 0x03FF;
+std::uint32_t to_raw_pl(double metres) noexcept;  // 12-bit, rounded up
+double quantize_pl_m(double metres) noexcept;     // = decoded DrogueIntegrity
+
 // Health fault bits of STATUS_A (1 = fault present in the last status interval).
 namespace health {
 inline constexpr std::uint8_t kCameraFault = 1U << 0U;    // camera timeout / lost / format
@@ -179,6 +196,8 @@ void encode(const StatusA& msg, std::uint8_t counter, const IdMap& ids, CanFrame
 void encode(const StatusB& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
 void encode(const StatusC& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
 void encode(Command command, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
+void encode(const DrogueIntegrity& msg, std::uint8_t counter, const IdMap& ids,
+            CanFrame& out) noexcept;
 
 DecodeStatus decode(const CanFrame& frame, DroguePos& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, DrogueQuality& out) noexcept;
@@ -188,6 +207,7 @@ DecodeStatus decode(const CanFrame& frame, StatusA& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, StatusB& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, StatusC& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, Command& out) noexcept;
+DecodeStatus decode(const CanFrame& frame, DrogueIntegrity& out) noexcept;
 
 // ---- quantisation (exactly what encode + decode do) --------------------------
 
