@@ -417,8 +417,8 @@ void read_can(Reader& r, const toml::table& root, CanConfig& can) noexcept {
   r.only(*t, "can", k, 2);
   (void)r.string(*t, "can", "interface", can.interface, kNameCapacity);
   std::int64_t id = 0;
-  // The ICD's 8 messages use the 11-bit IDs base_id .. base_id + 7.
-  if (r.integer(*t, "can", "base_id", 0, 0x7F8, "(11-bit CAN ID)", id)) {
+  // The ICD's 9 messages use the 11-bit IDs base_id .. base_id + 8.
+  if (r.integer(*t, "can", "base_id", 0, 0x7F7, "(11-bit CAN ID)", id)) {
     can.base_id = static_cast<std::uint32_t>(id);
   }
 }
