@@ -166,6 +166,11 @@ bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexce
       !(nu.maxCoeff() <= ic.gate_sigma)) {
     r.integrity |= integrity::kFaultInnovation;
     ++counters_.gate_rejections;
+    // The prediction's uncertainty grows while measurements are refused, so
+    // a persistent wrong position passes the gate after a few frames (a
+    // zoomed frame did at the 3rd): what comes after a refusal confirms
+    // itself again before it is published.
+    confirmed_ = 0;
     return false;
   }
   if (!filter_.update(m.exposure_ns, m.position_m, fuse_sigma)) return false;
