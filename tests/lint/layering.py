@@ -55,6 +55,7 @@ HEADERS = {
     "aarvis/icd/": "firmware",
     "aarvis/calibration/": "firmware",
     "aarvis/config/": "firmware",
+    "aarvis/integrity/": "firmware",
     "aarvis/executive/": "firmware",
     "aarvis/pipeline/": "firmware",
     "aarvis/can_link/": "firmware",

@@ -161,21 +161,25 @@ bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexce
   const Eigen::Vector3d fuse_sigma = pl / ic.k;
   r.raw_pl_m = pl;
   if (!filter_.initialized()) confirmed_ = 0;  // a new track (start, reset, expiry)
+  if (!filter_.initialized()) unconfirmed_in_filter_ = false;
   Eigen::Vector3d nu = Eigen::Vector3d::Zero();
-  if (filter_.initialized() && filter_.innovation(m.exposure_ns, m.position_m, fuse_sigma, nu) &&
+  // The gate's prediction uncertainty is that of one period after the last
+  // fused measurement, however many frames were refused since.
+  if (filter_.initialized() &&
+      filter_.innovation(m.exposure_ns, m.position_m, fuse_sigma, nu, config_.period_ns) &&
       !(nu.maxCoeff() <= ic.gate_sigma)) {
     r.integrity |= integrity::kFaultInnovation;
     ++counters_.gate_rejections;
-    // The prediction's uncertainty grows while measurements are refused, so
-    // a persistent wrong position passes the gate after a few frames (a
-    // zoomed frame did at the 3rd): what comes after a refusal confirms
-    // itself again before it is published.
+    // What comes after a refusal confirms itself again before it is
+    // published (a zoomed frame window passed on its 3rd frame when the
+    // gate still widened with the refused frames).
     confirmed_ = 0;
     return false;
   }
   if (!filter_.update(m.exposure_ns, m.position_m, fuse_sigma)) return false;
   ++confirmed_;
-  if (confirmed_ < ic.confirm_measurements) {
+  unconfirmed_in_filter_ = confirmed_ < ic.confirm_measurements;
+  if (unconfirmed_in_filter_) {
     r.integrity |= integrity::kFaultUnconfirmed;
     ++counters_.unconfirmed;
   } else if (!integrity::within_alert_limit(pl, ic)) {
@@ -243,7 +247,10 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
     r.filtered_m = e.position;
     r.filtered_sigma_m = e.sigma;
     r.filtered_pl_m = config_.integrity.k * e.sigma;
-    r.filtered_valid = confirmed_ >= config_.integrity.confirm_measurements &&
+    // A refused measurement was not fused: the estimate coasts on the
+    // confirmed track and stays valid; one fused since, not yet confirmed,
+    // makes the estimate unconfirmed too.
+    r.filtered_valid = !unconfirmed_in_filter_ &&
                        integrity::within_alert_limit(r.filtered_pl_m, config_.integrity);
   }
   if (measured) {

@@ -67,16 +67,20 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
 
 bool DroguePositionFilter::innovation(std::int64_t t_ns, const Eigen::Vector3d& z,
                                       const Eigen::Vector3d& sigma,
-                                      Eigen::Vector3d& normalised) const noexcept {
+                                      Eigen::Vector3d& normalised,
+                                      std::int64_t cov_horizon_ns) const noexcept {
   if (!initialized_ || t_ns <= t_ns_) return false;
   const double dt = static_cast<double>(t_ns - t_ns_) * 1e-9;
+  const std::int64_t grow_ns = t_ns - t_ns_ < cov_horizon_ns ? t_ns - t_ns_ : cov_horizon_ns;
+  const double dt_cov = grow_ns > 0 ? static_cast<double>(grow_ns) * 1e-9 : 0.0;
   const Mat2 f = transition(dt);
-  const Mat2 q = process_noise(dt);
+  const Mat2 fc = transition(dt_cov);
+  const Mat2 q = process_noise(dt_cov);
   Eigen::Vector3d out;
   for (int a = 0; a < 3; ++a) {
     if (!std::isfinite(z[a]) || !std::isfinite(sigma[a])) return false;
     const Vec2 xp = f * x_[a];
-    const Mat2 pp = f * p_[a] * f.transpose() + q;
+    const Mat2 pp = fc * p_[a] * fc.transpose() + q;
     const double s = pp(0, 0) + sigma[a] * sigma[a];
     if (!(s > 0.0)) return false;
     out[a] = std::fabs(z[a] - xp[0]) / std::sqrt(s);

@@ -104,9 +104,32 @@ TEST(ExecutiveIntegrity, AJumpOutsideTheGateIsNotFusedAndTheTrackGoesOn) {
   CHECK_TRUE(bad.filtered_valid);  // the estimate coasts on the good track
   DOUBLES_EQUAL(-0.2, bad.filtered_m[1], 0.01);
   rig.work.position_[1] -= 0.5;
+  // Back on the track: fused, confirmed again over 3 measurements before it
+  // is published; the estimate stays unconfirmed as long.
+  for (int k = 0; k < 2; ++k) {
+    const PositionReport& again = e.step().report;
+    CHECK_TRUE(again.raw_fused);
+    CHECK_FALSE(again.raw_valid);
+    CHECK_FALSE(again.filtered_valid);
+    CHECK_TRUE((again.integrity & integrity::kFaultUnconfirmed) != 0U);
+  }
   const PositionReport& good = e.step().report;
   CHECK_TRUE(good.raw_valid);
+  CHECK_TRUE(good.filtered_valid);
   LONGS_EQUAL(0, rig.work.resets_);
+}
+
+TEST(ExecutiveIntegrity, ARefusalDoesNotWidenTheGate) {
+  Rig rig;
+  rig.config.integrity.max_rejections = 100;
+  Executive& e = rig.make();
+  for (int k = 0; k < 30; ++k) e.step();
+  // A persistent 20 cm step (a zoomed frame stream): the gate keeps the one
+  // period uncertainty, so the step is refused every frame, not accepted once
+  // the coasting prediction has grown.
+  rig.work.position_[0] += 0.2;
+  for (int k = 0; k < 25; ++k) CHECK_FALSE(e.step().report.raw_fused);  // < the 500 ms coast
+  LONGS_EQUAL(25, e.counters().gate_rejections);
 }
 
 TEST(ExecutiveIntegrity, MeasurementsThatKeepFailingEndTheTrack) {

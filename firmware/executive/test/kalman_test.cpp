@@ -106,3 +106,23 @@ TEST(Kalman, UpdateAndEvaluateAllocateNothing) {
   }
   LONGS_EQUAL(0, g.allocations());
 }
+
+TEST(Kalman, InnovationIsInSigmasAndItsCovarianceGrowthIsCapped) {
+  DroguePositionFilter f;
+  const Eigen::Vector3d sigma(0.02, 0.02, 0.02);
+  for (int k = 0; k < 30; ++k) CHECK_TRUE(f.update(k * kPeriod, Eigen::Vector3d(5.0, 0, 0), sigma));
+  const std::int64_t t0 = 29 * kPeriod;
+  Eigen::Vector3d nu;
+  CHECK_FALSE(f.innovation(t0, Eigen::Vector3d(5.0, 0, 0), sigma, nu));  // not after the state
+  CHECK_TRUE(f.innovation(t0 + kPeriod, Eigen::Vector3d(5.1, 0, 0), sigma, nu));
+  const double one_period = nu[0];
+  CHECK(one_period > 1.0);
+  DOUBLES_EQUAL(0.0, nu[1], 1e-9);
+  // Ten periods later: the covariance has grown, the same offset is fewer sigmas ...
+  CHECK_TRUE(f.innovation(t0 + 10 * kPeriod, Eigen::Vector3d(5.1, 0, 0), sigma, nu));
+  CHECK(nu[0] < one_period);
+  // ... unless its growth is capped at one period (the mean is still predicted).
+  CHECK_TRUE(f.innovation(t0 + 10 * kPeriod, Eigen::Vector3d(5.1, 0, 0), sigma, nu, kPeriod));
+  DOUBLES_EQUAL(one_period, nu[0], 1e-6 * one_period);
+  CHECK_FALSE(f.innovation(t0 + kPeriod, Eigen::Vector3d(std::nan(""), 0, 0), sigma, nu));
+}

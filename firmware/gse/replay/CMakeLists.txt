@@ -2,7 +2,7 @@
 # a raw Y8 stream) through the flight firmware itself (aarvis::app on the
 # host-sim board of bsp/host-sim, lock-step) and writes frames.csv, a summary against truth,
 # overlay PNGs, gnuplot plots and report.md. Host only (gse/).
-add_library(aarvis_replay_core STATIC src/replay.cpp src/png_writer.cpp)
+add_library(aarvis_replay_core STATIC src/replay.cpp src/png_writer.cpp src/integrity_report.cpp)
 target_include_directories(aarvis_replay_core PUBLIC src)
 target_link_libraries(aarvis_replay_core PUBLIC aarvis::bsp_host_sim aarvis::sim_scene)
 target_compile_definitions(aarvis_replay_core PRIVATE AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -13,7 +13,7 @@ target_link_libraries(aarvis-replay PRIVATE aarvis_replay_core)
 aarvis_host_rules(aarvis-replay)
 
 if(AARVIS_BUILD_TESTS)
-  aarvis_add_test(replay_tests SOURCES test/replay_test.cpp
+  aarvis_add_test(replay_tests SOURCES test/replay_test.cpp test/integrity_report_test.cpp
                   LIBS aarvis_replay_core)
   target_compile_definitions(replay_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()

@@ -20,6 +20,7 @@
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/truth_table.hpp"
 #include "aarvis/bsp/host_sim_board.hpp"
+#include "integrity_report.hpp"
 #include "png_writer.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
@@ -179,7 +180,9 @@ void observe(const executive::CycleRecord& r, void* c) {
     }
   }
   row.filtered_valid = r.report.filtered_valid;
-  if (r.report.filtered_valid) {
+  // The estimate is written whenever the filter has one (valid or over the
+  // alert limit); filt_valid says which.
+  if (r.report.filtered_valid || r.report.filtered_pl_m.maxCoeff() > 0.0) {
     for (int a = 0; a < 3; ++a) {
       row.filt_m[a] = r.report.filtered_m[a];
       row.filt_sigma_m[a] = r.report.filtered_sigma_m[a];
@@ -360,8 +363,8 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
     for (double v : r.raw_m) o << ',' << num(r.measured, v);
     for (double v : r.raw_sigma_m) o << ',' << num(r.measured, v);
     o << ',' << (r.filtered_valid ? 1 : 0);
-    for (double v : r.filt_m) o << ',' << num(r.filtered_valid, v);
-    for (double v : r.filt_sigma_m) o << ',' << num(r.filtered_valid, v);
+    for (double v : r.filt_m) o << ',' << num(r.filtered_valid || r.have_filt_pl, v);
+    for (double v : r.filt_sigma_m) o << ',' << num(r.filtered_valid || r.have_filt_pl, v);
     o << ',' << num(true, r.latency_s);
     for (double v : r.truth_m) o << ',' << num(r.truth_valid, v);
     o << ',' << num(r.truth_valid, r.frac_inside) << ',';
@@ -395,7 +398,7 @@ std::string format_summary(const Summary& s) {
     o << b;
     (void)std::snprintf(b, sizeof b, "worst error while valid: %.2f cm at frame %u\n",
                         100 * s.worst_error_m, s.worst_frame);
-    o << b;
+    o << b << format_integrity(s.integrity) << "\n";
   } else {
     o << "RMSE: no truth.csv, or no valid output\n";
   }
@@ -711,7 +714,8 @@ void write_plots(const std::string& out, const config::Config& cfg, Result& res,
   }
   run_gnuplot(out + "/criteria.gp", notes);
   run_gnuplot(out + "/position.gp", notes);
-  for (const char* p : {"criteria.png", "position.png"}) {
+  if (s.have_truth) run_gnuplot(write_stanford(res.rows, s.integrity, out), notes);
+  for (const char* p : {"criteria.png", "position.png", "stanford.png"}) {
     if (is_file(out + "/" + p)) res.pictures.emplace_back(p);
   }
 }
@@ -758,6 +762,7 @@ void write_report(const Options& opt, const Staged& st, const std::string& out, 
          << (l.recovered ? fmt("%.3f", l.recovery_s) : std::string("not recovered")) << " |\n";
     }
   }
+  if (s.have_truth) md << "\n" << integrity_markdown(s.integrity);
   md << "\n## Switching criteria and L (cf. paper figs. 16, 19)\n\n![criteria](criteria.png)\n\n"
      << "## Position, estimated vs true (cf. paper figs. 17, 20)\n\n![position](position.png)\n\n"
      << "## Overlays (cf. paper figs. 15, 18)\n\nGreen box: tracked ROI; yellow: detection; "
@@ -792,6 +797,7 @@ Result run(const Options& opt) {
   s.have_truth = read_truth(opt, st.asset_dir, truth);
   res.rows = play(opt, st.scenario, out, s.frames);
   summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
+  if (s.have_truth) s.integrity = count_integrity(res.rows, st.cfg.integrity.alert_limit_m);
   write_csv(res.rows, out + "/frames.csv");
   if (!opt.pictures) return res;
 

@@ -93,6 +93,27 @@ struct LossSpell {
   double recovery_s = 0.0;  // from the first lost frame to the next valid one
 };
 
+// Integrity against truth (integrity_report.hpp computes it).
+struct IntegrityCounts {
+  double alert_limit_m = 0.25;
+  std::uint32_t with_truth = 0;   // measured frames that have truth
+  std::uint32_t valid = 0;
+  std::uint32_t nominal = 0;
+  std::uint32_t misleading = 0;   // any axis
+  std::uint32_t hazardous = 0;    // any axis
+  std::uint32_t unavailable = 0;  // PL above the alert limit
+  std::uint32_t refused = 0;      // a check fired (no PL)
+  std::uint32_t refused_over_alert = 0;  // ... whose error was above the alert limit
+  std::uint32_t misleading_axis[3] = {};
+  std::uint32_t in_view = 0;      // frames with the drogue's centre in view (truth)
+  std::uint32_t available = 0;    // ... of them valid
+  double pl_median_m[3] = {};     // over valid frames
+  double pl_p99_m[3] = {};
+  double availability() const noexcept {
+    return in_view > 0 ? static_cast<double>(available) / static_cast<double>(in_view) : 0.0;
+  }
+};
+
 struct Summary {
   std::uint32_t frames = 0;        // frames in the sequence
   std::uint32_t processed = 0;     // frames the pipeline processed (rows)
@@ -112,6 +133,7 @@ struct Summary {
   double rate_hz = 0.0;
   std::string scenario_dir;  // what the firmware played
   std::string config;
+  IntegrityCounts integrity;  // when have_truth
 };
 
 struct Result {

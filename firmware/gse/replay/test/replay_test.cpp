@@ -123,7 +123,7 @@ TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
     const executive::CycleRecord& c = *fresh[i];
     const replay::FrameRow& r = res.rows[i];
     LONGS_EQUAL(c.frame_sequence, r.frame);
-    CHECK_EQUAL(c.measurement.valid, r.raw_valid);
+    CHECK_EQUAL(c.report.raw_valid, r.raw_valid);  // the published flag (docs/integrity.md)
     CHECK_EQUAL(c.report.filtered_valid, r.filtered_valid);
     for (int a = 0; a < 3; ++a) {
       DOUBLES_EQUAL(c.measurement.position_m[a], r.raw_m[a], 0.0);

@@ -167,6 +167,7 @@ class Executive {
   bool lost_reset_ = false;  // the work was reset to detection on entering Lost
   int confirmed_ = 0;        // consecutive fused measurements of this track
   int rejections_ = 0;       // consecutive measurements not fused while the filter runs
+  bool unconfirmed_in_filter_ = false;  // the filter holds a measurement not yet confirmed
   std::int64_t last_exposure_ns_ = 0;
   std::uint32_t status_sequence_ = 0;
   std::int64_t max_cycle_since_status_ = 0;

@@ -46,8 +46,12 @@ class DroguePositionFilter {
   // sqrt(P_pred + sigma^2). False (nothing written) when the filter is not
   // initialised, t_ns is not after the state's time, or a value is not
   // finite. The state is unchanged (the integrity gate asks before update()).
+  // P_pred grows over at most cov_horizon_ns after the state's time (the
+  // mean is predicted over the whole interval): a gate that refuses frames
+  // does not widen itself until a persistent wrong position passes.
   bool innovation(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma,
-                  Eigen::Vector3d& normalised) const noexcept;
+                  Eigen::Vector3d& normalised,
+                  std::int64_t cov_horizon_ns = INT64_MAX) const noexcept;
 
   // Estimate at t_ns (>= the last measurement time). `measured_now` says
   // whether this cycle fused a measurement (else the output is coasting).

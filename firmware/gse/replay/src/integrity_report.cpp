@@ -1,0 +1,145 @@
+#include "integrity_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace aarvis::replay {
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+bool has_truth(const FrameRow& r) { return r.measured && r.truth_valid; }
+
+}  // namespace
+
+IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
+  IntegrityCounts c;
+  c.alert_limit_m = alert_limit_m;
+  std::vector<double> pl[3];
+  for (const FrameRow& r : rows) {
+    if (r.truth_valid && r.frac_inside >= 0.5 && r.centre_visible != 0) {
+      ++c.in_view;
+      if (r.raw_valid) ++c.available;
+    }
+    if (!has_truth(r)) continue;
+    ++c.with_truth;
+    double err[3];
+    double worst = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
+      worst = std::max(worst, err[a]);
+    }
+    if (!r.pl_valid) {
+      ++c.refused;
+      if (worst > alert_limit_m) ++c.refused_over_alert;
+      continue;
+    }
+    if (!r.raw_valid) {
+      bool over = false;
+      for (double p : r.pl_m) over = over || p > alert_limit_m;
+      if (over) ++c.unavailable;
+      continue;
+    }
+    ++c.valid;
+    bool mis = false;
+    for (int a = 0; a < 3; ++a) {
+      pl[a].push_back(r.pl_m[a]);
+      if (err[a] > r.pl_m[a]) {
+        ++c.misleading_axis[a];
+        mis = true;
+      }
+    }
+    if (mis) ++c.misleading;
+    if (worst > alert_limit_m) ++c.hazardous;
+    if (!mis) ++c.nominal;
+  }
+  for (int a = 0; a < 3; ++a) {
+    c.pl_median_m[a] = quantile(pl[a], 0.5);
+    c.pl_p99_m[a] = quantile(pl[a], 0.99);
+  }
+  return c;
+}
+
+std::string format_integrity(const IntegrityCounts& c) {
+  char b[400];
+  (void)std::snprintf(b, sizeof b,
+                      "integrity (alert limit %.2f m): valid %u, misleading %u, hazardously "
+                      "misleading %u, unavailable (PL > limit) %u, refused by a check %u (%u of "
+                      "them off by more than the limit); availability %.1f %% of %u in view; "
+                      "PL x/y/z median %.1f/%.1f/%.1f cm, p99 %.1f/%.1f/%.1f cm",
+                      c.alert_limit_m, c.valid, c.misleading, c.hazardous, c.unavailable,
+                      c.refused, c.refused_over_alert, 100.0 * c.availability(), c.in_view,
+                      100 * c.pl_median_m[0], 100 * c.pl_median_m[1], 100 * c.pl_median_m[2],
+                      100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
+  return b;
+}
+
+std::string integrity_markdown(const IntegrityCounts& c) {
+  char b[1600];
+  (void)std::snprintf(
+      b, sizeof b,
+      "## Integrity (docs/integrity.md)\n\n"
+      "Alert limit %.2f m. Measured frames with truth: %u.\n\n"
+      "| region | frames |\n|---|---|\n"
+      "| valid, error within PL (nominal) | %u |\n"
+      "| valid, error above PL (misleading) | %u (x %u, y %u, z %u) |\n"
+      "| valid, error above the alert limit (hazardously misleading) | %u |\n"
+      "| not valid, PL above the alert limit (unavailable) | %u |\n"
+      "| refused by a check (no PL) | %u, %u of them off by more than the alert limit |\n\n"
+      "Availability: %.1f %% (%u valid of %u frames with the centre in view and at least "
+      "half the drogue inside). PL of valid frames, median x/y/z %.1f / %.1f / %.1f cm, "
+      "p99 %.1f / %.1f / %.1f cm.\n\n"
+      "![Stanford plot](stanford.png)\n\n"
+      "`stanford.png`: |error| against the protection level per axis; left of the vertical "
+      "line and under the diagonal is nominal, above the diagonal misleading, above the "
+      "horizontal line hazardously misleading, right of the vertical line unavailable.\n",
+      c.alert_limit_m, c.with_truth, c.nominal, c.misleading, c.misleading_axis[0],
+      c.misleading_axis[1], c.misleading_axis[2], c.hazardous, c.unavailable, c.refused,
+      c.refused_over_alert, 100.0 * c.availability(), c.available, c.in_view,
+      100 * c.pl_median_m[0], 100 * c.pl_median_m[1], 100 * c.pl_median_m[2],
+      100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
+  return b;
+}
+
+std::string write_stanford(const std::vector<FrameRow>& rows, const IntegrityCounts& c,
+                           const std::string& out_dir) {
+  const std::string dat = out_dir + "/stanford.dat";
+  std::ofstream d(dat);
+  if (!d) throw InputError(dat + ": cannot write");
+  d << "# frame valid pl_x err_x pl_y err_y pl_z err_z (m)\n";
+  for (const FrameRow& r : rows) {
+    if (!has_truth(r) || !r.pl_valid) continue;
+    d << r.frame << ' ' << (r.raw_valid ? 1 : 0);
+    for (int a = 0; a < 3; ++a) d << ' ' << r.pl_m[a] << ' ' << std::fabs(r.raw_m[a] - r.truth_m[a]);
+    d << '\n';
+  }
+  if (!d) throw InputError(dat + ": write failed");
+  const std::string gp = out_dir + "/stanford.gp";
+  std::ofstream g(gp);
+  if (!g) throw InputError(gp + ": cannot write");
+  const double al = c.alert_limit_m;
+  // gnuplot runs elsewhere: absolute paths, as the other plots.
+  const std::string abs = std::filesystem::absolute(out_dir).string();
+  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << abs << "/stanford.png'\n"
+    << "set title 'Stanford plot: |error| vs protection level (AL " << al << " m)'\n"
+    << "set xlabel 'protection level [m]'\nset ylabel '|error| [m]'\n"
+    << "set logscale xy\nset xrange [0.001:" << 4 * al << "]\nset yrange [0.0001:" << 4 * al
+    << "]\nset key top left\n"
+    << "set arrow from " << al << ",0.0001 to " << al << "," << 4 * al << " nohead dt 2\n"
+    << "set arrow from 0.001," << al << " to " << 4 * al << "," << al << " nohead dt 2\n"
+    << "plot x title 'error = PL' lw 1 lc rgb 'black', "
+    << "'" << abs << "/stanford.dat' using 3:4 title 'x' pt 7 ps 0.3, "
+    << "'' using 5:6 title 'y' pt 7 ps 0.3, '' using 7:8 title 'z' pt 7 ps 0.3\n";
+  if (!g) throw InputError(gp + ": write failed");
+  return gp;
+}
+
+}  // namespace aarvis::replay
