@@ -11,3 +11,7 @@ aarvis_add_test(fault_scenario_tests SOURCES fault_scenario_test.cpp
 target_compile_definitions(fault_scenario_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 
 include(bad_inputs.cmake)
+
+# The corrupt-input catalogue: altered frames replayed through the firmware,
+# no hazardously misleading output (label integrity; docs/faults.md).
+add_subdirectory(corrupt)

@@ -1,0 +1,58 @@
+# The corrupt-input catalogue (docs/faults.md, "Corrupt-input catalogue"):
+# aarvis-corrupt writes a copy of a rendered scenario with some frames
+# altered and checks a replay of it. One CTest test per case (labels
+# integrity and scenario: the host-release stage) runs corrupt_case.sh:
+# alter three windows of 5 frames of the base scenario while the drogue is
+# tracked, replay the copy through the flight firmware, assert no hazardously
+# misleading frame over the run (and no misleading one once frames.csv has
+# protection levels). The base scenario (light, 2 s at 60 Hz: 120 frames,
+# the drogue at 7.6 m, detected on frame 0) is rendered once by the fixture
+# corrupt_setup. Each case takes about a second.
+add_executable(aarvis-corrupt main.cpp corrupt.cpp check.cpp)
+target_link_libraries(aarvis-corrupt PRIVATE aarvis::io aarvis::sim_truth)
+aarvis_host_rules(aarvis-corrupt)
+
+# Cases that give hazardously misleading output today (issue 18): still run
+# and printed (CORRUPT|case|...|KNOWN-FAIL) but they do not fail the test.
+# Take a case off when the integrity checks make it pass (the test then says
+# so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
+# AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
+if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
+  set(AARVIS_CORRUPT_KNOWN_FAILING box-noise raster-shift scale splice row-shift flip
+      half-noise wrong-stride duplicate-drogue-near)
+endif()
+
+if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
+  return()
+endif()
+set(CORRUPT_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(CORRUPT_SH ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_case.sh)
+add_test(NAME corrupt_setup COMMAND ${CORRUPT_SH} setup ${CMAKE_BINARY_DIR} ${CORRUPT_WORK})
+set_tests_properties(corrupt_setup PROPERTIES FIXTURES_SETUP corrupt
+                     LABELS "integrity;scenario" TIMEOUT 300)
+
+# corrupt_case(NAME KIND FRAMES [aarvis-corrupt options...]): test corrupt_NAME.
+function(corrupt_case name kind frames)
+  set(known 0)
+  if(name IN_LIST AARVIS_CORRUPT_KNOWN_FAILING)
+    set(known 1)
+  endif()
+  add_test(NAME corrupt_${name} COMMAND ${CORRUPT_SH} ${name} ${CMAKE_BINARY_DIR} ${CORRUPT_WORK}
+                                        ${known} ${kind} ${frames} ${ARGN})
+  set_tests_properties(corrupt_${name} PROPERTIES FIXTURES_REQUIRED corrupt
+                       LABELS "integrity;scenario" TIMEOUT 300)
+endfunction()
+
+# Three windows while tracked, the drogue at different places in the image
+# (u = 277, 297-309, 331 px), 25 clean frames between them.
+set(_tracked 20-24,50-54,80-84)
+# none: the control (an unaltered copy), so a failure of a case is its kind's.
+corrupt_case(none none ${_tracked})
+foreach(kind box-noise raster-shift scale splice row-shift flip invert half-noise wrong-stride)
+  corrupt_case(${kind} ${kind} ${_tracked})
+endforeach()
+# A second drogue beside the first, also on the acquisition frames (0-9),
+# where the detector has to choose; and a copy overlapping the drogue by
+# 0.4 diameters (beside it at 0.6).
+corrupt_case(duplicate-drogue duplicate-drogue 0-9,50-54,80-84)
+corrupt_case(duplicate-drogue-near duplicate-drogue 0-9,50-54,80-84 --amount 0.6)

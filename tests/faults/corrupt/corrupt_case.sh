@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Corrupt-input catalogue (docs/faults.md): one case alters frames of the
+# base scenario with aarvis-corrupt, replays the copy through the flight
+# firmware with aarvis-replay and lets aarvis-corrupt --check count the
+# hazardously misleading frames in the replay's frames.csv.
+#
+#   tests/faults/corrupt/corrupt_case.sh setup BUILD_DIR WORK
+#       renders the base scenario (aarvis-sim light, 2 s at 60 Hz) into WORK/base
+#   tests/faults/corrupt/corrupt_case.sh NAME BUILD_DIR WORK KNOWN KIND FRAMES [ARGS...]
+#       WORK/NAME/scenario: the copy with FRAMES altered by KIND (ARGS: more
+#       aarvis-corrupt options); WORK/NAME/replay: its replay; KNOWN = 1: the
+#       case is on AARVIS_CORRUPT_KNOWN_FAILING (--check --known-failing)
+set -euo pipefail
+name=${1:?usage: corrupt_case.sh setup|NAME BUILD_DIR WORK [KNOWN KIND FRAMES [ARGS...]]}
+build=${2:?}
+work=${3:?}
+sim=$build/tests/sim/scene/aarvis-sim
+replay=$build/firmware/gse/replay/aarvis-replay
+corrupt=$build/tests/faults/corrupt/aarvis-corrupt
+base=$work/base
+
+if [ "$name" = setup ]; then
+  rm -rf "$base"
+  mkdir -p "$work"
+  exec "$sim" light --rate 60 --duration 2 --out "$base" >/dev/null
+fi
+
+known=${4:?KNOWN (0 or 1)}
+kind=${5:?KIND}
+frames=${6:?FRAMES (A-B[,C-D...])}
+shift 6
+dir=$work/$name
+rm -rf "$dir"
+mkdir -p "$dir"
+"$corrupt" "$kind" --in "$base" --out "$dir/scenario" --frames "$frames" --seed 1 "$@"
+# The uncorrupted truth, named explicitly: the alteration never touches it.
+"$replay" "$dir/scenario" --truth "$base/truth.csv" --out "$dir/replay" --no-pictures --quiet \
+  >"$dir/replay.log"
+check=("$corrupt" --check "$dir/replay/frames.csv" --frames "$frames" --kind "$name")
+[ "$known" = 1 ] && check+=(--known-failing)
+exec "${check[@]}"
