@@ -8,9 +8,18 @@
 # protection levels). The base scenario (light, 2 s at 60 Hz: 120 frames,
 # the drogue at 7.6 m, detected on frame 0) is rendered once by the fixture
 # corrupt_setup. Each case takes about a second.
-add_executable(aarvis-corrupt main.cpp corrupt.cpp check.cpp)
-target_link_libraries(aarvis-corrupt PRIVATE aarvis::io aarvis::sim_truth)
+add_library(aarvis_corrupt_core STATIC corrupt.cpp check.cpp)
+target_include_directories(aarvis_corrupt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+aarvis_host_rules(aarvis_corrupt_core)
+add_executable(aarvis-corrupt main.cpp)
+target_link_libraries(aarvis-corrupt PRIVATE aarvis_corrupt_core aarvis::io aarvis::sim_truth)
 aarvis_host_rules(aarvis-corrupt)
+
+# The tool's own tests (every host build, ASan included): each kind on a
+# small frame, the checker's counts and errors (the PL columns too).
+aarvis_add_test(corrupt_tests SOURCES corrupt_test.cpp LIBS aarvis_corrupt_core
+                LABELS "unit;integrity")
+target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 
 # Cases that give hazardously misleading output today (issue 18): still run
 # and printed (CORRUPT|case|...|KNOWN-FAIL) but they do not fail the test.

@@ -6,8 +6,8 @@
 
 namespace aarvis::corrupt {
 
-const std::vector<KindInfo>& kinds() {
-  static const std::vector<KindInfo> k = {
+const std::array<KindInfo, 11>& kinds() {
+  static constexpr std::array<KindInfo, 11> k = {{
       {Kind::None, "none", 0, "control: frames copied unchanged"},
       {Kind::BoxNoise, "box-noise", 0, "random bytes over the drogue's box"},
       {Kind::RasterShift, "raster-shift", 1000, "raster rotated by AMOUNT bytes (default 1000)"},
@@ -23,7 +23,7 @@ const std::vector<KindInfo>& kinds() {
       {Kind::HalfNoise, "half-noise", 0, "random bytes over the right half of the drogue's box"},
       {Kind::WrongStride, "wrong-stride", 4,
        "rows read with a stride AMOUNT bytes too long (default 4)"},
-  };
+  }};
   return k;
 }
 

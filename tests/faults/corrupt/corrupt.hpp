@@ -5,6 +5,7 @@
 // noise kinds draw from their own RNG seeded by (seed, frame), never from
 // std::*_distribution, so a seed gives the same bytes on every host.
 // Host tool code (tests/faults): std library and exceptions are fine.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,8 +33,8 @@ struct KindInfo {
   const char* what;       // one line for --help and the report
 };
 
-// Every kind, in catalogue order.
-const std::vector<KindInfo>& kinds();
+// Every kind, in catalogue order (a static table: no allocation).
+const std::array<KindInfo, 11>& kinds();
 // The kind named `name`; throws std::invalid_argument naming the choices.
 const KindInfo& find_kind(const std::string& name);
 

@@ -133,8 +133,13 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
         throw std::runtime_error(truth_path + ":1: no column '" + c + "' (the drogue's box)");
     }
   }
-  // Check every frame before writing anything, so a bad range leaves no DIR.
-  std::vector<std::uint32_t> todo;
+  // Check every frame (and every splice source) before writing anything, so
+  // bad input leaves no DIR.
+  struct Job {
+    std::uint32_t frame;
+    fs::path source;  // the frame itself; for splice, the frame from another time
+  };
+  std::vector<Job> jobs;
   for (const aarvis::corrupt::Window& w : frames.windows) {
     for (std::uint32_t f = w.first; f <= w.last; ++f) {
       std::uint32_t k = 0;
@@ -142,32 +147,41 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
         throw std::runtime_error((in / frame_name(f)).string() +
                                  ": no such frame (or no truth.csv row for it)");
       }
-      todo.push_back(f);
+      Job job{f, in / frame_name(f)};
+      if (kind.kind == Kind::Splice) {
+        const long d = std::lround(amount);
+        const long s = static_cast<long>(f) >= d ? static_cast<long>(f) - d : static_cast<long>(f) + d;
+        if (s >= 0) job.source = in / frame_name(static_cast<std::uint32_t>(s));
+        if (s < 0 || !fs::is_regular_file(job.source)) {
+          throw std::runtime_error((in / frame_name(f)).string() + ": no frame " +
+                                   std::to_string(d) + " frames before or after it to splice in");
+        }
+      }
+      jobs.push_back(job);
     }
   }
   fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
-  fs::copy(in, out, fs::copy_options::recursive);
-  for (const std::uint32_t f : todo) {
-    std::uint32_t k = 0;
-    (void)truth.find_frame(f, k);
-    const aarvis::corrupt::Box box{truth.value(k, "u_px"), truth.value(k, "v_px"),
-                                   truth.value(k, "diameter_px")};
-    fs::path src = in / frame_name(f);
-    if (kind.kind == Kind::Splice) {
-      const long d = std::lround(amount);
-      const long s = static_cast<long>(f) - d >= 0 ? static_cast<long>(f) - d : static_cast<long>(f) + d;
-      src = in / frame_name(static_cast<std::uint32_t>(s));
-      if (s < 0 || !fs::is_regular_file(src))
-        throw std::runtime_error(src.string() + ": no such frame to splice into frame " + std::to_string(f));
+  try {
+    fs::copy(in, out, fs::copy_options::recursive);
+    for (const Job& job : jobs) {
+      std::uint32_t k = 0;
+      (void)truth.find_frame(job.frame, k);
+      const aarvis::corrupt::Box box{truth.value(k, "u_px"), truth.value(k, "v_px"),
+                                     truth.value(k, "diameter_px")};
+      aarvis::corrupt::Frame frame = read_frame(job.source);
+      aarvis::corrupt::apply(kind.kind, amount, box, seed, job.frame, frame);
+      write_frame(out / frame_name(job.frame), frame);
     }
-    aarvis::corrupt::Frame frame = read_frame(src);
-    aarvis::corrupt::apply(kind.kind, amount, box, seed, f, frame);
-    write_frame(out / frame_name(f), frame);
+    std::ofstream note(out / "corrupt.txt");
+    note << "kind " << kind.name << " (" << kind.what << ")\nframes " << frames.text
+         << "\nseed " << seed << "\namount " << amount << "\nfrom " << in.string() << "\n";
+    if (!note) throw std::runtime_error((out / "corrupt.txt").string() + ": cannot write");
+  } catch (...) {
+    // DIR is new (checked above): a half-written copy must not be replayed.
+    std::error_code ec;
+    (void)fs::remove_all(out, ec);
+    throw;
   }
-  std::ofstream note(out / "corrupt.txt");
-  note << "kind " << kind.name << " (" << kind.what << ")\nframes " << frames.text
-       << "\nseed " << seed << "\namount " << amount << "\nfrom " << in.string() << "\n";
-  if (!note) throw std::runtime_error((out / "corrupt.txt").string() + ": cannot write");
   std::printf("aarvis-corrupt: %s: frames %s of %s written to %s\n", kind.name,
               frames.text.c_str(), in.c_str(), out.c_str());
   return 0;

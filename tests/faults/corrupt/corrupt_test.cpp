@@ -1,0 +1,193 @@
+// aarvis-corrupt's own tests: each kind does what the catalogue says on a
+// small synthetic frame (deterministic with its seed), and the checker counts
+// hazardously misleading and misleading frames by column name and names a
+// malformed frames.csv's place.
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "check.hpp"
+#include "corrupt.hpp"
+
+// Last: CppUTest redefines `new` for its leak detector.
+#include <CppUTest/TestHarness.h>
+
+using namespace aarvis::corrupt;
+
+namespace {
+
+constexpr int kW = 16;
+constexpr int kH = 12;
+
+Frame ramp() {
+  Frame f;
+  f.width = kW;
+  f.height = kH;
+  for (int i = 0; i < kW * kH; ++i) f.px.push_back(static_cast<std::uint8_t>(i % 251));
+  return f;
+}
+int px(const Frame& f, int x, int y) { return f.px[static_cast<std::size_t>(y * f.width + x)]; }
+Frame applied(Kind k, double amount, const Box& box, std::uint64_t seed = 1) {
+  Frame f = ramp();
+  apply(k, amount, box, seed, 7, f);
+  return f;
+}
+const Box kBox{8.0, 6.0, 6.0};  // pixels [5, 11) x [3, 9)
+bool in_box(int x, int y) { return x >= 5 && x < 11 && y >= 3 && y < 9; }
+
+}  // namespace
+
+TEST_GROUP(CorruptKinds){};
+
+TEST(CorruptKinds, GeometricKindsMovePixelsAsDocumented) {
+  const Frame in = ramp();
+  const Frame inv = applied(Kind::Invert, 0, kBox);
+  const Frame flip = applied(Kind::Flip, 0, kBox);
+  const Frame shift = applied(Kind::RasterShift, 3, kBox);
+  const Frame stride = applied(Kind::WrongStride, 2, kBox);
+  const Frame rows = applied(Kind::RowShift, 4, kBox);
+  const int n = kW * kH;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const int i = y * kW + x;
+      LONGS_EQUAL(255 - px(in, x, y), px(inv, x, y));
+      LONGS_EQUAL(px(in, kW - 1 - x, y), px(flip, x, y));
+      LONGS_EQUAL(in.px[static_cast<std::size_t>((i - 3 + n) % n)], px(shift, x, y));
+      LONGS_EQUAL(in.px[static_cast<std::size_t>((y * (kW + 2) + x) % n)], px(stride, x, y));
+      // From the drogue's centre row (v = 6) down, rows moved right by 4.
+      LONGS_EQUAL(y < 6 ? px(in, x, y) : px(in, (x - 4 + kW) % kW, y), px(rows, x, y));
+    }
+  }
+  const Frame none = applied(Kind::None, 0, kBox);
+  const Frame zoom0 = applied(Kind::Scale, 0, kBox);
+  CHECK_TRUE(none.px == in.px);
+  CHECK_TRUE(zoom0.px == in.px);
+  // Zoomed 100 % about (7.5, 5.5): (x, y) shows (7.5 + (x - 7.5) / 2, ...);
+  // the ramp is 16 y + x, linear, so bilinear interpolation gives it exactly.
+  const Frame zoom = applied(Kind::Scale, 100, kBox);
+  LONGS_EQUAL(92, px(zoom, 9, 5));   // 16 * 5.25 + 8.25 = 92.25
+  LONGS_EQUAL(65, px(zoom, 2, 2));   // 16 * 3.75 + 4.75 = 64.75
+}
+
+TEST(CorruptKinds, NoiseStaysInItsBoxAndFollowsTheSeed) {
+  const Frame in = ramp();
+  const Frame a = applied(Kind::BoxNoise, 0, kBox, 1);
+  const Frame b = applied(Kind::BoxNoise, 0, kBox, 1);
+  const Frame c = applied(Kind::BoxNoise, 0, kBox, 2);
+  const Frame half = applied(Kind::HalfNoise, 0, kBox, 1);
+  CHECK_TRUE(a.px == b.px);
+  CHECK_FALSE(a.px == c.px);
+  int changed = 0;
+  int half_changed = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      if (!in_box(x, y)) {
+        LONGS_EQUAL(px(in, x, y), px(a, x, y));
+      }
+      if (!in_box(x, y) || x < 8) {
+        LONGS_EQUAL(px(in, x, y), px(half, x, y));
+      }
+      changed += px(in, x, y) != px(a, x, y) ? 1 : 0;
+      half_changed += px(in, x, y) != px(half, x, y) ? 1 : 0;
+    }
+  }
+  CHECK_TRUE(changed > 30);       // of 36 box pixels (a random byte may equal the old one)
+  CHECK_TRUE(half_changed > 12);  // of 18
+}
+
+TEST(CorruptKinds, DuplicatePastesTheBoxBesideItAndNamesUnknownKinds) {
+  const Frame in = ramp();
+  const Frame left = applied(Kind::DuplicateDrogue, -0.5, kBox);  // 3 px left: [2, 8)
+  const Frame right = applied(Kind::DuplicateDrogue, 0.5, kBox);  // 3 px right: [8, 14)
+  const Frame edge = applied(Kind::DuplicateDrogue, -1.0, kBox);  // no room left: [11, 16)
+  for (int y = 3; y < 9; ++y) {
+    for (int x = 5; x < 11; ++x) {
+      LONGS_EQUAL(px(in, x, y), px(left, x - 3, y));
+      LONGS_EQUAL(px(in, x, y), px(right, x + 3, y));
+      if (x + 6 < kW) LONGS_EQUAL(px(in, x, y), px(edge, x + 6, y));
+    }
+    LONGS_EQUAL(px(in, 10, y), px(left, 10, y));  // the drogue's far side is kept
+    LONGS_EQUAL(px(in, 2, y), px(edge, 2, y));    // nothing pasted on the left
+  }
+  LONGS_EQUAL(px(in, 3, 2), px(left, 3, 2));  // above the box: untouched
+  STRCMP_EQUAL("wrong-stride", find_kind("wrong-stride").name);
+  try {
+    (void)find_kind("mirror");
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    STRCMP_CONTAINS("unknown kind 'mirror' (one of none, box-noise,", e.what());
+  }
+}
+
+TEST_GROUP(CorruptCheck){};
+
+namespace {
+std::string write(const std::string& name, const std::string& text) {
+  const std::string p = std::string(AARVIS_TEST_TMP) + "/" + name;
+  std::ofstream(p) << text;
+  return p;
+}
+std::string error_of(const std::string& path) {
+  try {
+    (void)check_frames_csv(path, {{1, 2}}, 0.25);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST(CorruptCheck, CountsHazardouslyMisleadingFramesByColumnName) {
+  // Columns in another order than the replay's, an extra one, CRLF endings.
+  const std::string p = write("frames_hmi.csv",
+                              "true_x_m,frame,probe_x_m,x,probe_y_m,probe_z_m,raw_valid,true_y_m,"
+                              "true_z_m\r\n"
+                              "5,0,5.1,0,0,0,1,0,0\r\n"      // 10 cm: fine
+                              "5,1,5.3,0,0,0,1,0,0\r\n"      // 30 cm, corrupted: HMI
+                              "5,2,,0,,,0,0,0\r\n"           // not valid: never HMI
+                              "5,3,5,0,0.2,0.2,1,0,0\r\n");  // 28 cm after the window: HMI
+  const CheckResult r = check_frames_csv(p, {{1, 2}}, 0.25);
+  CHECK_FALSE(r.have_pl);
+  LONGS_EQUAL(2, r.corrupted.frames);
+  LONGS_EQUAL(1, r.corrupted.valid);
+  LONGS_EQUAL(1, r.corrupted.hmi);
+  DOUBLES_EQUAL(0.3, r.corrupted.max_error_m, 1e-9);
+  LONGS_EQUAL(4, r.run.frames);
+  LONGS_EQUAL(3, r.run.valid);
+  LONGS_EQUAL(2, r.run.hmi);
+  LONGS_EQUAL(0, r.run.misleading);
+  LONGS_EQUAL(1, r.run.max_error_frame);
+}
+
+TEST(CorruptCheck, WithProtectionLevelsCountsMisleadingFrames) {
+  const std::string p = write("frames_pl.csv",
+                              "frame,valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m,"
+                              "pl_x_m,pl_y_m,pl_z_m\n"
+                              "0,1,5.1,0,0,5,0,0,0.2,0.2,0.2\n"    // inside its PL
+                              "1,1,5.1,0,0,5,0,0,0.05,0.2,0.2\n"   // x error 10 cm > PL 5 cm
+                              "2,1,5,0.01,0,5,0,0,0.2,,0.2\n"      // valid without a PL
+                              "3,0,,,,5,0,0,,,\n");
+  const CheckResult r = check_frames_csv(p, {{1, 2}}, 0.25);
+  CHECK_TRUE(r.have_pl);
+  LONGS_EQUAL(0, r.run.hmi);
+  LONGS_EQUAL(2, r.run.misleading);
+  LONGS_EQUAL(2, r.corrupted.misleading);
+}
+
+TEST(CorruptCheck, MalformedFilesAreNamedWithTheirPlace) {
+  const std::string head = "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m\n";
+  STRCMP_CONTAINS("no column 'true_z_m' in the header",
+                  error_of(write("f1.csv", "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
+                                           "true_y_m\n")).c_str());
+  STRCMP_CONTAINS("f2.csv:3: column 'probe_y_m': 'abc' is not a finite number",
+                  error_of(write("f2.csv", head + "1,1,5,0,0,5,0,0\n2,1,5,abc,0,5,0,0\n")).c_str());
+  STRCMP_CONTAINS("f3.csv:2: 7 fields, the header has 8",
+                  error_of(write("f3.csv", head + "1,1,5,0,0,5,0\n")).c_str());
+  STRCMP_CONTAINS("f4.csv:2: valid, but no truth ('true_x_m' is empty): replay with --truth",
+                  error_of(write("f4.csv", head + "1,1,5,0,0,,,\n")).c_str());
+  STRCMP_CONTAINS("f5.csv: no row of the corrupted frames",
+                  error_of(write("f5.csv", head + "7,1,5,0,0,5,0,0\n")).c_str());
+  STRCMP_CONTAINS("some of pl_x_m, pl_y_m, pl_z_m but not all three",
+                  error_of(write("f6.csv", "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
+                                           "true_y_m,true_z_m,pl_x_m\n")).c_str());
+}
