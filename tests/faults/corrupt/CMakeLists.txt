@@ -27,8 +27,9 @@ target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURREN
 # so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
 # AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
 if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
-  set(AARVIS_CORRUPT_KNOWN_FAILING box-noise raster-shift scale splice row-shift flip
-      half-noise wrong-stride duplicate-drogue-near)
+  set(AARVIS_CORRUPT_KNOWN_FAILING box-noise box-noise-seed2 box-noise-seed3 raster-shift scale
+      splice row-shift flip half-noise half-noise-seed2 half-noise-seed3 wrong-stride
+      duplicate-drogue-near)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -59,6 +60,12 @@ set(_tracked 20-24,50-54,80-84)
 corrupt_case(none none ${_tracked})
 foreach(kind box-noise raster-shift scale splice row-shift flip invert half-noise wrong-stride)
   corrupt_case(${kind} ${kind} ${_tracked})
+endforeach()
+# The noise kinds' outcome depends on the bytes drawn (box-noise: 0 to 5 HMI
+# over seeds 1-5 today): two more seeds each, so a fix is not passed by luck.
+foreach(seed 2 3)
+  corrupt_case(box-noise-seed${seed} box-noise ${_tracked} --seed ${seed})
+  corrupt_case(half-noise-seed${seed} half-noise ${_tracked} --seed ${seed})
 endforeach()
 # A second drogue beside the first, also on the acquisition frames (0-9),
 # where the detector has to choose; and a copy overlapping the drogue by
