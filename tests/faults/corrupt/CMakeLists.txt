@@ -8,6 +8,9 @@
 # protection levels). The base scenario (light, 2 s at 60 Hz: 120 frames,
 # the drogue at 7.6 m, detected on frame 0) is rendered once by the fixture
 # corrupt_setup. Each case takes about a second.
+if(NOT TARGET aarvis::sim_truth)  # host tools only (not in the aarch64 build)
+  return()
+endif()
 add_library(aarvis_corrupt_core STATIC corrupt.cpp check.cpp)
 target_include_directories(aarvis_corrupt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 aarvis_host_rules(aarvis_corrupt_core)

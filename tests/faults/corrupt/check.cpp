@@ -78,8 +78,9 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
     pl[a] = column(header, std::string("pl_") + axes[a] + "_m");
     pl_found += pl[a] >= 0 ? 1 : 0;
   }
-  if (pl_found != 0 && pl_found != 3)
+  if (pl_found != 0 && pl_found != 3) {
     throw std::runtime_error(path + ":1: some of pl_x_m, pl_y_m, pl_z_m but not all three");
+  }
   res.have_pl = pl_found == 3;
 
   int lineno = 1;
@@ -89,8 +90,8 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
     const std::vector<std::string> f = split(line);
     const std::string where = path + ":" + std::to_string(lineno);
     if (f.size() != header.size()) {
-      throw std::runtime_error(where + ": " + std::to_string(f.size()) + " fields, the header has " +
-                               std::to_string(header.size()));
+      throw std::runtime_error(where + ": " + std::to_string(f.size()) +
+                               " fields, the header has " + std::to_string(header.size()));
     }
     // A number in column c; an empty cell is an undefined value (present = false).
     auto number = [&](int c, bool& present) {
@@ -107,8 +108,9 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
     };
     bool present = false;
     const double frame_v = number(frame_col, present);
-    if (!present || frame_v < 0 || frame_v != std::floor(frame_v))
+    if (!present || frame_v < 0 || frame_v != std::floor(frame_v)) {
       throw std::runtime_error(where + ": column 'frame': not a frame number");
+    }
     const auto frame = static_cast<std::uint32_t>(frame_v);
     const bool valid = number(valid_col, present) != 0.0 && present;
     double error = 0;
@@ -119,12 +121,15 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
         bool have_raw = false;
         bool have_truth = false;
         const double e = number(raw[a], have_raw) - number(truth[a], have_truth);
-        if (!have_raw)
-          throw std::runtime_error(where + ": valid, but '" + header[static_cast<std::size_t>(raw[a])] + "' is empty");
-        if (!have_truth)
+        if (!have_raw) {
+          throw std::runtime_error(where + ": valid, but '" +
+                                   header[static_cast<std::size_t>(raw[a])] + "' is empty");
+        }
+        if (!have_truth) {
           throw std::runtime_error(where + ": valid, but no truth ('" +
                                    header[static_cast<std::size_t>(truth[a])] +
                                    "' is empty): replay with --truth");
+        }
         e2 += e * e;
         if (res.have_pl) {
           bool have_pl = false;

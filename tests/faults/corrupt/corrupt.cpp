@@ -120,7 +120,8 @@ void duplicate(Frame& f, const Rect& r, double diameters) {
 void apply(Kind kind, double amount, const Box& box, std::uint64_t seed, std::uint32_t frame,
            Frame& f) {
   if (f.width < 2 || f.height < 2) throw std::invalid_argument("frame smaller than 2x2");
-  Rng rng{seed * 0x100000001B3ULL ^ (static_cast<std::uint64_t>(frame) + 1) * 0x9E3779B97F4A7C15ULL};
+  Rng rng{seed * 0x100000001B3ULL ^
+          (static_cast<std::uint64_t>(frame) + 1) * 0x9E3779B97F4A7C15ULL};
   const Rect r = box_rect(box, f);
   const long n = static_cast<long>(f.px.size());
   const long a = std::lround(amount);
@@ -154,7 +155,8 @@ void apply(Kind kind, double amount, const Box& box, std::uint64_t seed, std::ui
       const Frame in = f;
       const int y0 = std::clamp(static_cast<int>(std::lround(box.v)), 0, f.height);
       for (int y = y0; y < f.height; ++y) {
-        for (int x = 0; x < f.width; ++x) at(f, x, y) = at(in, static_cast<int>(wrap(x - a, f.width)), y);
+        for (int x = 0; x < f.width; ++x)
+          at(f, x, y) = at(in, static_cast<int>(wrap(x - a, f.width)), y);
       }
       return;
     }

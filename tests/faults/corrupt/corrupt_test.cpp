@@ -26,7 +26,10 @@ Frame ramp() {
   for (int i = 0; i < kW * kH; ++i) f.px.push_back(static_cast<std::uint8_t>(i % 251));
   return f;
 }
-int px(const Frame& f, int x, int y) { return f.px[static_cast<std::size_t>(y * f.width + x)]; }
+int px(const Frame& f, int x, int y) {
+  return f.px[static_cast<std::size_t>(y) * static_cast<std::size_t>(f.width) +
+              static_cast<std::size_t>(x)];
+}
 Frame applied(Kind k, double amount, const Box& box, std::uint64_t seed = 1) {
   Frame f = ramp();
   apply(k, amount, box, seed, 7, f);
@@ -65,8 +68,8 @@ TEST(CorruptKinds, GeometricKindsMovePixelsAsDocumented) {
   // Zoomed 100 % about (7.5, 5.5): (x, y) shows (7.5 + (x - 7.5) / 2, ...);
   // the ramp is 16 y + x, linear, so bilinear interpolation gives it exactly.
   const Frame zoom = applied(Kind::Scale, 100, kBox);
-  LONGS_EQUAL(92, px(zoom, 9, 5));   // 16 * 5.25 + 8.25 = 92.25
-  LONGS_EQUAL(65, px(zoom, 2, 2));   // 16 * 3.75 + 4.75 = 64.75
+  LONGS_EQUAL(92, px(zoom, 9, 5));  // 16 * 5.25 + 8.25 = 92.25
+  LONGS_EQUAL(65, px(zoom, 2, 2));  // 16 * 3.75 + 4.75 = 64.75
 }
 
 TEST(CorruptKinds, NoiseStaysInItsBoxAndFollowsTheSeed) {
@@ -123,7 +126,7 @@ TEST_GROUP(CorruptCheck){};
 
 namespace {
 std::string write(const std::string& name, const std::string& text) {
-  const std::string p = std::string(AARVIS_TEST_TMP) + "/" + name;
+  std::string p = std::string(AARVIS_TEST_TMP) + "/" + name;
   std::ofstream(p) << text;
   return p;
 }
@@ -160,13 +163,14 @@ TEST(CorruptCheck, CountsHazardouslyMisleadingFramesByColumnName) {
 }
 
 TEST(CorruptCheck, WithProtectionLevelsCountsMisleadingFrames) {
-  const std::string p = write("frames_pl.csv",
-                              "frame,valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m,"
-                              "pl_x_m,pl_y_m,pl_z_m\n"
-                              "0,1,5.1,0,0,5,0,0,0.2,0.2,0.2\n"    // inside its PL
-                              "1,1,5.1,0,0,5,0,0,0.05,0.2,0.2\n"   // x error 10 cm > PL 5 cm
-                              "2,1,5,0.01,0,5,0,0,0.2,,0.2\n"      // valid without a PL
-                              "3,0,,,,5,0,0,,,\n");
+  const std::string p =
+      write("frames_pl.csv",
+            "frame,valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m,"
+            "pl_x_m,pl_y_m,pl_z_m\n"
+            "0,1,5.1,0,0,5,0,0,0.2,0.2,0.2\n"   // inside its PL
+            "1,1,5.1,0,0,5,0,0,0.05,0.2,0.2\n"  // x error 10 cm > PL 5 cm
+            "2,1,5,0.01,0,5,0,0,0.2,,0.2\n"     // valid without a PL
+            "3,0,,,,5,0,0,,,\n");
   const CheckResult r = check_frames_csv(p, {{1, 2}}, 0.25);
   CHECK_TRUE(r.have_pl);
   LONGS_EQUAL(0, r.run.hmi);
@@ -175,10 +179,13 @@ TEST(CorruptCheck, WithProtectionLevelsCountsMisleadingFrames) {
 }
 
 TEST(CorruptCheck, MalformedFilesAreNamedWithTheirPlace) {
-  const std::string head = "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m\n";
+  const std::string head =
+      "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m\n";
   STRCMP_CONTAINS("no column 'true_z_m' in the header",
-                  error_of(write("f1.csv", "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
-                                           "true_y_m\n")).c_str());
+                  error_of(write("f1.csv",
+                                 "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
+                                 "true_y_m\n"))
+                      .c_str());
   STRCMP_CONTAINS("f2.csv:3: column 'probe_y_m': 'abc' is not a finite number",
                   error_of(write("f2.csv", head + "1,1,5,0,0,5,0,0\n2,1,5,abc,0,5,0,0\n")).c_str());
   STRCMP_CONTAINS("f3.csv:2: 7 fields, the header has 8",
@@ -188,6 +195,8 @@ TEST(CorruptCheck, MalformedFilesAreNamedWithTheirPlace) {
   STRCMP_CONTAINS("f5.csv: no row of the corrupted frames",
                   error_of(write("f5.csv", head + "7,1,5,0,0,5,0,0\n")).c_str());
   STRCMP_CONTAINS("some of pl_x_m, pl_y_m, pl_z_m but not all three",
-                  error_of(write("f6.csv", "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
-                                           "true_y_m,true_z_m,pl_x_m\n")).c_str());
+                  error_of(write("f6.csv",
+                                 "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,"
+                                 "true_y_m,true_z_m,pl_x_m\n"))
+                      .c_str());
 }

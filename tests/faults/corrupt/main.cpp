@@ -24,11 +24,14 @@ namespace {
 
 void usage() {
   std::printf(
-      "usage: aarvis-corrupt KIND --in SCEN --out DIR --frames A-B[,C-D...] [--seed N] [--amount X]\n"
-      "       aarvis-corrupt --check FRAMES_CSV --frames A-B[,C-D...] [--kind KIND] [--alert-limit M]\n"
+      "usage: aarvis-corrupt KIND --in SCEN --out DIR --frames A-B[,C-D...] [--seed N] [--amount "
+      "X]\n"
+      "       aarvis-corrupt --check FRAMES_CSV --frames A-B[,C-D...] [--kind NAME] [--alert-limit "
+      "M]\n"
       "                      [--known-failing]\n"
       "  KIND --in SCEN --out DIR   copy the scenario directory SCEN (aarvis-sim) to the new\n"
-      "                directory DIR and alter its frames A..B, C..D (frames/NNNNNN.pgm); the drogue's\n"
+      "                directory DIR and alter its frames A..B, C..D (frames/NNNNNN.pgm); the "
+      "drogue's\n"
       "                box is SCEN/truth.csv's u_px, v_px, diameter_px; DIR/corrupt.txt says what\n"
       "  --seed N      the noise kinds' seed (default 1); --amount X the kind's parameter\n"
       "  --check F     read aarvis-replay's frames.csv F (replayed with --truth): print the\n"
@@ -36,7 +39,8 @@ void usage() {
       "                valid, |raw - truth| > the alert limit, default 0.25 m) and misleading\n"
       "                (valid, error > PL; only if F has pl_x_m,pl_y_m,pl_z_m) over the run and\n"
       "                the max error; exit 1 if any HMI or misleading frame, unless\n"
-      "                --known-failing (prints KNOWN-FAIL; ignored if AARVIS_CORRUPT_STRICT=1)\n"
+      "                --known-failing (prints KNOWN-FAIL; ignored if AARVIS_CORRUPT_STRICT=1);\n"
+      "                --kind NAME: the case's name in what is printed\n"
       "kinds:\n");
   for (const auto& k : aarvis::corrupt::kinds()) std::printf("  %-17s %s\n", k.name, k.what);
 }
@@ -49,15 +53,17 @@ void usage() {
 unsigned long to_count(const std::string& opt, const std::string& s) {
   char* end = nullptr;
   const unsigned long v = std::strtoul(s.c_str(), &end, 10);
-  if (s.empty() || s[0] == '-' || *end != '\0' || v > 100000000UL)
+  if (s.empty() || s[0] == '-' || *end != '\0' || v > 100000000UL) {
     bad_args(opt + ": '" + s + "' is not a non-negative integer");
+  }
   return v;
 }
 
 double to_number(const std::string& opt, const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v)) bad_args(opt + ": '" + s + "' is not a number");
+  if (s.empty() || *end != '\0' || !std::isfinite(v))
+    bad_args(opt + ": '" + s + "' is not a number");
   return v;
 }
 
@@ -80,8 +86,9 @@ Frames to_frames(const std::string& s) {
                    ? win.first
                    : static_cast<std::uint32_t>(to_count("--frames", w.substr(dash + 1)));
     if (win.last < win.first) bad_args("--frames: '" + w + "': the last frame is before the first");
-    if (!r.windows.empty() && win.first <= r.windows.back().last)
+    if (!r.windows.empty() && win.first <= r.windows.back().last) {
       bad_args("--frames: '" + s + "': windows must be in ascending order and disjoint");
+    }
     r.windows.push_back(win);
     at = comma + 1;
   }
@@ -119,18 +126,21 @@ bool needs_box(Kind k) {
 
 int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs::path& out,
             const Frames& frames, std::uint64_t seed, double amount) {
-  if (!fs::is_directory(in / "frames")) throw std::runtime_error(in.string() + ": no frames/ directory");
+  if (!fs::is_directory(in / "frames"))
+    throw std::runtime_error(in.string() + ": no frames/ directory");
   if (fs::exists(out)) throw std::runtime_error(out.string() + ": exists (give a new directory)");
   const std::string truth_path = (in / "truth.csv").string();
   aarvis::sim::TruthTable truth;
   aarvis::io::ErrorText err;
-  if (!truth.load(truth_path.c_str(), err, {"u_px", "v_px", "diameter_px"}))
+  if (!truth.load(truth_path.c_str(), err, {"u_px", "v_px", "diameter_px"})) {
     throw std::runtime_error(err.c_str());
+  }
   if (!truth.has_frames()) throw std::runtime_error(truth_path + ":1: no column 'frame'");
   if (needs_box(kind.kind)) {
     for (const char* c : {"u_px", "v_px", "diameter_px"}) {
-      if (!truth.has_column(c))
+      if (!truth.has_column(c)) {
         throw std::runtime_error(truth_path + ":1: no column '" + c + "' (the drogue's box)");
+      }
     }
   }
   // Check every frame (and every splice source) before writing anything, so
@@ -150,7 +160,8 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
       Job job{f, in / frame_name(f)};
       if (kind.kind == Kind::Splice) {
         const long d = std::lround(amount);
-        const long s = static_cast<long>(f) >= d ? static_cast<long>(f) - d : static_cast<long>(f) + d;
+        const long s =
+            static_cast<long>(f) >= d ? static_cast<long>(f) - d : static_cast<long>(f) + d;
         if (s >= 0) job.source = in / frame_name(static_cast<std::uint32_t>(s));
         if (s < 0 || !fs::is_regular_file(job.source)) {
           throw std::runtime_error((in / frame_name(f)).string() + ": no frame " +
@@ -173,8 +184,8 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
       write_frame(out / frame_name(job.frame), frame);
     }
     std::ofstream note(out / "corrupt.txt");
-    note << "kind " << kind.name << " (" << kind.what << ")\nframes " << frames.text
-         << "\nseed " << seed << "\namount " << amount << "\nfrom " << in.string() << "\n";
+    note << "kind " << kind.name << " (" << kind.what << ")\nframes " << frames.text << "\nseed "
+         << seed << "\namount " << amount << "\nfrom " << in.string() << "\n";
     if (!note) throw std::runtime_error((out / "corrupt.txt").string() + ": cannot write");
   } catch (...) {
     // DIR is new (checked above): a half-written copy must not be replayed.
@@ -182,8 +193,8 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
     (void)fs::remove_all(out, ec);
     throw;
   }
-  std::printf("aarvis-corrupt: %s: frames %s of %s written to %s\n", kind.name,
-              frames.text.c_str(), in.c_str(), out.c_str());
+  std::printf("aarvis-corrupt: %s: frames %s of %s written to %s\n", kind.name, frames.text.c_str(),
+              in.c_str(), out.c_str());
   return 0;
 }
 
@@ -198,8 +209,8 @@ int check(const std::string& csv, const Frames& frames, const std::string& kind,
       "%s: frames %s corrupted (%u rows), %u valid among them, %u HMI among them, max error "
       "%.3f m (frame %u)\n"
       "%s: whole run %u frames, %u valid, HMI %u, misleading %s%s, max error %.3f m (frame %u)\n",
-      kind.c_str(), frames.text.c_str(), c.frames, c.valid, c.hmi, c.max_error_m,
-      c.max_error_frame, kind.c_str(), run.frames, run.valid, run.hmi, mis.c_str(),
+      kind.c_str(), frames.text.c_str(), c.frames, c.valid, c.hmi, c.max_error_m, c.max_error_frame,
+      kind.c_str(), run.frames, run.valid, run.hmi, mis.c_str(),
       r.have_pl ? "" : " (no PL columns)", run.max_error_m, run.max_error_frame);
   const bool pass = run.hmi == 0 && run.misleading == 0;
   const char* env = std::getenv("AARVIS_CORRUPT_STRICT");
@@ -208,12 +219,14 @@ int check(const std::string& csv, const Frames& frames, const std::string& kind,
   const char* verdict = pass ? "PASS" : known ? "KNOWN-FAIL" : "FAIL";
   // One line per kind for the lead's before/after tables (grep CORRUPT|).
   std::printf(
-      "CORRUPT|%s|corrupted %u|valid %u|HMI %u (%u on corrupted frames)|misleading %s|max error %.1f "
+      "CORRUPT|%s|corrupted %u|valid %u|HMI %u (%u on corrupted frames)|misleading %s|max error "
+      "%.1f "
       "cm|%s\n",
       kind.c_str(), c.frames, c.valid, run.hmi, c.hmi, mis.c_str(), 100 * run.max_error_m, verdict);
-  if (pass && known_failing)
+  if (pass && known_failing) {
     std::printf("%s passes: take it off AARVIS_CORRUPT_KNOWN_FAILING (tests/faults/corrupt)\n",
                 kind.c_str());
+  }
   return pass || known ? 0 : 1;
 }
 
@@ -239,7 +252,8 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       usage();
       return 0;
-    } else if (a == "--in") {
+    }
+    if (a == "--in") {
       in = value();
     } else if (a == "--out") {
       out = value();
@@ -268,8 +282,12 @@ int main(int argc, char** argv) {
   }
   if (frames.windows.empty()) bad_args("--frames A-B is required");
   try {
-    if (!csv.empty()) return check(csv, frames, kind_name.empty() ? "corrupt" : kind_name, alert_limit, known_failing);
-    if (kind_name.empty() || in.empty() || out.empty()) bad_args("give KIND, --in SCEN and --out DIR");
+    if (!csv.empty()) {
+      return check(csv, frames, kind_name.empty() ? "corrupt" : kind_name, alert_limit,
+                   known_failing);
+    }
+    if (kind_name.empty() || in.empty() || out.empty())
+      bad_args("give KIND, --in SCEN and --out DIR");
     const aarvis::corrupt::KindInfo& kind = aarvis::corrupt::find_kind(kind_name);
     return corrupt(kind, in, out, frames, seed, amount_given ? amount : kind.default_amount);
   } catch (const std::invalid_argument& e) {
