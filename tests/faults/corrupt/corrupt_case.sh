@@ -8,8 +8,9 @@
 #       renders the base scenario (aarvis-sim light, 2 s at 60 Hz) into WORK/base
 #   tests/faults/corrupt/corrupt_case.sh NAME BUILD_DIR WORK KNOWN KIND FRAMES [ARGS...]
 #       WORK/NAME/scenario: the copy with FRAMES altered by KIND (ARGS: more
-#       aarvis-corrupt options); WORK/NAME/replay: its replay; KNOWN = 1: the
-#       case is on AARVIS_CORRUPT_KNOWN_FAILING (--check --known-failing)
+#       aarvis-corrupt options; removed at the end unless AARVIS_CORRUPT_KEEP=1);
+#       WORK/NAME/corrupt.txt: what was altered; WORK/NAME/replay: its replay;
+#       KNOWN = 1: the case is on AARVIS_CORRUPT_KNOWN_FAILING (--known-failing)
 set -euo pipefail
 name=${1:?usage: corrupt_case.sh setup|NAME BUILD_DIR WORK [KNOWN KIND FRAMES [ARGS...]]}
 build=${2:?}
@@ -38,4 +39,15 @@ mkdir -p "$dir"
   >"$dir/replay.log"
 check=("$corrupt" --check "$dir/replay/frames.csv" --frames "$frames" --kind "$name")
 [ "$known" = 1 ] && check+=(--known-failing)
-exec "${check[@]}"
+rc=0
+"${check[@]}" || rc=$?
+# The copy is the whole scenario (37 MB) and the same command makes the same
+# bytes again: keep only what it was (corrupt.txt) and the replay, unless
+# AARVIS_CORRUPT_KEEP=1.
+cp "$dir/scenario/corrupt.txt" "$dir/"
+if [ "${AARVIS_CORRUPT_KEEP:-0}" = 1 ]; then
+  echo "the altered copy: $dir/scenario"
+else
+  rm -rf "$dir/scenario"
+fi
+exit $rc
