@@ -5,9 +5,8 @@
 # alter three windows of 5 frames of the base scenario while the drogue is
 # tracked, replay the copy through the flight firmware, assert no hazardously
 # misleading frame over the run (and no misleading one once frames.csv has
-# protection levels). The base scenario (light, 2 s at 60 Hz: 120 frames,
-# the drogue at 7.6 m, detected on frame 0) is rendered once by the fixture
-# corrupt_setup. Each case takes about a second.
+# protection levels). The base scenario (CORRUPT_BASE below) is rendered
+# once by the fixture corrupt_setup. Each case takes about a second.
 if(NOT TARGET aarvis::sim_truth)  # host tools only (not in the aarch64 build)
   return()
 endif()
@@ -30,9 +29,9 @@ target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURREN
 # so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
 # AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
 if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
-  set(AARVIS_CORRUPT_KNOWN_FAILING box-noise box-noise-seed2 box-noise-seed3 raster-shift scale
-      splice row-shift flip half-noise half-noise-seed2 half-noise-seed3 wrong-stride
-      duplicate-drogue-near)
+  # At 2b3d17f: scale (3 misleading, 18.7 cm), duplicate-drogue-near (8 HMI,
+  # 36.7 cm); docs/faults.md has every case's figures before and after.
+  set(AARVIS_CORRUPT_KNOWN_FAILING scale duplicate-drogue-near)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -40,7 +39,13 @@ if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
 endif()
 set(CORRUPT_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(CORRUPT_SH ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_case.sh)
-add_test(NAME corrupt_setup COMMAND ${CORRUPT_SH} setup ${CMAKE_BINARY_DIR} ${CORRUPT_WORK})
+# The base scenario: y-400 (paper Test 2) for 2 s at 60 Hz, 120 frames: the
+# drogue at 4 m (where the sensor is available: beyond about 7 m its PL is
+# over the alert limit, docs/integrity.md) moving right across the image from
+# the centre (u = 320 -> 520 px, y = 0 -> 0.74 m), detected on frame 0.
+set(CORRUPT_BASE y-400 --rate 60 --duration 2)
+add_test(NAME corrupt_setup
+         COMMAND ${CORRUPT_SH} setup ${CMAKE_BINARY_DIR} ${CORRUPT_WORK} ${CORRUPT_BASE})
 set_tests_properties(corrupt_setup PROPERTIES FIXTURES_SETUP corrupt
                      LABELS "integrity;scenario" TIMEOUT 300)
 
@@ -57,10 +62,12 @@ function(corrupt_case name kind frames)
 endfunction()
 
 # Three windows while tracked, the drogue at different places in the image
-# (u = 277, 297-309, 331 px), 25 clean frames between them.
+# (u = 342-349, 396-403, 450-457 px), 25 clean frames between them.
 set(_tracked 20-24,50-54,80-84)
-# none: the control (an unaltered copy), so a failure of a case is its kind's.
-corrupt_case(none none ${_tracked})
+# none: the control (an unaltered copy), so a failure of a case is its kind's;
+# it also asserts availability (the sensor valid on 95 % of the frames), so
+# the catalogue cannot pass by having nothing valid.
+corrupt_case(none none ${_tracked} -- --min-valid 95)
 foreach(kind box-noise raster-shift scale splice row-shift flip invert half-noise wrong-stride)
   corrupt_case(${kind} ${kind} ${_tracked})
 endforeach()

@@ -141,6 +141,8 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
     }
     const bool hmi = valid && error > alert_limit_m;
     add(res.run, valid, hmi, misleading, error, frame);
+    if (hmi) res.hmi_frames.push_back(frame);
+    if (valid && misleading) res.misleading_frames.push_back(frame);
     if (in_windows(windows, frame)) add(res.corrupted, valid, hmi, misleading, error, frame);
   }
   if (res.corrupted.frames == 0) {

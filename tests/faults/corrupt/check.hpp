@@ -34,6 +34,8 @@ struct CheckResult {
   Counts corrupted;  // rows of the corrupted frames (in a window)
   Counts run;        // every row
   bool have_pl = false;
+  std::vector<std::uint32_t> hmi_frames;         // the run's HMI frames, in order
+  std::vector<std::uint32_t> misleading_frames;  // the run's misleading frames, in order
 };
 
 CheckResult check_frames_csv(const std::string& path, const std::vector<Window>& windows,

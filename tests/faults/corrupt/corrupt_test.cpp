@@ -160,6 +160,8 @@ TEST(CorruptCheck, CountsHazardouslyMisleadingFramesByColumnName) {
   LONGS_EQUAL(2, r.run.hmi);
   LONGS_EQUAL(0, r.run.misleading);
   LONGS_EQUAL(1, r.run.max_error_frame);
+  LONGS_EQUAL(2, r.hmi_frames.size());
+  LONGS_EQUAL(3, r.hmi_frames[1]);
 }
 
 TEST(CorruptCheck, WithProtectionLevelsCountsMisleadingFrames) {
@@ -176,6 +178,8 @@ TEST(CorruptCheck, WithProtectionLevelsCountsMisleadingFrames) {
   LONGS_EQUAL(0, r.run.hmi);
   LONGS_EQUAL(2, r.run.misleading);
   LONGS_EQUAL(2, r.corrupted.misleading);
+  LONGS_EQUAL(2, r.misleading_frames.size());
+  LONGS_EQUAL(1, r.misleading_frames[0]);
 }
 
 TEST(CorruptCheck, MalformedFilesAreNamedWithTheirPlace) {

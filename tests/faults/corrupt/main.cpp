@@ -24,11 +24,10 @@ namespace {
 
 void usage() {
   std::printf(
-      "usage: aarvis-corrupt KIND --in SCEN --out DIR --frames A-B[,C-D...] [--seed N] [--amount "
-      "X]\n"
-      "       aarvis-corrupt --check FRAMES_CSV --frames A-B[,C-D...] [--kind NAME] [--alert-limit "
-      "M]\n"
-      "                      [--known-failing]\n"
+      "usage: aarvis-corrupt KIND --in SCEN --out DIR --frames A-B[,C-D...]\n"
+      "                      [--seed N] [--amount X]\n"
+      "       aarvis-corrupt --check FRAMES_CSV --frames A-B[,C-D...] [--kind NAME]\n"
+      "                      [--alert-limit M] [--min-valid PERCENT] [--known-failing]\n"
       "  KIND --in SCEN --out DIR   copy the scenario directory SCEN (aarvis-sim) to the new\n"
       "                directory DIR and alter its frames A..B, C..D (frames/NNNNNN.pgm); the "
       "drogue's\n"
@@ -38,7 +37,8 @@ void usage() {
       "                corrupted frames, the valid ones among them, hazardously misleading (HMI:\n"
       "                valid, |raw - truth| > the alert limit, default 0.25 m) and misleading\n"
       "                (valid, error > PL; only if F has pl_x_m,pl_y_m,pl_z_m) over the run and\n"
-      "                the max error; exit 1 if any HMI or misleading frame, unless\n"
+      "                the max error and the share of frames valid; exit 1 if any HMI or\n"
+      "                misleading frame or fewer than PERCENT %% of the frames valid, unless\n"
       "                --known-failing (prints KNOWN-FAIL; ignored if AARVIS_CORRUPT_STRICT=1);\n"
       "                --kind NAME: the case's name in what is printed\n"
       "kinds:\n");
@@ -198,32 +198,57 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
   return 0;
 }
 
-int check(const std::string& csv, const Frames& frames, const std::string& kind, double alert_limit,
-          bool known_failing) {
+// "KIND: WHAT frames 21 22 40 ..." (the first 20), none if empty.
+void list_frames(const std::string& kind, const char* what, const std::vector<std::uint32_t>& f) {
+  if (f.empty()) return;
+  std::string line = kind + ": " + what + " frames";
+  for (std::size_t i = 0; i < f.size() && i < 20; ++i) line += " " + std::to_string(f[i]);
+  if (f.size() > 20) line += " ...";
+  std::printf("%s\n", line.c_str());
+}
+
+struct CheckOptions {
+  double alert_limit_m = 0.25;
+  double min_valid_percent = 0;  // availability: share of the run's frames valid
+  bool known_failing = false;
+};
+
+int check(const std::string& csv, const Frames& frames, const std::string& kind,
+          const CheckOptions& opt) {
   const aarvis::corrupt::CheckResult r =
-      aarvis::corrupt::check_frames_csv(csv, frames.windows, alert_limit);
+      aarvis::corrupt::check_frames_csv(csv, frames.windows, opt.alert_limit_m);
   const aarvis::corrupt::Counts& c = r.corrupted;
   const aarvis::corrupt::Counts& run = r.run;
   const std::string mis = r.have_pl ? std::to_string(run.misleading) : "-";
+  const std::string mis_c = r.have_pl ? std::to_string(c.misleading) : "-";
+  const double available = 100.0 * run.valid / run.frames;
   std::printf(
-      "%s: frames %s corrupted (%u rows), %u valid among them, %u HMI among them, max error "
+      "%s: frames %s corrupted (%u rows), %u valid among them, HMI %u, misleading %s, max error "
       "%.3f m (frame %u)\n"
-      "%s: whole run %u frames, %u valid, HMI %u, misleading %s%s, max error %.3f m (frame %u)\n",
-      kind.c_str(), frames.text.c_str(), c.frames, c.valid, c.hmi, c.max_error_m, c.max_error_frame,
-      kind.c_str(), run.frames, run.valid, run.hmi, mis.c_str(),
+      "%s: whole run %u frames, %u valid (%.1f %%), HMI %u, misleading %s%s, max error %.3f m "
+      "(frame %u)\n",
+      kind.c_str(), frames.text.c_str(), c.frames, c.valid, c.hmi, mis_c.c_str(), c.max_error_m,
+      c.max_error_frame, kind.c_str(), run.frames, run.valid, available, run.hmi, mis.c_str(),
       r.have_pl ? "" : " (no PL columns)", run.max_error_m, run.max_error_frame);
-  const bool pass = run.hmi == 0 && run.misleading == 0;
+  list_frames(kind, "HMI", r.hmi_frames);
+  list_frames(kind, "misleading", r.misleading_frames);
+  const bool avail_ok = available >= opt.min_valid_percent;
+  if (!avail_ok) {
+    std::printf("%s: %.1f %% of the frames valid, under the %.1f %% required\n", kind.c_str(),
+                available, opt.min_valid_percent);
+  }
+  const bool pass = run.hmi == 0 && run.misleading == 0 && avail_ok;
   const char* env = std::getenv("AARVIS_CORRUPT_STRICT");
   const bool strict = env != nullptr && *env != '\0' && *env != '0';
-  const bool known = known_failing && !strict;
+  const bool known = opt.known_failing && !strict;
   const char* verdict = pass ? "PASS" : known ? "KNOWN-FAIL" : "FAIL";
-  // One line per kind for the lead's before/after tables (grep CORRUPT|).
+  // One line per case for before/after tables (grep CORRUPT|).
   std::printf(
-      "CORRUPT|%s|corrupted %u|valid %u|HMI %u (%u on corrupted frames)|misleading %s|max error "
-      "%.1f "
-      "cm|%s\n",
-      kind.c_str(), c.frames, c.valid, run.hmi, c.hmi, mis.c_str(), 100 * run.max_error_m, verdict);
-  if (pass && known_failing) {
+      "CORRUPT|%s|corrupted %u|valid %u|HMI %u (%u on corrupted frames)|misleading %s (%s on "
+      "corrupted frames)|max error %.1f cm|available %.1f %%|%s\n",
+      kind.c_str(), c.frames, c.valid, run.hmi, c.hmi, mis.c_str(), mis_c.c_str(),
+      100 * run.max_error_m, available, verdict);
+  if (pass && opt.known_failing) {
     std::printf("%s passes: take it off AARVIS_CORRUPT_KNOWN_FAILING (tests/faults/corrupt)\n",
                 kind.c_str());
   }
@@ -241,8 +266,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   double amount = 0;
   bool amount_given = false;
-  double alert_limit = 0.25;
-  bool known_failing = false;
+  CheckOptions check_opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -269,9 +293,11 @@ int main(int argc, char** argv) {
     } else if (a == "--kind") {
       kind_name = value();
     } else if (a == "--alert-limit") {
-      alert_limit = to_number(a, value());
+      check_opt.alert_limit_m = to_number(a, value());
+    } else if (a == "--min-valid") {
+      check_opt.min_valid_percent = to_number(a, value());
     } else if (a == "--known-failing") {
-      known_failing = true;
+      check_opt.known_failing = true;
     } else if (!a.empty() && a[0] == '-') {
       bad_args("unknown option '" + a + "'");
     } else if (kind_name.empty()) {
@@ -283,8 +309,7 @@ int main(int argc, char** argv) {
   if (frames.windows.empty()) bad_args("--frames A-B is required");
   try {
     if (!csv.empty()) {
-      return check(csv, frames, kind_name.empty() ? "corrupt" : kind_name, alert_limit,
-                   known_failing);
+      return check(csv, frames, kind_name.empty() ? "corrupt" : kind_name, check_opt);
     }
     if (kind_name.empty() || in.empty() || out.empty())
       bad_args("give KIND, --in SCEN and --out DIR");
