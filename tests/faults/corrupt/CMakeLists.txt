@@ -1,0 +1,84 @@
+# The corrupt-input catalogue (docs/faults.md, "Corrupt-input catalogue"):
+# aarvis-corrupt writes a copy of a rendered scenario with some frames
+# altered and checks a replay of it. One CTest test per case (labels
+# integrity and scenario: the host-release stage) runs corrupt_case.sh:
+# alter three windows of 5 frames of the base scenario while the drogue is
+# tracked, replay the copy through the flight firmware, assert no hazardously
+# misleading frame over the run (and no misleading one once frames.csv has
+# protection levels). The base scenario (CORRUPT_BASE below) is rendered
+# once by the fixture corrupt_setup. Each case takes about a second.
+if(NOT TARGET aarvis::sim_truth)  # host tools only (not in the aarch64 build)
+  return()
+endif()
+add_library(aarvis_corrupt_core STATIC corrupt.cpp check.cpp)
+target_include_directories(aarvis_corrupt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+aarvis_host_rules(aarvis_corrupt_core)
+add_executable(aarvis-corrupt main.cpp)
+target_link_libraries(aarvis-corrupt PRIVATE aarvis_corrupt_core aarvis::io aarvis::sim_truth)
+aarvis_host_rules(aarvis-corrupt)
+
+# The tool's own tests (every host build, ASan included): each kind on a
+# small frame, the checker's counts and errors (the PL columns too).
+aarvis_add_test(corrupt_tests SOURCES corrupt_test.cpp LIBS aarvis_corrupt_core
+                LABELS "unit;integrity")
+target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+
+# Cases that give hazardously misleading output today (issue 18): still run
+# and printed (CORRUPT|case|...|KNOWN-FAIL) but they do not fail the test.
+# Take a case off when the integrity checks make it pass (the test then says
+# so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
+# AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
+if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
+  # At 2b3d17f: scale (3 misleading, 18.7 cm), duplicate-drogue-near (8 HMI,
+  # 36.7 cm); docs/faults.md has every case's figures before and after.
+  set(AARVIS_CORRUPT_KNOWN_FAILING scale duplicate-drogue-near)
+endif()
+
+if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
+  return()
+endif()
+set(CORRUPT_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(CORRUPT_SH ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_case.sh)
+# The base scenario: y-400 (paper Test 2) for 2 s at 60 Hz, 120 frames: the
+# drogue at 4 m (where the sensor is available: beyond about 7 m its PL is
+# over the alert limit, docs/integrity.md) moving right across the image from
+# the centre (u = 320 -> 520 px, y = 0 -> 0.74 m), detected on frame 0.
+set(CORRUPT_BASE y-400 --rate 60 --duration 2)
+add_test(NAME corrupt_setup
+         COMMAND ${CORRUPT_SH} setup ${CMAKE_BINARY_DIR} ${CORRUPT_WORK} ${CORRUPT_BASE})
+set_tests_properties(corrupt_setup PROPERTIES FIXTURES_SETUP corrupt
+                     LABELS "integrity;scenario" TIMEOUT 300)
+
+# corrupt_case(NAME KIND FRAMES [aarvis-corrupt options...]): test corrupt_NAME.
+function(corrupt_case name kind frames)
+  set(known 0)
+  if(name IN_LIST AARVIS_CORRUPT_KNOWN_FAILING)
+    set(known 1)
+  endif()
+  add_test(NAME corrupt_${name} COMMAND ${CORRUPT_SH} ${name} ${CMAKE_BINARY_DIR} ${CORRUPT_WORK}
+                                        ${known} ${kind} ${frames} ${ARGN})
+  set_tests_properties(corrupt_${name} PROPERTIES FIXTURES_REQUIRED corrupt
+                       LABELS "integrity;scenario" TIMEOUT 300)
+endfunction()
+
+# Three windows while tracked, the drogue at different places in the image
+# (u = 342-349, 396-403, 450-457 px), 25 clean frames between them.
+set(_tracked 20-24,50-54,80-84)
+# none: the control (an unaltered copy), so a failure of a case is its kind's;
+# it also asserts availability (the sensor valid on 95 % of the frames), so
+# the catalogue cannot pass by having nothing valid.
+corrupt_case(none none ${_tracked} -- --min-valid 95)
+foreach(kind box-noise raster-shift scale splice row-shift flip invert half-noise wrong-stride)
+  corrupt_case(${kind} ${kind} ${_tracked})
+endforeach()
+# The noise kinds' outcome depends on the bytes drawn (box-noise: 0 to 5 HMI
+# over seeds 1-5 today): two more seeds each, so a fix is not passed by luck.
+foreach(seed 2 3)
+  corrupt_case(box-noise-seed${seed} box-noise ${_tracked} --seed ${seed})
+  corrupt_case(half-noise-seed${seed} half-noise ${_tracked} --seed ${seed})
+endforeach()
+# A second drogue beside the first, also on the acquisition frames (0-9),
+# where the detector has to choose; and a copy overlapping the drogue by
+# 0.4 diameters (beside it at 0.6).
+corrupt_case(duplicate-drogue duplicate-drogue 0-9,50-54,80-84)
+corrupt_case(duplicate-drogue-near duplicate-drogue 0-9,50-54,80-84 --amount 0.6)
