@@ -31,7 +31,7 @@ target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURREN
 if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # At 2b3d17f: scale (3 misleading, 18.7 cm), duplicate-drogue-near (8 HMI,
   # 36.7 cm); docs/faults.md has every case's figures before and after.
-  set(AARVIS_CORRUPT_KNOWN_FAILING scale duplicate-drogue-near)
+  set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-near)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
