@@ -1,5 +1,6 @@
 #include "aarvis/sim/truth_table.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -15,6 +16,7 @@ struct TruthTable::Impl {
   std::string used;
   bool has_frames = false;
   std::map<std::uint32_t, std::uint32_t> frame_row;  // frame -> row
+  std::vector<int> line_of_row;                      // file line of each row (errors)
   std::vector<std::string> extra_names;              // extra columns found in the header
   std::vector<double> extra;                         // extra_names.size() per row
 };
@@ -51,6 +53,30 @@ int find(const std::vector<std::string>& h, const std::string& name) {
   return -1;
 }
 bool blank(const std::string& line) { return line.empty() || line == "\r" || line[0] == '#'; }
+
+// A decimal real as the simulator writes it: [+-]digits[.digits][e[+-]digits],
+// finite and within double's range. strtod alone would also take hex
+// ("0x1p3"), "inf"/"nan", leading tabs, and turn 1e-400 into 0 or 1e400 into
+// HUGE_VAL (errno ERANGE): all refused here.
+bool parse_real(const std::string& s, double& v) {
+  if (s.empty() || s.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
+  errno = 0;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && errno != ERANGE && std::isfinite(v);
+}
+
+// A frame index: decimal digits only, at most UINT32_MAX (4294967295), so
+// 4294967296 is refused rather than wrapped to 0.
+bool parse_frame(const std::string& s, std::uint32_t& f) {
+  if (s.empty() || s.size() > 10 || s.find_first_not_of("0123456789") != std::string::npos) {
+    return false;
+  }
+  const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
+  if (v > 0xFFFFFFFFULL) return false;
+  f = static_cast<std::uint32_t>(v);
+  return true;
+}
 }  // namespace
 
 TruthLoad TruthTable::read(const char* path, io::ErrorText& error,
@@ -125,9 +151,8 @@ TruthLoad TruthTable::read(const char* path, io::ErrorText& error,
     bool ok = true;
     auto num = [&](int c) -> double {
       const std::string& s = cells[static_cast<std::size_t>(c)];
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (ok && (s.empty() || *end != '\0' || !std::isfinite(v))) {
+      double v = 0.0;
+      if (ok && !parse_real(s, v)) {
         error.set("%s:%d: column '%s': '%s' is not a number", path, lineno,
                   header[static_cast<std::size_t>(c)].c_str(), s.c_str());
         ok = false;
@@ -136,20 +161,35 @@ TruthLoad TruthTable::read(const char* path, io::ErrorText& error,
     };
     const auto k = static_cast<std::uint32_t>(m.t.size());
     if (cf >= 0) {
-      const double fr = num(cf);
-      if (!ok) return TruthLoad::Error;
-      if (fr < 0 || fr != std::floor(fr) || fr > 4294967295.0) {
-        error.set("%s:%d: frame '%s' is not a frame index", path, lineno,
-                  cells[static_cast<std::size_t>(cf)].c_str());
+      const std::string& s = cells[static_cast<std::size_t>(cf)];
+      std::uint32_t fr = 0;
+      if (!parse_frame(s, fr)) {
+        error.set("%s:%d: frame '%s' is not a frame index (0 .. 4294967295)", path, lineno,
+                  s.c_str());
         return TruthLoad::Error;
       }
-      m.frame_row[static_cast<std::uint32_t>(fr)] = k;
+      // A repeated frame would silently replace the first row's truth.
+      const auto seen = m.frame_row.emplace(fr, k);
+      if (!seen.second) {
+        error.set("%s:%d: frame %u repeats (first on line %d)", path, lineno, fr,
+                  m.line_of_row[seen.first->second]);
+        return TruthLoad::Error;
+      }
     }
     const double t = num(ct);
     double xyz[3];
     for (int i = 0; i < 3; ++i) xyz[i] = num(cx[i]);
     for (const int c : ce) m.extra.push_back(num(c));
     if (!ok) return TruthLoad::Error;
+    // at_time() searches the times in order: a row earlier than the one
+    // before it would interpolate the wrong rows.
+    if (!m.t.empty() && t < m.t.back()) {
+      error.set("%s:%d: column '%s': time %s is before the previous row's (line %d)", path,
+                lineno, header[static_cast<std::size_t>(ct)].c_str(),
+                cells[static_cast<std::size_t>(ct)].c_str(), m.line_of_row.back());
+      return TruthLoad::Error;
+    }
+    m.line_of_row.push_back(lineno);
     m.t.push_back(t);
     for (const double v : xyz) m.p.push_back(v);
   }

@@ -113,3 +113,44 @@ TEST(Truth, RowsOfAnotherWidthBadFramesAndNoRowsAreNamed) {
   STRCMP_CONTAINS("no rows", err.c_str());
   LONGS_EQUAL(0, t.rows());
 }
+
+// Issue 19 item 10: a repeated frame used to replace the first row's truth
+// silently, and every cell went through bare strtod (hex, underflow to 0).
+TEST(Truth, RepeatedFramesOutOfRangeFramesAndNumbersAreNamed) {
+  const std::string p = std::string(AARVIS_TEST_TMP) + "/truth_range.csv";
+  const char* header = "frame,t_s,x_probe_m,y_probe_m,z_probe_m\n";
+  const auto refuses = [&](const char* rows, const char* message) {
+    {
+      std::ofstream o(p);
+      o << header << rows;
+    }
+    sim::TruthTable t;
+    io::ErrorText err;
+    CHECK_TEXT(t.read(p.c_str(), err) == sim::TruthLoad::Error, rows);
+    STRCMP_CONTAINS("truth_range.csv:", err.c_str());
+    STRCMP_CONTAINS(message, err.c_str());
+  };
+  refuses("0,0,1,2,3\n1,0.016,1,2,3\n1,0.033,9,9,9\n", ":4: frame 1 repeats (first on line 3)");
+  refuses("4294967296,0,1,2,3\n", ":2: frame '4294967296' is not a frame index");
+  refuses("99999999999999999999,0,1,2,3\n", ":2: frame '99999999999999999999' is not");
+  refuses("-1,0,1,2,3\n", ":2: frame '-1' is not a frame index");
+  refuses("0x10,0,1,2,3\n", ":2: frame '0x10' is not a frame index");
+  refuses("1e3,0,1,2,3\n", ":2: frame '1e3' is not a frame index");
+  refuses("0,0,0x1p3,2,3\n", ":2: column 'x_probe_m': '0x1p3' is not a number");
+  refuses("0,0,1,1e-400,3\n", ":2: column 'y_probe_m': '1e-400' is not a number");
+  refuses("0,0,1,2,1e400\n", ":2: column 'z_probe_m': '1e400' is not a number");
+  refuses("0,0,1,2,inf\n", ":2: column 'z_probe_m': 'inf' is not a number");
+  refuses("0,0.5,1,2,3\n1,0.25,1,2,3\n", ":3: column 't_s': time 0.25 is before the previous");
+
+  // The largest frame index is still a frame.
+  {
+    std::ofstream o(p);
+    o << header << "4294967295,0,1,2,3\n";
+  }
+  sim::TruthTable t;
+  io::ErrorText err;
+  CHECK_TEXT(t.load(p.c_str(), err), err.c_str());
+  std::uint32_t k = 9;
+  CHECK_TRUE(t.find_frame(4294967295U, k));
+  LONGS_EQUAL(0, k);
+}

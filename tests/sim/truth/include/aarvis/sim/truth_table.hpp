@@ -8,9 +8,11 @@
 // x_probe/y_probe/z_probe, x_probe_m/..., probe_x/..., probe_x_m/...,
 // px/py/pz, x/y/z found); an optional "frame" column (frame index); and the
 // extra columns a caller names at load. Every row has the header's number of
-// fields and every cell read is a finite number; the first problem gives an
-// error naming the file, the line and the column. Empty lines and lines
-// starting with '#' are skipped.
+// fields; every cell read is a finite decimal number in double's range (no
+// hex, inf, nan, over- or underflow); a frame is a decimal integer
+// 0 .. 4294967295 that appears once; the time never goes backwards. The
+// first problem gives an error naming the file, the line and the column.
+// Empty lines and lines starting with '#' are skipped.
 // Host-only (reads the whole file at init).
 #include <cstdint>
 #include <initializer_list>
@@ -50,7 +52,7 @@ class TruthTable {
   const char* columns() const noexcept;  // names of the time and position columns used
 
   // The "frame" column: whether the header has one, and the row of frame f
-  // (the last such row if f repeats).
+  // (each frame has one row: read() refuses a repeat).
   bool has_frames() const noexcept;
   bool find_frame(std::uint32_t frame, std::uint32_t& k) const noexcept;
   // An extra column named at load: whether the header has it, and its value
