@@ -1,11 +1,15 @@
 // aarvis-sim: writes a refuelling scenario directory (frames, truth, probe
 // mask, calibration, detector templates). See docs/simulator.md.
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <stdexcept>
 #include <string>
 
+#include "aarvis/imaging/image.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 
@@ -14,10 +18,16 @@ namespace {
 void usage(std::FILE* f) {
   (void)std::fprintf(
       f,
-      "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 30|60] [--duration S]\n"
+      "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 60|30] [--duration S]\n"
       "                  [--size WxH] [--background sky|tanker|hangar|flat] [--ideal]\n"
       "                  [--noise K] [--exposure K]\n"
       "       aarvis-sim --list\n"
+      "  --out DIR   a new or empty folder, or one aarvis-sim wrote before (its files are\n"
+      "              replaced; anything else there is refused, never deleted)\n"
+      "  --seed N    0 .. 18446744073709551615 (default 1)\n"
+      "  --rate R    frames per second, 60 (default: the board camera's rate) or 30\n"
+      "  --duration S  (0, 3600] s (default: the scenario's own length)\n"
+      "  --size WxH  64x48 .. 1280x1024 (default 640x480)\n"
       "  --ideal     no camera effects (noise, blur, vignetting, exposure changes)\n"
       "  --noise K   sensor noise times K (0..10, default 1)\n"
       "  --exposure K  every exposure gain times K (0..4, default 1)\n");
@@ -29,7 +39,7 @@ void list() {
   }
 }
 
-// "WxH" with positive decimal integers.
+// "WxH" with decimal integers (range-checked by the caller).
 bool parse_size(const std::string& v, int& w, int& h) {
   const std::size_t x = v.find('x');
   if (x == std::string::npos || x == 0 || x + 1 >= v.size()) return false;
@@ -44,17 +54,39 @@ bool parse_size(const std::string& v, int& w, int& h) {
   return true;
 }
 
-double parse_number(const std::string& opt, const std::string& v) {
-  std::size_t used = 0;
-  double d = 0.0;
-  try {
-    d = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
+// A finite decimal number in [lo, hi] ((lo, hi] when lo_open), or an
+// invalid_argument naming the option, the value and the range.
+double parse_number(const std::string& opt, const std::string& v, double lo, double hi,
+                    bool lo_open, const char* unit) {
+  char range[96];
+  (void)std::snprintf(range, sizeof range, "%c%g, %g]%s%s", lo_open ? '(' : '[', lo, hi,
+                      unit[0] != '\0' ? " " : "", unit);
+  errno = 0;
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || end != v.c_str() + v.size() ||
+      v.find_first_not_of("0123456789+-.eE") != std::string::npos) {
+    throw std::invalid_argument(opt + ": not a decimal number: '" + v + "' (range " + range + ")");
   }
-  if (used != v.size() || v.empty())
-    throw std::invalid_argument(opt + ": not a number: '" + v + "'");
+  if (errno == ERANGE || !std::isfinite(d) || d < lo || d > hi || (lo_open && d <= lo)) {
+    throw std::invalid_argument(opt + ": '" + v + "' is out of range " + range);
+  }
   return d;
+}
+
+// A decimal integer 0 .. 2^64 - 1.
+std::uint64_t parse_seed(const std::string& v) {
+  const char* range = "0 .. 18446744073709551615";
+  if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos) {
+    throw std::invalid_argument("--seed: not a non-negative integer: '" + v + "' (range " +
+                                range + ")");
+  }
+  errno = 0;
+  const unsigned long long s = std::strtoull(v.c_str(), nullptr, 10);
+  if (errno == ERANGE) {
+    throw std::invalid_argument("--seed: '" + v + "' is out of range " + range);
+  }
+  return s;
 }
 
 }  // namespace
@@ -82,32 +114,38 @@ int main(int argc, char** argv) {
       if (a == "--out") {
         out = value();
       } else if (a == "--seed") {
-        const std::string v = value();
-        if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos) {
-          throw std::invalid_argument("--seed: not a non-negative integer: '" + v + "'");
-        }
-        opt.seed = std::stoull(v);
+        opt.seed = parse_seed(value());
       } else if (a == "--rate") {
-        opt.rate_hz = parse_number(a, value());
-        if (opt.rate_hz != 30.0 && opt.rate_hz != 60.0) {
-          throw std::invalid_argument("--rate: must be 30 or 60");
+        const std::string v = value();
+        bool ok = true;
+        try {
+          opt.rate_hz = parse_number(a, v, 30.0, 60.0, false, "Hz");
+        } catch (const std::invalid_argument&) {
+          ok = false;
+        }
+        if (!ok || (opt.rate_hz != 30.0 && opt.rate_hz != 60.0)) {
+          throw std::invalid_argument("--rate: '" + v + "': must be 60 or 30 (frames per second)");
         }
       } else if (a == "--duration") {
-        opt.duration_s = parse_number(a, value());
-        if (!(opt.duration_s > 0.0)) throw std::invalid_argument("--duration: must be > 0");
+        // Scenario::make's bound: a scenario lasts at most an hour.
+        opt.duration_s = parse_number(a, value(), 0.0, 3600.0, true, "s");
       } else if (a == "--size") {
         const std::string v = value();
-        if (!parse_size(v, opt.width, opt.height)) {
-          throw std::invalid_argument("--size: expected WxH, got '" + v + "'");
+        if (!parse_size(v, opt.width, opt.height) || opt.width < 64 || opt.height < 48 ||
+            opt.width > aarvis::imaging::kMaxFrameWidth ||
+            opt.height > aarvis::imaging::kMaxFrameHeight) {
+          throw std::invalid_argument("--size: '" + v + "': expected WxH from 64x48 to " +
+                                      std::to_string(aarvis::imaging::kMaxFrameWidth) + "x" +
+                                      std::to_string(aarvis::imaging::kMaxFrameHeight));
         }
       } else if (a == "--background") {
         opt.background = parse_background(value());
       } else if (a == "--ideal") {
         opt.camera_effects = false;
       } else if (a == "--noise") {
-        opt.noise_scale = parse_number(a, value());
+        opt.noise_scale = parse_number(a, value(), 0.0, 10.0, false, "");
       } else if (a == "--exposure") {
-        opt.exposure_scale = parse_number(a, value());
+        opt.exposure_scale = parse_number(a, value(), 0.0, 4.0, true, "");
       } else if (!a.empty() && a[0] == '-') {
         throw std::invalid_argument("unknown option " + a);
       } else if (name.empty()) {
@@ -124,6 +162,9 @@ int main(int argc, char** argv) {
     if (name.empty()) throw std::invalid_argument("no scenario given (--list shows them)");
     if (out.empty()) throw std::invalid_argument("--out DIR is required");
 
+    // Before the scenario is built (seconds for an approach): a folder it
+    // may not write into is refused at once.
+    check_output_directory(out);
     std::unique_ptr<Scenario> sc = Scenario::make(name, opt);
     std::printf("aarvis-sim: %s: %s\n", sc->name().c_str(), sc->description().c_str());
     std::printf("aarvis-sim: %d frames at %.0f Hz (%.1f s), %dx%d, background %s, seed %llu\n",
@@ -139,6 +180,10 @@ int main(int argc, char** argv) {
         last_pct = pct;
       }
     });
+    if (s.replaced_files > 0) {
+      std::printf("aarvis-sim: replaced the %d files of the earlier aarvis-sim run in %s/\n",
+                  s.replaced_files, s.directory.c_str());
+    }
     std::printf("aarvis-sim: wrote %s/\n", s.directory.c_str());
     std::printf("  frames/000000.pgm .. %06d.pgm  %d frames (render %.1f frames/s)\n", s.frames - 1,
                 s.frames, s.render_seconds > 0 ? s.frames / s.render_seconds : 0.0);

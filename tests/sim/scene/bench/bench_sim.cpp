@@ -1,5 +1,6 @@
 // bench_sim: rendering throughput of the synthetic camera (frames/s, one
-// core), per scenario, at 640x480 unless given WxH. Rendering only: no disk.
+// core), per scenario, at 640x480 unless given WxH, at 30 Hz. Rendering
+// only: no disk.
 //   bench_sim [WxH]
 #include <algorithm>
 #include <chrono>
@@ -12,6 +13,9 @@
 int main(int argc, char** argv) {
   using namespace aarvis::sim;
   Options opt;
+  // The published figures (docs/results/simulator.md) are of the 30 Hz frame
+  // sets: the cost per frame does not depend on the rate, the frame count does.
+  opt.rate_hz = 30.0;
   char* end = nullptr;
   if (argc > 1) {
     opt.width = static_cast<int>(std::strtol(argv[1], &end, 10));

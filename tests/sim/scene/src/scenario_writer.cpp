@@ -2,10 +2,14 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/calib_yaml.hpp"
@@ -50,19 +54,125 @@ std::string approach_csv(const ApproachRun& run) {
   return os.str();
 }
 
-}  // namespace
 
-WriteSummary write_scenario(Scenario& sc, const std::string& directory,
-                            const std::function<void(int, int)>& progress) {
-  const fs::path dir(directory);
+constexpr const char* kMarker = "aarvis-sim scenario directory";
+// Top-level files every run may write (approach.csv only for approaches).
+constexpr const char* kTopFiles[] = {"truth.csv", "approach.csv", "probe_mask.pgm", "calib.yaml",
+                                     "templates/index.csv", "scenario.txt"};
+
+std::string frame_name(int i) {
+  char name[32];
+  (void)std::snprintf(name, sizeof name, "%06d.pgm", i);
+  return name;
+}
+
+// The files (relative paths) an earlier aarvis-sim run wrote into dir, from
+// its scenario.txt (frames: N) and templates/index.csv (file column). Throws
+// if dir holds something else: aarvis-sim never deletes what it did not
+// write, and never leaves a folder mixing two runs.
+std::set<std::string> previous_output(const fs::path& dir, const std::string& directory) {
+  std::ifstream txt(dir / "scenario.txt");
+  std::string line;
+  const std::string hint =
+      ": aarvis-sim writes only into a new folder, an empty one or one it wrote before "
+      "(an interrupted run leaves no scenario.txt: delete that folder yourself)";
+  if (!txt || !std::getline(txt, line) || line != kMarker) {
+    throw std::runtime_error(directory + ": the folder is not empty and not an aarvis-sim output (" +
+                             (dir / "scenario.txt").string() + " missing or not aarvis-sim's)" +
+                             hint);
+  }
+  long frames = -1;
+  while (std::getline(txt, line)) {
+    if (line.rfind("frames: ", 0) == 0) {
+      char* end = nullptr;
+      frames = std::strtol(line.c_str() + 8, &end, 10);
+      if (*end != '\0' || frames < 0 || frames > 10'000'000) frames = -1;
+      break;
+    }
+  }
+  if (frames < 0) {
+    throw std::runtime_error((dir / "scenario.txt").string() +
+                             ": no valid 'frames: N' line, so what the earlier run wrote is unknown" +
+                             hint);
+  }
+  std::set<std::string> files(std::begin(kTopFiles), std::end(kTopFiles));
+  for (long i = 0; i < frames; ++i) files.insert("frames/" + frame_name(static_cast<int>(i)));
+  std::ifstream index(dir / "templates" / "index.csv");
+  if (index && std::getline(index, line)) {
+    while (std::getline(index, line)) {
+      const std::string name = line.substr(0, line.find(','));
+      if (!name.empty() && name.find('/') == std::string::npos && name != "." && name != "..") {
+        files.insert("templates/" + name);
+      }
+    }
+  }
+  // The firmware plays every frame in frames/ and loads every .pgm in
+  // templates/: anything else there would join the new run.
+  for (const char* sub : {"frames", "templates"}) {
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(dir / sub, ec))) continue;
+    if (!fs::is_directory(fs::symlink_status(dir / sub, ec))) {
+      throw std::runtime_error((dir / sub).string() + ": not a directory" + hint);
+    }
+    for (const auto& e : fs::directory_iterator(dir / sub)) {
+      const std::string rel = std::string(sub) + "/" + e.path().filename().string();
+      if (files.count(rel) == 0 || !e.is_regular_file()) {
+        throw std::runtime_error(e.path().string() +
+                                 ": not written by aarvis-sim (the earlier run there wrote " +
+                                 std::to_string(frames) +
+                                 " frames and the templates in templates/index.csv): move it "
+                                 "away; aarvis-sim replaces only its own files");
+      }
+    }
+  }
+  return files;
+}
+
+// Makes dir ready for a new run: creates it, or removes exactly the files an
+// earlier aarvis-sim run wrote there (foreign files at the top level stay).
+// Returns how many files were removed.
+int prepare_directory(const fs::path& dir, const std::string& directory) {
   std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st) && !fs::is_directory(st)) {
+    throw std::runtime_error(directory + ": exists and is not a directory");
+  }
+  int removed = 0;
+  if (fs::exists(st) && !fs::is_empty(dir, ec)) {
+    const std::set<std::string> files = previous_output(dir, directory);
+    // scenario.txt first: from here on the folder is an unfinished run.
+    if (fs::remove(dir / "scenario.txt", ec)) ++removed;
+    for (const std::string& f : files) {
+      if (f == "scenario.txt") continue;
+      if (fs::remove(dir / f, ec)) ++removed;
+      if (ec) throw std::runtime_error((dir / f).string() + ": cannot remove: " + ec.message());
+    }
+  }
   fs::create_directories(dir / "frames", ec);
   if (ec) throw std::runtime_error(directory + ": cannot create the directory: " + ec.message());
   fs::create_directories(dir / "templates", ec);
   if (ec) throw std::runtime_error(directory + "/templates: cannot create: " + ec.message());
+  return removed;
+}
 
+}  // namespace
+
+void check_output_directory(const std::string& directory) {
+  const fs::path dir(directory);
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st) && !fs::is_directory(st)) {
+    throw std::runtime_error(directory + ": exists and is not a directory");
+  }
+  if (fs::exists(st) && !fs::is_empty(dir, ec)) (void)previous_output(dir, directory);
+}
+
+WriteSummary write_scenario(Scenario& sc, const std::string& directory,
+                            const std::function<void(int, int)>& progress) {
+  const fs::path dir(directory);
   WriteSummary sum;
   sum.directory = directory;
+  sum.replaced_files = prepare_directory(dir, directory);
   write_pgm_or_throw(dir / "probe_mask.pgm", sc.probe_mask());
   write_calib_yaml((dir / "calib.yaml").string(), sc.intrinsics());
 
@@ -95,9 +205,7 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
     const auto t0 = std::chrono::steady_clock::now();
     sc.render(i, view, row);
     render_time += std::chrono::steady_clock::now() - t0;
-    char name[32];
-    (void)std::snprintf(name, sizeof name, "%06d.pgm", i);
-    write_pgm_or_throw(dir / "frames" / name, view);
+    write_pgm_or_throw(dir / "frames" / frame_name(i), view);
     write_truth_csv_row(truth, row);
     truth << '\n';
     if (progress) progress(i + 1, n);

@@ -53,7 +53,7 @@ TEST(Scenario, EveryNamedScenarioBuilds) {
   CHECK(list.size() >= 16);
   for (const ScenarioInfo& info : list) {
     const auto sc = Scenario::make(info.name, short_options(0.5));
-    LONGS_EQUAL(15, sc->frame_count());
+    LONGS_EQUAL(30, sc->frame_count());  // 0.5 s at the default 60 Hz
     CHECK(!sc->description().empty());
   }
 }
@@ -166,14 +166,14 @@ TEST(Scenario, SameSeedWritesByteIdenticalDirectories) {
   const WriteSummary sa = write_scenario(*a, (root / "a").string());
   (void)write_scenario(*b, (root / "b").string());
   (void)write_scenario(*c, (root / "c").string());
-  LONGS_EQUAL(12, sa.frames);
+  LONGS_EQUAL(24, sa.frames);  // 0.4 s at 60 Hz
   const int files = compare_trees(root / "a", root / "b");
-  LONGS_EQUAL(12 + 10 + 1 + 1 + 1 + 1 + 1 + 1,
+  LONGS_EQUAL(24 + 10 + 1 + 1 + 1 + 1 + 1 + 1,
               files);  // frames, templates, index, mask, calib, truth, approach, txt
   CHECK(slurp(root / "a" / "frames" / "000003.pgm") != slurp(root / "c" / "frames" / "000003.pgm"));
   // The truth has a header and one row per frame.
   const std::string truth = slurp(root / "a" / "truth.csv");
-  LONGS_EQUAL(13, std::count(truth.begin(), truth.end(), '\n'));
+  LONGS_EQUAL(25, std::count(truth.begin(), truth.end(), '\n'));
   fs::remove_all(root);
 }
 

@@ -29,7 +29,10 @@ namespace aarvis::sim {
 
 struct Options {
   std::uint64_t seed = 1;
-  double rate_hz = 30.0;
+  // The board camera's rate (camera.frame_rate_hz = 60 in both boards'
+  // config.toml, the paper's XCD-V60): a scenario rendered by default plays
+  // on aarvis-fw and aarvis-replay as it is. 30 Hz stays available.
+  double rate_hz = 60.0;
   double duration_s = 0.0;  // 0: the scenario's natural length
   int width = 640;
   int height = 480;
