@@ -2,7 +2,8 @@
 //
 //   aarvis-template crop FRAME.pgm X Y W H OUT.pgm
 //       Crops the drogue square (X, Y, W, H, full-resolution pixels) from a
-//       recorded frame. The ROI must lie inside the frame.
+//       recorded frame. The ROI must lie inside the frame, and W and H
+//       between the detector's smallest and largest template (template_limits).
 //   aarvis-template check DIR [FRAME_W FRAME_H]
 //       Loads DIR like the firmware does and reports per template: size,
 //       grey contrast, edge contrast, whether the detector accepts it, its
@@ -36,6 +37,47 @@ int usage() {
                      "       aarvis-template check DIR [FRAME_W FRAME_H]\n"
                      "       aarvis-template detect FRAME.pgm DIR\n");
   return 2;
+}
+
+// The detector's template size limits (Detector::add_template), with why:
+//  - at most detector::kMaxTemplateSide (512) px a side: the detector keeps
+//    each template's half-resolution edge pyramid in fixed storage of
+//    (512 / 2)^2 pixels per level 0 (the bank reader's 512x512 images match);
+//  - at least 2 x coarse_min_side (12) px a side: the coarse search level
+//    must keep coarse_min_side pixels at half resolution.
+// (The tracker takes any ROI from 8 px up: its template is built at the
+// pyramid level where the ROI fits 160 px, so it is not the limit.)
+constexpr int kMaxSide = aarvis::detector::kMaxTemplateSide;
+int min_side() { return 2 * aarvis::detector::DetectorConfig{}.coarse_min_side; }
+
+// Why the detector refuses a template of this size, or nullptr if the size is
+// fine (a refused template of a good size is flat).
+const char* size_refusal(int w, int h, char* buf, std::size_t n) {
+  const int c = aarvis::detector::DetectorConfig{}.coarse_min_side;
+  if (w > kMaxSide || h > kMaxSide) {
+    (void)std::snprintf(buf, n,
+                        "%dx%d is larger than %d px a side (detector::kMaxTemplateSide: the "
+                        "detector's fixed template storage)",
+                        w, h, kMaxSide);
+    return buf;
+  }
+  if (w < min_side() || h < min_side()) {
+    (void)std::snprintf(buf, n,
+                        "%dx%d is smaller than %d px a side (2 x coarse_min_side %d: the coarse "
+                        "search level needs %d px at half resolution)",
+                        w, h, min_side(), c, c);
+    return buf;
+  }
+  return nullptr;
+}
+
+// Why Detector::add_template refused img.
+std::string refusal(aarvis::imaging::ConstImageU8 img) {
+  char why[200];
+  const char* r = size_refusal(img.width(), img.height(), why, sizeof why);
+  return r != nullptr ? r
+                      : "flat (its edge image has too little contrast at the detector's search "
+                        "levels)";
 }
 
 bool parse_int(const char* s, int& v) {
@@ -119,9 +161,10 @@ int crop(int argc, char** argv) {
                        w, h, frame->width(), frame->height(), argv[2]);
     return 1;
   }
-  if (w > aarvis::io::kMaxBankTemplateSide || h > aarvis::io::kMaxBankTemplateSide) {
-    (void)std::fprintf(stderr, "aarvis-template: ROI %dx%d exceeds the %d px template capacity\n",
-                       w, h, aarvis::io::kMaxBankTemplateSide);
+  char why[200];
+  if (size_refusal(w, h, why, sizeof why) != nullptr) {
+    (void)std::fprintf(stderr, "aarvis-template: ROI %s: the detector would refuse it; not written\n",
+                       why);
     return 1;
   }
   if (w != h)
@@ -138,7 +181,19 @@ int check(int argc, char** argv) {
   if (argc != 3 && argc != 5) return usage();
   int fw = 640;
   int fh = 480;
-  if (argc == 5 && (!parse_int(argv[3], fw) || !parse_int(argv[4], fh))) return usage();
+  if (argc == 5) {
+    // The detector takes even frame sizes up to its frame capacity.
+    if (!parse_int(argv[3], fw) || !parse_int(argv[4], fh) || fw < 2 || fh < 2 ||
+        fw > aarvis::imaging::kMaxFrameWidth || fh > aarvis::imaging::kMaxFrameHeight ||
+        fw % 2 != 0 || fh % 2 != 0) {
+      (void)std::fprintf(stderr,
+                         "aarvis-template: check: frame size '%s' x '%s': FRAME_W FRAME_H must be "
+                         "even integers, 2..%d x 2..%d (the detector's frame capacity)\n",
+                         argv[3], argv[4], aarvis::imaging::kMaxFrameWidth,
+                         aarvis::imaging::kMaxFrameHeight);
+      return 2;
+    }
+  }
   auto bank = std::make_unique<aarvis::io::TemplateBank>();
   aarvis::io::ErrorText err;
   const aarvis::io::BankStatus s = aarvis::io::load_template_bank(argv[2], *bank, err);
@@ -167,7 +222,8 @@ int check(int argc, char** argv) {
       edge_sd = stddev_of(ev);
     }
     const bool accepted = det->add_template(img);
-    std::string status = accepted ? "ok" : "REFUSED";
+    std::string status = "ok";
+    if (!accepted) status = "REFUSED: " + refusal(img);
     if (accepted && grey_sd < 15.0) status = "low-contrast";
     if (!accepted) ++errors;
     char levels[32] = "-";
@@ -227,7 +283,9 @@ int detect(int argc, char** argv) {
   }
   auto det = std::make_unique<aarvis::detector::Detector>(aarvis::detector::DetectorConfig{});
   for (int i = 0; i < bank->count(); ++i) {
-    if (!det->add_template(bank->image(i))) (void)std::printf("refused: %s\n", bank->name(i));
+    if (!det->add_template(bank->image(i))) {
+      (void)std::printf("refused: %s: %s\n", bank->name(i), refusal(bank->image(i)).c_str());
+    }
   }
   const aarvis::detector::Detection d = det->detect(frame->view());
   (void)std::printf("found %s, method %s, ROI %d %d %d %d, centre (%.1f, %.1f) r %.1f%s\n",

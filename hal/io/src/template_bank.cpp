@@ -115,10 +115,14 @@ BankStatus load_template_bank(const char* dir, TemplateBank& bank, ErrorText& er
     }
     const PgmStatus s = read_pgm(path, bank.images_[i], error);
     if (s == PgmStatus::TooLarge) {
-      if (error.empty()) {
-        error.set("%s: larger than the %dx%d template capacity", path, kMaxBankTemplateSide,
-                  kMaxBankTemplateSide);
-      }
+      // Say the limit in sides and why, after what the reader found.
+      const char* what = error.empty() ? path : error.c_str();
+      char found[ErrorText::kCapacity];
+      std::size_t len = 0;
+      for (; len + 1 < sizeof found && what[len] != '\0'; ++len) found[len] = what[len];
+      found[len] = '\0';
+      error.set("%s (a template is at most %dx%d px: the detector's fixed template storage)",
+                found, kMaxBankTemplateSide, kMaxBankTemplateSide);
       return BankStatus::TooLarge;
     }
     if (s != PgmStatus::Ok) {

@@ -94,6 +94,10 @@ TEST(TemplateBank, OversizedTemplateIsRefusedNamingTheFile) {
   CHECK(aarvis::io::load_template_bank(d.c_str(), g_bank, err) == BankStatus::TooLarge);
   LONGS_EQUAL(0, g_bank.count());
   CHECK(std::strstr(err.c_str(), "big.pgm") != nullptr);
+  // The limit in sides, and why (issue 19 item 19).
+  CHECK_TEXT(std::strstr(err.c_str(), "at most 512x512 px: the detector's fixed template storage") !=
+                 nullptr,
+             err.c_str());
 }
 
 TEST(TemplateBank, MalformedPgmIsRefusedNamingTheFile) {
