@@ -115,6 +115,44 @@ case $case_name in
     printf 'camera_timeout 10 5\nbus_off 3 4\n' >"$dir/bad.faults"
     expect="bad.faults:2: unknown fault 'bus_off'"
     cmd=(run_fw --faults "$dir/bad.faults") ;;
+  # --- sim-tools (issue 19: aarvis-sim output folder and options, truth.csv, templates) ---
+  sim_out_not_ours)
+    # A folder aarvis-sim did not write: refused, nothing in it touched.
+    mkdir -p "$dir/notes" && echo keep >"$dir/notes/log.txt"
+    expect="notes: the folder is not empty and not an aarvis-sim output"
+    cmd=("$sim" x-400 --duration 0.1 --out "$dir/notes") ;;
+  sim_out_foreign_frame)
+    # The base is aarvis-sim's 12-frame output; frame 99 is not its own.
+    cp "$dir/frames/000000.pgm" "$dir/frames/000099.pgm"
+    expect="frames/000099.pgm: not written by aarvis-sim"
+    cmd=("$sim" x-400 --duration 0.1 --out "$dir") ;;
+  sim_seed_range)
+    expect="aarvis-sim: --seed: '99999999999999999999999' is out of range 0 \.\. 18446744073709551615"
+    cmd=("$sim" x-400 --seed 99999999999999999999999 --out "$dir/s") ;;
+  sim_duration_range)
+    expect="aarvis-sim: --duration: '1e300' is out of range \(0, 3600\] s"
+    cmd=("$sim" x-400 --duration 1e300 --out "$dir/s") ;;
+  sim_duration_nan)
+    expect="aarvis-sim: --duration: not a decimal number: 'nan'"
+    cmd=("$sim" x-400 --duration nan --out "$dir/s") ;;
+  truth_duplicate_frame)
+    # Frame 1's row twice (the second used to replace the first's truth).
+    sed -e '3p' "$dir/truth.csv" >"$dir/dup.csv"
+    expect="dup.csv:4: frame 1 repeats \(first on line 3\)"
+    cmd=("$replay" "$dir" --truth "$dir/dup.csv" --out "$dir/replay" --no-pictures --quiet) ;;
+  template_check_bad_size)
+    expect="frame size '0' x '-5': FRAME_W FRAME_H must be even integers, 2\.\.1280 x 2\.\.1024"
+    cmd=("$build/firmware/gse/template_tool/aarvis-template" check "$dir/templates" 0 -5) ;;
+  template_crop_tiny)
+    expect="ROI 1x1 is smaller than 12 px a side \(2 x coarse_min_side 6"
+    cmd=("$build/firmware/gse/template_tool/aarvis-template" crop "$dir/frames/000000.pgm"
+         10 10 1 1 "$dir/tiny.pgm") ;;
+  template_refused_reason)
+    # 380 px is within the 512 px limit; a flat one is refused, saying why.
+    pgm "$dir/templates/t99.pgm" 380 380 128
+    expect="t99.pgm +380x380 .*REFUSED: flat"
+    cmd=("$build/firmware/gse/template_tool/aarvis-template" check "$dir/templates") ;;
+  # --- end sim-tools ---
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

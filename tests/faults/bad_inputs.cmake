@@ -19,3 +19,15 @@ foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
                        TIMEOUT 120)
 endforeach()
+# sim-tools (issue 19: aarvis-sim output folder and options, truth.csv, templates)
+if(TARGET aarvis-template)
+  foreach(case sim_out_not_ours sim_out_foreign_frame sim_seed_range sim_duration_range
+               sim_duration_nan truth_duplicate_frame template_check_bad_size template_crop_tiny
+               template_refused_reason)
+    add_test(NAME bad_input_${case}
+             COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+    set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                         TIMEOUT 120)
+  endforeach()
+endif()
+# end sim-tools
