@@ -57,6 +57,7 @@ add_subdirectory(fuzz)
 add_subdirectory(stack)
 add_subdirectory(valgrind)
 add_subdirectory(faults)  # fault injection scenarios, bad-input catalogue
+add_subdirectory(vm)      # the VM cache fetch's host test (the VM tests: label vm)
 
 # Evaluation suite (scenario tests, sweep benchmark, results page).
 add_subdirectory(eval)

@@ -7,16 +7,24 @@
 #   busybox-static:arm64           the guest's shell and tools
 #   can-utils:arm64                candump/cansend for the ground test
 # Reruns reuse the cache (a stamp per package). A package Debian does not
-# (or no longer) offer fails with a message that names it.
+# (or no longer) offer fails with a message that names it. Concurrent runs
+# on one cache (ctest -L vm -j2) take turns (cache_lock.sh); a download goes
+# to a temporary folder and is moved into debs/ only when complete.
 # Usage: fetch_debian.sh CACHE_DIR      prints KEY=VALUE lines on stdout:
 #   KVER=6.1.0-58-arm64  ROOT=<cache>/root  (kernel at ROOT/boot/vmlinuz-KVER)
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 cache=${1:?usage: fetch_debian.sh CACHE_DIR}
 mkdir -p "$cache/debs" "$cache/root"
 cache=$(cd "$cache" && pwd)
 arch=arm64
 log() { echo "vm-fetch: $*" >&2; }
 die() { echo "vm-fetch: ERROR: $*" >&2; exit 2; }
+# shellcheck source=cache_lock.sh
+. "$here/cache_lock.sh"
+vm_cache_lock "$cache" fetch_debian
+dl=
+trap '[ -z "$dl" ] || rm -rf "$dl"' EXIT
 
 updated=0
 apt_update_once() {
@@ -62,14 +70,20 @@ fetch() {
     || die "Debian package $pkg has no candidate version (apt-cache policy $pkg): the archive changed or the arm64 lists are missing"
   log "downloading $pkg $ver"
   rm -f "$cache/debs/${name}"_*.deb
-  (cd "$cache/debs" && apt-get download -q "$pkg=$ver" >&2) \
+  # Downloaded under a temporary folder, moved into debs/ once complete: a
+  # half-written .deb (a killed run) is never taken for a whole one.
+  dl=$(mktemp -d "$cache/debs/.download.XXXXXX")
+  (cd "$dl" && apt-get download -q "$pkg=$ver" >&2) \
     || die "apt-get download $pkg=$ver failed (package or version gone from the archive? network?)"
   local deb
-  deb=$(ls "$cache/debs/${name}"_*.deb 2>/dev/null | head -n1)
-  [ -n "$deb" ] || die "apt-get download $pkg left no .deb in $cache/debs"
+  deb=$(ls "$dl/${name}"_*.deb 2>/dev/null | head -n1)
+  [ -n "$deb" ] || die "apt-get download $pkg left no .deb in $dl"
+  mv -f "$deb" "$cache/debs/" || die "cannot move $deb into $cache/debs"
+  deb=$cache/debs/${deb##*/}
+  rm -rf "$dl" && dl=
   dpkg -x "$deb" "$cache/root" || die "dpkg -x $deb failed"
   rm -f "$deb"   # the unpacked tree is the cache; keep the folder small
-  echo "$ver" >"$stamp"
+  vm_write_stamp "$stamp" "$ver"   # written last: the package is unpacked whole
 }
 
 fetch "linux-image-$kver:$arch"

@@ -126,7 +126,10 @@ CMD_AT=$cmd_at
 EOF
 
 # 4. Debian's kernel, busybox, can-utils; the initramfs.
-eval "$("$here/fetch_debian.sh" "$cache")"   # KVER, ROOT
+# Not eval "$(...)": that hides fetch_debian.sh's exit status (the test went
+# on to "ROOT: unbound variable").
+fetched=$("$here/fetch_debian.sh" "$cache") || { echo "ground: FAIL: fetch_debian.sh $cache failed (above)"; exit 1; }
+eval "$fetched"   # KVER, ROOT
 initrd=$work/ground.cpio.gz
 "$here/mkinitramfs.sh" --root "$ROOT" --kver "$KVER" --out "$initrd" \
   --modules "vcan can-raw vivid virtio_blk virtio_mmio" --candump \

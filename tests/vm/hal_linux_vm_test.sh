@@ -17,7 +17,10 @@ mkdir -p "$work"
 file -b "$check" | grep -q "ARM aarch64.*statically linked" \
   || { echo "vm: $check is not a static aarch64 executable: $(file -b "$check")"; exit 1; }
 
-eval "$("$here/fetch_debian.sh" "$cache")"   # KVER, ROOT
+# Not eval "$(...)": that hides fetch_debian.sh's exit status (the test went
+# on to "ROOT: unbound variable").
+fetched=$("$here/fetch_debian.sh" "$cache") || { echo "vm: FAIL: fetch_debian.sh $cache failed (above)"; exit 1; }
+eval "$fetched"   # KVER, ROOT
 kernel=$ROOT/boot/vmlinuz-$KVER
 "$here/mkinitramfs.sh" --root "$ROOT" --kver "$KVER" --out "$work/hal_linux.cpio.gz" \
   --modules "vcan can-raw vivid" --candump \

@@ -72,7 +72,8 @@ deb_fetch_all() {
     deb=$(ls "$stamps/dl/${n}"_*.deb 2>/dev/null | head -n1)
     [ -n "$deb" ] || deb_die "apt-get download $spec left no .deb"
     dpkg -x "$deb" "$dest" || deb_die "dpkg -x $deb failed"
-    echo "${spec#*=}" >"$stamps/$n.unpacked"
+    # Through a temporary name: a stamp is whole, and written after the unpack.
+    echo "${spec#*=}" >"$stamps/$n.unpacked.tmp" && mv -f "$stamps/$n.unpacked.tmp" "$stamps/$n.unpacked"
   done
   rm -rf "$stamps/dl" "$stamps/dl.log"
 }

@@ -31,8 +31,12 @@ t_prep=$(date +%s)
 cp "$check" "$work/libcamera_vm_check" && chmod 755 "$work/libcamera_vm_check"
 check=$work/libcamera_vm_check
 
-eval "$("$here/fetch_debian.sh" "$cache")"   # KVER, ROOT
-eval "$("$here/vimc_build.sh" "$cache" "$KVER")"   # VIMC_KO
+# Not eval "$(...)": that hides fetch_debian.sh's exit status (the test went
+# on to "ROOT: unbound variable").
+fetched=$("$here/fetch_debian.sh" "$cache") || { echo "libcamera-vm: FAIL: fetch_debian.sh $cache failed (above)"; exit 1; }
+eval "$fetched"   # KVER, ROOT
+vimc=$("$here/vimc_build.sh" "$cache" "$KVER") || { echo "libcamera-vm: FAIL: vimc_build.sh failed (above)"; exit 1; }
+eval "$vimc"   # VIMC_KO
 kernel=$ROOT/boot/vmlinuz-$KVER
 
 # The shared libraries: NEEDED entries, recursively, from the program, the

@@ -22,6 +22,12 @@ mkdir -p "$cache"
 cache=$(cd "$cache" && pwd)
 out=$cache/vimc-$kver/vimc.ko
 if [ -s "$out" ]; then echo "VIMC_KO=$out"; exit 0; fi
+# One build at a time per cache (the source, the build folder and the
+# stamps are shared); a waiting run then finds the module.
+# shellcheck source=cache_lock.sh
+. "$here/cache_lock.sh"
+vm_cache_lock "$cache" vimc_build
+if [ -s "$out" ]; then echo "VIMC_KO=$out"; exit 0; fi
 
 flavour=${kver##*-}            # arm64
 abi=${kver%-"$flavour"}        # 6.1.0-58
@@ -89,6 +95,6 @@ make -s -C "$hdir" M="$build" CONFIG_VIDEO_VIMC=m \
   -j"$(nproc)" modules >&2 || deb_die "building vimc.ko against linux-headers-$kver failed"
 [ -s "$build/vimc.ko" ] || deb_die "the vimc build made no vimc.ko"
 mkdir -p "${out%/*}"
-cp "$build/vimc.ko" "$out"
+cp "$build/vimc.ko" "$out.tmp" && mv -f "$out.tmp" "$out"   # whole or absent
 rm -rf "$build"
 echo "VIMC_KO=$out"

@@ -19,8 +19,11 @@ file -b "$fw" | grep -q "ARM aarch64.*dynamically linked" || die "$fw: not a dyn
 cp "$fw" "$work/aarvis-fw-libcamera" && chmod 755 "$work/aarvis-fw-libcamera"
 fw=$work/aarvis-fw-libcamera
 
-eval "$("$vm/fetch_debian.sh" "$cache")"   # KVER, ROOT
-eval "$("$vm/vimc_build.sh" "$cache" "$KVER")"   # VIMC_KO
+# Not eval "$(...)": that hides a failed fetch (then "ROOT: unbound variable").
+fetched=$("$vm/fetch_debian.sh" "$cache") || die "fetch_debian.sh $cache failed (above)"
+eval "$fetched"   # KVER, ROOT
+vimc=$("$vm/vimc_build.sh" "$cache" "$KVER") || die "vimc_build.sh failed (above)"
+eval "$vimc"   # VIMC_KO
 
 lcdir=$sysroot/usr/lib/aarch64-linux-gnu/libcamera
 search="$sysroot/usr/lib/aarch64-linux-gnu $sysroot/lib/aarch64-linux-gnu $cross"
