@@ -54,7 +54,6 @@ std::string approach_csv(const ApproachRun& run) {
   return os.str();
 }
 
-
 constexpr const char* kMarker = "aarvis-sim scenario directory";
 // Top-level files every run may write (approach.csv only for approaches).
 constexpr const char* kTopFiles[] = {"truth.csv", "approach.csv", "probe_mask.pgm", "calib.yaml",
@@ -86,7 +85,7 @@ std::set<std::string> previous_output(const fs::path& dir, const std::string& di
     if (line.rfind("frames: ", 0) == 0) {
       char* end = nullptr;
       frames = std::strtol(line.c_str() + 8, &end, 10);
-      if (*end != '\0' || frames < 0 || frames > 10'000'000) frames = -1;
+      if (*end != '\0' || frames < 0 || frames > 1'000'000) frames = -1;
       break;
     }
   }
@@ -128,25 +127,30 @@ std::set<std::string> previous_output(const fs::path& dir, const std::string& di
   return files;
 }
 
+// What an earlier aarvis-sim run wrote into dir (nothing if dir is new or
+// empty); throws if aarvis-sim may not write there.
+std::set<std::string> earlier_files(const fs::path& dir, const std::string& directory) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (!fs::exists(st)) return {};
+  if (!fs::is_directory(st)) throw std::runtime_error(directory + ": exists and is not a directory");
+  if (fs::is_empty(dir, ec)) return {};
+  return previous_output(dir, directory);
+}
+
 // Makes dir ready for a new run: creates it, or removes exactly the files an
 // earlier aarvis-sim run wrote there (foreign files at the top level stay).
 // Returns how many files were removed.
 int prepare_directory(const fs::path& dir, const std::string& directory) {
+  const std::set<std::string> files = earlier_files(dir, directory);
   std::error_code ec;
-  const fs::file_status st = fs::status(dir, ec);
-  if (fs::exists(st) && !fs::is_directory(st)) {
-    throw std::runtime_error(directory + ": exists and is not a directory");
-  }
   int removed = 0;
-  if (fs::exists(st) && !fs::is_empty(dir, ec)) {
-    const std::set<std::string> files = previous_output(dir, directory);
-    // scenario.txt first: from here on the folder is an unfinished run.
-    if (fs::remove(dir / "scenario.txt", ec)) ++removed;
-    for (const std::string& f : files) {
-      if (f == "scenario.txt") continue;
-      if (fs::remove(dir / f, ec)) ++removed;
-      if (ec) throw std::runtime_error((dir / f).string() + ": cannot remove: " + ec.message());
-    }
+  // scenario.txt first: from here on the folder is an unfinished run.
+  if (files.count("scenario.txt") != 0 && fs::remove(dir / "scenario.txt", ec)) ++removed;
+  for (const std::string& f : files) {
+    if (f == "scenario.txt") continue;
+    if (fs::remove(dir / f, ec)) ++removed;
+    if (ec) throw std::runtime_error((dir / f).string() + ": cannot remove: " + ec.message());
   }
   fs::create_directories(dir / "frames", ec);
   if (ec) throw std::runtime_error(directory + ": cannot create the directory: " + ec.message());
@@ -158,13 +162,7 @@ int prepare_directory(const fs::path& dir, const std::string& directory) {
 }  // namespace
 
 void check_output_directory(const std::string& directory) {
-  const fs::path dir(directory);
-  std::error_code ec;
-  const fs::file_status st = fs::status(dir, ec);
-  if (fs::exists(st) && !fs::is_directory(st)) {
-    throw std::runtime_error(directory + ": exists and is not a directory");
-  }
-  if (fs::exists(st) && !fs::is_empty(dir, ec)) (void)previous_output(dir, directory);
+  (void)earlier_files(fs::path(directory), directory);
 }
 
 WriteSummary write_scenario(Scenario& sc, const std::string& directory,
