@@ -1,5 +1,6 @@
 #include "aarvis/detector/detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -90,6 +91,8 @@ const char* to_string(Reject r) noexcept {
       return "no-templates";
     case Reject::BelowCcThr:
       return "below-ccThr";
+    case Reject::Ambiguous:
+      return "ambiguous";
     case Reject::NoDarkRegion:
       return "no-dark-region";
     case Reject::AreaOutOfRange:
@@ -622,6 +625,25 @@ Detector::RegionVerdict Detector::verify_area_at(const imaging::Rect& area, bool
   return best;
 }
 
+bool Detector::second_drogue(int chosen, const imaging::Rect& roi_half) noexcept {
+  const float cx = static_cast<float>(roi_half.x) + 0.5F * static_cast<float>(roi_half.width);
+  const float cy = static_cast<float>(roi_half.y) + 0.5F * static_cast<float>(roi_half.height);
+  for (int j = 0; j < cand_count_; ++j) {
+    const Candidate& o = cand_[j];
+    if (!(o.score > config_.cc_thr)) return false;  // best first: the rest are lower
+    if (j == chosen) continue;
+    const Template& t = bank_[o.templ];
+    const imaging::Rect other{o.x << o.level, o.y << o.level, t.level[0].width, t.level[0].height};
+    const float ox = static_cast<float>(other.x) + 0.5F * static_cast<float>(other.width);
+    const float oy = static_cast<float>(other.y) + 0.5F * static_cast<float>(other.height);
+    const float side = static_cast<float>(std::max(roi_half.width, other.width));
+    if (std::hypot(ox - cx, oy - cy) <= 0.5F * side) continue;  // the same drogue
+    // The best distinct candidate decides (bounded: one verification).
+    return verify_area(other, true).ok;
+  }
+  return false;
+}
+
 Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
   Detection d;
   work_ = WorkStats{};
@@ -684,6 +706,15 @@ Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
       const RegionVerdict v = verify_area(roi_half, true);
       if (i == 0) d.tm_reason = v.reason;
       if (!v.ok) continue;
+      // The drogue is one: a second candidate above cc_thr, away from this
+      // one by more than half a side, that verifies too makes the frame
+      // ambiguous (a copy beside the drogue was taken on frame 0 and
+      // published 37 cm off). Nothing is found; the fallback is not tried
+      // (it would pick one of the two as well). One extra verification.
+      if (second_drogue(i, roi_half)) {
+        d.tm_reason = Reject::Ambiguous;
+        return d;
+      }
       d.found = true;
       d.method = Method::TemplateMatch;
       d.tm_reason = Reject::None;

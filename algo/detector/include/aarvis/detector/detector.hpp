@@ -106,6 +106,7 @@ enum class Reject : std::uint8_t {
   TooOccluded,     // less than min_visible_fraction of the centre visible
   NoRim,           // no drogue rim around the dark centre
   TooManyRegions,  // label table full: the image is too fragmented to trust
+  Ambiguous,       // a second, distinct candidate verified too: which is the drogue?
 };
 
 const char* to_string(Method m) noexcept;
@@ -242,6 +243,9 @@ class Detector {
   float ncc_at(const Template& t, int level, int x, int y) noexcept;
   void search_template(int k) noexcept;
   RegionVerdict verify_area(const imaging::Rect& area, bool tm) noexcept;
+  // True if a TM candidate other than `chosen`, distinct from roi_half (half
+  // resolution), verifies as a drogue too.
+  bool second_drogue(int chosen, const imaging::Rect& roi_half) noexcept;
   RegionVerdict verify_area_at(const imaging::Rect& area, bool tm, int threshold) noexcept;
   RegionVerdict test_region(int label, const imaging::Rect& area, bool tm) noexcept;
   float rim_coverage(float cx, float cy, float radius) const noexcept;
