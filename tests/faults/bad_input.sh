@@ -115,6 +115,59 @@ case $case_name in
     printf 'camera_timeout 10 5\nbus_off 3 4\n' >"$dir/bad.faults"
     expect="bad.faults:2: unknown fault 'bus_off'"
     cmd=(run_fw --faults "$dir/bad.faults") ;;
+  # --- Calibration: sanity at load, input bounds, aarvis-calib's command
+  # line (calib-sanity; issue 18 item 3, issue 19 items 12, 13, 16, 20).
+  # calib_X breaks calib.yaml for aarvis-fw; calib_tool_X breaks it the same
+  # way for `aarvis-calib check`, which must refuse it with the same message.
+  # Under `timeout`: a FIFO used to block forever, deep nesting for 20 s.
+  calib_principal_point | calib_tool_principal_point | calib_field_of_view | \
+  calib_k1_1000 | calib_tool_k1_1000 | calib_folds | calib_duplicate_key | \
+  calib_tool_duplicate_key | calib_deep_nesting | calib_tool_deep_nesting | calib_too_large | \
+  calib_directory | calib_tool_directory | calib_fifo | calib_tool_fifo)
+    c=$dir/calib.yaml
+    what=${case_name#calib_}
+    case ${what#tool_} in
+      principal_point)
+        sed -i -e 's/319\.5, 0\., 1080, 239\.5/1e5, 0., 1080, -1e5/' "$c"
+        expect="calib\.yaml: camera_matrix: principal point \(100000, -100000\) is outside the 640x480 image" ;;
+      field_of_view) # the lens's 8 mm written for pixels
+        sed -i -e 's/data: \[ 1080, 0\., 319\.5, 0\., 1080,/data: [ 8, 0., 319.5, 0., 8,/' "$c"
+        expect="calib\.yaml: camera_matrix: fx = 8 gives a horizontal field of view of 177 deg, outside the plausible 5 to 150 deg" ;;
+      k1_1000)
+        sed -i -e 's/data: \[ -0\.05,/data: [ 1000,/' "$c"
+        expect="calib\.yaml: distortion_coefficients: radial scale r_d/r spans 1 to 5\.51 inside the image, outside the plausible 0\.5 to 1\.5" ;;
+      folds)
+        sed -i -e 's/data: \[ -0\.05,/data: [ -2,/' "$c"
+        expect="calib\.yaml: distortion_coefficients: radial distortion folds over at r = 0\.408 .*inside the image" ;;
+      duplicate_key)
+        printf 'camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 900, 0., 320, 0., 900, 240, 0., 0., 1. ]\n' >>"$c"
+        expect="calib\.yaml:15: duplicate key 'camera_matrix' \(first at line 5\)" ;;
+      deep_nesting)
+        head -c 100000 /dev/zero | tr '\0' '[' >"$c"
+        expect="calib\.yaml:1: nested deeper than 32 levels" ;;
+      too_large)
+        head -c 2000000 /dev/zero | tr '\0' ' ' >"$c"
+        expect="calib\.yaml: 2000000 bytes, over the 1048576-byte limit of a calibration file" ;;
+      directory)
+        rm "$c" && mkdir "$c"
+        expect="calib\.yaml: is a directory, not a file" ;;
+      fifo)
+        rm "$c" && mkfifo "$c"
+        expect="calib\.yaml: is not a regular file \(a FIFO, socket or device\)" ;;
+    esac
+    if [ "$what" != "${what#tool_}" ]; then
+      cmd=(timeout 60 "$build/firmware/gse/calib_tool/aarvis-calib" check "$c")
+    else
+      cmd=(timeout 60 "$fw" --board host-sim --scenario "$dir" --config "$cfg" --lockstep --quiet
+           --can-log "$dir/out.log")
+    fi ;;
+  calib_tool_unknown_option)
+    expect="aarvis-calib: unknown option '--strcit' for check"
+    cmd=("$build/firmware/gse/calib_tool/aarvis-calib" check "$dir/calib.yaml" --strcit) ;;
+  calib_tool_extra_argument)
+    expect="aarvis-calib: check takes one FILE; extra argument '.*b\.yaml'"
+    cmd=("$build/firmware/gse/calib_tool/aarvis-calib" check "$dir/calib.yaml" "$dir/b.yaml") ;;
+  # --- end of the calibration block
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

@@ -13,7 +13,13 @@ set_tests_properties(bad_input_setup PROPERTIES FIXTURES_SETUP bad_input LABELS 
 foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
              config_out_of_range config_tomlpp_assert config_missing_file calib_singular
              mask_wrong_size templates_empty template_too_large pgm_truncated pgm_garbage
-             raw_bad_size candump_canmon candump_can_in fault_script_bad)
+             raw_bad_size candump_canmon candump_can_in fault_script_bad
+             # calibration sanity and bounds; calib_tool_*: aarvis-calib (calib-sanity)
+             calib_principal_point calib_tool_principal_point calib_field_of_view
+             calib_k1_1000 calib_tool_k1_1000 calib_folds calib_duplicate_key
+             calib_tool_duplicate_key calib_deep_nesting calib_tool_deep_nesting calib_too_large
+             calib_directory calib_tool_directory calib_fifo calib_tool_fifo
+             calib_tool_unknown_option calib_tool_extra_argument)
   add_test(NAME bad_input_${case}
            COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"

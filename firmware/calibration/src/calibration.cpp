@@ -1,5 +1,8 @@
 #include "aarvis/calibration/calibration.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml.h>
 
 #include <algorithm>
@@ -25,6 +28,8 @@ struct Source {
   std::size_t head_pos = 0;
   bool started = false;
   bool opencv_header = false;
+  std::size_t bytes = 0;   // read from the file so far
+  bool too_large = false;  // the file grew past kMaxFileBytes while being read
 };
 
 bool is_opencv_header(const char* s, std::size_t n) noexcept {
@@ -41,13 +46,15 @@ int read_source(void* data, unsigned char* buffer, std::size_t size, std::size_t
         src->head_len = std::strlen(src->head);
         if (is_opencv_header(src->head, src->head_len)) {
           src->opencv_header = true;
-          src->head_len = 0;
           // Drop the rest of an over-long header line.
           if (std::strchr(src->head, '\n') == nullptr) {
             int c = 0;
             while ((c = std::fgetc(src->file)) != EOF && c != '\n') {
             }
           }
+          // Keep its newline, so that libyaml's line numbers are the file's.
+          src->head[0] = '\n';
+          src->head_len = 1;
         }
       }
     }
@@ -59,6 +66,11 @@ int read_source(void* data, unsigned char* buffer, std::size_t size, std::size_t
       return 1;
     }
     *size_read = std::fread(buffer, 1, size, src->file);
+    src->bytes += *size_read;
+    if (src->bytes > kMaxFileBytes) {
+      src->too_large = true;
+      return 0;
+    }
     return std::ferror(src->file) == 0 ? 1 : 0;
   }
   if (!src->started) {
@@ -188,6 +200,104 @@ CalibrationStatus matrix(Doc& d, const yaml_node_t* root, const char* key, bool 
   return CalibrationStatus::Ok;
 }
 
+// `bytes` is the size, or only what was read of a file that grew.
+CalibrationStatus too_large(const char* name, std::size_t bytes, bool grew,
+                            io::ErrorText& error) noexcept {
+  error.set("%s: %s%zu bytes, over the %zu-byte limit of a calibration file", name,
+            grew ? "grew past " : "", bytes, kMaxFileBytes);
+  return CalibrationStatus::TooLarge;
+}
+
+CalibrationStatus parse_failure(const yaml_parser_t& parser, const Source& src, const char* name,
+                                io::ErrorText& error) noexcept {
+  if (src.too_large) return too_large(name, src.bytes, true, error);
+  error.set("%s: YAML error at line %zu, column %zu: %s", name, parser.problem_mark.line + 1,
+            parser.problem_mark.column + 1, parser.problem != nullptr ? parser.problem : "?");
+  return CalibrationStatus::ParseError;
+}
+
+// Pass 1, events only, before yaml_parser_load builds a document: bounds
+// the nesting depth (libyaml's scanner re-checks every open flow level at
+// each token, so a deep `[[[[...` costs time quadratic in its depth) and
+// the document count (yaml_parser_load would read the first, silently).
+CalibrationStatus check_structure(Source& src, const char* name, io::ErrorText& error) noexcept {
+  yaml_parser_t parser;
+  if (yaml_parser_initialize(&parser) == 0) {
+    error.set("%s: cannot initialise the YAML parser", name);
+    return CalibrationStatus::ParseError;
+  }
+  yaml_parser_set_input(&parser, read_source, &src);
+  // Each event but the stream's first takes at least one character.
+  constexpr std::size_t kMaxEvents = kMaxFileBytes + 2;
+  CalibrationStatus s = CalibrationStatus::ParseError;
+  error.set("%s: more YAML events than a %zu-byte file can hold", name, kMaxFileBytes);
+  int depth = 0;
+  int documents = 0;
+  for (std::size_t i = 0; i < kMaxEvents; ++i) {
+    yaml_event_t event;
+    if (yaml_parser_parse(&parser, &event) == 0) {
+      s = parse_failure(parser, src, name, error);
+      break;
+    }
+    const yaml_event_type_t type = event.type;
+    const std::size_t line = event.start_mark.line + 1;
+    yaml_event_delete(&event);
+    if (type == YAML_STREAM_END_EVENT) {
+      s = CalibrationStatus::Ok;
+      break;
+    }
+    if (type == YAML_DOCUMENT_START_EVENT && ++documents > 1) {
+      error.set("%s:%zu: a second YAML document; a calibration file holds one", name, line);
+      break;
+    }
+    if (type == YAML_SEQUENCE_START_EVENT || type == YAML_MAPPING_START_EVENT) {
+      if (++depth > kMaxDepth) {
+        error.set("%s:%zu: nested deeper than %d levels", name, line, kMaxDepth);
+        s = CalibrationStatus::TooLarge;
+        break;
+      }
+    } else if (type == YAML_SEQUENCE_END_EVENT || type == YAML_MAPPING_END_EVENT) {
+      --depth;
+    }
+  }
+  yaml_parser_delete(&parser);
+  if (s == CalibrationStatus::Ok) error.clear();
+  return s;
+}
+
+bool same_scalar(const yaml_node_t* a, const yaml_node_t* b) noexcept {
+  return a->data.scalar.length == b->data.scalar.length &&
+         std::memcmp(a->data.scalar.value, b->data.scalar.value, a->data.scalar.length) == 0;
+}
+
+// No mapping anywhere in the file may repeat a key: find() would take the
+// first silently, and YAML itself requires keys to be unique. kMaxKeys per
+// mapping bounds the pairwise search.
+CalibrationStatus check_keys(Doc& d) noexcept {
+  for (const yaml_node_t* m = d.doc.nodes.start; m < d.doc.nodes.top; ++m) {
+    if (m->type != YAML_MAPPING_NODE) continue;
+    const yaml_node_pair_t* begin = m->data.mapping.pairs.start;
+    const yaml_node_pair_t* end = m->data.mapping.pairs.top;
+    if (end - begin > kMaxKeys) {
+      d.error->set("%s:%zu: a mapping of %ld keys (at most %d)", d.name, m->start_mark.line + 1,
+                   static_cast<long>(end - begin), kMaxKeys);
+      return CalibrationStatus::TooLarge;
+    }
+    for (const yaml_node_pair_t* p = begin; p < end; ++p) {
+      const yaml_node_t* kp = node(d, p->key);
+      if (kp == nullptr || kp->type != YAML_SCALAR_NODE) continue;
+      for (const yaml_node_pair_t* o = begin; o < p; ++o) {
+        const yaml_node_t* ko = node(d, o->key);
+        if (ko == nullptr || ko->type != YAML_SCALAR_NODE || !same_scalar(kp, ko)) continue;
+        d.error->set("%s:%zu: duplicate key '%s' (first at line %zu)", d.name,
+                     kp->start_mark.line + 1, scalar(kp), ko->start_mark.line + 1);
+        return CalibrationStatus::DuplicateKey;
+      }
+    }
+  }
+  return CalibrationStatus::Ok;
+}
+
 CalibrationStatus interpret(Doc& d, bool opencv_header, pose::CameraIntrinsics& out,
                             CalibrationFormat* format) noexcept {
   const yaml_node_t* root = yaml_document_get_root_node(&d.doc);
@@ -278,18 +388,32 @@ CalibrationStatus interpret(Doc& d, bool opencv_header, pose::CameraIntrinsics& 
   k.p1 = D[2];
   k.p2 = D[3];
   k.k3 = n >= 5 ? D[4] : 0.0;
-  if (!pose::intrinsics_valid(k)) {
-    d.error->set("%s: calibration is not valid", d.name);
-    return CalibrationStatus::BadValue;
-  }
+  s = check_intrinsics(k, d.name, *d.error);
+  if (s != CalibrationStatus::Ok) return s;
   out = k;
   if (format != nullptr)
     *format = opencv ? CalibrationFormat::OpenCv : CalibrationFormat::RosCameraInfo;
   return CalibrationStatus::Ok;
 }
 
-CalibrationStatus load(Source& src, const char* name, pose::CameraIntrinsics& out,
-                       io::ErrorText& error, CalibrationFormat* format) noexcept {
+// Reads `file` (or else `text`) twice: check_structure, then the document.
+CalibrationStatus load(std::FILE* file, const char* text, std::size_t length, const char* name,
+                       pose::CameraIntrinsics& out, io::ErrorText& error,
+                       CalibrationFormat* format) noexcept {
+  Source first;
+  first.file = file;
+  first.text = text;
+  first.length = length;
+  CalibrationStatus s = check_structure(first, name, error);
+  if (s != CalibrationStatus::Ok) return s;
+  if (file != nullptr && std::fseek(file, 0, SEEK_SET) != 0) {
+    error.set("%s: cannot read it again: %s", name, std::strerror(errno));
+    return CalibrationStatus::OpenFailed;
+  }
+  Source src;
+  src.file = file;
+  src.text = text;
+  src.length = length;
   yaml_parser_t parser;
   if (yaml_parser_initialize(&parser) == 0) {
     error.set("%s: cannot initialise the YAML parser", name);
@@ -300,12 +424,12 @@ CalibrationStatus load(Source& src, const char* name, pose::CameraIntrinsics& ou
   d.name = name;
   d.error = &error;
   if (yaml_parser_load(&parser, &d.doc) == 0) {
-    error.set("%s: YAML error at line %zu, column %zu: %s", name, parser.problem_mark.line + 1,
-              parser.problem_mark.column + 1, parser.problem != nullptr ? parser.problem : "?");
+    s = parse_failure(parser, src, name, error);
     yaml_parser_delete(&parser);
-    return CalibrationStatus::ParseError;
+    return s;
   }
-  const CalibrationStatus s = interpret(d, src.opencv_header, out, format);
+  s = check_keys(d);
+  if (s == CalibrationStatus::Ok) s = interpret(d, src.opencv_header, out, format);
   yaml_document_delete(&d.doc);
   yaml_parser_delete(&parser);
   return s;
@@ -339,6 +463,12 @@ const char* to_string(CalibrationStatus s) noexcept {
       return "singular camera matrix";
     case CalibrationStatus::WriteFailed:
       return "write failed";
+    case CalibrationStatus::DuplicateKey:
+      return "duplicate key";
+    case CalibrationStatus::TooLarge:
+      return "input too large or too deep";
+    case CalibrationStatus::Implausible:
+      return "implausible calibration";
   }
   return "unknown calibration status";
 }
@@ -346,14 +476,39 @@ const char* to_string(CalibrationStatus s) noexcept {
 CalibrationStatus load_calibration(const char* path, pose::CameraIntrinsics& out,
                                    io::ErrorText& error, CalibrationFormat* format) noexcept {
   error.clear();
-  std::FILE* f = std::fopen(path, "rb");
-  if (f == nullptr) {
+  // O_NONBLOCK: opening a FIFO would otherwise wait for a writer, forever.
+  // It changes nothing for the regular file that is then the only thing read.
+  const int fd = ::open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // NOLINT(*-vararg)
+  if (fd < 0) {
     error.set("%s: cannot open: %s", path, std::strerror(errno));
     return CalibrationStatus::OpenFailed;
   }
-  Source src;
-  src.file = f;
-  const CalibrationStatus s = load(src, path, out, error, format);
+  struct stat st = {};
+  if (::fstat(fd, &st) != 0) {
+    error.set("%s: cannot stat: %s", path, std::strerror(errno));
+    (void)::close(fd);
+    return CalibrationStatus::OpenFailed;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) {
+      error.set("%s: is a directory, not a file", path);
+    } else {
+      error.set("%s: is not a regular file (a FIFO, socket or device)", path);
+    }
+    (void)::close(fd);
+    return CalibrationStatus::OpenFailed;
+  }
+  if (static_cast<std::size_t>(st.st_size) > kMaxFileBytes) {
+    (void)::close(fd);
+    return too_large(path, static_cast<std::size_t>(st.st_size), false, error);
+  }
+  std::FILE* f = ::fdopen(fd, "rb");
+  if (f == nullptr) {
+    error.set("%s: cannot open: %s", path, std::strerror(errno));
+    (void)::close(fd);
+    return CalibrationStatus::OpenFailed;
+  }
+  const CalibrationStatus s = load(f, nullptr, 0, path, out, error, format);
   (void)std::fclose(f);
   return s;
 }
@@ -362,18 +517,21 @@ CalibrationStatus load_calibration_text(const char* text, std::size_t length, co
                                         pose::CameraIntrinsics& out, io::ErrorText& error,
                                         CalibrationFormat* format) noexcept {
   error.clear();
-  Source src;
-  src.text = text != nullptr ? text : "";
-  src.length = text != nullptr ? length : 0;
-  return load(src, name, out, error, format);
+  if (length > kMaxFileBytes) return too_large(name, length, false, error);
+  return load(nullptr, text != nullptr ? text : "", text != nullptr ? length : 0, name, out, error,
+              format);
 }
 
 CalibrationStatus write_opencv_calibration(const char* path, const pose::CameraIntrinsics& k,
                                            io::ErrorText& error) noexcept {
   error.clear();
-  if (!pose::intrinsics_valid(k)) {
-    error.set("%s: refusing to write invalid intrinsics", path);
-    return CalibrationStatus::BadValue;
+  {
+    io::ErrorText why;
+    const CalibrationStatus s = check_intrinsics(k, path, why);
+    if (s != CalibrationStatus::Ok) {
+      error.set("refusing to write %s", why.c_str());
+      return s;
+    }
   }
   std::FILE* f = std::fopen(path, "wb");
   if (f == nullptr) {
