@@ -183,7 +183,7 @@ CalibrationStatus check_round_trip(const pose::CameraIntrinsics& k, const char* 
 
 CalibrationStatus check_intrinsics(const pose::CameraIntrinsics& k, const char* name,
                                    io::ErrorText& error, IntrinsicsSanity* sanity) noexcept {
-  IntrinsicsSanity local;
+  IntrinsicsSanity local{};
   IntrinsicsSanity& q = sanity != nullptr ? *sanity : local;
   q = IntrinsicsSanity{};
   if (!pose::intrinsics_valid(k)) {

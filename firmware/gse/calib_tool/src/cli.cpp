@@ -1,5 +1,6 @@
 // aarvis-calib's command line: every argument is either understood or
 // refused (usage, exit 2); -h/--help is usage on stdout and exit 0.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -25,11 +26,9 @@ int usage(const std::string& why, std::string& err) {
 }  // namespace
 
 int run(const std::vector<std::string>& args, std::string& out, std::string& err) {
-  for (const std::string& a : args) {
-    if (is_help(a)) {
-      out += kUsage;
-      return 0;
-    }
+  if (std::any_of(args.begin(), args.end(), is_help)) {
+    out += kUsage;
+    return 0;
   }
   if (args.empty()) return usage("no command", err);
   const std::string& cmd = args[0];
@@ -41,7 +40,9 @@ int run(const std::vector<std::string>& args, std::string& out, std::string& err
     if (cmd == "check" && a == "--strict") {
       strict = true;
     } else if (a.size() > 1 && a[0] == '-') {
-      return usage("unknown option '" + a + "' for " + cmd, err);
+      std::string why = "unknown option '";
+      why.append(a).append("' for ").append(cmd);
+      return usage(why, err);
     } else {
       files.push_back(a);
     }
