@@ -76,7 +76,8 @@ target_include_directories(fz_config PUBLIC ${ROOT}/firmware/config/include)
 target_include_directories(fz_config SYSTEM PRIVATE ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(fz_config PUBLIC fz_io)
 
-fuzz_lib(fz_calibration ${ROOT}/firmware/calibration/src/calibration.cpp)
+fuzz_lib(fz_calibration ${ROOT}/firmware/calibration/src/calibration.cpp
+                        ${ROOT}/firmware/calibration/src/sanity.cpp)
 target_include_directories(fz_calibration PUBLIC ${ROOT}/firmware/calibration/include)
 target_include_directories(fz_calibration SYSTEM PRIVATE ${YAML_INCLUDE_DIR})
 target_link_libraries(fz_calibration PUBLIC fz_pose fz_io ${YAML_LIBRARY})

@@ -159,7 +159,8 @@ CalibrationStatus check_round_trip(const pose::CameraIntrinsics& k, const char* 
       const Eigen::Vector2d back = cam.project(Eigen::Vector3d(xn.x(), xn.y(), 1.0));
       const double err = (back - px).norm();
       q.roundtrip_max_px = std::isfinite(err) ? std::fmax(q.roundtrip_max_px, err) : HUGE_VAL;
-      const double det = cam.distortion_jacobian(xn).determinant();
+      const Eigen::Matrix2d jac = cam.distortion_jacobian(xn);
+      const double det = jac(0, 0) * jac(1, 1) - jac(0, 1) * jac(1, 0);
       if (!(det > 0.0)) {
         error.set(
             "%s: distortion_coefficients: the distortion folds (Jacobian determinant %.3g) at "
