@@ -139,6 +139,19 @@ TEST(CalibrationSanity, DistortionThatFoldsInsideTheImageIsRefused) {
   CameraIntrinsics k = camera(-0.35, 0.12, 0, 0, -0.02);
   k.fx = k.fy = 300.0;
   expect_refused(k, "distortion_coefficients", "folds over");
+  // No fold before 85 deg off axis, but r_d grows too slowly to reach the
+  // corner of a 150 deg image: that corner has no ray at all.
+  k = camera(-0.0085, 3.3e-5);
+  k.width = k.height = 640;
+  k.cx = k.cy = 319.5;
+  k.fx = k.fy = 86.0;
+  IntrinsicsSanity none;
+  ErrorText e;
+  CHECK(aarvis::calibration::check_intrinsics(k, "cam.yaml", e, &none) ==
+        CalibrationStatus::Implausible);
+  STRCMP_CONTAINS("cam.yaml: distortion_coefficients: no ray within 85 deg of the axis reaches",
+                  e.c_str());
+  DOUBLES_EQUAL(0.0, none.fold_r, 0.0);
 }
 
 TEST(CalibrationSanity, ImplausibleRadialScaleIsRefused) {

@@ -104,9 +104,9 @@ CalibrationStatus load_calibration_text(const char* text, std::size_t length, co
                                         CalibrationFormat* format = nullptr) noexcept;
 
 // Writes `k` in OpenCV FileStorage format (readable by cv::FileStorage and
-// by load_calibration). The simulator and the ground tools write calib.yaml
-// with it. Refuses what check_intrinsics refuses: it writes only what the
-// loader reads back.
+// by load_calibration): aarvis-calib convert and the e2e test write with it.
+// Refuses what check_intrinsics refuses: it writes only what the loader
+// reads back.
 CalibrationStatus write_opencv_calibration(const char* path, const pose::CameraIntrinsics& k,
                                            io::ErrorText& error) noexcept;
 
