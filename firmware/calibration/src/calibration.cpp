@@ -227,8 +227,10 @@ CalibrationStatus check_structure(Source& src, const char* name, io::ErrorText& 
     return CalibrationStatus::ParseError;
   }
   yaml_parser_set_input(&parser, read_source, &src);
-  // Each event but the stream's first takes at least one character.
-  constexpr std::size_t kMaxEvents = kMaxFileBytes + 2;
+  // Bounds the loop: libyaml makes a few events per token (a key with an
+  // empty value: key, null value; a dedent: the ends of the mappings it
+  // closes, each opened by a token), and a token takes at least a character.
+  constexpr std::size_t kMaxEvents = 8 * kMaxFileBytes + 16;
   CalibrationStatus s = CalibrationStatus::ParseError;
   error.set("%s: more YAML events than a %zu-byte file can hold", name, kMaxFileBytes);
   int depth = 0;
