@@ -138,6 +138,37 @@ void print_tables(const std::vector<Case>& cases) {
     for (const int k : n) std::printf(" %d / %zu |", k, g.size());
     std::printf("\n");
   }
+  // Integrity (docs/integrity.md): the issue asks 0 hazardously misleading
+  // frames in every run, availability >= 98 % (light) / 95 % (moderate).
+  std::printf("\n### Integrity (per run: sum over the runs / worst run; availability "
+              "median / min)\n\n");
+  std::printf(
+      "| approach | variation | runs | hazardously misleading (> 25 cm, valid) | misleading "
+      "(> PL, valid) | availability % | found but not valid | PL x median cm (median run) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& key : order) {
+    const std::vector<const Case*>& g = groups[key];
+    int hmi = 0;
+    int hmi_max = 0;
+    int mis = 0;
+    int mis_max = 0;
+    int over = 0;
+    std::vector<double> avail;
+    std::vector<double> plx;
+    for (const Case* c : g) {
+      hmi += c->run.wrong_valid;
+      hmi_max = std::max(hmi_max, c->run.wrong_valid);
+      mis += c->run.misleading;
+      mis_max = std::max(mis_max, c->run.misleading);
+      over += c->run.over_alert;
+      avail.push_back(100.0 * c->run.availability());
+      plx.push_back(100.0 * c->run.pl_x_median_m);
+    }
+    std::printf("| %s | %s | %zu | %d / %d | %d / %d | %.1f / %.1f | %d | %.1f |\n",
+                g.front()->approach.c_str(), g.front()->variation.c_str(), g.size(), hmi,
+                hmi_max, mis, mis_max, quantile(avail, 0.5), quantile(avail, 0.0), over,
+                quantile(plx, 0.5));
+  }
 }
 
 }  // namespace

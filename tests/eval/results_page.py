@@ -169,6 +169,28 @@ def main():
                        "lost", "lost in view (unexcused)", "track losses", "worst recovery (frames)",
                        "valid > 25 cm", "max error cm", "paper"), rows) + "\n")
 
+    # ---- integrity (issue 18)
+    p.append("## Integrity (docs/integrity.md), every replayed run above and below\n")
+    p.append("Hazardously misleading: valid with an error above the 25 cm alert limit; "
+             "misleading: valid with an error above its protection level; availability: valid "
+             "frames among the in-view frames; found but not valid: a check fired or the PL "
+             "passed the alert limit.\n")
+    rows = []
+    for r in runs:
+        kv = parse_kv(r[4:])
+        if "misleading" not in kv:
+            continue
+        rows.append((r[1], r[2], kv["wrong_valid"], kv["misleading"],
+                     f"{100 * float(kv['availability']):.1f} % of {kv['in_view']}",
+                     kv["over_alert"], kv["pl_x_cm"].replace(",", " / ")))
+    p.append(md_table(("scenario", "pose", "hazardously misleading", "misleading", "availability",
+                       "found but not valid", "PL x median / p99 cm"), rows) + "\n")
+    for s_ in ("light", "moderate"):
+        pic = f"eval-{s_}-stanford.png"
+        if os.path.exists(os.path.join(a.src, "docs", "results", "img", pic)):
+            p.append(f"Stanford plot, {s_} approach (|error| against the protection level per "
+                     f"axis, dashed: the alert limit):\n\n![{s_} Stanford plot](results/img/{pic})\n")
+
     # ---- test 2
     p.append("## Test 2: limits (paper sec. 5.1.2), both pose estimators\n")
     rows = []
