@@ -291,7 +291,7 @@ def main():
         p.append(f"### {s}\n")
         p.append(code(read(os.path.join(o, f"replay_{s}.log")), 30) + "\n")
         for f in sorted(os.listdir(img_dir)) if os.path.isdir(img_dir) else []:
-            if f.startswith(f"eval-{s}-") and f.endswith(".png"):
+            if f.startswith(f"eval-{s}-") and f.endswith(".png") and "stanford" not in f:
                 p.append(f"![{s} {f}](results/img/{f})\n")
     with open(a.page, "w", encoding="utf-8") as f:
         f.write("\n".join(p) + "\n")
