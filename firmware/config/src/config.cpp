@@ -493,8 +493,8 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
                                   "floor_z_m",         "unmonitored_scale",
                                   "gate_sigma",        "confirm_measurements",
                                   "max_rejections",    "min_appearance_zncc",
-                                  "rim_tolerance"};
-  r.only(*t, "integrity", k, 11);
+                                  "rim_tolerance",     "centre_tolerance"};
+  r.only(*t, "integrity", k, 12);
   const char* tn = "integrity";
   (void)r.real(*t, tn, "alert_limit_m", 0.01, 10.0, "m", g.alert_limit_m);
   (void)r.real(*t, tn, "k", 1.0, 10.0, "(sigma multiple)", g.k);
@@ -507,6 +507,7 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
   (void)r.integer(*t, tn, "max_rejections", 1, 600, "measurements", g.max_rejections);
   (void)r.real(*t, tn, "min_appearance_zncc", -1.0, 1.0, "(ZNCC)", g.min_appearance_zncc);
   (void)r.real(*t, tn, "rim_tolerance", 0.001, 0.5, "(share)", g.rim_tolerance);
+  (void)r.real(*t, tn, "centre_tolerance", 0.001, 0.5, "(share)", g.centre_tolerance);
 }
 
 void read_tracker(Reader& r, const toml::table& root, const char* name,

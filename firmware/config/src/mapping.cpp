@@ -50,6 +50,7 @@ pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept {
   pc.estimator = to_estimator(c);
   pc.min_appearance_zncc = static_cast<float>(c.integrity.min_appearance_zncc);
   pc.rim_check_tolerance = static_cast<float>(c.integrity.rim_tolerance);
+  pc.centre_ratio_tolerance = static_cast<float>(c.integrity.centre_tolerance);
   pc.unmonitored_scale = c.integrity.unmonitored_scale;
   return pc;
 }

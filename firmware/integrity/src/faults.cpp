@@ -7,7 +7,7 @@ namespace aarvis::integrity {
 const char* reason_name(int bit) noexcept {
   static const char* const kNames[kReasonCount] = {
       "appearance",  "rim",         "pose", "innovation", "unconfirmed",
-      "protection",  "calibration", "image", "rim-unmonitored", "appearance-unmonitored"};
+      "protection",  "centre",      "image", "rim-unmonitored", "appearance-unmonitored"};
   return bit >= 0 && bit < kReasonCount ? kNames[bit] : "?";
 }
 

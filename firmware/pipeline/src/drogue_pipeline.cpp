@@ -57,6 +57,7 @@ void DroguePipeline::reset() noexcept {
   have_last_position_ = false;
   have_previous_roi_ = false;
   appearance_.clear();
+  tilt_age_ = config_.tilt_hold_frames;  // no tilt measured on this track yet
   pose_.reset();
 }
 
@@ -88,6 +89,8 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   report_.ellipse_on_rim = false;
   report_.appearance_zncc = std::nanf("");
   report_.rim_scale_error = std::nanf("");
+  report_.centre_ratio_error = std::nanf("");
+  report_.inclination_deg = std::nanf("");
   report_.integrity = 0;
   scale_error_ = config_.unmonitored_scale;
   grey_ = {};
@@ -164,6 +167,7 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   } else {
     report_.integrity |= integrity::kInfoAppearanceUnmonitored;
   }
+  // Scale: the rim measured around the tracked centre against the ROI side.
   const tracker::RoiF& r = report_.roi;
   const float cx = r.x + 0.5F * r.width - 0.5F;  // corner convention -> pixel centres
   const float cy = r.y + 0.5F * r.height - 0.5F;
@@ -177,7 +181,32 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
     }
   } else {
     report_.integrity |= integrity::kInfoRimUnmonitored;
+    scale_error_ = config_.unmonitored_scale;
   }
+  // The throat-to-rim ratio (a whole centre sets centre_ratio_error).
+  const int nc = config_.pose.centre_diameter_m > 0.0 ? centre_contour(grey) : 0;
+  if (std::isfinite(report_.centre_ratio_error) &&
+      !(std::fabs(report_.centre_ratio_error) <= config_.centre_ratio_tolerance)) {
+    report_.integrity |= integrity::kFaultCentreRatio;
+  }
+  // Tilt: its worst-case range share added to the bias; unmeasured, the
+  // unmonitored share stands for it.
+  // A tilt measured in the last frames is held, widened by the fastest
+  // pitch rate a drogue is taken to have (the centre is often hidden by the
+  // probe for a few frames); older than that, unmonitored.
+  double theta = 0.0;
+  if (inclination(nc, &theta)) {
+    report_.inclination_deg = static_cast<float>(theta * 57.29577951308232);
+    last_tilt_rad_ = theta;
+    tilt_age_ = 0;
+  } else if (tilt_age_ < config_.tilt_hold_frames) {
+    ++tilt_age_;
+    theta = last_tilt_rad_ + static_cast<double>(tilt_age_) * config_.tilt_rate_rad_per_frame;
+  } else {
+    theta = -1.0;
+  }
+  scale_error_ += theta >= 0.0 && theta < 1.0471975511965976 ? 1.0 / std::cos(theta) - 1.0
+                                                              : config_.unmonitored_scale;
 }
 
 // Share of the disc inscribed in the ROI that is inside the image and off
@@ -288,6 +317,11 @@ int DroguePipeline::centre_contour(imaging::ConstImageU8 grey) noexcept {
   const double r_mean = rsum / static_cast<double>(n);
   const double r_expected = 0.5 * static_cast<double>(report_.roi.width) *
                             config_.pose.centre_diameter_m / config_.pose.drogue_diameter_m;
+  // The throat-to-rim ratio against the drogue's (integrity): on a whole
+  // centre only (a partial arc's mean radius about its centroid is biased).
+  if (report_.ellipse_coverage >= config_.centre_whole_coverage && r_expected > 0.0) {
+    report_.centre_ratio_error = static_cast<float>(r_mean / r_expected - 1.0);
+  }
   const double tol = static_cast<double>(config_.ellipse_size_tolerance);
   if (!(r_mean >= (1.0 - tol) * r_expected && r_mean <= (1.0 + tol) * r_expected)) return 0;
   for (int i = 0; i < n; ++i) {
@@ -313,6 +347,37 @@ int DroguePipeline::rim_contour(imaging::ConstImageU8 grey) noexcept {
     rim_px_[i] = Eigen::Vector2d(static_cast<double>(rim_[i].x), static_cast<double>(rim_[i].y));
   }
   return n;
+}
+
+bool DroguePipeline::inclination(int centre_points, double* theta_rad) noexcept {
+  // The dark centre's edge when it is whole (crisp against the collar, and
+  // sub-pixel refined: within 1 deg of the truth on light and wave-20). Not
+  // the rim's outline: the ribs scallop it and it read 5-10 deg on a face-on
+  // drogue (an over-estimate on our drogue; nothing says it is on another).
+  const bool whole = centre_points > 0 && report_.ellipse_coverage >= config_.centre_whole_coverage;
+  if (!whole) return false;
+  const int n = centre_points;
+  const Eigen::Vector2d* pts = contour_px_;
+  const double radius = 0.5 * config_.pose.centre_diameter_m;
+  pose::ConicFit fit;
+  if (pose::fit_conic(pose_.camera(), pose::Contour{pts, n}, config_.pose.pixel_sigma, fit) !=
+      pose::PoseStatus::Ok) {
+    return false;
+  }
+  pose::CircleSolutions sol;
+  if (!pose::circle_from_conic(fit.C, radius, sol)) return false;
+  double worst = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const double tn = sol.centre[i].norm();
+    if (!(tn > 0.0)) return false;
+    const double c = std::fabs(sol.normal[i].dot(sol.centre[i])) / tn;
+    worst = std::fmax(worst, std::acos(std::fmin(1.0, c)));
+  }
+  // Beyond 60 deg the bound (1 / cos - 1 = 100 %) says nothing useful:
+  // treat as not measured.
+  if (!(worst < 1.0471975511965976)) return false;
+  *theta_rad = worst;
+  return true;
 }
 
 bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {

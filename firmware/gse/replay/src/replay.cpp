@@ -199,6 +199,8 @@ void observe(const executive::CycleRecord& r, void* c) {
   }
   row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
   row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
+  row.centre_ratio_error = static_cast<double>(pr.centre_ratio_error);
+  row.inclination_deg = static_cast<double>(pr.inclination_deg);
   ctx.rows->push_back(row);
   if (*ctx.progress) (*ctx.progress)(r.frame_sequence);
 }
@@ -342,7 +344,8 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
        "probe_x_m,probe_y_m,probe_z_m,probe_sx_m,probe_sy_m,probe_sz_m,filt_valid,filt_x_m,"
        "filt_y_m,filt_z_m,filt_sx_m,filt_sy_m,filt_sz_m,latency_s,true_x_m,true_y_m,true_z_m,"
        "frac_inside,centre_visible,measured,integrity,pl_x_m,pl_y_m,pl_z_m,filt_pl_x_m,"
-       "filt_pl_y_m,filt_pl_z_m,appearance_zncc,rim_scale_err\n";
+       "filt_pl_y_m,filt_pl_z_m,appearance_zncc,rim_scale_err,centre_ratio_err,"
+       "inclination_deg\n";
   char b[64];
   auto num = [&](bool ok, double v) {
     if (!ok) return std::string();
@@ -373,7 +376,9 @@ void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
     for (double v : r.pl_m) o << ',' << num(r.pl_valid, v);
     for (double v : r.filt_pl_m) o << ',' << num(r.have_filt_pl, v);
     o << ',' << num(std::isfinite(r.appearance_zncc), r.appearance_zncc) << ','
-      << num(std::isfinite(r.rim_scale_error), r.rim_scale_error);
+      << num(std::isfinite(r.rim_scale_error), r.rim_scale_error) << ','
+      << num(std::isfinite(r.centre_ratio_error), r.centre_ratio_error) << ','
+      << num(std::isfinite(r.inclination_deg), r.inclination_deg);
     o << '\n';
   }
   if (!o) throw InputError(path + ": write failed");

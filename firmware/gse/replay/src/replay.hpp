@@ -77,6 +77,8 @@ struct FrameRow {
   bool have_filt_pl = false;
   double appearance_zncc = 0.0;    // NaN when not monitored
   double rim_scale_error = 0.0;    // NaN when not monitored
+  double centre_ratio_error = 0.0; // NaN when not measured
+  double inclination_deg = 0.0;    // NaN when not measured
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};

@@ -72,12 +72,13 @@ struct IntegritySettings {
   double alert_limit_m = 0.25;
   double k = 5.33;                            // quantile of the integrity risk
   double floor_m[3] = {0.015, 0.003, 0.003};  // floor_x_m, floor_y_m, floor_z_m
-  double unmonitored_scale = 0.01;
+  double unmonitored_scale = 0.03;
   double gate_sigma = 5.0;
   int confirm_measurements = 3;
   int max_rejections = 6;
   double min_appearance_zncc = 0.5;
   double rim_tolerance = 0.05;
+  double centre_tolerance = 0.05;
 };
 
 struct TrackerSettings {

@@ -19,7 +19,7 @@ enum Fault : std::uint16_t {
   kFaultInnovation = 1U << 3,   // the position is outside the filter's innovation gate
   kFaultUnconfirmed = 1U << 4,  // a new track, not yet confirmed by consistent measurements
   kFaultProtection = 1U << 5,   // the protection level exceeds the alert limit
-  kFaultCalibration = 1U << 6,  // reserved: the calibration is refused at init today
+  kFaultCentreRatio = 1U << 6,  // the dark centre's size disagrees with the drogue model's ratio
   kFaultImage = 1U << 7,        // reserved: frame-level image checks
   kInfoRimUnmonitored = 1U << 8,         // the rim could not be measured on this frame
   kInfoAppearanceUnmonitored = 1U << 9,  // too few template cells visible to compare

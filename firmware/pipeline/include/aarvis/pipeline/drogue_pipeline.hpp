@@ -90,10 +90,27 @@ struct PipelineConfig {
   //   rim_check_tolerance is a fault, below it the scale error whose
   //   position bias the protection level carries; unmeasured, the bias is
   //   unmonitored_scale of the position.
+  // - centre: on a whole dark centre, (its mean radius / the ROI's) against
+  //   centre_diameter_m / drogue_diameter_m beyond centre_ratio_tolerance is
+  //   a fault (the ROI is on another edge, or the centre is not the drogue's).
+  // - tilt: the homography pose takes the drogue as seen face-on; an
+  //   inclination theta shrinks one axis by cos(theta), so the tracked side
+  //   lies between D f cos(theta) / X and D f / X and the range is up to
+  //   1 / cos(theta) - 1 long (6.4 % at 20 deg; wave-20 showed 8 % with the
+  //   other errors). theta is measured on the whole dark centre's contour
+  //   by a conic fit, the larger of its two circle solutions; that share is
+  //   added to the scale bias. Each of scale and tilt that cannot be
+  //   measured adds unmonitored_scale instead.
+  //   A measured tilt is held for tilt_hold_frames, widened by
+  //   tilt_rate_rad_per_frame each (1 deg per frame: 60 deg/s, wave-20's
+  //   fastest is ~25 deg/s).
   float min_appearance_zncc = 0.5F;
+  float centre_ratio_tolerance = 0.05F;
+  int tilt_hold_frames = 15;
+  double tilt_rate_rad_per_frame = 0.017453292519943295;
   int rim_check_min_rays = 24;
   float rim_check_tolerance = 0.05F;
-  double unmonitored_scale = 0.01;
+  double unmonitored_scale = 0.03;
 };
 
 // Which stage ran on a frame (the state after it is executive::VisionState:
@@ -129,6 +146,8 @@ struct PipelineReport {
   // Integrity monitors of this frame (tracked frames; NaN when not measured).
   float appearance_zncc = 0.0F;
   float rim_scale_error = 0.0F;  // 2 r_rim / ROI side - 1
+  float centre_ratio_error = 0.0F;  // (centre radius / ROI radius) / model ratio - 1
+  float inclination_deg = 0.0F;     // drogue tilt from the rim's conic (larger solution)
   std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 
@@ -162,6 +181,9 @@ class DroguePipeline final : public executive::CycleWork {
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
   void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
   void check_integrity(imaging::ConstImageU8 grey) noexcept;
+  // The drogue's inclination from the whole dark centre's contour (the
+  // centre_contour() just run, centre_points of it); false if not measurable.
+  bool inclination(int centre_points, double* theta_rad) noexcept;
   float visible_share(const tracker::RoiF& roi, int width, int height) const noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
   int centre_contour(imaging::ConstImageU8 grey) noexcept;
@@ -183,6 +205,8 @@ class DroguePipeline final : public executive::CycleWork {
   PipelineReport report_{};
   AppearanceMonitor appearance_{};
   double scale_error_ = 0.0;  // this frame's scale error bound for the bias (share)
+  double last_tilt_rad_ = 0.0;  // the last measured inclination of this track
+  int tilt_age_ = 0;            // frames since (tilt_hold_frames: none to hold)
   imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> luma_;
   static constexpr int kMaxContour = 1024;
   detector::ContourPoint contour_[kMaxContour] = {};
