@@ -2,8 +2,12 @@
 
 #include <CppUTest/TestHarness.h>
 
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <cstdio>
 #include <fstream>
@@ -226,4 +230,189 @@ TEST(Candump, RealTimeNeverWaitsAFullLogRingIsAFullTxQueue) {
   CHECK(sent >= static_cast<int>(hal::sim::CandumpCanBus::kLogSlots));
   bus.close();
   LONGS_EQUAL(sent, count_lines(log));
+}
+
+// ---- issue 19: a log that could not be written, inputs it used to misread ----
+
+namespace {
+hal::CanFrame tx_frame(int i) {
+  hal::CanFrame tx;
+  tx.id = 0x180;
+  tx.dlc = 8;
+  tx.data[0] = static_cast<std::uint8_t>(i);
+  return tx;
+}
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Candump, AFullDiskLosesLinesAndTheCountersSaySo) {
+  // /dev/full: every write fails with ENOSPC (a full disk). The run used to
+  // end with "CAN log written" and nothing in it.
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", "/dev/full", nullptr, err), err.c_str());
+  for (int i = 0; i < 10; ++i) CHECK_TRUE(bus.send(tx_frame(i)) == hal::CanTxResult::Sent);
+  {
+    aarvis::test::AllocGuard g;  // the loop's last call: no allocation
+    CHECK_FALSE(bus.finish_log());
+    LONGS_EQUAL(0, g.allocations());
+  }
+  const hal::sim::CanLogCounters c = bus.log_counters();
+  LONGS_EQUAL(10, c.lines_queued);
+  LONGS_EQUAL(0, c.lines_written);
+  LONGS_EQUAL(10, c.lines_lost);
+  LONGS_EQUAL(ENOSPC, c.error_number);
+  CHECK_FALSE(c.complete());
+}
+
+TEST(Candump, ANearlyFullDiskKeepsTheWholeLinesAndCountsTheRest) {
+  // A file size limit stands for a nearly full disk: writes succeed up to it,
+  // then fail (EFBIG). The file keeps only whole lines, the rest is counted.
+  // The limit is set before the log opens, so the writer thread never writes
+  // without it (it drains on its own every 20 ms).
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/can_fsize.log";
+  constexpr rlim_t kLimit = 1000;  // bytes: 26 lines of 38 and a part of one
+  rlimit old{};
+  CHECK_EQUAL(0, ::getrlimit(RLIMIT_FSIZE, &old));
+  rlimit small = old;
+  small.rlim_cur = kLimit;
+  void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
+  CHECK_EQUAL(0, ::setrlimit(RLIMIT_FSIZE, &small));
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  const bool opened = bus.open("vcan0", log.c_str(), nullptr, err);
+  constexpr int kLines = 100;
+  std::string expected;
+  for (int i = 0; opened && i < kLines; ++i) {
+    (void)bus.send(tx_frame(i));
+    char line[80];
+    (void)hal::sim::format_candump_line(tx_frame(i), 0, "vcan0", line, sizeof line);
+    expected += line;
+  }
+  const bool complete = bus.finish_log();
+  CHECK_EQUAL(0, ::setrlimit(RLIMIT_FSIZE, &old));
+  (void)std::signal(SIGXFSZ, old_handler);
+
+  CHECK_TEXT(opened, err.c_str());
+  CHECK_FALSE(complete);
+  const std::size_t line_len = expected.find('\n') + 1;
+  const auto whole = static_cast<long>(kLimit / line_len);
+  const hal::sim::CanLogCounters c = bus.log_counters();
+  LONGS_EQUAL(kLines, c.lines_queued);
+  LONGS_EQUAL(whole, c.lines_written);
+  LONGS_EQUAL(kLines - whole, c.lines_lost);
+  LONGS_EQUAL(EFBIG, c.error_number);
+  // Cut back to the last whole line: what is there reads back cleanly.
+  const std::string text = read_all(log);
+  LONGS_EQUAL(whole * static_cast<long>(line_len), static_cast<long>(text.size()));
+  STRCMP_EQUAL(expected.substr(0, text.size()).c_str(), text.c_str());
+}
+
+TEST(Candump, ACompleteLogSaysComplete) {
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/can_complete.log";
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", log.c_str(), nullptr, err), err.c_str());
+  for (int i = 0; i < 5; ++i) (void)bus.send(tx_frame(i));
+  CHECK_TRUE(bus.finish_log());
+  LONGS_EQUAL(5, bus.log_counters().lines_written);
+  LONGS_EQUAL(0, bus.log_counters().lines_lost);
+  LONGS_EQUAL(5, count_lines(log));
+}
+
+TEST(Candump, ALogFifoWithoutAReaderIsAnInitErrorNotAHang) {
+  const std::string fifo = std::string(AARVIS_TEST_TMP) + "/can_log.fifo";
+  (void)::unlink(fifo.c_str());
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_FALSE(bus.open("vcan0", fifo.c_str(), nullptr, err));
+  STRCMP_CONTAINS("can_log.fifo: cannot open the CAN log for writing (a FIFO with no reader)",
+                  err.c_str());
+}
+
+TEST(Candump, TheLastInputLineNeedsNoNewline) {
+  const std::string input = std::string(AARVIS_TEST_TMP) + "/can_in_no_newline.log";
+  std::ofstream(input) << "(0.010000) vcan0 1A0#01\n(0.020000) vcan0 1A0#02";
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", nullptr, input.c_str(), err), err.c_str());
+  clock.advance(30'000'000);
+  hal::CanFrame rx;
+  CHECK_TRUE(bus.receive(rx));
+  LONGS_EQUAL(1, rx.data[0]);
+  CHECK_TRUE(bus.receive(rx));  // used to be dropped ("accepted 1")
+  LONGS_EQUAL(2, rx.data[0]);
+  CHECK_FALSE(bus.receive(rx));
+  LONGS_EQUAL(0, bus.status().error_frames);
+}
+
+TEST(Candump, AnInputThatIsNeitherAFileNorAFifoIsRefused) {
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_FALSE(bus.open("vcan0", nullptr, AARVIS_TEST_TMP, err));
+  STRCMP_CONTAINS("the CAN input is a directory, not a regular file or a FIFO", err.c_str());
+  CHECK_FALSE(bus.open("vcan0", nullptr, "/dev/null", err));
+  STRCMP_CONTAINS("/dev/null: the CAN input is a character device", err.c_str());
+}
+
+TEST(Candump, AFrameOnAnotherInterfaceIsNotForThisBus) {
+  const std::string input = std::string(AARVIS_TEST_TMP) + "/can_in_iface.log";
+  std::ofstream(input) << "(0.010000) vcan0 1A0#01\n(0.020000) can1 1A0#02\n";
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_FALSE(bus.open("vcan0", nullptr, input.c_str(), err));
+  STRCMP_CONTAINS("can_in_iface.log:2: frame on interface 'can1', but this bus is 'vcan0'",
+                  err.c_str());
+  // The same lines from a FIFO: the can1 frame is skipped and counted.
+  const std::string fifo = std::string(AARVIS_TEST_TMP) + "/can_in_iface.fifo";
+  (void)::unlink(fifo.c_str());
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  CHECK_TEXT(bus.open("vcan0", nullptr, fifo.c_str(), err), err.c_str());
+  std::ofstream(fifo) << "(0.010000) vcan0 1A0#01\n(0.020000) can1 1A0#02\n";
+  clock.advance(30'000'000);
+  hal::CanFrame rx;
+  CHECK_TRUE(bus.receive(rx));
+  CHECK_FALSE(bus.receive(rx));
+  LONGS_EQUAL(1, bus.status().error_frames);
+  LONGS_EQUAL(1, bus.status().rx_frames);
+}
+
+TEST(Candump, AByteOrderMarkAndIndentedCommentsAreSkipped) {
+  const std::string input = std::string(AARVIS_TEST_TMP) + "/can_in_bom.log";
+  std::ofstream(input) << "\xEF\xBB\xBF# from an editor\n  # indented comment\n\t\n"
+                       << "(0.010000) vcan0 1A0#01\n";
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_TEXT(bus.open("vcan0", nullptr, input.c_str(), err), err.c_str());
+  clock.advance(20'000'000);
+  hal::CanFrame rx;
+  CHECK_TRUE(bus.receive(rx));
+  LONGS_EQUAL(1, rx.data[0]);
+  LONGS_EQUAL(0, bus.status().error_frames);
+  // The same on a frame line: the mark is not part of the timestamp.
+  std::ofstream(input) << "\xEF\xBB\xBF(0.010000) vcan0 1A0#05\n";
+  hal::sim::CandumpCanBus bus2(clock);
+  CHECK_TEXT(bus2.open("vcan0", nullptr, input.c_str(), err), err.c_str());
+}
+
+TEST(Candump, AnInterfaceNameIsNeverCut) {
+  hal::sim::LockStepClock clock;
+  hal::sim::CandumpCanBus bus(clock);
+  io::ErrorText err;
+  CHECK_FALSE(bus.open("abcdefghijklmnop", nullptr, nullptr, err));
+  STRCMP_CONTAINS("'abcdefghijklmnop' is not 1 .. 15 characters", err.c_str());
 }
