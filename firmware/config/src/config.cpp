@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include "aarvis/config/config.hpp"
+#include "aarvis/io/regular_file.hpp"
 #include "toml_subset.hpp"
 
 #include <cmath>
@@ -332,13 +333,20 @@ void read_linux_board(Reader& r, const toml::table& t, const char* name, BoardCo
 
 // [board]: name, then the Linux board's keys (arm64-mc) or nothing more.
 // Returns the line of board.name (0 if not read), for the checks below.
-int read_board(Reader& r, const toml::table& root, const char* name, Config& c) noexcept {
+int read_board(Reader& r, const toml::table& root, const char* name, const char* expected,
+               Config& c) noexcept {
   const toml::table* t = r.table(root, "board");
   if (t == nullptr) return 0;
   int line = 0;
   if (r.string(*t, "board", "name", c.board, kNameCapacity, &line) &&
       std::strcmp(c.board, "host-sim") != 0 && std::strcmp(c.board, "arm64-mc") != 0) {
     r.fail("%s:%d: 'board.name' = \"%s\" is not one of host-sim, arm64-mc", name, line, c.board);
+  }
+  // Another board's file fails on that board's keys otherwise ("missing key
+  // camera_backend"): name the real cause first.
+  if (r.ok() && expected != nullptr && std::strcmp(c.board, expected) != 0) {
+    r.fail("%s:%d: 'board.name' = \"%s\": this configuration is for board %s, not %s", name,
+           line, c.board, c.board, expected);
   }
   if (r.ok() && std::strcmp(c.board, "arm64-mc") == 0) {
     read_linux_board(r, *t, name, c.board_hw);
@@ -410,12 +418,42 @@ bool read_paths(Reader& r, const toml::table& root, const char* name, const char
   return true;
 }
 
-void read_can(Reader& r, const toml::table& root, CanConfig& can) noexcept {
+// can.interface becomes a SocketCAN ifr_name (IFNAMSIZ) and the second field
+// of every candump line, where a blank would split the line: a name Linux
+// would cut or refuse, or a candump reader would misread, is an error here.
+void check_interface_name(Reader& r, const char* name, int line, const char* s) noexcept {
+  const std::size_t n = std::strlen(s);
+  if (n > static_cast<std::size_t>(kMaxInterfaceName)) {
+    r.fail("%s:%d: 'can.interface' = \"%s\" is %zu characters, more than Linux's %d (IFNAMSIZ)",
+           name, line, s, n, kMaxInterfaceName);
+    return;
+  }
+  if (std::strcmp(s, ".") == 0 || std::strcmp(s, "..") == 0) {
+    r.fail("%s:%d: 'can.interface' = \"%s\" is not an interface name", name, line, s);
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) {
+      r.fail("%s:%d: 'can.interface' has character 0x%02X at position %zu (an interface name is "
+             "letters, digits, '_', '-', '.')",
+             name, line, c, i + 1);
+      return;
+    }
+  }
+}
+
+void read_can(Reader& r, const toml::table& root, const char* name, CanConfig& can) noexcept {
   const toml::table* t = r.table(root, "can");
   if (t == nullptr) return;
   static const char* const k[] = {"interface", "base_id"};
   r.only(*t, "can", k, 2);
-  (void)r.string(*t, "can", "interface", can.interface, kNameCapacity);
+  int line = 0;
+  if (r.string(*t, "can", "interface", can.interface, kNameCapacity, &line)) {
+    check_interface_name(r, name, line, can.interface);
+  }
   std::int64_t id = 0;
   // The ICD's 8 messages use the 11-bit IDs base_id .. base_id + 7.
   if (r.integer(*t, "can", "base_id", 0, 0x7F8, "(11-bit CAN ID)", id)) {
@@ -533,16 +571,17 @@ void read_detector(Reader& r, const toml::table& root, DetectorSettings& d) noex
 }
 
 bool read_all(const toml::table& root, const char* name, const char* base_dir,
-              const char* scenario_dir, Config& c, io::ErrorText& error) noexcept {
+              const char* scenario_dir, const char* board, Config& c,
+              io::ErrorText& error) noexcept {
   Reader r(name, error);
   static const char* const kTables[] = {"board", "loop",   "camera",  "paths",   "can",
                                         "pose",  "filter", "tracker", "detector"};
   r.only(root, nullptr, kTables, 9);
-  const int board_line = read_board(r, root, name, c);
+  const int board_line = read_board(r, root, name, board, c);
   read_loop(r, root, c.loop);
   read_camera(r, root, c.camera);
   if (!read_paths(r, root, name, base_dir, scenario_dir, c.paths, error)) return false;
-  read_can(r, root, c.can);
+  read_can(r, root, name, c.can);
   check_linux_board(r, name, board_line, c);
   read_pose(r, root, name, c.pose);
   read_filter(r, root, c.filter);
@@ -564,7 +603,8 @@ void dirname_of(const char* path, char* out, int cap) noexcept {
 }
 
 bool finish(toml::parse_result& result, const char* name, const char* base_dir,
-            const char* scenario_dir, Config& out, io::ErrorText& error) noexcept {
+            const char* scenario_dir, const char* board, Config& out,
+            io::ErrorText& error) noexcept {
   if (!result) {
     const toml::parse_error& e = result.error();
     error.set("%s:%d: TOML syntax error: %.*s", name, static_cast<int>(e.source().begin.line),
@@ -573,7 +613,7 @@ bool finish(toml::parse_result& result, const char* name, const char* base_dir,
   }
   Config c;
   (void)std::snprintf(c.file, sizeof c.file, "%s", name);
-  if (!read_all(result.table(), name, base_dir, scenario_dir, c, error)) return false;
+  if (!read_all(result.table(), name, base_dir, scenario_dir, board, c, error)) return false;
   out = c;
   return true;
 }
@@ -581,24 +621,27 @@ bool finish(toml::parse_result& result, const char* name, const char* base_dir,
 }  // namespace
 
 bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
-           Config& out, io::ErrorText& error) noexcept {
+           Config& out, io::ErrorText& error, const char* board) noexcept {
   const std::size_t n = std::strlen(text);
   // The strict subset first (toml++ 3.3 asserts on malformed input, toml_subset.hpp).
   if (!check_toml_subset(name, text, n, error)) return false;
   toml::parse_result result = toml::parse(std::string_view(text), std::string_view(name));
-  return finish(result, name, base_dir, scenario_dir, out, error);
+  return finish(result, name, base_dir, scenario_dir, board, out, error);
 }
 
 bool load(const char* path, const char* scenario_dir, ConfigText& text, Config& out,
-          io::ErrorText& error) noexcept {
-  std::FILE* f = std::fopen(path, "rb");
-  if (f == nullptr) {
-    error.set("%s: cannot open the configuration file", path);
-    return false;
-  }
+          io::ErrorText& error, const char* board) noexcept {
+  // A regular file only: a FIFO would block fread until someone writes.
+  std::FILE* f = io::fopen_regular_file(path, "configuration file", error);
+  if (f == nullptr) return false;
   // The subset check needs the text: configurations are a few KiB.
   const std::size_t n = std::fread(text.bytes, 1, sizeof text.bytes, f);
+  const bool read_error = std::ferror(f) != 0;
   (void)std::fclose(f);
+  if (read_error) {
+    error.set("%s: cannot read the configuration file", path);
+    return false;
+  }
   if (n == sizeof text.bytes) {
     error.set("%s: larger than %zu bytes", path, sizeof text.bytes - 1);
     return false;
@@ -608,7 +651,7 @@ bool load(const char* path, const char* scenario_dir, ConfigText& text, Config& 
   dirname_of(path, base, kPathCapacity);
   // Parse the bytes just checked, not the file again.
   toml::parse_result result = toml::parse(std::string_view(text.bytes, n), std::string_view(path));
-  return finish(result, path, base, scenario_dir, out, error);
+  return finish(result, path, base, scenario_dir, board, out, error);
 }
 
 }  // namespace aarvis::config

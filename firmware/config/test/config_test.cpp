@@ -1,5 +1,8 @@
 #include "aarvis/config/config.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -276,4 +279,52 @@ TEST(Config, Arm64McBoardKeysAreCheckedByName) {
   // A Linux board key on host-sim is unknown there.
   expect_error(edit("name = \"host-sim\"", "name = \"host-sim\"\ncamera_format = \"GREY\""),
                "unknown key 'board.camera_format'", "board.toml:");
+}
+
+// ---- issue 19: names the candump log and SocketCAN would misread, FIFOs ----
+
+TEST(Config, CanInterfaceIsALinuxInterfaceName) {
+  // A blank splits every candump line; a newline ends it; Linux cuts a name
+  // at 15 characters (IFNAMSIZ).
+  expect_error(edit("interface = \"vcan0\"", "interface = \"vcan 0\""),
+               "board.toml:33: 'can.interface' has character 0x20 at position 5",
+               "letters, digits");
+  expect_error(edit("interface = \"vcan0\"", "interface = \"vcan0\\n\""),
+               "'can.interface' has character 0x0A at position 6", ":33:");
+  expect_error(edit("interface = \"vcan0\"", "interface = \"abcdefghijklmnop\""),
+               "'can.interface' = \"abcdefghijklmnop\" is 16 characters, more than Linux's 15",
+               "IFNAMSIZ");
+  expect_error(edit("interface = \"vcan0\"", "interface = \"..\""), "is not an interface name",
+               ":33:");
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(edit("interface = \"vcan0\"", "interface = \"can-fd_0.1abcde\""), c, e),
+             e.c_str());
+  STRCMP_EQUAL("can-fd_0.1abcde", c.can.interface);
+}
+
+TEST(Config, AnotherBoardsFileIsRefusedAtBoardName) {
+  // board.name = "arm64-mc" read for host-sim used to fail on arm64-mc's
+  // keys ("missing key camera_backend").
+  Config c;
+  ErrorText e;
+  const std::string text = edit("name = \"host-sim\"", "name = \"arm64-mc\"");
+  CHECK_FALSE(aarvis::config::parse(text.c_str(), "board.toml", "/etc", "/scn", c, e, "host-sim"));
+  STRCMP_CONTAINS("board.toml:7: 'board.name' = \"arm64-mc\": this configuration is for board "
+                  "arm64-mc, not host-sim",
+                  e.c_str());
+  CHECK_TEXT(aarvis::config::load(kBoardFile.c_str(), "/scn", g_text, c, e, "host-sim"),
+             e.c_str());
+}
+
+TEST(Config, AFifoIsRefusedNotWaitedOn) {
+  const std::string fifo = std::string(AARVIS_TEST_TMP) + "/config.fifo";
+  (void)::unlink(fifo.c_str());
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  Config c;
+  ErrorText e;
+  CHECK_FALSE(aarvis::config::load(fifo.c_str(), nullptr, g_text, c, e));
+  STRCMP_CONTAINS("config.fifo: the configuration file is a FIFO, not a regular file", e.c_str());
+  CHECK_FALSE(aarvis::config::load(AARVIS_TEST_TMP, nullptr, g_text, c, e));
+  STRCMP_CONTAINS("the configuration file is a directory", e.c_str());
 }

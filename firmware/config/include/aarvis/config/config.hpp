@@ -48,6 +48,10 @@ struct PathsConfig {
   char templates[kPathCapacity] = {};
 };
 
+// A network interface name as Linux takes it: 1 .. 15 characters (IFNAMSIZ
+// 16 with the NUL), here letters, digits, '_', '-' and '.', not "." or "..".
+inline constexpr int kMaxInterfaceName = 15;
+
 struct CanConfig {
   char interface[kNameCapacity] = "vcan0";
   std::uint32_t base_id = 0x300;  // 11-bit; the ICD uses base_id .. base_id + 7
@@ -136,16 +140,19 @@ struct ConfigText {
   char bytes[kCapacity];
 };
 
-// Reads and validates `path`, using `text` for the file's bytes. scenario_dir
-// may be null (then a "{scenario}/" path is an error). On failure returns
-// false with the error.
+// Reads and validates `path` (a regular file: a FIFO or directory is refused,
+// never waited on), using `text` for the file's bytes. scenario_dir may be
+// null (then a "{scenario}/" path is an error). board, if not null, is the
+// board that will run it: a file whose board.name differs is refused at
+// board.name, before that board's keys are read. On failure returns false
+// with the error.
 bool load(const char* path, const char* scenario_dir, ConfigText& text, Config& out,
-          io::ErrorText& error) noexcept;
+          io::ErrorText& error, const char* board = nullptr) noexcept;
 
 // Same, from text (tests); `name` stands for the file in messages and
 // relative paths are resolved against base_dir.
 bool parse(const char* text, const char* name, const char* base_dir, const char* scenario_dir,
-           Config& out, io::ErrorText& error) noexcept;
+           Config& out, io::ErrorText& error, const char* board = nullptr) noexcept;
 
 const char* to_string(PoseEstimator e) noexcept;
 const char* to_string(CameraBackend b) noexcept;
