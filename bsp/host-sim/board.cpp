@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "aarvis/hal/linux/realtime.hpp"
+#include "aarvis/io/regular_file.hpp"
 
 extern "C" char** environ;  // NOLINT(readability-redundant-declaration)
 
@@ -111,8 +112,11 @@ bool HostSimBoard::check_scenario_rate(const config::Config& config,
                                        io::ErrorText& error) const noexcept {
   char path[config::kPathCapacity + 16];
   (void)std::snprintf(path, sizeof path, "%s/scenario.txt", scenario_dir_);
-  std::FILE* f = std::fopen(path, "r");
-  if (f == nullptr) return true;  // not an aarvis-sim directory: nothing to check
+  struct stat st {};
+  if (::stat(path, &st) != 0) return true;  // not an aarvis-sim directory: nothing to check
+  // A FIFO here would block init forever: only a regular file is read.
+  std::FILE* f = io::fopen_regular_file(path, "scenario description", error);
+  if (f == nullptr) return false;
   char line[256];
   double rate = 0.0;
   bool found = false;
@@ -138,9 +142,13 @@ bool HostSimBoard::check_scenario_rate(const config::Config& config,
 bool HostSimBoard::open(const app::Options& options, const config::Config& c,
                         io::ErrorText& error) noexcept {
   if (!check_scenario_rate(c, error)) return false;
-  // The fault script is an input like the others: checked before the board starts.
-  if (options.faults != nullptr && !sim::load_fault_script(options.faults, script_, error)) {
-    return false;
+  // The fault script is an input like the others: checked before the board
+  // starts, and a regular file (a FIFO would block the loader forever).
+  if (options.faults != nullptr) {
+    const int fd = io::open_regular_file(options.faults, "fault script", error);
+    if (fd < 0) return false;
+    (void)::close(fd);
+    if (!sim::load_fault_script(options.faults, script_, error)) return false;
   }
   if (options.lockstep) {
     ls_clock_.emplace(1'000'000'000, options.lockstep_counts_compute);
@@ -270,7 +278,12 @@ bool HostSimBoard::finished(const executive::CycleRecord& r) const noexcept {
   return sim_camera_->finished() && r.frame != executive::FrameCondition::Fresh;
 }
 
-void HostSimBoard::after_loop() noexcept { sim_can_->flush(); }
+// The loop is over: the log is written out, synced and closed, and its final
+// counts kept for the summary and outputs_complete().
+void HostSimBoard::after_loop() noexcept {
+  (void)sim_can_->finish_log();
+  can_log_ = sim_can_->log_counters();
+}
 
 void HostSimBoard::fill_summary(app::Summary& s) const noexcept {
   s.truth_samples = truth_samples_;
@@ -299,7 +312,36 @@ void HostSimBoard::print_summary(const app::Options& options) const noexcept {
               static_cast<unsigned long long>(h.kicks()),
               static_cast<double>(h.max_kick_gap_ns()) * 1e-6,
               static_cast<unsigned long long>(h.unhealthy_reports()));
-  std::printf("CAN log written to %s\n", options.can_log);
+  const hal::sim::CanLogCounters& l = can_log_;
+  if (l.complete()) {
+    std::printf("CAN log written to %s (%llu lines)\n", options.can_log,
+                static_cast<unsigned long long>(l.lines_written));
+  } else {
+    std::printf("CAN log %s INCOMPLETE: %llu of %llu lines written, %llu lost (%s)\n",
+                options.can_log, static_cast<unsigned long long>(l.lines_written),
+                static_cast<unsigned long long>(l.lines_queued),
+                static_cast<unsigned long long>(l.lines_lost), std::strerror(l.error_number));
+  }
+}
+
+bool HostSimBoard::outputs_complete(io::ErrorText& error) const noexcept {
+  const hal::sim::CanLogCounters& l = can_log_;
+  if (l.complete()) return true;
+  const char* path = sim_can_ ? sim_can_->log_path() : "";
+  if (l.lines_lost > 0) {
+    error.set("%s: CAN log incomplete: %llu of %llu lines lost (%s)", path,
+              static_cast<unsigned long long>(l.lines_lost),
+              static_cast<unsigned long long>(l.lines_queued), std::strerror(l.error_number));
+  } else {
+    error.set("%s: CAN log not confirmed on disk: %llu lines written, then sync/close failed (%s)",
+              path, static_cast<unsigned long long>(l.lines_written),
+              std::strerror(l.error_number));
+  }
+  return false;
+}
+
+const hal::sim::CanLogCounters* HostSimBoard::can_log_counters() const noexcept {
+  return sim_can_ ? &can_log_ : nullptr;
 }
 
 const sim::FaultTally* HostSimBoard::fault_tally() const noexcept {

@@ -261,3 +261,66 @@ TEST(FirmwareE2e, TwoFirmwareInstancesShareNoPipeline) {
   LONGS_EQUAL(a->firmware.summary().measurements, b->firmware.summary().measurements);
   LONGS_EQUAL(kFrames, a->firmware.summary().frames);
 }
+
+// ---- issue 19 ----
+
+TEST(FirmwareE2e, ACanLogThatCouldNotBeWrittenFailsTheRunWithTheLinesLost) {
+  // /dev/full: a full disk. The run used to print "send failures 0 ... CAN
+  // log written to" and exit 0 with nothing in the log.
+  const std::string dir = make_scenario();
+  auto owner = std::make_unique<bsp::HostSimFirmware>();
+  io::ErrorText err;
+  CHECK_TEXT(owner->firmware.init(options_for(dir, "/dev/full"), err), err.c_str());
+  owner->firmware.run_loop();
+  const hal::sim::CanLogCounters* c = owner->board.can_log_counters();
+  CHECK_TRUE(c != nullptr);
+  CHECK_TRUE(c->lines_queued > 0);
+  LONGS_EQUAL(0, c->lines_written);
+  CHECK_EQUAL(c->lines_queued, c->lines_lost);
+  CHECK_FALSE(owner->board.outputs_complete(err));
+  STRCMP_CONTAINS("/dev/full: CAN log incomplete: ", err.c_str());
+  STRCMP_CONTAINS(" lines lost (No space left on device)", err.c_str());
+
+  // The executable's exit code: 1, after the summary.
+  const std::string scenario = dir;
+  std::vector<std::string> args = {"aarvis-fw", "--scenario", scenario, "--lockstep",
+                                   "--quiet",   "--can-log",  "/dev/full"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  auto board = std::make_unique<bsp::HostSimBoard>();
+  LONGS_EQUAL(1, app::run(static_cast<int>(argv.size()), argv.data(), *board));
+
+  // And a log that was written whole is complete.
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/complete.log";
+  auto ok = std::make_unique<bsp::HostSimFirmware>();
+  CHECK_TEXT(ok->firmware.init(options_for(dir, log), err), err.c_str());
+  ok->firmware.run_loop();
+  CHECK_TEXT(ok->board.outputs_complete(err), err.c_str());
+  CHECK_EQUAL(ok->board.can_log_counters()->lines_queued,
+              ok->board.can_log_counters()->lines_written);
+}
+
+TEST(FirmwareE2e, DurationAndPathOptionsAreRangeChecked) {
+  char a0[] = "aarvis-fw";
+  char s[] = "--scenario";
+  char sv[] = "x";
+  io::ErrorText err;
+  // 1e300 s used to run "cycles 0" and exit 0.
+  char d[] = "--duration";
+  char huge[] = "1e300";
+  char* argv1[] = {a0, s, sv, d, huge};
+  app::Options o1;
+  LONGS_EQUAL(1, app::parse_options(5, argv1, o1, err));
+  STRCMP_CONTAINS("--duration: 1e300 s is out of range (0, 2592000] s", err.c_str());
+  char month[] = "2592000";
+  char* argv2[] = {a0, s, sv, d, month};
+  app::Options o2;
+  LONGS_EQUAL(0, app::parse_options(5, argv2, o2, err));
+  // An empty path named nothing ("CAN log written to ").
+  char l[] = "--can-log";
+  char empty[] = "";
+  char* argv3[] = {a0, s, sv, l, empty};
+  app::Options o3;
+  LONGS_EQUAL(1, app::parse_options(5, argv3, o3, err));
+  STRCMP_CONTAINS("--can-log: empty value", err.c_str());
+}

@@ -86,13 +86,8 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
     (void)std::snprintf(config_path, sizeof config_path, "%s/bsp/%s/config.toml", AARVIS_SOURCE_DIR,
                         board.name());
   }
-  if (!config::load(config_path, board.scenario_dir(), config_text, config, error)) return false;
-  if (std::strcmp(config.board, board.name()) != 0) {
-    error.set("%s: board.name is \"%s\", but --board is %s", config_path, config.board,
-              board.name());
-    return false;
-  }
-  return true;
+  // The board is named to load(): another board's file is refused at board.name.
+  return config::load(config_path, board.scenario_dir(), config_text, config, error, board.name());
 }
 
 bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
@@ -288,6 +283,10 @@ int run(int argc, char** argv, BoardPort& board) noexcept {
   }
   fw.run_loop();
   fw.print_summary();
+  if (!board.outputs_complete(error)) {
+    (void)std::fprintf(stderr, "aarvis-fw: error: %s\n", error.c_str());
+    return 1;
+  }
   return 0;
 }
 

@@ -11,6 +11,10 @@ namespace aarvis::app {
 
 namespace {
 
+// The longest --duration: 30 days. Longer would overflow nothing yet, but no
+// run is that long, and 1e300 used to become "cycles 0" and exit 0.
+constexpr double kMaxDurationS = 30.0 * 86400.0;
+
 void usage() noexcept {
   std::printf(
       "usage: aarvis-fw --board host-sim --scenario DIR|NAME [--config FILE] [--lockstep]\n"
@@ -26,7 +30,7 @@ void usage() noexcept {
       "              (default aarvis-fw.candump.log)\n"
       "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
       "  --faults    host-sim: inject the faults of this script (docs/faults.md)\n"
-      "  --duration  stop after this many seconds of (board) time\n"
+      "  --duration  stop after this many seconds of (board) time (at most 2592000 = 30 days)\n"
       "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");
 }
 
@@ -42,6 +46,12 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
         return false;
       }
       dst = argv[++i];
+      // Every value is a name or a path: "" would name nothing (a log
+      // "written to " nowhere).
+      if (dst[0] == '\0') {
+        error.set("%s: empty value (a file, directory or name is needed)", a);
+        return false;
+      }
       return true;
     };
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
@@ -77,6 +87,10 @@ int parse_options(int argc, char** argv, Options& out, io::ErrorText& error) noe
       out.duration_s = std::strtod(v, &end);
       if (end == v || *end != '\0' || !std::isfinite(out.duration_s) || out.duration_s <= 0.0) {
         error.set("--duration: '%s' is not a positive number of seconds", v);
+        return 1;
+      }
+      if (out.duration_s > kMaxDurationS) {
+        error.set("--duration: %s s is out of range (0, %.0f] s (30 days)", v, kMaxDurationS);
         return 1;
       }
     } else {

@@ -44,6 +44,12 @@ class HostSimBoard final : public app::BoardPort {
   void after_loop() noexcept override;
   void fill_summary(app::Summary& summary) const noexcept override;
   void print_summary(const app::Options& options) const noexcept override;
+  // False if the CAN log lost lines (or its sync/close failed), with the count.
+  bool outputs_complete(io::ErrorText& error) const noexcept override;
+
+  // The CAN log's line counts (null before open()): exact after the loop.
+  // aarvis-replay reports them too.
+  const hal::sim::CanLogCounters* can_log_counters() const noexcept;
 
   // What the fault script injected so far; null without --faults.
   const sim::FaultTally* fault_tally() const noexcept;
@@ -59,6 +65,7 @@ class HostSimBoard final : public app::BoardPort {
   hal::Clock* clock_ = nullptr;
   std::optional<hal::sim::ScenarioCamera> sim_camera_;
   std::optional<hal::sim::CandumpCanBus> sim_can_;
+  hal::sim::CanLogCounters can_log_{};  // after_loop(): the log's final counts
   std::optional<hal::sim::CountingHealth> health_;
   std::optional<sim::FaultState> fault_state_;  // --faults: the decorators below
   std::optional<sim::FaultyCamera> faulty_camera_;

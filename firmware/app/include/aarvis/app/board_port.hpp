@@ -5,7 +5,8 @@
 // host-sim, the Linux drivers' counters on arm64-mc). The application calls
 // these in this order: check_options, prepare, [config + assets], open, hal,
 // decorate, plan_run, describe, describe_tail, ready; then start_anchor, and
-// after_cycle/finished every cycle; after_loop, fill_summary; print_summary.
+// after_cycle/finished every cycle; after_loop, fill_summary; print_summary,
+// outputs_complete.
 #include <cstdint>
 
 #include "aarvis/app/options.hpp"
@@ -76,6 +77,10 @@ class BoardPort {
   // The board's share of the summary (RMSE against a truth, if it has one).
   virtual void fill_summary(Summary& /*summary*/) const noexcept {}
   virtual void print_summary(const Options& options) const noexcept = 0;
+  // After the loop: false, with the reason, if something the board wrote is
+  // incomplete (host-sim: CAN log lines lost to a full disk). aarvis-fw then
+  // exits 1 after its summary: a run whose record is lost is not a success.
+  virtual bool outputs_complete(io::ErrorText& /*error*/) const noexcept { return true; }
 
  protected:
   BoardPort() = default;
