@@ -11,6 +11,7 @@ target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
 aarvis_host_rules(aarvis-canmon)
 
 if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
-  aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core)
+  # aarvis::sim_board: the agreement test with the host-sim board's --can-in parser.
+  aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core aarvis::sim_board)
   target_compile_definitions(canmon_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()

@@ -132,7 +132,9 @@ bool parse_log_frame(const std::string& tok, CandumpLine& out, std::string& erro
 ParseResult parse_candump_line(const std::string& line, CandumpLine& out, std::string& error) {
   out = CandumpLine{};
   std::vector<std::string> t = split_ws(line);
-  if (t.empty()) return ParseResult::Blank;
+  // Blank, or a comment (first non-blank character '#'): skipped, as the
+  // host-sim board's --can-in reader skips them (hal/sim candump_can.hpp).
+  if (t.empty() || t[0].front() == '#') return ParseResult::Blank;
   std::size_t i = 0;
   if (t[0].front() == '(') {
     if (!parse_time(t[0], out.time_ns, error)) return ParseResult::Error;
@@ -186,6 +188,11 @@ ParseResult parse_candump_line(const std::string& line, CandumpLine& out, std::s
   }
   out.frame.dlc = static_cast<std::uint8_t>(n);
   return ParseResult::Frame;
+}
+
+std::string strip_utf8_bom(const std::string& line, bool& had) {
+  had = line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  return had ? line.substr(3) : line;
 }
 
 std::string format_log_line(const hal::CanFrame& frame, const std::string& iface) {

@@ -21,8 +21,14 @@ struct CandumpLine {
 
 enum class ParseResult { Frame, Blank, Error };
 
-// Parses one line (without the newline). On Error, `error` says what is wrong.
+// Parses one line (without the newline). Blank: only whitespace, or a comment
+// (first non-blank character '#'), the rule --can-in uses too. On Error,
+// `error` says what is wrong.
 ParseResult parse_candump_line(const std::string& line, CandumpLine& out, std::string& error);
+
+// The line without a leading UTF-8 byte-order mark (editors write one at the
+// start of a file); true in `had` if there was one.
+std::string strip_utf8_bom(const std::string& line, bool& had);
 
 // Formats a frame as a candump -l log line: "(s.uuuuuu) iface ID#DATA".
 std::string format_log_line(const hal::CanFrame& frame, const std::string& iface);

@@ -1,5 +1,6 @@
 #include "monitor.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -145,6 +146,8 @@ void Monitor::write_csv_header(std::ostream& csv) {
 }
 
 void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostream* csv) {
+  const bool backwards = total_frames_ > 0 && frame.timestamp_ns < last_ns_;
+  if (backwards) ++time_reversals_;
   ++total_frames_;
   last_ns_ = frame.timestamp_ns;
   MessageType type{};
@@ -157,7 +160,9 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     return;
   }
   MessageStats& st = stats_[index(type)];
-  if (st.frames > 0) {
+  if (st.frames > 0 && frame.timestamp_ns < st.last_ns) {
+    // Time went back: no interval (a negative one would be a false minimum).
+  } else if (st.frames > 0) {
     const double dt = static_cast<double>(frame.timestamp_ns - st.last_ns) * 1e-9;
     ++st.intervals;
     const double d = dt - st.mean_s;
@@ -165,7 +170,7 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     st.m2 += d * (dt - st.mean_s);
     st.min_s = st.intervals == 1 ? dt : std::min(st.min_s, dt);
     st.max_s = st.intervals == 1 ? dt : std::max(st.max_s, dt);
-  } else {
+  } else if (st.frames == 0) {
     st.first_ns = frame.timestamp_ns;
   }
   st.last_ns = frame.timestamp_ns;
@@ -348,6 +353,10 @@ void Monitor::write_summary(std::ostream& out) const {
     out << "\n";
   }
   out << "e2e errors total: " << e2e_errors() << "\n";
+  if (time_reversals_ > 0) {
+    out << "time went backwards: " << time_reversals_
+        << " frames stamped before the frame preceding them (their intervals left out)\n";
+  }
   if (have_pos_) {
     out << "last position: x " << fmt("%.3f", pos_.x_m) << " y " << fmt("%.3f", pos_.y_m) << " z "
         << fmt("%.3f", pos_.z_m) << " m, state " << icd::to_string(pos_.state) << ", valid "
@@ -405,14 +414,15 @@ const char* const kUsage =
     "  default format, from a file or '-' = stdin), checks E2E, prints a summary.\n"
     "  --lines             one line per frame on stdout\n"
     "  --csv FILE          one CSV row per ICD frame\n"
-    "  --base-id ID        ICD base CAN ID (default 0x300)\n"
+    "  --base-id ID        ICD base CAN ID, decimal or 0x hex (default 0x300)\n"
     "  --status-rate HZ    nominal status rate, for loss counting beyond 15 frames\n"
     "  --timeout-ms MS     a message is stale after MS without a valid frame\n"
-    "  --fail-on-e2e       exit 3 if any frame was lost, repeated or corrupt\n"
+    "  --fail-on-e2e       exit 3 if any frame was lost, repeated or corrupt, or time\n"
+    "                      went backwards\n"
     "  --live IFACE        read from a SocketCAN interface (e.g. can0, vcan0)\n"
     "  --view              refreshing terminal view (live or stdin)\n"
     "  --command CMD       write a COMMAND frame (standby|track|reset) as a candump -l line\n"
-    "                      on stdout and exit; with --live: send it on IFACE and confirm\n"
+    "                      on stdout and exit (no LOG); with --live: send it on IFACE and confirm\n"
     "                      it from the firmware's STATUS_B within 6 s (exit 4: rejected or\n"
     "                      not confirmed)\n"
     "  --counter N         alive counter of --command (0..15; default: 0 for a log line,\n"
@@ -425,6 +435,34 @@ bool parse_number(const std::string& s, double& v) {
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
   return !s.empty() && end != nullptr && *end == '\0' && std::isfinite(v);
+}
+
+// A CAN ID as decimal or 0x hex. A leading 0 (C's octal: 0600 = 0x180) is
+// refused rather than guessed: it was read as octal, so every frame was "not ICD".
+bool parse_can_id(const std::string& s, unsigned long& id, std::string& why) {
+  const bool hex = s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+  const std::string digits = hex ? s.substr(2) : s;
+  if (digits.empty() || digits.size() > 8) {
+    why = "not a decimal or 0x-hex number";
+    return false;
+  }
+  for (char c : digits) {
+    if (hex ? std::isxdigit(static_cast<unsigned char>(c)) == 0 : (c < '0' || c > '9')) {
+      why = "not a decimal or 0x-hex number";
+      return false;
+    }
+  }
+  if (!hex && digits.size() > 1 && digits[0] == '0') {
+    why = "a leading 0 is ambiguous (octal?): write it in decimal (" +
+          std::to_string(std::strtoul(digits.c_str(), nullptr, 10)) + ") or hex (0x" +
+          digits.substr(digits.find_first_not_of('0') == std::string::npos
+                            ? digits.size() - 1
+                            : digits.find_first_not_of('0')) +
+          ")";
+    return false;
+  }
+  id = std::strtoul(digits.c_str(), nullptr, hex ? 16 : 10);
+  return true;
 }
 
 std::int64_t now_ns() {
@@ -480,10 +518,14 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       counter = static_cast<int>(d);
     } else if (a == "--base-id") {
       if (!value(v)) return 1;
-      char* end = nullptr;
-      const unsigned long id = std::strtoul(v.c_str(), &end, 0);
+      unsigned long id = 0;
+      std::string why;
+      if (!parse_can_id(v, id, why)) {
+        err << "aarvis-canmon: --base-id '" << v << "': " << why << "\n";
+        return 1;
+      }
       opt.ids.base_id = static_cast<std::uint32_t>(id);
-      if (v.empty() || *end != '\0' || id > 0x7FF || !opt.ids.valid()) {
+      if (id > 0x7FF || !opt.ids.valid()) {
         err << "aarvis-canmon: --base-id must be 0..0x7F8, got '" << v << "'\n";
         return 1;
       }
@@ -509,6 +551,13 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
     }
   }
 
+  if (!command_name.empty() && !input.empty()) {
+    // --command writes (or sends) one frame; it reads nothing, so a LOG
+    // given with it would be silently ignored.
+    err << "aarvis-canmon: --command writes a COMMAND frame and reads no log: drop '" << input
+        << "' or --command\n";
+    return 1;
+  }
   if (!command_name.empty()) {
     icd::Command c{};
     if (command_name == "standby") {
@@ -572,9 +621,14 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
     std::string text;
     std::size_t lineno = 0;
     std::int64_t last_view = 0;
+    std::uint64_t reversals = 0;
     while (std::getline(*src, text)) {
       ++lineno;
       if (!text.empty() && text.back() == '\r') text.pop_back();
+      if (lineno == 1) {
+        bool bom = false;
+        text = strip_utf8_bom(text, bom);  // an editor's byte-order mark, not a field
+      }
       CandumpLine parsed;
       std::string e;
       const ParseResult r = parse_candump_line(text, parsed, e);
@@ -585,6 +639,15 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       }
       if (!parsed.has_time) parsed.frame.timestamp_ns = now_ns();
       mon.on_frame(parsed.frame, line_out, csv.get());
+      if (mon.time_reversals() != reversals) {
+        if (reversals == 0) {
+          err << name << ":" << lineno
+              << ": warning: time goes backwards (a frame stamped before the one before it)"
+              << (fail_on_e2e ? "" : "; counted in the summary, an error with --fail-on-e2e")
+              << "\n";
+        }
+        reversals = mon.time_reversals();
+      }
       if (view && now_ns() - last_view > 250000000) {
         last_view = now_ns();
         out << "\033[H\033[2J";
@@ -606,7 +669,7 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       return 1;
     }
   }
-  return fail_on_e2e && mon.e2e_errors() > 0 ? 3 : 0;
+  return fail_on_e2e && mon.e2e_errors() + mon.time_reversals() > 0 ? 3 : 0;
 }
 
 }  // namespace aarvis::canmon

@@ -50,6 +50,9 @@ class Monitor {
   const icd::CommandCounters& commands() const { return commands_.counters(); }
   std::uint64_t other_frames() const { return other_frames_; }
   std::uint64_t e2e_errors() const;  // lost + repeated + corrupt + wrong data ID + wrong length
+  // Frames stamped earlier than the frame before them (a log out of order, a
+  // clock stepped back): their interval is left out of the statistics.
+  std::uint64_t time_reversals() const { return time_reversals_; }
 
  private:
   MonitorOptions options_;
@@ -58,6 +61,7 @@ class Monitor {
   icd::CommandReceiver commands_;
   std::uint64_t other_frames_ = 0;
   std::uint64_t total_frames_ = 0;
+  std::uint64_t time_reversals_ = 0;
   // latest decoded values
   bool have_pos_ = false, have_quality_ = false, have_criteria_ = false, have_raw_ = false;
   bool have_a_ = false, have_b_ = false, have_c_ = false, have_command_ = false;
@@ -74,7 +78,7 @@ class Monitor {
 
 // The command-line program (main() calls this; tests call it with streams).
 // Returns the exit code: 0 ok, 1 usage / I/O error, 2 malformed input,
-// 3 E2E errors found and --fail-on-e2e given.
+// 3 E2E errors or time going backwards found and --fail-on-e2e given.
 int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostream& out,
                 std::ostream& err);
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "CppUTest/TestHarness.h"
+#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "candump.hpp"
 #include "monitor.hpp"
@@ -328,4 +329,119 @@ TEST(CanmonCli, LiveOnAMissingInterfaceFailsClearly) {
   std::string out, err;
   LONGS_EQUAL(1, run_canmon({"--live", "nosuchcan0"}, "", out, err));
   CHECK_TEXT(contains(err, "nosuchcan0"), err.c_str());
+}
+
+// ---- issue 19: octal base IDs, time going back, comments, a BOM, --command LOG ----
+
+namespace {
+// n DROGUE_POS frames with counters 0.., at the given times (in periods from kT0).
+std::string pos_log(const std::vector<int>& periods) {
+  LogBuilder log;
+  std::uint8_t c = 0;
+  for (int p : periods) {
+    CanFrame f;
+    icd::DroguePos m;
+    m.valid = true;
+    icd::encode(m, c++, icd::IdMap{}, f);
+    log.add(at(f, kT0 + p * kPeriod));
+  }
+  return log.text;
+}
+}  // namespace
+
+TEST(CanmonCli, BaseIdIsDecimalOrHexNeverOctal) {
+  std::string out, err;
+  // 0600 was octal (0x180): every frame "not ICD", exit 0 even with --fail-on-e2e.
+  LONGS_EQUAL(1, run_canmon({"--base-id", "0600"}, "", out, err));
+  CHECK_TEXT(contains(err, "--base-id '0600': a leading 0 is ambiguous (octal?): write it in "
+                           "decimal (600) or hex (0x600)"),
+             err.c_str());
+  LONGS_EQUAL(1, run_canmon({"--base-id", "0x"}, "", out, err));
+  LONGS_EQUAL(1, run_canmon({"--base-id", "3OO"}, "", out, err));
+  const std::string log = pos_log({0, 1, 2});
+  LONGS_EQUAL(0, run_canmon({"--base-id", "768", "-"}, log, out, err));  // 768 = 0x300
+  CHECK_TEXT(contains(out, "3 frames (0 not ICD), base ID 0x300"), out.c_str());
+  LONGS_EQUAL(0, run_canmon({"--base-id", "0x300", "-"}, log, out, err));
+  CHECK_TEXT(contains(out, "3 frames (0 not ICD), base ID 0x300"), out.c_str());
+  LONGS_EQUAL(0, run_canmon({"--base-id", "0", "-"}, "", out, err));
+}
+
+TEST(CanmonCli, TimeGoingBackwardsIsFlagged) {
+  // Frame 3 is stamped before frame 2: min_ms used to come out negative and
+  // nothing was said.
+  const std::string log = pos_log({0, 2, 1, 3});
+  std::string out, err;
+  LONGS_EQUAL(0, run_canmon({"-"}, log, out, err));
+  CHECK_TEXT(contains(err, "<stdin>:3: warning: time goes backwards"), err.c_str());
+  CHECK_TEXT(contains(out, "time went backwards: 1 frames"), out.c_str());
+  CHECK_FALSE_TEXT(contains(out, " -"), out.c_str());  // no negative interval anywhere
+  LONGS_EQUAL(3, run_canmon({"--fail-on-e2e", "-"}, log, out, err));
+  // In time order the same frames pass --fail-on-e2e.
+  LONGS_EQUAL(0, run_canmon({"--fail-on-e2e", "-"}, pos_log({0, 1, 2, 3}), out, err));
+}
+
+TEST(Candump, CommentsAndAByteOrderMarkAreNotFrames) {
+  CandumpLine l;
+  std::string e;
+  CHECK(parse_candump_line("# recorded on the tanker", l, e) == ParseResult::Blank);
+  CHECK(parse_candump_line("   #indented", l, e) == ParseResult::Blank);
+  bool bom = false;
+  STRCMP_EQUAL("(1.0) vcan0 301#00",
+               strip_utf8_bom("\xEF\xBB\xBF(1.0) vcan0 301#00", bom).c_str());
+  CHECK_TRUE(bom);
+  // Both in a file: what --can-in accepts, canmon reads (it used to say
+  // "bad CAN ID 'vcan0'" for the BOM and refuse the comment).
+  std::string out, err;
+  const std::string log = "\xEF\xBB\xBF# commands\n" + pos_log({0, 1});
+  LONGS_EQUAL(0, run_canmon({"-"}, log, out, err));
+  CHECK_TEXT(contains(out, "2 frames (0 not ICD)"), (out + err).c_str());
+  const std::string log2 = "\xEF\xBB\xBF" + pos_log({0, 1});
+  LONGS_EQUAL(0, run_canmon({"-"}, log2, out, err));
+  CHECK_TEXT(contains(out, "2 frames (0 not ICD)"), (out + err).c_str());
+}
+
+TEST(CanmonCli, CommandWithALogIsRefused) {
+  std::string out, err;
+  LONGS_EQUAL(1, run_canmon({"--command", "track", "run.log"}, "", out, err));
+  CHECK_TEXT(contains(err, "--command writes a COMMAND frame and reads no log: drop 'run.log'"),
+             err.c_str());
+  CHECK_TRUE(out.empty());
+}
+
+// The monitor's parser and the host-sim board's --can-in parser
+// (hal::sim::parse_candump_line) agree on log-format lines with a full
+// timestamp: what one skips the other skips, what one refuses the other
+// refuses. (canmon reads more on purpose: candump's default format, lines
+// without a timestamp, timed on arrival, and other fraction widths; the
+// board delivers by time, so it needs candump -l's "(s.uuuuuu)".)
+TEST(Candump, TheMonitorAndTheBoardAgreeOnLogLines) {
+  enum Kind { Skip, Frame, Error };
+  const char* lines[] = {"",
+                         "   ",
+                         "\t",
+                         "# comment",
+                         "  # indented comment",
+                         "\t#tab",
+                         "(1.000000) vcan0 301#00",
+                         "(1.000000) vcan0 301#0011223344556677",
+                         "(12.345678) can1 12345678#AB",
+                         "(1.000000) vcan0 301#00\r",
+                         "(1.000000) vcan0 301#00 junk",
+                         "(1.000000) vcan0 3G1#00",
+                         "(1.000000) vcan0 801#00",
+                         "(1.000000) vcan0 301#0",
+                         "(1.000000) vcan0 301##00",
+                         "(1.000000)",
+                         "x # not a comment"};
+  for (const char* text : lines) {
+    CandumpLine l;
+    std::string e;
+    const ParseResult r = parse_candump_line(text, l, e);
+    const Kind mon = r == ParseResult::Blank ? Skip : r == ParseResult::Frame ? Frame : Error;
+    CanFrame f;
+    const Kind board = aarvis::hal::sim::candump_line_is_blank_or_comment(text) ? Skip
+                       : aarvis::hal::sim::parse_candump_line(text, f)      ? Frame
+                                                                             : Error;
+    LONGS_EQUAL_TEXT(board, mon, text);
+  }
 }
