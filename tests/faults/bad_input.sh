@@ -115,6 +115,53 @@ case $case_name in
     printf 'camera_timeout 10 5\nbus_off 3 4\n' >"$dir/bad.faults"
     expect="bad.faults:2: unknown fault 'bus_off'"
     cmd=(run_fw --faults "$dir/bad.faults") ;;
+  # ---- can-tools (issue 19): CAN log/input, firmware options, config keys, canmon ----
+  can_in_directory)
+    expect="$dir: the CAN input is a directory, not a regular file or a FIFO"
+    cmd=(run_fw --can-in "$dir") ;;
+  can_in_other_interface)
+    printf '(0.100000) vcan0 307#6003020000000000\n(0.200000) can1 307#6003020000000000\n' >"$dir/cmds.log"
+    expect="cmds.log:2: frame on interface 'can1', but this bus is 'vcan0' \(can.interface\)"
+    cmd=(run_fw --can-in "$dir/cmds.log") ;;
+  can_log_empty_path)
+    expect="aarvis-fw: --can-log: empty value"
+    cmd=(run_fw --can-log "") ;;
+  can_log_fifo_no_reader)
+    mkfifo "$dir/log.fifo"
+    expect="log.fifo: cannot open the CAN log for writing \(a FIFO with no reader\)"
+    cmd=(run_fw --can-log "$dir/log.fifo") ;;
+  config_fifo)
+    mkfifo "$dir/config.fifo"
+    expect="config.fifo: the configuration file is a FIFO, not a regular file"
+    cmd=(run_fw --config "$dir/config.fifo") ;;
+  faults_fifo)
+    mkfifo "$dir/faults.fifo"
+    expect="faults.fifo: the fault script is a FIFO, not a regular file"
+    cmd=(run_fw --faults "$dir/faults.fifo") ;;
+  duration_out_of_range)
+    expect="aarvis-fw: --duration: 1e300 s is out of range \(0, 2592000\] s"
+    cmd=(run_fw --duration 1e300) ;;
+  config_interface_blank)
+    edit 's/^interface = "vcan0"/interface = "vcan 0"/'
+    expect="config.toml:[0-9]+: 'can.interface' has character 0x20 at position 5"
+    cmd=(run_fw) ;;
+  config_interface_too_long)
+    edit 's/^interface = "vcan0"/interface = "vcan0123456789ab"/'
+    expect="config.toml:[0-9]+: 'can.interface' = \"vcan0123456789ab\" is 16 characters, more than Linux's 15"
+    cmd=(run_fw) ;;
+  config_other_board)
+    edit 's/^name = "host-sim"/name = "arm64-mc"/'
+    expect="config.toml:[0-9]+: 'board.name' = \"arm64-mc\": this configuration is for board arm64-mc, not host-sim"
+    cmd=(run_fw) ;;
+  canmon_base_id_octal)
+    printf '(0.000000) vcan0 300#F2A5D2040CFEFA00\n' >"$dir/ok.log"
+    expect="aarvis-canmon: --base-id '0600': a leading 0 is ambiguous \(octal\?\)"
+    cmd=("$canmon" --base-id 0600 --fail-on-e2e "$dir/ok.log") ;;
+  canmon_command_with_log)
+    printf '(0.000000) vcan0 300#F2A5D2040CFEFA00\n' >"$dir/ok.log"
+    expect="aarvis-canmon: --command writes a COMMAND frame and reads no log"
+    cmd=("$canmon" --command track "$dir/ok.log") ;;
+  # ---- end can-tools ----
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

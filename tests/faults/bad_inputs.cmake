@@ -13,7 +13,12 @@ set_tests_properties(bad_input_setup PROPERTIES FIXTURES_SETUP bad_input LABELS 
 foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
              config_out_of_range config_tomlpp_assert config_missing_file calib_singular
              mask_wrong_size templates_empty template_too_large pgm_truncated pgm_garbage
-             raw_bad_size candump_canmon candump_can_in fault_script_bad)
+             raw_bad_size candump_canmon candump_can_in fault_script_bad
+             # can-tools (issue 19): CAN log/input, firmware options, config keys, canmon
+             can_in_directory can_in_other_interface can_log_empty_path can_log_fifo_no_reader
+             config_fifo faults_fifo duration_out_of_range config_interface_blank
+             config_interface_too_long config_other_board canmon_base_id_octal
+             canmon_command_with_log)
   add_test(NAME bad_input_${case}
            COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
