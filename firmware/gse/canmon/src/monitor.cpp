@@ -160,9 +160,11 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     return;
   }
   MessageStats& st = stats_[index(type)];
-  if (st.frames > 0 && frame.timestamp_ns < st.last_ns) {
-    // Time went back: no interval (a negative one would be a false minimum).
-  } else if (st.frames > 0) {
+  if (st.frames == 0) {
+    st.first_ns = frame.timestamp_ns;
+  } else if (frame.timestamp_ns >= st.last_ns) {
+    // (If time went back there is no interval: a negative one would be a
+    // false minimum.)
     const double dt = static_cast<double>(frame.timestamp_ns - st.last_ns) * 1e-9;
     ++st.intervals;
     const double d = dt - st.mean_s;
@@ -170,8 +172,6 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     st.m2 += d * (dt - st.mean_s);
     st.min_s = st.intervals == 1 ? dt : std::min(st.min_s, dt);
     st.max_s = st.intervals == 1 ? dt : std::max(st.max_s, dt);
-  } else if (st.frames == 0) {
-    st.first_ns = frame.timestamp_ns;
   }
   st.last_ns = frame.timestamp_ns;
   ++st.frames;
