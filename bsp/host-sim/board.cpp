@@ -198,6 +198,14 @@ bool HostSimBoard::open(const app::Options& options, const config::Config& c,
     io::ErrorText terr;
     have_truth_ = truth_.load(truth_path, terr);
     if (!have_truth_) std::printf("aarvis-fw: warning: no RMSE: %s\n", terr.c_str());
+  } else {
+    // Optional, but a truth.csv that is there and not a file (a FIFO would
+    // block the reader) is said, not silently skipped.
+    struct stat st {};
+    if (::stat(truth_path, &st) == 0) {
+      std::printf("aarvis-fw: warning: no RMSE: %s is %s, not a regular file\n", truth_path,
+                  io::file_kind(static_cast<unsigned>(st.st_mode)));
+    }
   }
 
   if (options.faults != nullptr) {

@@ -67,7 +67,8 @@ fuzz_lib(fz_pose ${ROOT}/algo/pose/src/camera_model.cpp ${ROOT}/algo/pose/src/ex
 target_include_directories(fz_pose PUBLIC ${ROOT}/algo/pose/include)
 target_link_libraries(fz_pose PUBLIC fz_imaging)
 
-fuzz_lib(fz_io ${ROOT}/hal/io/src/pgm.cpp ${ROOT}/hal/io/src/template_bank.cpp)
+fuzz_lib(fz_io ${ROOT}/hal/io/src/pgm.cpp ${ROOT}/hal/io/src/template_bank.cpp
+                ${ROOT}/hal/io/src/regular_file.cpp)
 target_include_directories(fz_io PUBLIC ${ROOT}/hal/io/include)
 target_link_libraries(fz_io PUBLIC fz_imaging)
 
