@@ -240,6 +240,19 @@ bool CandumpCanBus::open_log(const char* path, io::ErrorText& error) noexcept {
     return false;
   }
   log_is_regular_ = S_ISREG(st.st_mode);
+  const int rc = ::pthread_create(&writer_, nullptr, &CandumpCanBus::writer_entry, this);
+  if (rc != 0) {
+    error.set("%s: cannot start the CAN log writer thread (%s)", path, std::strerror(rc));
+    return false;
+  }
+  writer_running_ = true;
+  return true;
+}
+
+bool CandumpCanBus::open(const char* interface_name, const char* log_path, const char* input_path,
+                         io::ErrorText& error, bool wait_when_full) noexcept {
+  close();
+  // Counters of this opening only (the writer thread is not running).
   head_.store(0);
   tail_.store(0);
   done_.store(0);
@@ -255,18 +268,6 @@ bool CandumpCanBus::open_log(const char* path, io::ErrorText& error) noexcept {
   log_buf_lines_ = 0;
   file_bytes_ = 0;
   write_failed_ = false;
-  const int rc = ::pthread_create(&writer_, nullptr, &CandumpCanBus::writer_entry, this);
-  if (rc != 0) {
-    error.set("%s: cannot start the CAN log writer thread (%s)", path, std::strerror(rc));
-    return false;
-  }
-  writer_running_ = true;
-  return true;
-}
-
-bool CandumpCanBus::open(const char* interface_name, const char* log_path, const char* input_path,
-                         io::ErrorText& error, bool wait_when_full) noexcept {
-  close();
   wait_when_full_ = wait_when_full;
   in_first_line_ = true;
   in_len_ = 0;
