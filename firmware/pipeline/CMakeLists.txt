@@ -7,7 +7,12 @@ target_link_libraries(aarvis_pipeline PUBLIC aarvis::detector aarvis::tracker aa
                       aarvis::executive aarvis::integrity aarvis::hal)
 aarvis_flight_rules(aarvis_pipeline)
 
-# Tests fly simulator scenarios, so they exist only where the simulator is
+if(AARVIS_BUILD_TESTS)
+  aarvis_add_test(appearance_monitor_tests SOURCES test/appearance_monitor_test.cpp
+                  LIBS aarvis::pipeline)
+endif()
+
+# The scenario tests fly simulator scenarios, so they exist only where the simulator is
 # built (host). Label scenario: they render and process hundreds of frames.
 if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
   aarvis_add_test(pipeline_tests SOURCES test/drogue_pipeline_test.cpp

@@ -144,7 +144,7 @@ void print_tables(const std::vector<Case>& cases) {
               "median / min)\n\n");
   std::printf(
       "| approach | variation | runs | hazardously misleading (> 25 cm, valid) | misleading "
-      "(> PL, valid) | availability % | found but not valid | PL x median cm (median run) |\n");
+      "(> PL, valid) | availability %% | found but not valid | PL x median cm (median run) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& key : order) {
     const std::vector<const Case*>& g = groups[key];
