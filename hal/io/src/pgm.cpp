@@ -1,6 +1,12 @@
 #include "aarvis/io/pgm.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 
 namespace aarvis::io {
 namespace {
@@ -8,6 +14,7 @@ namespace {
 // RAII for FILE*: closes on every return path.
 class File {
  public:
+  File() noexcept = default;
   File(const char* path, const char* mode) noexcept : f_(std::fopen(path, mode)) {}
   ~File() {
     if (f_ != nullptr) (void)std::fclose(f_);
@@ -17,6 +24,7 @@ class File {
   File(File&&) = delete;
   File& operator=(File&&) = delete;
   std::FILE* get() const noexcept { return f_; }
+  void reset(std::FILE* f) noexcept { f_ = f; }
   // Closes explicitly, reporting whether buffered writes reached the file.
   bool close() noexcept {
     const bool ok = f_ != nullptr && std::fclose(f_) == 0;
@@ -25,17 +33,62 @@ class File {
   }
 
  private:
-  std::FILE* f_;
+  std::FILE* f_ = nullptr;
 };
 
-// Skips white space and '#' comments; returns the next byte or EOF.
-int skip_space_and_comments(std::FILE* f) noexcept {
+// The reason an open failed, without strerror's shared buffer (the host-sim
+// camera reads on its own thread).
+const char* open_reason(int e) noexcept {
+  switch (e) {
+    case ENOENT: return "no such file";
+    case ELOOP: return "symbolic link loop";
+    case EACCES: return "permission denied";
+    case ENOTDIR: return "a path component is not a directory";
+    case ENAMETOOLONG: return "name too long";
+    default: return "cannot open";
+  }
+}
+
+// Opens a regular file for reading. O_NONBLOCK: opening a FIFO without a
+// writer would otherwise block forever; it is refused after fstat instead.
+bool open_regular(const char* path, File& file, std::size_t& size, ErrorText& error) noexcept {
+  const int fd = ::open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // NOLINT(*-vararg)
+  if (fd < 0) {
+    error.set("%s: cannot open for reading: %s", path, open_reason(errno));
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const char* what = S_ISFIFO(st.st_mode)  ? "a FIFO"
+                       : S_ISDIR(st.st_mode) ? "a directory"
+                                             : "a device or socket";
+    error.set("%s: not a regular file (%s): a PGM must be a file", path, what);
+    (void)::close(fd);
+    return false;
+  }
+  std::FILE* f = ::fdopen(fd, "rb");
+  if (f == nullptr) {
+    (void)::close(fd);
+    error.set("%s: cannot open for reading", path);
+    return false;
+  }
+  file.reset(f);
+  size = static_cast<std::size_t>(st.st_size);
+  return true;
+}
+
+// Skips white space and '#' comments; returns the next byte or EOF, and
+// whether anything was skipped (fields must be separated).
+int skip_space_and_comments(std::FILE* f, bool& skipped) noexcept {
+  skipped = false;
   int c = std::fgetc(f);
   for (int guard = 0; guard < 1 << 16; ++guard) {  // bounded: a header is small
     if (c == '#') {
       while (c != '\n' && c != EOF) c = std::fgetc(f);
+      skipped = true;
     } else if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
       c = std::fgetc(f);
+      skipped = true;
     } else {
       return c;
     }
@@ -43,19 +96,102 @@ int skip_space_and_comments(std::FILE* f) noexcept {
   return EOF;
 }
 
-// Reads a positive decimal header field of at most 6 digits.
-bool read_field(std::FILE* f, int& value) noexcept {
-  int c = skip_space_and_comments(f);
-  if (c < '0' || c > '9') return false;
+// Reads one header field: a plain decimal number of at most 6 digits, no
+// sign, no leading zero ("+640" and "0000640" are not accepted, so no reader
+// can disagree on them). Returns the byte after it in `next`.
+// `next` holds, on entry, the byte that ended the previous token (0 after the
+// magic): a white-space byte there already separates the fields.
+bool read_field(std::FILE* f, const char* path, const char* name, int& value, int& next,
+                ErrorText& error) noexcept {
+  bool skipped = false;
+  if (next == '#') {
+    for (int c = next; c != '\n' && c != EOF;) c = std::fgetc(f);
+    next = '\n';
+  }
+  int c = skip_space_and_comments(f, skipped);
+  skipped = skipped || next == ' ' || next == '\t' || next == '\r' || next == '\n';
+  if (!skipped) {
+    error.set("%s: header: no white space before field %s", path, name);
+    return false;
+  }
+  if (c < '1' || c > '9') {
+    if (c == '0') {
+      error.set("%s: header field %s has a leading zero (plain decimal numbers only)", path, name);
+    } else if (c == EOF) {
+      error.set("%s: header ends before field %s", path, name);
+    } else {
+      error.set("%s: header field %s starts with '%c', not a digit 1-9 (no sign)", path, name,
+                c >= 0x20 && c < 0x7f ? c : '?');
+    }
+    return false;
+  }
   value = 0;
   int digits = 0;
   while (c >= '0' && c <= '9') {
-    if (++digits > 6) return false;
+    if (++digits > 6) {
+      error.set("%s: header field %s has more than 6 digits", path, name);
+      return false;
+    }
     value = value * 10 + (c - '0');
     c = std::fgetc(f);
   }
-  // Exactly one white-space byte ends the last field before the raster.
-  return c == ' ' || c == '\t' || c == '\r' || c == '\n';
+  next = c;
+  return true;
+}
+
+// Magic, width, height, maxval, the one byte ending the header, and that
+// the file's size is exactly header + raster.
+PgmStatus parse_header(std::FILE* f, std::size_t file_size, const char* path, PgmHeader& header,
+                       ErrorText& error) noexcept {
+  if (std::fgetc(f) != 'P' || std::fgetc(f) != '5') {
+    error.set("%s: not a binary PGM (magic 'P5' expected)", path);
+    return PgmStatus::BadHeader;
+  }
+  int w = 0;
+  int h = 0;
+  int maxval = 0;
+  int next = 0;
+  const bool fields_ok = read_field(f, path, "width", w, next, error) &&
+                         read_field(f, path, "height", h, next, error) &&
+                         read_field(f, path, "maxval", maxval, next, error);
+  if (!fields_ok) return PgmStatus::BadHeader;
+  if (next == '\r') {
+    error.set("%s: header ends in CR (a CR LF header?): the raster would start one byte late",
+              path);
+    return PgmStatus::BadHeader;
+  }
+  if (next != ' ' && next != '\t' && next != '\n') {
+    error.set("%s: header field maxval must end with one white-space byte", path);
+    return PgmStatus::BadHeader;
+  }
+  if (maxval != 255) {
+    error.set("%s: header field maxval is %d: only 8-bit full-range PGMs (maxval 255) are read "
+              "(rescale the image, e.g. pnmdepth 255)",
+              path, maxval);
+    return PgmStatus::BadHeader;
+  }
+  const long pos = std::ftell(f);
+  if (pos <= 0) {
+    error.set("%s: cannot read the header", path);
+    return PgmStatus::BadHeader;
+  }
+  const auto offset = static_cast<std::size_t>(pos);
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const std::size_t have = file_size > offset ? file_size - offset : 0;
+  if (have < n) {
+    error.set("%s: truncated raster: %zu of %zu bytes", path, have, n);
+    return PgmStatus::Truncated;
+  }
+  if (have > n) {
+    error.set("%s: %zu bytes after the %dx%d raster (a second image, or a header that is not "
+              "what it seems)",
+              path, have - n, w, h);
+    return PgmStatus::ExtraData;
+  }
+  header.width = w;
+  header.height = h;
+  header.raster_offset = offset;
+  return PgmStatus::Ok;
 }
 
 }  // namespace
@@ -67,50 +203,40 @@ const char* to_string(PgmStatus s) noexcept {
     case PgmStatus::BadHeader: return "bad header";
     case PgmStatus::TooLarge: return "too large";
     case PgmStatus::Truncated: return "truncated";
+    case PgmStatus::ExtraData: return "extra data";
     case PgmStatus::WriteFailed: return "write failed";
   }
   return "unknown";
 }
 
+PgmStatus read_pgm_header(const char* path, PgmHeader& header, ErrorText& error) noexcept {
+  File file;
+  std::size_t size = 0;
+  if (!open_regular(path, file, size, error)) return PgmStatus::OpenFailed;
+  return parse_header(file.get(), size, path, header, error);
+}
+
 PgmStatus read_pgm(const char* path, std::uint8_t* pixels, std::size_t capacity, int& width,
                    int& height, ErrorText& error) noexcept {
-  File file(path, "rb");
-  if (file.get() == nullptr) {
-    error.set("%s: cannot open for reading", path);
-    return PgmStatus::OpenFailed;
-  }
-  std::FILE* f = file.get();
-  if (std::fgetc(f) != 'P' || std::fgetc(f) != '5') {
-    error.set("%s: not a binary PGM (magic 'P5' expected)", path);
-    return PgmStatus::BadHeader;
-  }
-  int w = 0;
-  int h = 0;
-  int maxval = 0;
-  if (!read_field(f, w) || !read_field(f, h) || !read_field(f, maxval)) {
-    error.set("%s: malformed header (width, height, maxval)", path);
-    return PgmStatus::BadHeader;
-  }
-  if (w <= 0 || h <= 0) {
-    error.set("%s: header field width/height must be positive, got %dx%d", path, w, h);
-    return PgmStatus::BadHeader;
-  }
-  if (maxval < 1 || maxval > 255) {
-    error.set("%s: header field maxval %d is not 8-bit (1..255)", path, maxval);
-    return PgmStatus::BadHeader;
-  }
-  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  File file;
+  std::size_t size = 0;
+  if (!open_regular(path, file, size, error)) return PgmStatus::OpenFailed;
+  PgmHeader hd;
+  const PgmStatus s = parse_header(file.get(), size, path, hd, error);
+  if (s != PgmStatus::Ok) return s;
+  const std::size_t n = static_cast<std::size_t>(hd.width) * static_cast<std::size_t>(hd.height);
   if (n > capacity) {
-    error.set("%s: %dx%d image exceeds the capacity of %zu pixels", path, w, h, capacity);
+    error.set("%s: %dx%d image exceeds the capacity of %zu pixels", path, hd.width, hd.height,
+              capacity);
     return PgmStatus::TooLarge;
   }
-  const std::size_t got = std::fread(pixels, 1, n, f);
-  if (got != n) {
+  const std::size_t got = std::fread(pixels, 1, n, file.get());
+  if (got != n) {  // the file shrank since fstat
     error.set("%s: truncated raster: %zu of %zu bytes", path, got, n);
     return PgmStatus::Truncated;
   }
-  width = w;
-  height = h;
+  width = hd.width;
+  height = hd.height;
   return PgmStatus::Ok;
 }
 

@@ -1,7 +1,11 @@
 #include <CppUTest/TestHarness.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "aarvis/io/pgm.hpp"
 #include "alloc_guard.hpp"
@@ -86,4 +90,72 @@ TEST(Pgm, ImageLargerThanStorageIsRefused) {
   CHECK(aarvis::io::write_pgm(p.c_str(), big.view(), err) == PgmStatus::Ok);
   aarvis::imaging::FixedImage<std::uint8_t, 16, 16> small;
   CHECK(aarvis::io::read_pgm(p.c_str(), small, err) == PgmStatus::TooLarge);
+}
+
+namespace {
+// What read_pgm makes of `bytes`, and its message.
+PgmStatus read_bytes(const char* name, const std::string& bytes, ErrorText& err) {
+  const std::string p = tmp_path(name);
+  write_bytes(p, bytes.data(), bytes.size());
+  return aarvis::io::read_pgm(p.c_str(), g_back, err);
+}
+}  // namespace
+
+// One strict reader: what the replay's check accepts is what the firmware
+// reads, so forms that readers disagree on are refused by name.
+TEST(Pgm, SignLeadingZeroCrLfAndBytesAfterTheRasterAreRefused) {
+  ErrorText err;
+  CHECK(read_bytes("sign.pgm", std::string("P5\n+2 1\n255\nab"), err) == PgmStatus::BadHeader);
+  STRCMP_CONTAINS("field width", err.c_str());
+  CHECK(read_bytes("zero.pgm", std::string("P5\n02 1\n255\nab"), err) == PgmStatus::BadHeader);
+  STRCMP_CONTAINS("leading zero", err.c_str());
+  // A CR LF header: the LF would be read as the first pixel.
+  CHECK(read_bytes("crlf.pgm", std::string("P5\r\n2 1\r\n255\r\nab"), err) ==
+        PgmStatus::BadHeader);
+  STRCMP_CONTAINS("CR", err.c_str());
+  CHECK(read_bytes("extra.pgm", std::string("P5\n2 1\n255\nabc"), err) == PgmStatus::ExtraData);
+  STRCMP_CONTAINS("1 bytes after the 2x1 raster", err.c_str());
+  CHECK(read_bytes("glued.pgm", std::string("P52 1\n255\nab"), err) == PgmStatus::BadHeader);
+  // CR between fields is white space like any other.
+  CHECK(read_bytes("cr_inside.pgm", std::string("P5\r\n2 1\r\n255\nab"), err) == PgmStatus::Ok);
+  LONGS_EQUAL('a', g_back.view().at(0, 0));
+}
+
+TEST(Pgm, MaxvalOtherThan255IsRefused) {
+  ErrorText err;
+  CHECK(read_bytes("max1.pgm", std::string("P5\n2 1\n1\n\x01\x00", 11), err) ==
+        PgmStatus::BadHeader);
+  STRCMP_CONTAINS("maxval is 1", err.c_str());
+  CHECK(read_bytes("max100.pgm", std::string("P5\n2 1\n100\n\xc8\x00", 13), err) ==
+        PgmStatus::BadHeader);
+  STRCMP_CONTAINS("maxval is 100", err.c_str());
+}
+
+TEST(Pgm, FifoAndDirectoryAreRefusedWithoutBlocking) {
+  const std::string fifo = tmp_path("frame.fifo");
+  (void)::unlink(fifo.c_str());
+  CHECK(::mkfifo(fifo.c_str(), 0600) == 0);
+  ErrorText err;
+  aarvis::io::PgmHeader hd;
+  CHECK(aarvis::io::read_pgm(fifo.c_str(), g_back, err) == PgmStatus::OpenFailed);
+  STRCMP_CONTAINS("not a regular file (a FIFO)", err.c_str());
+  CHECK(aarvis::io::read_pgm_header(fifo.c_str(), hd, err) == PgmStatus::OpenFailed);
+  CHECK(aarvis::io::read_pgm(AARVIS_TEST_TMP, g_back, err) == PgmStatus::OpenFailed);
+  STRCMP_CONTAINS("a directory", err.c_str());
+  (void)::unlink(fifo.c_str());
+}
+
+TEST(Pgm, HeaderCheckGivesTheSizeAndRefusesWhatTheReaderRefuses) {
+  ErrorText err;
+  aarvis::io::PgmHeader hd;
+  const std::string ok = tmp_path("hdr_ok.pgm");
+  write_bytes(ok, "P5\n# c\n3 2\n255\nabcdef", 21);
+  CHECK(aarvis::io::read_pgm_header(ok.c_str(), hd, err) == PgmStatus::Ok);
+  LONGS_EQUAL(3, hd.width);
+  LONGS_EQUAL(2, hd.height);
+  LONGS_EQUAL(15, hd.raster_offset);
+  const std::string cut = tmp_path("hdr_cut.pgm");
+  write_bytes(cut, "P5\n3 2\n255\nabc", 14);
+  CHECK(aarvis::io::read_pgm_header(cut.c_str(), hd, err) == PgmStatus::Truncated);
+  STRCMP_CONTAINS("3 of 6 bytes", err.c_str());
 }
