@@ -1,10 +1,12 @@
 #include "aarvis/hal/sim/scenario_camera.hpp"
 
-#include <sys/stat.h>
+#include <dirent.h>
 
+#include <algorithm>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -23,11 +25,78 @@ std::string frame_path(const std::string& dir, std::uint32_t k) {
   (void)std::snprintf(name, sizeof name, "/frames/%06u.pgm", k);
   return dir + name;
 }
-bool exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+
+// The frame number a name in frames/ stands for ("000042.pgm" -> 42): only
+// names frame_path() writes count.
+bool frame_number(const char* name, std::uint32_t& k) {
+  const std::size_t len = std::strlen(name);
+  if (len < 10 || len > 14 || std::strcmp(name + len - 4, ".pgm") != 0) return false;
+  std::uint64_t v = 0;
+  for (std::size_t i = 0; i + 4 < len; ++i) {
+    if (name[i] < '0' || name[i] > '9') return false;
+    v = v * 10 + static_cast<std::uint64_t>(name[i] - '0');
+  }
+  if (v >= kMaxFrames) return false;
+  char canonical[32];
+  (void)std::snprintf(canonical, sizeof canonical, "%06u.pgm", static_cast<unsigned>(v));
+  if (std::strcmp(canonical, name) != 0) return false;
+  k = static_cast<std::uint32_t>(v);
+  return true;
 }
+
+// RAII for DIR*.
+struct DirCloser {
+  void operator()(DIR* d) const { (void)::closedir(d); }
+};
 }  // namespace
+
+bool check_scenario_frames(const std::string& scenario_dir, int width, int height,
+                           std::vector<std::string>& paths, io::ErrorText& error) {
+  paths.clear();
+  const std::string frames_dir = scenario_dir + "/frames";
+  const std::unique_ptr<DIR, DirCloser> d(::opendir(frames_dir.c_str()));
+  if (!d) {
+    error.set("%s: no frames (expected %s)", scenario_dir.c_str(),
+              frame_path(scenario_dir, 0).c_str());
+    return false;
+  }
+  // Every numbered name, whatever it is (a dangling link, a FIFO, a loop):
+  // a gap or an unreadable frame must stop the run, not end it early.
+  std::vector<std::uint32_t> numbers;
+  for (std::uint32_t guard = 0; guard < kMaxFrames + 1024; ++guard) {
+    const dirent* e = ::readdir(d.get());
+    if (e == nullptr) break;
+    std::uint32_t k = 0;
+    if (frame_number(e->d_name, k)) numbers.push_back(k);
+  }
+  if (numbers.empty()) {
+    error.set("%s: no frames (expected %s)", scenario_dir.c_str(),
+              frame_path(scenario_dir, 0).c_str());
+    return false;
+  }
+  std::sort(numbers.begin(), numbers.end());
+  for (std::size_t i = 0; i < numbers.size(); ++i) {
+    if (numbers[i] != i) {
+      error.set("%s is missing, but %zu frame(s) numbered after it exist (up to %06u.pgm): a "
+                "scenario's frames are numbered from 000000 without a gap",
+                frame_path(scenario_dir, static_cast<std::uint32_t>(i)).c_str(),
+                numbers.size() - i, numbers.back());
+      return false;
+    }
+  }
+  for (std::uint32_t k = 0; k < numbers.size(); ++k) {
+    std::string p = frame_path(scenario_dir, k);
+    io::PgmHeader hd;
+    if (io::read_pgm_header(p.c_str(), hd, error) != io::PgmStatus::Ok) return false;
+    if (hd.width != width || hd.height != height) {
+      error.set("%s: frame is %dx%d, the configuration says %dx%d", p.c_str(), hd.width,
+                hd.height, width, height);
+      return false;
+    }
+    paths.push_back(std::move(p));
+  }
+  return true;
+}
 
 struct ScenarioCamera::Impl {
   explicit Impl(hal::Clock& c) : clock(c) {}
@@ -125,15 +194,8 @@ bool ScenarioCamera::open(const ScenarioCameraConfig& config, io::ErrorText& err
   m.config = config;
   m.dir = config.scenario_dir;
   m.frame_period_ns = 1e9 / config.frame_rate_hz;
-  m.frames = 0;
-  while (m.frames < kMaxFrames && exists(frame_path(m.dir, m.frames))) {
-    m.paths.push_back(frame_path(m.dir, m.frames));
-    ++m.frames;
-  }
-  if (m.frames == 0) {
-    error.set("%s: no frames (expected %s)", m.dir.c_str(), frame_path(m.dir, 0).c_str());
-    return false;
-  }
+  if (!check_scenario_frames(m.dir, config.width, config.height, m.paths, error)) return false;
+  m.frames = static_cast<std::uint32_t>(m.paths.size());
   const std::size_t cap =
       static_cast<std::size_t>(config.width) * static_cast<std::size_t>(config.height);
   for (auto& s : m.slots) s.pixels.assign(cap, 0);
@@ -143,7 +205,7 @@ bool ScenarioCamera::open(const ScenarioCameraConfig& config, io::ErrorText& err
       io::PgmStatus::Ok) {
     return false;
   }
-  if (w != config.width || h != config.height) {
+  if (w != config.width || h != config.height) {  // changed since the check
     error.set("%s: frame is %dx%d, the configuration says %dx%d", m.paths[0].c_str(), w, h,
               config.width, config.height);
     return false;

@@ -2,6 +2,7 @@
 
 #include <CppUTest/TestHarness.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <string>
@@ -27,6 +28,7 @@ std::string make_scenario(const char* name, int frames) {
     std::memset(px.data(), k, px.size());
     char path[512];
     std::snprintf(path, sizeof path, "%s/frames/%06d.pgm", dir.c_str(), k);
+    (void)::unlink(path);  // a FIFO or link left by an earlier run would block or redirect
     io::ErrorText err;
     CHECK_TRUE(io::write_pgm(path, imaging::ConstImageU8(px.data(), kW, kH), err) ==
                io::PgmStatus::Ok);
@@ -150,4 +152,59 @@ TEST(ScenarioCamera, WrongSizeAndMissingFramesAreInitErrors) {
   c.scenario_dir = missing.c_str();
   CHECK_FALSE(cam2.open(c, err));
   STRCMP_CONTAINS("no frames", err.c_str());
+}
+
+// A gap, a link loop or a FIFO among the frames stops the run at init,
+// naming the frame; before, the camera played the frames up to it and the
+// run ended early without a word (or hung on the FIFO).
+TEST(ScenarioCamera, GapLoopAndFifoAmongTheFramesAreInitErrorsNamingTheFrame) {
+  const std::string dir = make_scenario("cam_gap", 6);
+  const std::string f3 = dir + "/frames/000003.pgm";
+  hal::sim::LockStepClock clock;
+  io::ErrorText err;
+  const hal::sim::ScenarioCameraConfig c = config_for(dir);
+  (void)::unlink(f3.c_str());
+  {
+    hal::sim::ScenarioCamera cam(clock);
+    CHECK_FALSE(cam.open(c, err));
+    STRCMP_CONTAINS("frames/000003.pgm is missing, but 2 frame(s) numbered after it", err.c_str());
+  }
+  CHECK(::symlink("000003.pgm", f3.c_str()) == 0);  // a link to itself
+  {
+    hal::sim::ScenarioCamera cam(clock);
+    CHECK_FALSE(cam.open(c, err));
+    STRCMP_CONTAINS("000003.pgm: cannot open for reading: symbolic link loop", err.c_str());
+  }
+  (void)::unlink(f3.c_str());
+  CHECK(::mkfifo(f3.c_str(), 0600) == 0);
+  {
+    hal::sim::ScenarioCamera cam(clock);
+    CHECK_FALSE(cam.open(c, err));
+    STRCMP_CONTAINS("000003.pgm: not a regular file (a FIFO)", err.c_str());
+  }
+  (void)::unlink(f3.c_str());
+  // Frames numbered from 000001: frame 0 is named as missing.
+  const std::string from1 = make_scenario("cam_from1", 3);
+  (void)::unlink((from1 + "/frames/000000.pgm").c_str());
+  {
+    hal::sim::ScenarioCamera cam(clock);
+    const hal::sim::ScenarioCameraConfig c1 = config_for(from1);
+    CHECK_FALSE(cam.open(c1, err));
+    STRCMP_CONTAINS("frames/000000.pgm is missing", err.c_str());
+  }
+}
+
+TEST(ScenarioCamera, EveryFrameIsCheckedAtInitNotOnlyTheFirst) {
+  const std::string dir = make_scenario("cam_check_all", 4);
+  const std::string f2 = dir + "/frames/000002.pgm";
+  std::FILE* f = std::fopen(f2.c_str(), "wb");
+  CHECK(f != nullptr);
+  std::fputs("P5\n16 8\n1\n", f);  // maxval 1: refused by the one reader
+  for (int i = 0; i < kW * kH; ++i) std::fputc(1, f);
+  std::fclose(f);
+  hal::sim::LockStepClock clock;
+  hal::sim::ScenarioCamera cam(clock);
+  io::ErrorText err;
+  CHECK_FALSE(cam.open(config_for(dir), err));
+  STRCMP_CONTAINS("000002.pgm: header field maxval is 1", err.c_str());
 }

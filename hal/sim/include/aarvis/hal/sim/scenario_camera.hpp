@@ -13,6 +13,8 @@
 // the caller's thread does no file I/O and no allocation.
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "aarvis/hal/camera.hpp"
 #include "aarvis/hal/clock.hpp"
@@ -38,6 +40,15 @@ struct CameraFaults {
   std::uint32_t timeout_count = 0;
 };
 
+// The scenario's frames, checked at init (the camera's open() and
+// aarvis-replay use this one check): DIR/frames/000000.pgm, 000001.pgm, ...
+// numbered from 000000 without a gap, each a regular file holding a valid
+// width x height PGM (io::read_pgm_header: header and size, not the
+// pixels). False with a message naming the first missing or unreadable
+// frame; on success `paths` holds the frames in order.
+bool check_scenario_frames(const std::string& scenario_dir, int width, int height,
+                           std::vector<std::string>& paths, io::ErrorText& error);
+
 class ScenarioCamera final : public hal::Camera {
  public:
   explicit ScenarioCamera(hal::Clock& clock) noexcept;
@@ -47,7 +58,8 @@ class ScenarioCamera final : public hal::Camera {
   ScenarioCamera(ScenarioCamera&&) = delete;
   ScenarioCamera& operator=(ScenarioCamera&&) = delete;
 
-  // Init: counts the frames, checks the first one, starts the loader.
+  // Init: checks every frame (check_scenario_frames), reads the first one,
+  // starts the loader.
   bool open(const ScenarioCameraConfig& config, io::ErrorText& error);
 
   hal::CameraStatus start() noexcept override;
