@@ -69,6 +69,7 @@ Firmware::Firmware(BoardPort& board) : impl_(new Impl(board)) {}  // flight-ok: 
 Firmware::~Firmware() = default;
 
 void Firmware::request_stop() noexcept { g_stop = 1; }
+bool Firmware::stop_requested() noexcept { return g_stop != 0; }
 void Firmware::set_observer(Observer fn, void* context) noexcept {
   impl_->observer = fn;
   impl_->observer_context = context;

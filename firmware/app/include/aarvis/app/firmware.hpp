@@ -49,6 +49,9 @@ class Firmware {
   const Summary& summary() const noexcept;
   const executive::Executive& executive() const noexcept;
   static void request_stop() noexcept;
+  // Whether a stop was requested (a signal or request_stop()): aarvis-replay
+  // tells an interrupted run from a complete one.
+  static bool stop_requested() noexcept;
   // Called after every cycle (tests: compare the CAN log with the pipeline's output).
   using Observer = void (*)(const executive::CycleRecord& record, void* context);
   void set_observer(Observer fn, void* context) noexcept;
