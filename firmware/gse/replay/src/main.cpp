@@ -1,11 +1,14 @@
 // aarvis-replay: plays a recorded sequence through the flight firmware
 // (lock-step, the firmware's own configuration) and writes frames.csv,
 // overlays, plots and report.md. See docs/ground-test.md.
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
+#include "aarvis/app/firmware.hpp"
 #include "replay.hpp"
 
 namespace {
@@ -25,17 +28,26 @@ void usage() {
       "  --overlay-every N   overlay every Nth frame (default 60; 0: state changes only)\n"
       "  --max-overlays N    at most N overlay pictures (default 400)\n"
       "  --no-pictures       frames.csv and the summary only\n"
+      "  --assume-grey       --raw: skip the check that the stream does not look like YUYV\n"
       "  --count-compute     lock-step clock counts compute time (default: pure virtual time)\n"
       "  --quiet             no progress line\n");
 }
 
-bool to_int(const char* s, int& out) {
+constexpr long long kMaxInt = 1000000;  // the limit of every integer option
+
+// A decimal integer in [lo, kMaxInt], range-checked before it is narrowed.
+bool to_int(const char* s, long long lo, int& out) {
   char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
-  if (end == s || *end != '\0' || v < 0 || v > 1000000) return false;
+  errno = 0;
+  const long long v = std::strtoll(s, &end, 10);
+  if (end == s || *end != '\0' || errno == ERANGE || v < lo || v > kMaxInt) return false;
   out = static_cast<int>(v);
   return true;
 }
+
+// SIGINT/SIGTERM: the firmware's stop flag; the run ends at the next cycle
+// (or the next frame checked or staged) and is reported as interrupted.
+extern "C" void replay_on_signal(int /*sig*/) { aarvis::app::Firmware::request_stop(); }
 
 }  // namespace
 
@@ -50,11 +62,11 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    auto int_value = [&](int& dst) {
+    auto int_value = [&](int& dst, long long lo) {
       const char* v = value();
-      if (!to_int(v, dst)) {
-        (void)std::fprintf(stderr, "aarvis-replay: %s: '%s' is not a non-negative integer\n",
-                           a.c_str(), v);
+      if (!to_int(v, lo, dst)) {
+        (void)std::fprintf(stderr, "aarvis-replay: %s: '%s' is not an integer in %lld..%lld\n",
+                           a.c_str(), v, lo, kMaxInt);
         std::exit(2);
       }
     };
@@ -65,9 +77,9 @@ int main(int argc, char** argv) {
     if (a == "--raw") {
       o.raw_file = value();
     } else if (a == "--width") {
-      int_value(o.raw_width);
+      int_value(o.raw_width, 1);
     } else if (a == "--height") {
-      int_value(o.raw_height);
+      int_value(o.raw_height, 1);
     } else if (a == "--rate") {
       const char* v = value();
       char* end = nullptr;
@@ -89,11 +101,13 @@ int main(int argc, char** argv) {
     } else if (a == "--out") {
       o.out_dir = value();
     } else if (a == "--overlay-every") {
-      int_value(o.overlay_every);
+      int_value(o.overlay_every, 0);
     } else if (a == "--max-overlays") {
-      int_value(o.max_overlays);
+      int_value(o.max_overlays, 0);
     } else if (a == "--no-pictures") {
       o.pictures = false;
+    } else if (a == "--assume-grey") {
+      o.yuyv_check = false;
     } else if (a == "--count-compute") {
       o.count_compute = true;
     } else if (a == "--quiet") {
@@ -114,6 +128,8 @@ int main(int argc, char** argv) {
                        "aarvis-replay: give a frame directory or --raw FILE (see --help)\n");
     return 2;
   }
+  (void)std::signal(SIGINT, replay_on_signal);
+  (void)std::signal(SIGTERM, replay_on_signal);
   try {
     const aarvis::replay::Result r = aarvis::replay::run(o);
     std::printf("\n== aarvis-replay summary ==\n%s",
@@ -123,6 +139,14 @@ int main(int argc, char** argv) {
                               std::to_string(r.pictures.size()) + " pictures")
                                  .c_str()
                            : "");
+    if (r.summary.interrupted) {
+      (void)std::fprintf(stderr, "aarvis-replay: interrupted: the results cover %u of %u frames\n",
+                         r.summary.frames - r.summary.not_reached, r.summary.frames);
+      return 130;  // 128 + SIGINT, as a shell reports it
+    }
+  } catch (const aarvis::replay::Interrupted& e) {
+    (void)std::fprintf(stderr, "aarvis-replay: %s: nothing written\n", e.what());
+    return 130;
   } catch (const aarvis::replay::InputError& e) {
     (void)std::fprintf(stderr, "aarvis-replay: error: %s\n", e.what());
     return 1;

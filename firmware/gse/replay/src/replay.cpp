@@ -20,6 +20,8 @@
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/truth_table.hpp"
 #include "aarvis/bsp/host_sim_board.hpp"
+#include "aarvis/hal/sim/scenario_camera.hpp"
+#include "out_dir.hpp"
 #include "png_writer.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
@@ -134,16 +136,40 @@ struct ObserverContext {
   const std::function<void(std::uint32_t)>* progress = nullptr;
 };
 
+// Why a frame a cycle saw was not processed; nullptr: it was (or the cycle
+// had no new frame: a repeat, or none).
+const char* unprocessed_status(const executive::CycleRecord& r) {
+  switch (r.frame) {
+    case executive::FrameCondition::Fresh:
+      return r.report.state == executive::OutputState::Standby ? kStatusStandby : nullptr;
+    case executive::FrameCondition::Unusable:
+      return kStatusUnusable;
+    case executive::FrameCondition::Stale:
+      return kStatusStale;
+    case executive::FrameCondition::Repeated:
+    case executive::FrameCondition::Missing:
+      break;
+  }
+  return nullptr;
+}
+
 void observe(const executive::CycleRecord& r, void* c) {
   auto& ctx = *static_cast<ObserverContext*>(c);
-  if (r.frame != executive::FrameCondition::Fresh) return;
+  const bool fresh = r.frame == executive::FrameCondition::Fresh;
+  const char* why = unprocessed_status(r);
+  if (!fresh && why == nullptr) return;  // no new frame this cycle
   const pipeline::PipelineReport& pr = ctx.fw->pipeline_report();
-  if (!pr.processed) return;
+  if (fresh && why == nullptr && !pr.processed) why = kStatusStandby;
   FrameRow row;
   row.frame = r.frame_sequence;
   row.t_s = static_cast<double>(r.frame_sequence) / ctx.rate_hz;
   row.cycle = r.report.cycle;
   row.state = state_name(r.report.state);
+  if (why != nullptr) {
+    row.status = why;
+    ctx.rows->push_back(row);
+    return;
+  }
   row.ran = pr.stage == pipeline::Stage::Track ? "track" : "detect";
   row.lost_flag = pr.found ? 0 : 1;
   row.roi_valid = pr.found;
@@ -216,20 +242,30 @@ std::vector<std::string> pgm_files(const std::string& dir) {
   return v;
 }
 
-void link_or_throw(const std::string& target, const std::string& link, const char* what) {
+std::string pick(const std::string& given, const std::string& dir, const char* name) {
+  if (!given.empty()) return given;
+  return dir.empty() ? std::string() : dir + "/" + name;
+}
+
+// An asset the staged scenario links to: given, or the input directory's.
+std::string asset(const std::string& given, const std::string& dir, const char* name,
+                  const char* what) {
+  const std::string p = pick(given, dir, name);
+  if (p.empty()) throw InputError(std::string("no ") + what + " given (--calib, --mask, --templates)");
   std::error_code ec;
-  if (target.empty()) {
-    throw InputError(std::string("no ") + what + " given (--calib, --mask, --templates)");
-  }
-  if (!fs::exists(target, ec)) throw InputError(target + ": " + what + " not found");
-  fs::remove_all(link, ec);
+  if (!fs::exists(p, ec)) throw InputError(p + ": " + what + " not found");
+  return p;
+}
+
+// The staged `link` (written by this run) points at the user's `target`.
+void link_to(const std::string& target, const std::string& link) {
+  std::error_code ec;
   fs::create_symlink(fs::absolute(target), link, ec);
   if (ec) throw InputError(link + ": cannot link to " + target + ": " + ec.message());
 }
 
-std::string pick(const std::string& given, const std::string& dir, const char* name) {
-  if (!given.empty()) return given;
-  return dir.empty() ? std::string() : dir + "/" + name;
+void stop_point(const std::string& what) {
+  if (app::Firmware::stop_requested()) throw Interrupted("interrupted while " + what);
 }
 
 void run_gnuplot(const std::string& script, std::vector<std::string>& notes) {
@@ -266,13 +302,38 @@ bool in_view(const FrameRow& r, double thr_c) {
 // ---------------------------------------------------------------- public ----
 
 void check_pgm(const std::string& path, int width, int height) {
-  (void)read_frame(path, width, height);
+  io::ErrorText err;
+  io::PgmHeader hd;
+  if (io::read_pgm_header(path.c_str(), hd, err) != io::PgmStatus::Ok) throw InputError(err.c_str());
+  if (hd.width != width || hd.height != height) {
+    throw InputError(path + ": frame is " + std::to_string(hd.width) + "x" +
+                     std::to_string(hd.height) + ", the configuration says " +
+                     std::to_string(width) + "x" + std::to_string(height));
+  }
 }
 
-std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
-                          const std::string& dir) {
-  if (width <= 0 || height <= 0) throw InputError(raw_file + ": --width and --height are required");
+bool yuyv_like(const std::uint8_t* bytes, std::size_t n) {
+  if (n < 3) return false;
+  std::uint64_t d1 = 0;
+  std::uint64_t d2 = 0;
+  for (std::size_t j = 0; j + 2 < n; ++j) {
+    d1 += static_cast<std::uint64_t>(std::abs(int{bytes[j + 1]} - int{bytes[j]}));
+    d2 += static_cast<std::uint64_t>(std::abs(int{bytes[j + 2]} - int{bytes[j]}));
+  }
+  const double m1 = static_cast<double>(d1) / static_cast<double>(n - 2);
+  const double m2 = static_cast<double>(d2) / static_cast<double>(n - 2);
+  return m1 > 8.0 && m1 > 2.0 * m2;
+}
+
+std::uint32_t check_raw(const std::string& raw_file, int width, int height, bool yuyv_check) {
+  if (width <= 0) throw InputError(raw_file + ": --width is missing");
+  if (height <= 0) throw InputError(raw_file + ": --height is missing");
   std::error_code ec;
+  if (!fs::is_regular_file(raw_file, ec)) {
+    throw InputError(raw_file + (fs::exists(raw_file, ec) ? ": not a regular file (a raw recording "
+                                                            "must be a file)"
+                                                          : ": cannot open: no such file"));
+  }
   const auto size = fs::file_size(raw_file, ec);
   if (ec) throw InputError(raw_file + ": cannot open: " + ec.message());
   const std::size_t frame = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
@@ -285,14 +346,40 @@ std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
                         static_cast<double>(size) / static_cast<double>(frame));
     throw InputError(raw_file + b);
   }
+  const auto n = static_cast<std::uint32_t>(size / frame);
+  if (yuyv_check) {
+    // The first frames (up to 4), read as one byte stream.
+    const std::size_t sample = frame * std::min<std::size_t>(n, 4);
+    std::vector<std::uint8_t> buf(sample);
+    std::ifstream in(raw_file, std::ios::binary);
+    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(sample));
+    if (!in) throw InputError(raw_file + ": read error");
+    if (yuyv_like(buf.data(), buf.size())) {
+      throw InputError(
+          raw_file + ": looks like YUYV, not GREY/Y8 (every other byte differs from its "
+                     "neighbours like chroma from luma; YUYV is 2 bytes a pixel, so these " +
+          std::to_string(n) + " 'frames' would be " + std::to_string(n / 2) +
+          " YUYV frames played as twice as many garbage ones): record with pixelformat=GREY, or give --assume-grey if it is grey");
+    }
+  }
+  return n;
+}
+
+std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
+                          const std::string& dir, bool yuyv_check,
+                          const std::function<void(const std::string&)>& before_write) {
+  const std::uint32_t n = check_raw(raw_file, width, height, yuyv_check);
+  const std::size_t frame = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   fs::create_directories(dir + "/frames");
   std::ifstream in(raw_file, std::ios::binary);
   std::vector<std::uint8_t> buf(frame);
-  const auto n = static_cast<std::uint32_t>(size / frame);
   for (std::uint32_t k = 0; k < n; ++k) {
+    if (app::Firmware::stop_requested()) throw Interrupted("interrupted while cutting " + raw_file);
     in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(frame));
     if (!in) throw InputError(raw_file + ": read error at frame " + std::to_string(k));
-    write_frame(dir + "/frames/" + frame_name(k), buf.data(), width, height);
+    const std::string rel = "frames/" + frame_name(k);
+    if (before_write) before_write(rel);
+    write_frame(dir + "/" + rel, buf.data(), width, height);
   }
   return n;
 }
@@ -331,57 +418,30 @@ std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::s
   return rows;
 }
 
-void write_csv(const std::vector<FrameRow>& rows, const std::string& path) {
-  std::ofstream o(path);
-  if (!o) throw InputError(path + ": cannot write");
-  o << "frame,t_s,cycle,state,ran,L,roi_x,roi_y,roi_w,roi_h,levels,mae_l0,mae_l1,mae_l2,mae_l3,"
-       "mae_coarse,inside_pct,jump_xy_px,jump_w_px,criterion,raw_valid,cam_x_m,cam_y_m,cam_z_m,"
-       "probe_x_m,probe_y_m,probe_z_m,probe_sx_m,probe_sy_m,probe_sz_m,filt_valid,filt_x_m,"
-       "filt_y_m,filt_z_m,filt_sx_m,filt_sy_m,filt_sz_m,latency_s,true_x_m,true_y_m,true_z_m,"
-       "frac_inside,centre_visible,measured,integrity,pl_x_m,pl_y_m,pl_z_m,filt_pl_x_m,"
-       "filt_pl_y_m,filt_pl_z_m,appearance_zncc,rim_scale_err\n";
-  char b[64];
-  auto num = [&](bool ok, double v) {
-    if (!ok) return std::string();
-    (void)std::snprintf(b, sizeof b, "%.9g", v);
-    return std::string(b);
+std::string not_processed_text(const Summary& s) {
+  std::string t;
+  auto part = [&t](std::uint32_t n, const char* what) {
+    if (n > 0) t += (t.empty() ? "" : ", ") + std::to_string(n) + " " + what;
   };
-  for (const FrameRow& r : rows) {
-    const bool tr = r.ran == "track";
-    o << r.frame << ',' << num(true, r.t_s) << ',' << r.cycle << ',' << r.state << ',' << r.ran
-      << ',' << r.lost_flag;
-    for (double v : r.roi) o << ',' << num(r.roi_valid, v);
-    o << ',' << r.levels;
-    for (int l = 0; l < 4; ++l) o << ',' << num(tr && l < r.levels, r.mae[l]);
-    o << ',' << num(tr, r.mae_coarse) << ',' << num(tr, r.inside_percent) << ','
-      << num(tr, r.jump_xy_px) << ',' << num(tr, r.jump_w_px) << ',' << r.criterion << ','
-      << (r.raw_valid ? 1 : 0);
-    for (double v : r.cam_m) o << ',' << num(r.measured, v);
-    for (double v : r.raw_m) o << ',' << num(r.measured, v);
-    for (double v : r.raw_sigma_m) o << ',' << num(r.measured, v);
-    o << ',' << (r.filtered_valid ? 1 : 0);
-    for (double v : r.filt_m) o << ',' << num(r.filtered_valid, v);
-    for (double v : r.filt_sigma_m) o << ',' << num(r.filtered_valid, v);
-    o << ',' << num(true, r.latency_s);
-    for (double v : r.truth_m) o << ',' << num(r.truth_valid, v);
-    o << ',' << num(r.truth_valid, r.frac_inside) << ',';
-    if (r.truth_valid) o << r.centre_visible;
-    o << ',' << (r.measured ? 1 : 0) << ',' << r.integrity;
-    for (double v : r.pl_m) o << ',' << num(r.pl_valid, v);
-    for (double v : r.filt_pl_m) o << ',' << num(r.have_filt_pl, v);
-    o << ',' << num(std::isfinite(r.appearance_zncc), r.appearance_zncc) << ','
-      << num(std::isfinite(r.rim_scale_error), r.rim_scale_error);
-    o << '\n';
-  }
-  if (!o) throw InputError(path + ": write failed");
+  part(s.unusable, "unusable (nearly all black or saturated)");
+  part(s.stale, "stale");
+  part(s.standby, "in standby");
+  part(s.not_delivered, "not delivered by the camera");
+  part(s.not_reached, "not reached (interrupted)");
+  return t;
 }
 
 std::string format_summary(const Summary& s) {
   std::ostringstream o;
   char b[256];
+  if (s.interrupted) {
+    o << "INTERRUPTED (stopped by a signal): " << s.not_reached << " of " << s.frames
+      << " frames not reached; the numbers cover the frames played\n";
+  }
   o << "frames " << s.frames << ", processed " << s.processed << ", valid " << s.valid << ", lost "
     << s.lost;
   if (s.have_truth) o << " (" << s.lost_in_view << " lost while the drogue was in view)";
+  if (s.processed != s.frames) o << "\nnot processed " << s.frames - s.processed << ": " << not_processed_text(s);
   o << "\ndetections " << s.detections << ", track losses " << s.track_losses << "\n";
   if (s.have_truth && s.rmse_samples > 0) {
     (void)std::snprintf(b, sizeof b,
@@ -414,87 +474,132 @@ namespace {
 
 // ---------------------------------------------------------------- run steps ----
 
-// What stage_input made of the input.
+// What check_input found, and what stage() made of it.
 struct Staged {
   std::string config_path;  // the configuration the firmware runs with
   config::Config cfg;       // ... read here for the frame size, rate, thresholds
   std::string scenario;     // the directory the firmware plays
   std::string asset_dir;  // where calib.yaml, probe_mask.pgm, templates/, truth.csv are looked for
+  bool staged = false;    // played from OUT/scenario (raw input, a plain folder, or assets given)
+  std::vector<std::string> frames;  // the user's frames in play order (folder input)
+  std::string calib, mask, templates;  // the assets the staged scenario links to
+  // Staged path -> the user's path, so that a firmware message names what
+  // the user gave, not the link.
+  std::vector<std::pair<std::string, std::string>> aliases;
 };
 
 using Overlays = std::vector<std::pair<std::string, std::string>>;  // file, caption
 
-// The configuration decides the frame size and rate (the firmware checks the
-// same file again at init); the input is staged as a scenario directory the
-// host-sim camera plays (frames linked or converted, assets linked).
-void stage_input(const Options& opt, const std::string& out, Staged& st, Summary& s) {
-  std::string& config_path = st.config_path;
-  config::Config& cfg = st.cfg;
-  std::string& scenario = st.scenario;
-  std::string& asset_dir = st.asset_dir;
+// The user's path for every staged one in a message.
+std::string unstaged(std::string msg, const Staged& st) {
+  for (const auto& a : st.aliases) {
+    for (std::size_t at = msg.find(a.first); at != std::string::npos;
+         at = msg.find(a.first, at + a.second.size())) {
+      msg.replace(at, a.first.size(), a.second);
+    }
+  }
+  return msg;
+}
+
+// Reads and checks everything before anything is written: the configuration
+// (it decides the frame size and rate; the firmware checks the same file
+// again at init), the frames, the assets.
+void check_input(const Options& opt, const std::string& out, Staged& st, Summary& s) {
   std::error_code ec;
-  config_path = opt.config.empty() ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
-                                   : opt.config;
-  // The configuration decides the frame size and rate (the firmware checks the
-  // same file again at init).
+  st.config_path = opt.config.empty()
+                       ? std::string(AARVIS_SOURCE_DIR) + "/bsp/host-sim/config.toml"
+                       : opt.config;
   io::ErrorText err;
   const std::string staged = out + "/scenario";
   const auto text = std::make_unique<config::ConfigText>();  // 64 KiB: not on the stack
-  if (!config::load(config_path.c_str(), staged.c_str(), *text, cfg, err)) {
+  if (!config::load(st.config_path.c_str(), staged.c_str(), *text, st.cfg, err)) {
     throw InputError(err.c_str());
   }
-  const int w = cfg.camera.width;
-  const int h = cfg.camera.height;
-  s.rate_hz = cfg.camera.frame_rate_hz;
-  s.config = config_path;
-
-  // Stage the input as a scenario directory the host-sim camera plays.
-  scenario = opt.input;
-  asset_dir = opt.input;
+  const int w = st.cfg.camera.width;
+  const int h = st.cfg.camera.height;
+  s.rate_hz = st.cfg.camera.frame_rate_hz;
+  s.config = st.config_path;
+  st.scenario = opt.input;
+  st.asset_dir = opt.input;
   const bool overrides =
       !opt.calib.empty() || !opt.mask.empty() || !opt.templates.empty() || !opt.truth.empty();
   if (!opt.raw_file.empty()) {
-    if (opt.raw_rate_hz <= 0) throw InputError(opt.raw_file + ": --rate is required");
+    const std::string& raw = opt.raw_file;
+    const std::string says = st.config_path + " says camera ";
+    if (opt.raw_rate_hz <= 0) throw InputError(raw + ": --rate is missing");
     if (std::fabs(opt.raw_rate_hz - s.rate_hz) > 1e-6) {
-      throw InputError(opt.raw_file + ": recorded at " + fmt("%g", opt.raw_rate_hz) + " Hz, but " +
-                       config_path + " says camera.frame_rate_hz = " + fmt("%g", s.rate_hz) +
+      throw InputError(raw + ": recorded at " + fmt("%g", opt.raw_rate_hz) + " Hz, but " +
+                       st.config_path + " says camera.frame_rate_hz = " + fmt("%g", s.rate_hz) +
                        " (replay with a configuration of the recording's rate)");
     }
-    if (opt.raw_width != w || opt.raw_height != h) {
-      throw InputError(opt.raw_file + ": " + std::to_string(opt.raw_width) + "x" +
-                       std::to_string(opt.raw_height) + ", but " + config_path + " says camera " +
-                       std::to_string(w) + "x" + std::to_string(h));
+    if (opt.raw_width <= 0) {
+      throw InputError(raw + ": --width is missing (" + says + std::to_string(w) + "x" +
+                       std::to_string(h) + ")");
     }
-    fs::remove_all(staged, ec);
-    s.frames = convert_raw(opt.raw_file, w, h, staged);
-    scenario = staged;
+    if (opt.raw_height <= 0) {
+      throw InputError(raw + ": --height is missing (" + says + std::to_string(w) + "x" +
+                       std::to_string(h) + ")");
+    }
+    if (opt.raw_width != w || opt.raw_height != h) {
+      throw InputError(raw + ": --width/--height " + std::to_string(opt.raw_width) + "x" +
+                       std::to_string(opt.raw_height) + ", but " + says + std::to_string(w) +
+                       "x" + std::to_string(h));
+    }
+    s.frames = check_raw(raw, w, h, opt.yuyv_check);
+    st.staged = true;
   } else {
     if (opt.input.empty()) throw InputError("no input: give a frame directory or --raw FILE");
     if (!fs::is_directory(opt.input, ec)) throw InputError(opt.input + ": not a directory");
-    const bool scenario_form = is_file(opt.input + "/frames/000000.pgm");
-    const std::vector<std::string> files =
-        pgm_files(scenario_form ? opt.input + "/frames" : opt.input);
-    if (files.empty()) throw InputError(opt.input + ": no .pgm frames");
-    for (const std::string& f : files) check_pgm(f, w, h);
-    s.frames = static_cast<std::uint32_t>(files.size());
-    if (!scenario_form || overrides) {
-      fs::remove_all(staged, ec);
-      fs::create_directories(staged + "/frames");
-      for (std::size_t k = 0; k < files.size(); ++k) {
-        link_or_throw(files[k], staged + "/frames/" + frame_name(static_cast<std::uint32_t>(k)),
-                      "frame");
+    if (fs::is_directory(opt.input + "/frames", ec)) {
+      // A scenario directory: frames/000000.pgm ... (the camera's own check).
+      if (!hal::sim::check_scenario_frames(opt.input, w, h, st.frames, err)) {
+        throw InputError(err.c_str());
       }
-      scenario = staged;
+    } else {
+      // A plain folder of PGM frames, in name order.
+      st.frames = pgm_files(opt.input);
+      if (st.frames.empty()) throw InputError(opt.input + ": no .pgm frames");
+      for (const std::string& f : st.frames) {
+        stop_point("checking the frames");
+        check_pgm(f, w, h);
+      }
+      st.staged = true;
+    }
+    st.staged = st.staged || overrides;
+    s.frames = static_cast<std::uint32_t>(st.frames.size());
+  }
+  if (st.staged) {
+    st.scenario = staged;
+    st.calib = asset(opt.calib, st.asset_dir, "calib.yaml", "calibration");
+    st.mask = asset(opt.mask, st.asset_dir, "probe_mask.pgm", "probe mask");
+    st.templates = asset(opt.templates, st.asset_dir, "templates", "template directory");
+  }
+  s.scenario_dir = st.scenario;
+}
+
+// Writes OUT/scenario, the scenario the host-sim camera plays: frames cut
+// from the raw stream or linked to the user's, assets linked.
+void stage(const Options& opt, OutDir& out, Staged& st) {
+  if (!st.staged) return;
+  const int w = st.cfg.camera.width;
+  const int h = st.cfg.camera.height;
+  out.add_dir("scenario/frames");
+  if (!opt.raw_file.empty()) {
+    (void)convert_raw(opt.raw_file, w, h, out.path("scenario"), opt.yuyv_check,
+                      [&out](const std::string& rel) { (void)out.add("scenario/" + rel); });
+  } else {
+    for (std::size_t k = 0; k < st.frames.size(); ++k) {
+      stop_point("staging the frames");
+      link_to(st.frames[k], out.add("scenario/frames/" + frame_name(static_cast<std::uint32_t>(k))));
     }
   }
-  if (scenario == staged) {
-    link_or_throw(pick(opt.calib, asset_dir, "calib.yaml"), staged + "/calib.yaml", "calibration");
-    link_or_throw(pick(opt.mask, asset_dir, "probe_mask.pgm"), staged + "/probe_mask.pgm",
-                  "probe mask");
-    link_or_throw(pick(opt.templates, asset_dir, "templates"), staged + "/templates",
-                  "template directory");
+  const std::pair<const std::string*, const char*> assets[] = {
+      {&st.calib, "calib.yaml"}, {&st.mask, "probe_mask.pgm"}, {&st.templates, "templates"}};
+  for (const auto& a : assets) {
+    const std::string link = out.add(std::string("scenario/") + a.second);
+    link_to(*a.first, link);
+    st.aliases.emplace_back(link, *a.first);
   }
-  s.scenario_dir = scenario;
 }
 
 // truth.csv (given, or the input directory's); whether it has rows.
@@ -512,7 +617,8 @@ bool read_truth(const Options& opt, const std::string& asset_dir, sim::TruthTabl
 }
 
 // The flight firmware, lock-step, on the staged scenario: one row per frame.
-std::vector<FrameRow> play(const Options& opt, const std::string& scenario, const std::string& out,
+// The flight firmware, lock-step, on the scenario: the rows its cycles saw.
+std::vector<FrameRow> play(const Options& opt, const Staged& st, OutDir& out,
                            std::uint32_t total) {
   auto last = std::chrono::steady_clock::now();
   std::function<void(std::uint32_t)> progress;
@@ -526,10 +632,40 @@ std::vector<FrameRow> play(const Options& opt, const std::string& scenario, cons
       (void)std::fflush(stderr);
     };
   }
-  std::vector<FrameRow> rows =
-      run_firmware(scenario, opt.config, out + "/replay.candump.log", opt.count_compute, progress);
+  stop_point("staging");
+  std::vector<FrameRow> rows;
+  try {
+    rows = run_firmware(st.scenario, opt.config, out.add("replay.candump.log"), opt.count_compute,
+                        progress);
+  } catch (const InputError& e) {
+    throw InputError(unstaged(e.what(), st));
+  }
   if (opt.progress) (void)std::fprintf(stderr, "\n");
   return rows;
+}
+
+// One row per input frame: the rows the cycles saw, and for every other
+// frame one that says why it has no measurement.
+std::vector<FrameRow> all_rows(std::vector<FrameRow>& seen, std::uint32_t frames,
+                               bool interrupted, double rate_hz) {
+  std::vector<FrameRow> all(frames);
+  std::vector<bool> have(frames, false);
+  std::uint32_t last = 0;
+  for (FrameRow& r : seen) {
+    if (r.frame >= frames || have[r.frame]) continue;
+    have[r.frame] = true;
+    last = std::max(last, r.frame);
+    all[r.frame] = std::move(r);
+  }
+  const bool any = std::find(have.begin(), have.end(), true) != have.end();
+  for (std::uint32_t k = 0; k < frames; ++k) {
+    if (have[k]) continue;
+    FrameRow& r = all[k];
+    r.frame = k;
+    r.t_s = static_cast<double>(k) / rate_hz;
+    r.status = interrupted && (!any || k > last) ? kStatusInterrupted : kStatusNotDelivered;
+  }
+  return all;
 }
 
 // Truth per row, and the summary: counts, RMSE against truth, loss spells.
@@ -546,6 +682,15 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
       r.truth_uv[1] = truth_value(truth, k, kTruthV, 0.0);
       r.frac_inside = truth_value(truth, k, kTruthInside, 1.0);
       r.centre_visible = truth_value(truth, k, kTruthCentre, 1.0) != 0.0 ? 1 : 0;
+    }
+    if (r.status != kStatusProcessed) {
+      // No measurement: counted by why; loss spells are over processed frames.
+      if (r.status == kStatusUnusable) ++s.unusable;
+      if (r.status == kStatusStale) ++s.stale;
+      if (r.status == kStatusStandby) ++s.standby;
+      if (r.status == kStatusNotDelivered) ++s.not_delivered;
+      if (r.status == kStatusInterrupted) ++s.not_reached;
+      continue;
     }
     ++s.processed;
     if (r.ran == "detect" && r.roi_valid) ++s.detections;
@@ -601,16 +746,18 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
 }
 
 // Overlays: every Nth frame and every state change.
-Overlays write_overlays(const Options& opt, const Staged& st, const std::string& out, Result& res,
+Overlays write_overlays(const Options& opt, const Staged& st, OutDir& out, Result& res,
                         std::vector<std::string>& notes) {
   const std::string& scenario = st.scenario;
   const int w = st.cfg.camera.width;
   const int h = st.cfg.camera.height;
-  fs::create_directories(out + "/overlays");
+  out.add_dir("overlays");
   Overlays overlays;
-  for (std::size_t i = 0; i < res.rows.size(); ++i) {
-    const FrameRow& r = res.rows[i];
-    const bool change = i > 0 && (res.rows[i - 1].state != r.state || res.rows[i - 1].ran != r.ran);
+  const FrameRow* prev = nullptr;  // the previous processed frame
+  for (const FrameRow& r : res.rows) {
+    if (r.status != kStatusProcessed) continue;
+    const bool change = prev != nullptr && (prev->state != r.state || prev->ran != r.ran);
+    prev = &r;
     const bool nth =
         opt.overlay_every > 0 && r.frame % static_cast<std::uint32_t>(opt.overlay_every) == 0;
     if (!(change || nth)) continue;
@@ -631,7 +778,7 @@ Overlays write_overlays(const Options& opt, const Staged& st, const std::string&
     char name[96];
     (void)std::snprintf(name, sizeof name, "overlays/%06u_%s_%s.png", r.frame, r.ran.c_str(),
                         r.state.c_str());
-    ov.write_png(out + "/" + name);
+    ov.write_png(out.add(name));
     res.pictures.emplace_back(name);
     char cap[96];
     (void)std::snprintf(cap, sizeof cap, "frame %u, t %.2f s, %s, %s%s", r.frame, r.t_s,
@@ -642,16 +789,20 @@ Overlays write_overlays(const Options& opt, const Staged& st, const std::string&
 }
 
 // Plot data (NaN where undefined), gnuplot scripts and their pictures.
-void write_plots(const std::string& out, const config::Config& cfg, Result& res,
+void write_plots(OutDir& out, const config::Config& cfg, Result& res,
                  std::vector<std::string>& notes) {
   const Summary& s = res.summary;
-  const std::string abs_out = fs::absolute(out).string();
+  const std::string abs_out = fs::absolute(out.dir()).string();
+  for (const char* f : {"plot.dat", "criteria.gp", "position.gp", "criteria.png", "position.png"}) {
+    (void)out.add(f);  // listed before gnuplot writes the pictures
+  }
   {
-    std::ofstream d(out + "/plot.dat");
+    std::ofstream d(out.path("plot.dat"));
     d << "# t frame L mae_coarse jump_xy jump_w inside raw_x raw_y raw_z filt_x filt_y filt_z "
          "true_x true_y true_z\n";
     auto v = [](bool ok, double x) { return ok ? fmt("%.9g", x) : std::string("NaN"); };
     for (const FrameRow& r : res.rows) {
+      if (r.status != kStatusProcessed) continue;
       const bool tr = r.ran == "track";
       d << v(true, r.t_s) << ' ' << r.frame << ' ' << r.lost_flag << ' ' << v(tr, r.mae_coarse)
         << ' ' << v(tr, r.jump_xy_px) << ' ' << v(tr, r.jump_w_px) << ' '
@@ -664,7 +815,7 @@ void write_plots(const std::string& out, const config::Config& cfg, Result& res,
   }
   const std::string dat = "'" + abs_out + "/plot.dat'";
   {
-    std::ofstream g(out + "/criteria.gp");
+    std::ofstream g(out.path("criteria.gp"));
     g << "set terminal pngcairo size 1100,1000 font ',9'\n"
       << "set output '" << abs_out << "/criteria.png'\n"
       << "set datafile missing 'NaN'\nset grid\nset key right top\n"
@@ -685,7 +836,7 @@ void write_plots(const std::string& out, const config::Config& cfg, Result& res,
       << "unset multiplot\n";
   }
   {
-    std::ofstream g(out + "/position.gp");
+    std::ofstream g(out.path("position.gp"));
     g << "set terminal pngcairo size 1100,1000 font ',9'\n"
       << "set output '" << abs_out << "/position.png'\n"
       << "set datafile missing 'NaN'\nset grid\nset key right top\n";
@@ -709,26 +860,33 @@ void write_plots(const std::string& out, const config::Config& cfg, Result& res,
     }
     g << "unset multiplot\n";
   }
-  run_gnuplot(out + "/criteria.gp", notes);
-  run_gnuplot(out + "/position.gp", notes);
+  run_gnuplot(out.path("criteria.gp"), notes);
+  run_gnuplot(out.path("position.gp"), notes);
   for (const char* p : {"criteria.png", "position.png"}) {
-    if (is_file(out + "/" + p)) res.pictures.emplace_back(p);
+    if (is_file(out.path(p))) res.pictures.emplace_back(p);
   }
 }
 
 // report.md, and the notes on stderr.
-void write_report(const Options& opt, const Staged& st, const std::string& out, const Summary& s,
+void write_report(const Options& opt, const Staged& st, const std::string& path, const Summary& s,
                   const Overlays& overlays, const std::vector<std::string>& notes) {
   const std::string& scenario = st.scenario;
   const std::string& config_path = st.config_path;
-  std::ofstream md(out + "/report.md");
-  md << "# aarvis-replay report\n\n"
-     << "| | |\n|---|---|\n"
+  std::ofstream md(path);
+  md << "# aarvis-replay report\n\n";
+  if (s.interrupted) {
+    md << "**INTERRUPTED**: the run was stopped by a signal; " << s.not_reached << " of "
+       << s.frames << " frames were not reached (status `interrupted` in frames.csv). "
+       << "Every number below covers the frames played only.\n\n";
+  }
+  md << "| | |\n|---|---|\n"
      << "| sequence | `" << (opt.raw_file.empty() ? opt.input : opt.raw_file) << "` |\n"
      << "| played as | `" << scenario << "` |\n"
      << "| configuration | `" << config_path << "` |\n"
      << "| frames | " << s.frames << " at " << fmt("%g", s.rate_hz) << " Hz |\n"
      << "| processed | " << s.processed << " |\n"
+     << "| not processed | " << s.frames - s.processed
+     << (s.processed == s.frames ? std::string() : " (" + not_processed_text(s) + ")") << " |\n"
      << "| valid output | " << s.valid << " |\n"
      << "| lost (no valid output) | " << s.lost << " |\n";
   if (s.have_truth) {
@@ -764,7 +922,7 @@ void write_report(const Options& opt, const Staged& st, const std::string& out, 
         "cross: ROI centre; small red cross: true centre.\n\n";
   for (const auto& o : overlays)
     md << "![" << o.second << "](" << o.first << ")  \n" << o.second << "\n\n";
-  md << "## Files\n\n- `frames.csv`: one row per processed frame\n- `plot.dat`, `criteria.gp`, "
+  md << "## Files\n\n- `frames.csv`: one row per input frame (`status`: processed, or why not)\n- `plot.dat`, `criteria.gp`, "
         "`position.gp`: the plots' data and gnuplot scripts\n- `replay.candump.log`: every CAN "
         "frame the firmware sent (read it with aarvis-canmon)\n";
   if (!notes.empty()) {
@@ -772,6 +930,8 @@ void write_report(const Options& opt, const Staged& st, const std::string& out, 
     for (const std::string& n : notes) md << "- " << n << "\n";
   }
   md << "\n## Summary (as printed)\n\n```\n" << format_summary(s) << "```\n";
+  md.close();
+  if (!md) throw InputError(path + ": write failed");
   for (const std::string& n : notes)
     (void)std::fprintf(stderr, "aarvis-replay: note: %s\n", n.c_str());
 }
@@ -781,24 +941,34 @@ void write_report(const Options& opt, const Staged& st, const std::string& out, 
 Result run(const Options& opt) {
   Result res;
   Summary& s = res.summary;
-  const std::string out = opt.out_dir;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw InputError(out + ": cannot create: " + ec.message());
-
+  // The output folder holds this run only (out_dir.hpp): the previous run's
+  // files go first, and a run that fails removes its own.
+  OutDir out(opt.out_dir,
+             {opt.input, opt.raw_file, opt.calib, opt.mask, opt.templates, opt.truth, opt.config});
+  out.begin();
   Staged st;
-  stage_input(opt, out, st, s);
   sim::TruthTable truth;
-  s.have_truth = read_truth(opt, st.asset_dir, truth);
-  res.rows = play(opt, st.scenario, out, s.frames);
-  summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
-  write_csv(res.rows, out + "/frames.csv");
-  if (!opt.pictures) return res;
+  try {
+    check_input(opt, out.dir(), st, s);
+    s.have_truth = read_truth(opt, st.asset_dir, truth);
+    stage(opt, out, st);
+    std::vector<FrameRow> seen = play(opt, st, out, s.frames);
+    s.interrupted = app::Firmware::stop_requested();
+    res.rows = all_rows(seen, s.frames, s.interrupted, s.rate_hz);
+    summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
+    write_csv(res.rows, out.temp_path("frames.csv"));
+    out.commit("frames.csv");
+    if (!opt.pictures) return res;
 
-  std::vector<std::string> notes;
-  const Overlays overlays = write_overlays(opt, st, out, res, notes);
-  write_plots(out, st.cfg, res, notes);
-  write_report(opt, st, out, s, overlays, notes);
+    std::vector<std::string> notes;
+    const Overlays overlays = write_overlays(opt, st, out, res, notes);
+    write_plots(out, st.cfg, res, notes);
+    write_report(opt, st, out.temp_path("report.md"), s, overlays, notes);
+    out.commit("report.md");
+  } catch (...) {
+    out.discard();  // a failed run leaves nothing that looks like a result
+    throw;
+  }
   return res;
 }
 

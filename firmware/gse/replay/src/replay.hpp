@@ -20,6 +20,14 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Stopped by SIGINT/SIGTERM before the firmware ran (while checking or
+// staging): nothing is kept. (A stop while the firmware runs is not an
+// error: the results so far are written and marked interrupted.)
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct Options {
   // Input, one of:
   std::string input;  // a scenario directory (frames/000000.pgm ...) or a directory of PGM frames
@@ -27,6 +35,7 @@ struct Options {
   int raw_width = 0;
   int raw_height = 0;
   double raw_rate_hz = 0.0;
+  bool yuyv_check = true;  // refuse a raw stream that looks like YUYV (--assume-grey: false)
   // Assets; empty: calib.yaml, probe_mask.pgm, templates/, truth.csv of the input directory.
   std::string calib;
   std::string mask;
@@ -41,9 +50,18 @@ struct Options {
   bool count_compute = false;  // lock-step clock counts compute time (default: pure virtual time)
 };
 
-// One row per processed frame.
+// One row per input frame; `status` says whether the pipeline processed it,
+// and if not, why (kStatus*). Only processed rows have measurements.
+constexpr const char* kStatusProcessed = "processed";
+constexpr const char* kStatusUnusable = "unusable";          // nearly all black or saturated
+constexpr const char* kStatusStale = "stale";                // older than the stale-frame age
+constexpr const char* kStatusStandby = "standby";            // tracker commanded to standby
+constexpr const char* kStatusNotDelivered = "not_delivered";  // the camera never handed it out
+constexpr const char* kStatusInterrupted = "interrupted";    // the run was stopped before it
+
 struct FrameRow {
   std::uint32_t frame = 0;
+  std::string status = kStatusProcessed;
   double t_s = 0.0;  // frame / frame rate
   std::uint32_t cycle = 0;
   std::string state;  // output state: detecting, tracking, coasting, lost, standby
@@ -95,7 +113,13 @@ struct LossSpell {
 
 struct Summary {
   std::uint32_t frames = 0;        // frames in the sequence
-  std::uint32_t processed = 0;     // frames the pipeline processed (rows)
+  std::uint32_t processed = 0;     // frames the pipeline processed
+  std::uint32_t unusable = 0;      // rows by status, when not processed
+  std::uint32_t stale = 0;
+  std::uint32_t standby = 0;
+  std::uint32_t not_delivered = 0;
+  std::uint32_t not_reached = 0;  // after an interruption
+  bool interrupted = false;       // stopped by a signal: the rows end early
   std::uint32_t valid = 0;         // frames with a valid measurement
   std::uint32_t lost = 0;          // processed frames without one
   std::uint32_t lost_in_view = 0;  // ... while the drogue was in view (truth)
@@ -120,12 +144,27 @@ struct Result {
   std::vector<std::string> pictures;  // files written (relative to out_dir)
 };
 
-// Converts a raw Y8 stream into dir/frames/%06d.pgm; returns the frame count.
-// InputError if the size is not a multiple of width*height.
-std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
-                          const std::string& dir);
+// Checks a raw Y8 stream: its size is a whole number of width*height
+// frames and (yuyv_check) it does not look like YUYV (see yuyv_like);
+// returns the frame count, InputError naming the file otherwise.
+std::uint32_t check_raw(const std::string& raw_file, int width, int height, bool yuyv_check);
 
-// Checks a P5 frame's header and size; InputError naming the file otherwise.
+// Whether bytes look like packed YUYV rather than grey: in YUYV every other
+// byte is chroma, so neighbouring bytes differ much more than bytes two
+// apart (|x[j+1]-x[j]| > 2 |x[j+2]-x[j]| on average, and > 8 grey levels);
+// in a grey image neighbours are at least as alike as bytes two apart.
+// A scene near mid-grey (128) everywhere cannot be told apart: then false.
+bool yuyv_like(const std::uint8_t* bytes, std::size_t n);
+
+// Converts a raw Y8 stream into dir/frames/%06d.pgm (check_raw first);
+// returns the frame count. `before_write`, if given, is told each file
+// (relative to dir) before it is written.
+std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
+                          const std::string& dir, bool yuyv_check = true,
+                          const std::function<void(const std::string&)>& before_write = {});
+
+// Checks a P5 frame (the one reader, io::read_pgm_header: header and size)
+// against the configured size; InputError naming the file otherwise.
 void check_pgm(const std::string& path, int width, int height);
 
 // Runs the whole replay (stage, firmware, CSV, summary, pictures, report).
@@ -136,7 +175,16 @@ std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::s
                                    const std::string& can_log, bool count_compute,
                                    const std::function<void(std::uint32_t)>& progress = {});
 
+// frames.csv: its columns, by name, in order (frames_csv.cpp). A column is
+// added in one place: its name and how a row's cell is written.
+struct CsvColumn {
+  const char* name;
+  std::function<std::string(const FrameRow&)> cell;  // "" for an undefined value
+};
+std::vector<CsvColumn> csv_columns();
 void write_csv(const std::vector<FrameRow>& rows, const std::string& path);
 std::string format_summary(const Summary& s);
+// The frames not processed, by status ("2 unusable (...), 1 stale").
+std::string not_processed_text(const Summary& s);
 
 }  // namespace aarvis::replay

@@ -1,8 +1,11 @@
 // aarvis-replay: replay == the firmware's own lock-step run, named errors for
 // bad inputs, the report with all its pictures.
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,6 +65,60 @@ void write_file(const std::string& path, const std::string& text) {
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+std::string frame_file(int k) {
+  char m[16];
+  (void)std::snprintf(m, sizeof m, "%06d.pgm", k);
+  return m;
+}
+
+// A fresh copy of the test scenario (frames, assets, truth) at `name`.
+std::string copy_scenario(const std::string& name) {
+  const std::string dst = tmp(name.c_str());
+  fs::remove_all(dst);
+  fs::create_directories(fs::path(dst).parent_path());
+  fs::copy(scenario_dir(), dst, fs::copy_options::recursive);
+  return dst;
+}
+
+// A raw Y8 stream of the scenario's first n frames (their rasters).
+std::string raw_of_scenario(const char* name, int n) {
+  const std::string raw = tmp(name);
+  std::ofstream f(raw, std::ios::binary);
+  for (int k = 0; k < n; ++k) {
+    const std::string pgm = read_text(scenario_dir() + "/frames/" + frame_file(k));
+    f << pgm.substr(pgm.size() - 640 * 480);
+  }
+  return raw;
+}
+
+replay::Options raw_options(const std::string& raw, const std::string& out) {
+  const std::string dir = scenario_dir();
+  replay::Options o;
+  o.raw_file = raw;
+  o.raw_width = 640;
+  o.raw_height = 480;
+  o.raw_rate_hz = 60.0;
+  o.calib = dir + "/calib.yaml";
+  o.mask = dir + "/probe_mask.pgm";
+  o.templates = dir + "/templates";
+  o.out_dir = out;
+  fs::remove_all(out);
+  o.progress = false;
+  return o;
+}
+
+int csv_lines(const std::string& path) {
+  std::ifstream csv(path);
+  int lines = 0;
+  for (std::string l; std::getline(csv, l);) ++lines;
+  return lines;
+}
 }  // namespace
 
 TEST_GROUP(Replay){};
@@ -108,6 +165,7 @@ TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
   ro.templates = dir + "/templates";
   ro.truth = dir + "/truth.csv";
   ro.out_dir = tmp("replay_out_plain");
+  fs::remove_all(ro.out_dir);
   ro.pictures = false;
   ro.progress = false;
   const replay::Result res = replay::run(ro);
@@ -118,16 +176,20 @@ TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
   }
   LONGS_EQUAL(kFrames, static_cast<long>(fresh.size()));
   LONGS_EQUAL(fresh.size(), res.rows.size());
+  for (const replay::FrameRow& r : res.rows) STRCMP_EQUAL(replay::kStatusProcessed, r.status.c_str());
   int valid = 0;
   for (std::size_t i = 0; i < fresh.size(); ++i) {
     const executive::CycleRecord& c = *fresh[i];
     const replay::FrameRow& r = res.rows[i];
     LONGS_EQUAL(c.frame_sequence, r.frame);
-    CHECK_EQUAL(c.measurement.valid, r.raw_valid);
+    CHECK_EQUAL(c.report.raw_valid, r.raw_valid);  // the published flag (integrity)
     CHECK_EQUAL(c.report.filtered_valid, r.filtered_valid);
-    for (int a = 0; a < 3; ++a) {
+    // Positions where the row has them (a measurement, a filtered estimate).
+    for (int a = 0; a < 3 && r.measured; ++a) {
       DOUBLES_EQUAL(c.measurement.position_m[a], r.raw_m[a], 0.0);
       DOUBLES_EQUAL(c.measurement.sigma_m[a], r.raw_sigma_m[a], 0.0);
+    }
+    for (int a = 0; a < 3 && r.filtered_valid; ++a) {
       DOUBLES_EQUAL(c.report.filtered_m[a], r.filt_m[a], 0.0);
       DOUBLES_EQUAL(c.report.filtered_sigma_m[a], r.filt_sigma_m[a], 0.0);
     }
@@ -209,6 +271,7 @@ TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
   o.raw_height = 480;
   o.raw_rate_hz = 30.0;
   o.out_dir = tmp("raw_out");
+  fs::remove_all(o.out_dir);
   const std::string m = error_of(o);
   CHECK_TEXT(contains(m, "30 Hz") && contains(m, "frame_rate_hz"), m.c_str());
   o.raw_rate_hz = 60.0;
@@ -242,6 +305,7 @@ TEST(Replay, TruncatedAndWrongSizeFramesAndABadCsvAreNamed) {
   o.mask = dir + "/probe_mask.pgm";
   o.templates = dir + "/templates";
   o.out_dir = tmp("bad_out");
+  fs::remove_all(o.out_dir);
   o.progress = false;
   std::string m = error_of(o);
   CHECK_TEXT(contains(m, bad + "/b.pgm") && contains(m, "truncated"), m.c_str());
@@ -273,4 +337,198 @@ TEST(Replay, PngChecksumsAreTheStandardOnes) {
   LONGS_EQUAL(0xCBF43926UL, replay::crc32(text, 9));  // the CRC-32 check value
   const std::uint8_t wiki[] = {'W', 'i', 'k', 'i', 'p', 'e', 'd', 'i', 'a'};
   LONGS_EQUAL(0x11E60398UL, replay::adler32(wiki, 9));
+}
+
+// ---- issue 19: nothing lost, nothing stale, nothing silently dropped ----
+
+TEST(Replay, ForeignContentInTheOutputFolderIsRefusedAndKept) {
+  const std::string out = tmp("out_foreign");
+  replay::Options o = raw_options(raw_of_scenario("foreign.y8", 2), out);
+  fs::create_directories(out + "/scenario/notes");
+  write_file(out + "/scenario/notes/log.txt", "x");
+  o.pictures = false;
+  const std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "did not write") && contains(m, "scenario/"), m.c_str());
+  STRCMP_EQUAL("x", read_text(out + "/scenario/notes/log.txt").c_str());
+  CHECK_FALSE(fs::exists(out + "/frames.csv"));
+}
+
+TEST(Replay, AnOutputFolderOverlappingTheInputIsRefusedAndTheInputKept) {
+  // The recording given is inside the output folder (p/scenario, --out p).
+  const std::string p = tmp("out_overlap");
+  fs::remove_all(p);
+  const std::string rec = copy_scenario("out_overlap/scenario");
+  replay::Options o;
+  o.input = rec;
+  o.out_dir = p;
+  o.progress = false;
+  o.pictures = false;
+  std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "overlaps the input"), m.c_str());
+  CHECK(fs::exists(rec + "/frames/000000.pgm"));
+  CHECK(fs::exists(rec + "/calib.yaml"));
+  // A raw replay's staged frames replayed with a new calibration into the
+  // same folder: refused, the staged frames kept.
+  const std::string h = tmp("out_restage");
+  fs::remove_all(h);
+  replay::Options r = raw_options(raw_of_scenario("restage.y8", 2), h);
+  r.pictures = false;
+  (void)replay::run(r);
+  replay::Options again;
+  again.input = h + "/scenario";
+  again.calib = scenario_dir() + "/calib.yaml";
+  again.out_dir = h;
+  again.progress = false;
+  m = error_of(again);
+  CHECK_TEXT(contains(m, "overlaps the input"), m.c_str());
+  CHECK(fs::exists(h + "/scenario/frames/000001.pgm"));
+  // The output folder inside the input is refused too.
+  o.out_dir = rec + "/replay";
+  m = error_of(o);
+  CHECK_TEXT(contains(m, "overlaps the input"), m.c_str());
+}
+
+TEST(Replay, ARerunReplacesThePreviousRunAndAFailedRunLeavesNoResult) {
+  const std::string out = tmp("out_rerun");
+  fs::remove_all(out);
+  replay::Options o;
+  o.input = scenario_dir();
+  o.out_dir = out;
+  o.overlay_every = 16;
+  o.progress = false;
+  (void)replay::run(o);
+  CHECK(fs::exists(out + "/report.md"));
+  CHECK(fs::exists(out + "/overlays"));
+  // A rerun without pictures: the old report, overlays and plots are gone.
+  o.pictures = false;
+  (void)replay::run(o);
+  CHECK(fs::exists(out + "/frames.csv"));
+  LONGS_EQUAL(kFrames + 1, csv_lines(out + "/frames.csv"));
+  CHECK_FALSE(fs::exists(out + "/report.md"));
+  CHECK_FALSE(fs::exists(out + "/overlays"));
+  CHECK_FALSE(fs::exists(out + "/plot.dat"));
+  // A rerun that fails (a template folder that does not exist) leaves no
+  // frames.csv of the run before.
+  o.templates = out + "/../no_such_templates";
+  const std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "no_such_templates"), m.c_str());
+  CHECK_FALSE(fs::exists(out + "/frames.csv"));
+  // ... and an error in the firmware's init (a mask of the wrong size)
+  // removes what the run had staged.
+  const std::string small = tmp("small_mask.pgm");
+  write_file(small, "P5\n64 48\n255\n" + std::string(64 * 48, '\0'));
+  o.templates.clear();
+  o.mask = small;
+  const std::string m2 = error_of(o);
+  CHECK_TEXT(contains(m2, small + ": probe mask is 64x48"), m2.c_str());  // the user's path
+  CHECK_FALSE(contains(m2, "scenario/probe_mask.pgm"));
+  CHECK_FALSE(fs::exists(out + "/frames.csv"));
+  CHECK_FALSE(fs::exists(out + "/scenario"));
+}
+
+TEST(Replay, AGapOrALoopInTheFrameNumberingIsRefusedNamingTheFrame) {
+  const std::string dir = copy_scenario("gap_scenario");
+  fs::remove(dir + "/frames/000030.pgm");
+  replay::Options o;
+  o.input = dir;
+  o.out_dir = tmp("gap_out");
+  fs::remove_all(o.out_dir);
+  o.progress = false;
+  o.pictures = false;
+  std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "frames/000030.pgm is missing"), m.c_str());
+  fs::copy_file(scenario_dir() + "/frames/000030.pgm", dir + "/frames/000030.pgm");
+  fs::remove(dir + "/frames/000003.pgm");
+  fs::create_symlink("000003.pgm", dir + "/frames/000003.pgm");  // a link to itself
+  m = error_of(o);
+  CHECK_TEXT(contains(m, "000003.pgm") && contains(m, "symbolic link loop"), m.c_str());
+}
+
+TEST(Replay, AFramesFolderStartingAt000001IsRefused) {
+  const std::string dir = copy_scenario("from1_scenario");
+  fs::remove(dir + "/frames/000000.pgm");
+  replay::Options o;
+  o.input = dir;
+  o.out_dir = tmp("from1_out");
+  fs::remove_all(o.out_dir);
+  o.progress = false;
+  o.pictures = false;
+  const std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "frames/000000.pgm is missing"), m.c_str());
+}
+
+TEST(Replay, EveryInputFrameHasARowThatSaysWhetherItWasProcessed) {
+  // Frames 0..5 of the scenario with frame 2 black: six rows, frame 2's
+  // says unusable.
+  const std::string dir = copy_scenario("status_scenario");
+  for (int k = 6; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  write_file(dir + "/frames/000002.pgm", "P5\n640 480\n255\n" + std::string(640 * 480, '\0'));
+  replay::Options o;
+  o.input = dir;
+  o.out_dir = tmp("status_out");
+  fs::remove_all(o.out_dir);
+  o.progress = false;
+  o.pictures = false;
+  const replay::Result res = replay::run(o);
+  LONGS_EQUAL(6, res.rows.size());
+  STRCMP_EQUAL(replay::kStatusUnusable, res.rows[2].status.c_str());
+  STRCMP_EQUAL(replay::kStatusProcessed, res.rows[3].status.c_str());
+  LONGS_EQUAL(5, res.summary.processed);
+  LONGS_EQUAL(1, res.summary.unusable);
+  CHECK(contains(replay::format_summary(res.summary), "1 unusable"));
+  const std::string csv = read_text(o.out_dir + "/frames.csv");
+  CHECK(contains(csv, "frame,status,t_s,"));
+  CHECK(contains(csv, "\n2,unusable,"));
+  LONGS_EQUAL(7, csv_lines(o.out_dir + "/frames.csv"));
+}
+
+TEST(Replay, FramesCsvColumnsAreNamedOnceInOrder) {
+  const std::vector<replay::CsvColumn> c = replay::csv_columns();
+  STRCMP_EQUAL("frame", c[0].name);
+  STRCMP_EQUAL("status", c[1].name);
+  std::set<std::string> names;
+  for (const replay::CsvColumn& col : c) CHECK_TEXT(names.insert(col.name).second, col.name);
+  CHECK(names.count("centre_visible") == 1 && names.count("probe_x_m") == 1);
+  replay::FrameRow r;
+  r.frame = 7;
+  r.status = replay::kStatusNotDelivered;
+  r.raw_valid = true;  // not processed: no measurement is written
+  r.raw_m[0] = 1.5;
+  for (const replay::CsvColumn& col : c) {
+    const std::string cell = col.cell(r);
+    if (std::string(col.name) == "frame") STRCMP_EQUAL("7", cell.c_str());
+    if (std::string(col.name) == "probe_x_m") STRCMP_EQUAL("", cell.c_str());
+  }
+}
+
+TEST(Replay, AYuyvRecordingIsRefusedAndAGreyOneIsNot) {
+  // 3 frames as YUYV (Y from the scenario, neutral chroma): 6 GREY-sized frames.
+  const std::string grey = raw_of_scenario("grey.y8", 3);
+  const std::string bytes = read_text(grey);
+  std::string yuyv;
+  for (char y : bytes) {
+    yuyv += y;
+    yuyv += static_cast<char>(128);
+  }
+  const std::string raw = tmp("yuyv.y8");
+  write_file(raw, yuyv);
+  try {
+    (void)replay::check_raw(raw, 640, 480, true);
+    FAIL("a YUYV stream was accepted as GREY");
+  } catch (const replay::InputError& e) {
+    CHECK_TEXT(contains(e.what(), raw + ": looks like YUYV"), e.what());
+  }
+  LONGS_EQUAL(6, replay::check_raw(raw, 640, 480, false));  // --assume-grey
+  LONGS_EQUAL(3, replay::check_raw(grey, 640, 480, true));
+}
+
+TEST(Replay, MissingRawSizeIsNamed) {
+  replay::Options o = raw_options(raw_of_scenario("nowidth.y8", 1), tmp("nowidth_out"));
+  o.raw_width = 0;
+  std::string m = error_of(o);
+  CHECK_TEXT(contains(m, "--width is missing") && contains(m, "640x480"), m.c_str());
+  o.raw_width = 640;
+  o.raw_height = 0;
+  m = error_of(o);
+  CHECK_TEXT(contains(m, "--height is missing"), m.c_str());
 }
