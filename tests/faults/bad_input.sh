@@ -115,6 +115,146 @@ case $case_name in
     printf 'camera_timeout 10 5\nbus_off 3 4\n' >"$dir/bad.faults"
     expect="bad.faults:2: unknown fault 'bus_off'"
     cmd=(run_fw --faults "$dir/bad.faults") ;;
+  # ---- replay-safety: aarvis-replay's output folder, frame folders, the one
+  # PGM reader, raw streams, messages (issue 19 items 1, 3, 5-9, 12, 14, 20).
+  # Cases that must also prove nothing was lost run the tool through a
+  # function that fails the exit-code check (returns 0) when it was. The
+  # output folder is $dir.out: inside the input it would be refused.
+  replay_out_foreign)
+    mkdir -p "$dir/h/scenario/notes"
+    echo x >"$dir/h/scenario/notes/log.txt"
+    for k in 000000 000001; do tail -c 307200 "$dir/frames/$k.pgm"; done >"$dir/rec.y8"
+    keeps_notes() {
+      "$replay" --raw "$dir/rec.y8" --width 640 --height 480 --rate 60 --calib "$dir/calib.yaml" \
+        --mask "$dir/probe_mask.pgm" --templates "$dir/templates" --out "$dir/h" --no-pictures --quiet
+      local rc=$?
+      [ "$(cat "$dir/h/scenario/notes/log.txt" 2>/dev/null)" = x ] || { echo "LOST notes/log.txt"; return 0; }
+      return $rc
+    }
+    expect="h: the output folder holds 1 entry aarvis-replay did not write \(scenario/\)"
+    cmd=(keeps_notes) ;;
+  replay_out_overlaps_input)
+    mkdir -p "$dir/p" && cp -r "$base" "$dir/p/scenario"
+    keeps_input() {
+      "$replay" "$dir/p/scenario" --out "$dir/p" --no-pictures --quiet
+      local rc=$?
+      [ -f "$dir/p/scenario/frames/000011.pgm" ] || { echo "LOST the input"; return 0; }
+      return $rc
+    }
+    expect="p: the output folder overlaps the input .*p/scenario"
+    cmd=(keeps_input) ;;
+  replay_rerun_failed)
+    rm -rf "$dir.out"
+    leaves_no_result() {
+      "$replay" "$dir" --out "$dir.out" --no-pictures --quiet >/dev/null 2>&1 || { echo "first run failed"; return 0; }
+      "$replay" "$dir" --templates "$dir/no_such" --out "$dir.out" --no-pictures --quiet
+      local rc=$?
+      [ ! -e "$dir.out/frames.csv" ] || { echo "STALE frames.csv"; return 0; }
+      return $rc
+    }
+    expect="no_such: template directory not found"
+    cmd=(leaves_no_result) ;;
+  fw_frame_gap)
+    rm "$dir/frames/000005.pgm"
+    expect="frames/000005.pgm is missing, but 6 frame\(s\) numbered after it exist"
+    cmd=(run_fw) ;;
+  replay_frame_gap)
+    rm -rf "$dir.out"
+    rm "$dir/frames/000005.pgm"
+    expect="frames/000005.pgm is missing"
+    cmd=("$replay" "$dir" --out "$dir.out" --no-pictures --quiet) ;;
+  replay_frames_from_1)
+    rm -rf "$dir.out"
+    rm "$dir/frames/000000.pgm"
+    expect="frames/000000.pgm is missing"
+    cmd=("$replay" "$dir" --out "$dir.out" --no-pictures --quiet) ;;
+  fw_frame_loop)
+    rm "$dir/frames/000003.pgm" && ln -s 000003.pgm "$dir/frames/000003.pgm"
+    expect="frames/000003.pgm: cannot open for reading: symbolic link loop"
+    cmd=(run_fw) ;;
+  fw_frame_fifo)
+    rm "$dir/frames/000002.pgm" && mkfifo "$dir/frames/000002.pgm"
+    expect="frames/000002.pgm: not a regular file \(a FIFO\)"
+    cmd=(run_fw) ;;
+  fw_template_fifo)
+    mkfifo "$dir/templates/t99.pgm"
+    expect="t99.pgm: not a regular file \(a FIFO\)"
+    cmd=(run_fw) ;;
+  replay_mask_fifo)
+    rm -rf "$dir.out"
+    mkfifo "$dir/fifo_mask.pgm"
+    expect="$dir/fifo_mask.pgm: not a regular file \(a FIFO\)"
+    cmd=("$replay" "$dir" --mask "$dir/fifo_mask.pgm" --out "$dir.out" --no-pictures --quiet) ;;
+  pgm_plus_width)
+    { printf 'P5\n+640 480\n255\n'; tail -c 307200 "$base/frames/000003.pgm"; } >"$dir/frames/000003.pgm"
+    expect="frames/000003.pgm: header field width starts with '\+'"
+    cmd=(run_fw) ;;
+  pgm_crlf)
+    rm -rf "$dir.out"
+    { printf 'P5\r\n640 480\r\n255\r\n'; tail -c 307200 "$base/frames/000003.pgm"; } >"$dir/frames/000003.pgm"
+    expect="frames/000003.pgm: header ends in CR"
+    cmd=("$replay" "$dir" --out "$dir.out" --no-pictures --quiet) ;;
+  pgm_maxval_1)
+    { printf 'P5\n640 480\n1\n'; head -c 307200 /dev/zero; } >"$dir/frames/000003.pgm"
+    expect="frames/000003.pgm: header field maxval is 1"
+    cmd=(run_fw) ;;
+  raw_yuyv)
+    rm -rf "$dir.out"
+    # Three frames as YUYV (Y from the scenario, neutral chroma): six GREY-sized frames.
+    for k in 000000 000001 000002; do tail -c 307200 "$dir/frames/$k.pgm"; done |
+      python3 -c 'import sys; y = sys.stdin.buffer.read(); o = bytearray(2 * len(y)); o[0::2] = y; o[1::2] = b"\x80" * len(y); sys.stdout.buffer.write(o)' >"$dir/yuyv.raw"
+    expect="yuyv.raw: looks like YUYV, not GREY/Y8"
+    cmd=("$replay" --raw "$dir/yuyv.raw" --width 640 --height 480 --rate 60
+         --calib "$dir/calib.yaml" --mask "$dir/probe_mask.pgm" --templates "$dir/templates"
+         --out "$dir.out" --no-pictures --quiet) ;;
+  replay_no_width)
+    rm -rf "$dir.out"
+    head -c 307200 /dev/zero >"$dir/rec.y8"
+    expect="rec.y8: --width is missing \(.* says camera 640x480\)"
+    cmd=("$replay" --raw "$dir/rec.y8" --height 480 --rate 60 --calib "$dir/calib.yaml"
+         --mask "$dir/probe_mask.pgm" --templates "$dir/templates" --out "$dir.out" --quiet) ;;
+  replay_width_huge)
+    expect="aarvis-replay: --width: '3000000000' is not an integer in 1..1000000"
+    cmd=("$replay" --raw "$dir/rec.y8" --width 3000000000 --height 1 --rate 60) ;;
+  replay_max_overlays)
+    expect="aarvis-replay: --max-overlays: '99999999' is not an integer in 0..1000000"
+    cmd=("$replay" "$dir" --max-overlays 99999999) ;;
+  replay_mask_named)
+    rm -rf "$dir.out"
+    pgm "$dir/small_mask.pgm" 64 48 0
+    expect="$dir/small_mask.pgm: probe mask is 64x48"
+    cmd=("$replay" "$dir" --mask "$dir/small_mask.pgm" --out "$dir.out" --no-pictures --quiet) ;;
+  replay_sigint)
+    rm -rf "$dir.out"
+    # Not a bad input: a run stopped by SIGINT exits 130 and says so in the
+    # summary, report.md and frames.csv. Sent once the progress line shows
+    # the run is under way (1200 frames: far longer than the wait).
+    mkdir -p "$dir/long"
+    python3 -c 'import os, sys; d = os.path.abspath(sys.argv[1])
+for i in range(1200): os.symlink(f"{d}/frames/{i % 12:06d}.pgm", f"{d}/long/{i:06d}.pgm")' "$dir"
+    "$replay" "$dir/long" --calib "$dir/calib.yaml" --mask "$dir/probe_mask.pgm" \
+      --templates "$dir/templates" --out "$dir.out" --overlay-every 0 >"$dir/stdout" 2>"$dir/stderr" &
+    pid=$!
+    for _ in $(seq 600); do
+      grep -q 'frame [0-9]*/1200' "$dir/stderr" && break
+      kill -0 "$pid" 2>/dev/null || break
+      sleep 0.2
+    done
+    kill -INT "$pid"
+    wait "$pid"
+    rc=$?
+    cat "$dir/stdout" "$dir/stderr"
+    echo "-- exit code $rc"
+    fail=0
+    [ "$rc" -eq 130 ] || { echo "FAIL: exit code $rc, not 130"; fail=1; }
+    grep -q 'INTERRUPTED' "$dir/stdout" || { echo "FAIL: summary not marked interrupted"; fail=1; }
+    grep -q 'INTERRUPTED' "$dir.out/report.md" || { echo "FAIL: report.md not marked interrupted"; fail=1; }
+    grep -q '^1199,interrupted,' "$dir.out/frames.csv" || { echo "FAIL: frames.csv has no interrupted rows"; fail=1; }
+    [ "$(wc -l <"$dir.out/frames.csv")" -eq 1201 ] || { echo "FAIL: frames.csv is not one row per frame"; fail=1; }
+    if grep -qE 'Sanitizer|runtime error' "$dir/stderr"; then echo "FAIL: sanitizer"; fail=1; fi
+    [ "$fail" -eq 0 ] && echo PASS
+    exit $fail ;;
+  # ---- end replay-safety
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;
