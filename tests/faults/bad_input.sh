@@ -180,6 +180,13 @@ case $case_name in
     mkfifo "$dir/templates/t99.pgm"
     expect="t99.pgm: not a regular file \(a FIFO\)"
     cmd=(run_fw) ;;
+  replay_plain_fifo)
+    # A plain folder of PGMs (no frames/) with a FIFO among them: refused, not skipped.
+    rm -rf "$dir.out"
+    mkdir "$dir/pgms" && cp "$dir"/frames/00000[0-4].pgm "$dir/pgms/" && mkfifo "$dir/pgms/000002b.pgm"
+    expect="pgms/000002b.pgm: not a regular file \(a FIFO\)"
+    cmd=("$replay" "$dir/pgms" --calib "$dir/calib.yaml" --mask "$dir/probe_mask.pgm"
+         --templates "$dir/templates" --out "$dir.out" --no-pictures --quiet) ;;
   replay_mask_fifo)
     rm -rf "$dir.out"
     mkfifo "$dir/fifo_mask.pgm"

@@ -23,8 +23,8 @@ endforeach()
 # PGM reader, raw streams, messages (issue 19 items 1, 3, 5-9, 12, 14, 20).
 foreach(case replay_out_foreign replay_out_overlaps_input replay_rerun_failed fw_frame_gap
              replay_frame_gap replay_frames_from_1 fw_frame_loop fw_frame_fifo fw_template_fifo
-             replay_mask_fifo pgm_plus_width pgm_crlf pgm_maxval_1 raw_yuyv replay_no_width
-             replay_width_huge replay_max_overlays replay_mask_named replay_sigint)
+             replay_mask_fifo replay_plain_fifo pgm_plus_width pgm_crlf pgm_maxval_1 raw_yuyv
+             replay_no_width replay_width_huge replay_max_overlays replay_mask_named replay_sigint)
   add_test(NAME bad_input_${case}
            COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"

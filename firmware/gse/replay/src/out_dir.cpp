@@ -78,9 +78,11 @@ OutDir::OutDir(std::string dir, const std::vector<std::string>& inputs) : dir_(s
       ++n;
       if (line.empty() || line[0] == '#') continue;
       if (!inside(line)) {
-        throw InputError(manifest + ":" + std::to_string(n) + ": '" + line +
-                         "' is not a path inside the output folder: not a manifest aarvis-replay "
-                         "wrote; give a new --out");
+        std::string msg = manifest;
+        msg += ":" + std::to_string(n) + ": '" + line +
+               "' is not a path inside the output folder: not a manifest aarvis-replay wrote; "
+               "give a new --out";
+        throw InputError(msg);
       }
       previous_.push_back(line);
       listed.insert(line);

@@ -1,9 +1,5 @@
 #include "replay.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,20 +18,17 @@
 #include "aarvis/bsp/host_sim_board.hpp"
 #include "aarvis/hal/sim/scenario_camera.hpp"
 #include "out_dir.hpp"
-#include "png_writer.hpp"
+#include "steps.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
 #define AARVIS_SOURCE_DIR "."
 #endif
 
-extern "C" char** environ;  // NOLINT(readability-redundant-declaration)
-
 namespace aarvis::replay {
 
 namespace fs = std::filesystem;
 
-namespace {
-
+// Shared with report.cpp (steps.hpp).
 std::string frame_name(std::uint32_t k) {
   char b[32];
   (void)std::snprintf(b, sizeof b, "%06u.pgm", k);
@@ -46,8 +39,6 @@ bool is_file(const std::string& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec);
 }
-
-// ---------------------------------------------------------------- PGM ----
 
 // A width x height frame read with io::read_pgm (the firmware's own reader);
 // InputError naming the file and what is wrong otherwise.
@@ -67,6 +58,16 @@ std::vector<std::uint8_t> read_frame(const std::string& path, int width, int hei
   }
   return px;
 }
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  (void)std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+namespace {
+
+// ---------------------------------------------------------------- PGM ----
 
 void write_frame(const std::string& path, const std::uint8_t* px, int w, int h) {
   io::ErrorText err;
@@ -231,11 +232,11 @@ void observe(const executive::CycleRecord& r, void* c) {
 std::vector<std::string> pgm_files(const std::string& dir) {
   std::vector<std::string> v;
   std::error_code ec;
+  // Every *.pgm entry, whatever it is: a FIFO or a dangling link among the
+  // frames must be refused by the check, not skipped.
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.is_regular_file() || e.is_symlink()) {
-      const std::string n = e.path().filename().string();
-      if (n.size() > 4 && n.compare(n.size() - 4, 4, ".pgm") == 0) v.push_back(e.path().string());
-    }
+    const std::string n = e.path().filename().string();
+    if (n.size() > 4 && n.compare(n.size() - 4, 4, ".pgm") == 0) v.push_back(e.path().string());
   }
   if (ec) throw InputError(dir + ": cannot read the directory: " + ec.message());
   std::sort(v.begin(), v.end());
@@ -250,7 +251,7 @@ std::string pick(const std::string& given, const std::string& dir, const char* n
 // An asset the staged scenario links to: given, or the input directory's.
 std::string asset(const std::string& given, const std::string& dir, const char* name,
                   const char* what) {
-  const std::string p = pick(given, dir, name);
+  std::string p = pick(given, dir, name);
   if (p.empty()) throw InputError(std::string("no ") + what + " given (--calib, --mask, --templates)");
   std::error_code ec;
   if (!fs::exists(p, ec)) throw InputError(p + ": " + what + " not found");
@@ -266,29 +267,6 @@ void link_to(const std::string& target, const std::string& link) {
 
 void stop_point(const std::string& what) {
   if (app::Firmware::stop_requested()) throw Interrupted("interrupted while " + what);
-}
-
-void run_gnuplot(const std::string& script, std::vector<std::string>& notes) {
-  std::string exe = "gnuplot";
-  std::string arg = script;
-  char* args[] = {exe.data(), arg.data(), nullptr};
-  pid_t pid = 0;
-  if (::posix_spawnp(&pid, "gnuplot", nullptr, nullptr, args, environ) != 0) {
-    notes.push_back(
-        "gnuplot not found: plots skipped (toolchains/bootstrap-debian12.sh "
-        "installs gnuplot-nox)");
-    return;
-  }
-  int status = 0;
-  if (::waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    notes.push_back("gnuplot " + script + " failed");
-  }
-}
-
-std::string fmt(const char* f, double v) {
-  char b[64];
-  (void)std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 // The drogue is "in view" when the truth says its centre is visible and the
@@ -379,7 +357,7 @@ std::uint32_t convert_raw(const std::string& raw_file, int width, int height,
     if (!in) throw InputError(raw_file + ": read error at frame " + std::to_string(k));
     const std::string rel = "frames/" + frame_name(k);
     if (before_write) before_write(rel);
-    write_frame(dir + "/" + rel, buf.data(), width, height);
+    write_frame(std::string(dir).append("/").append(rel), buf.data(), width, height);
   }
   return n;
 }
@@ -473,22 +451,6 @@ std::string format_summary(const Summary& s) {
 namespace {
 
 // ---------------------------------------------------------------- run steps ----
-
-// What check_input found, and what stage() made of it.
-struct Staged {
-  std::string config_path;  // the configuration the firmware runs with
-  config::Config cfg;       // ... read here for the frame size, rate, thresholds
-  std::string scenario;     // the directory the firmware plays
-  std::string asset_dir;  // where calib.yaml, probe_mask.pgm, templates/, truth.csv are looked for
-  bool staged = false;    // played from OUT/scenario (raw input, a plain folder, or assets given)
-  std::vector<std::string> frames;  // the user's frames in play order (folder input)
-  std::string calib, mask, templates;  // the assets the staged scenario links to
-  // Staged path -> the user's path, so that a firmware message names what
-  // the user gave, not the link.
-  std::vector<std::pair<std::string, std::string>> aliases;
-};
-
-using Overlays = std::vector<std::pair<std::string, std::string>>;  // file, caption
 
 // The user's path for every staged one in a message.
 std::string unstaged(std::string msg, const Staged& st) {
@@ -745,202 +707,10 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
   }
 }
 
-// Overlays: every Nth frame and every state change.
-Overlays write_overlays(const Options& opt, const Staged& st, OutDir& out, Result& res,
-                        std::vector<std::string>& notes) {
-  const std::string& scenario = st.scenario;
-  const int w = st.cfg.camera.width;
-  const int h = st.cfg.camera.height;
-  out.add_dir("overlays");
-  Overlays overlays;
-  const FrameRow* prev = nullptr;  // the previous processed frame
-  for (const FrameRow& r : res.rows) {
-    if (r.status != kStatusProcessed) continue;
-    const bool change = prev != nullptr && (prev->state != r.state || prev->ran != r.ran);
-    prev = &r;
-    const bool nth =
-        opt.overlay_every > 0 && r.frame % static_cast<std::uint32_t>(opt.overlay_every) == 0;
-    if (!(change || nth)) continue;
-    if (static_cast<int>(overlays.size()) >= opt.max_overlays) {
-      notes.push_back("overlay cap (" + std::to_string(opt.max_overlays) + ") reached at frame " +
-                      std::to_string(r.frame));
-      break;
-    }
-    const std::vector<std::uint8_t> px =
-        read_frame(scenario + "/frames/" + frame_name(r.frame), w, h);
-    Overlay ov(px.data(), w, h);
-    const Colour box = r.ran == "track" ? Colour::Green : Colour::Yellow;
-    if (r.roi_valid) {
-      ov.rect(r.roi[0], r.roi[1], r.roi[2], r.roi[3], box);
-      ov.cross(r.roi[0] + 0.5 * r.roi[2], r.roi[1] + 0.5 * r.roi[3], 12, box);
-    }
-    if (r.truth_valid) ov.cross(r.truth_uv[0] + 0.5, r.truth_uv[1] + 0.5, 6, Colour::Red);
-    char name[96];
-    (void)std::snprintf(name, sizeof name, "overlays/%06u_%s_%s.png", r.frame, r.ran.c_str(),
-                        r.state.c_str());
-    ov.write_png(out.add(name));
-    res.pictures.emplace_back(name);
-    char cap[96];
-    (void)std::snprintf(cap, sizeof cap, "frame %u, t %.2f s, %s, %s%s", r.frame, r.t_s,
-                        r.ran.c_str(), r.state.c_str(), change ? " (state change)" : "");
-    overlays.emplace_back(name, cap);
-  }
-  return overlays;
-}
-
-// Plot data (NaN where undefined), gnuplot scripts and their pictures.
-void write_plots(OutDir& out, const config::Config& cfg, Result& res,
-                 std::vector<std::string>& notes) {
-  const Summary& s = res.summary;
-  const std::string abs_out = fs::absolute(out.dir()).string();
-  for (const char* f : {"plot.dat", "criteria.gp", "position.gp", "criteria.png", "position.png"}) {
-    (void)out.add(f);  // listed before gnuplot writes the pictures
-  }
-  {
-    std::ofstream d(out.path("plot.dat"));
-    d << "# t frame L mae_coarse jump_xy jump_w inside raw_x raw_y raw_z filt_x filt_y filt_z "
-         "true_x true_y true_z\n";
-    auto v = [](bool ok, double x) { return ok ? fmt("%.9g", x) : std::string("NaN"); };
-    for (const FrameRow& r : res.rows) {
-      if (r.status != kStatusProcessed) continue;
-      const bool tr = r.ran == "track";
-      d << v(true, r.t_s) << ' ' << r.frame << ' ' << r.lost_flag << ' ' << v(tr, r.mae_coarse)
-        << ' ' << v(tr, r.jump_xy_px) << ' ' << v(tr, r.jump_w_px) << ' '
-        << v(tr, r.inside_percent);
-      for (double x : r.raw_m) d << ' ' << v(r.raw_valid, x);
-      for (double x : r.filt_m) d << ' ' << v(r.filtered_valid, x);
-      for (double x : r.truth_m) d << ' ' << v(r.truth_valid, x);
-      d << '\n';
-    }
-  }
-  const std::string dat = "'" + abs_out + "/plot.dat'";
-  {
-    std::ofstream g(out.path("criteria.gp"));
-    g << "set terminal pngcairo size 1100,1000 font ',9'\n"
-      << "set output '" << abs_out << "/criteria.png'\n"
-      << "set datafile missing 'NaN'\nset grid\nset key right top\n"
-      << "set multiplot layout 4,1 title 'Switching criteria (tracked frames) and L'\n"
-      << "set ylabel 'MAE^{jmax} (grey levels)'\n"
-      << "plot " << dat << " u 1:4 w l lw 1.5 t 'MAE, coarsest level', " << cfg.tracker.thr_a
-      << " w l dt 2 lw 2 lc rgb 'red' t 'thrA'\n"
-      << "set ylabel 'ROI change (px)'\n"
-      << "plot " << dat << " u 1:5 w l lw 1.5 t 'max(|dx|,|dy|)', " << dat
-      << " u 1:6 w l lw 1.5 t '|d width|', " << cfg.tracker.thr_b_xy_px
-      << " w l dt 2 lw 2 lc rgb 'red' t 'thrB (x/y)', " << cfg.tracker.thr_b_width_px
-      << " w l dt 3 lw 2 lc rgb 'orange' t 'thrB (width)'\n"
-      << "set ylabel 'template pixels used (%)'\nset yrange [0:105]\n"
-      << "plot " << dat << " u 1:7 w l lw 1.5 t 'in image, outside P', "
-      << cfg.tracker.thr_c_percent << " w l dt 2 lw 2 lc rgb 'red' t 'thrC'\n"
-      << "set ylabel 'L'\nset yrange [-0.1:1.1]\nset xlabel 't (s)'\n"
-      << "plot " << dat << " u 1:3 w steps lw 2 lc rgb 'black' t 'L (1 = drogue not found)'\n"
-      << "unset multiplot\n";
-  }
-  {
-    std::ofstream g(out.path("position.gp"));
-    g << "set terminal pngcairo size 1100,1000 font ',9'\n"
-      << "set output '" << abs_out << "/position.png'\n"
-      << "set datafile missing 'NaN'\nset grid\nset key right top\n";
-    int obj = 1;
-    for (const LossSpell& l : s.spells) {
-      if (obj > 1000) break;
-      const double t0 = static_cast<double>(l.first_frame) / s.rate_hz;
-      const double t1 = t0 + static_cast<double>(l.frames) / s.rate_hz;
-      g << "set object " << obj++ << " rect from " << fmt("%.6f", t0) << ", graph 0 to "
-        << fmt("%.6f", t1) << ", graph 1 behind fc rgb '#ffc8c8' fs solid 0.6 noborder\n";
-    }
-    g << "set multiplot layout 3,1 title 'Estimated vs true drogue position, probe frame (shaded: "
-         "no valid output)'\n";
-    const char* axis[3] = {"X (forward)", "Y (right)", "Z (down)"};
-    for (int a = 0; a < 3; ++a) {
-      if (a == 2) g << "set xlabel 't (s)'\n";
-      g << "set ylabel '" << axis[a] << " (m)'\n"
-        << "plot " << dat << " u 1:" << 14 + a << " w l lw 2 lc rgb 'black' t 'truth', " << dat
-        << " u 1:" << 8 + a << " w p pt 7 ps 0.3 lc rgb '#1f77b4' t 'raw (vision)', " << dat
-        << " u 1:" << 11 + a << " w l lw 1 lc rgb '#2ca02c' t 'filtered'\n";
-    }
-    g << "unset multiplot\n";
-  }
-  run_gnuplot(out.path("criteria.gp"), notes);
-  run_gnuplot(out.path("position.gp"), notes);
-  for (const char* p : {"criteria.png", "position.png"}) {
-    if (is_file(out.path(p))) res.pictures.emplace_back(p);
-  }
-}
-
-// report.md, and the notes on stderr.
-void write_report(const Options& opt, const Staged& st, const std::string& path, const Summary& s,
-                  const Overlays& overlays, const std::vector<std::string>& notes) {
-  const std::string& scenario = st.scenario;
-  const std::string& config_path = st.config_path;
-  std::ofstream md(path);
-  md << "# aarvis-replay report\n\n";
-  if (s.interrupted) {
-    md << "**INTERRUPTED**: the run was stopped by a signal; " << s.not_reached << " of "
-       << s.frames << " frames were not reached (status `interrupted` in frames.csv). "
-       << "Every number below covers the frames played only.\n\n";
-  }
-  md << "| | |\n|---|---|\n"
-     << "| sequence | `" << (opt.raw_file.empty() ? opt.input : opt.raw_file) << "` |\n"
-     << "| played as | `" << scenario << "` |\n"
-     << "| configuration | `" << config_path << "` |\n"
-     << "| frames | " << s.frames << " at " << fmt("%g", s.rate_hz) << " Hz |\n"
-     << "| processed | " << s.processed << " |\n"
-     << "| not processed | " << s.frames - s.processed
-     << (s.processed == s.frames ? std::string() : " (" + not_processed_text(s) + ")") << " |\n"
-     << "| valid output | " << s.valid << " |\n"
-     << "| lost (no valid output) | " << s.lost << " |\n";
-  if (s.have_truth) {
-    md << "| lost while the drogue was in view | " << s.lost_in_view
-       << " (truth: centre_visible = 1 and frac_inside >= thrC) |\n"
-       << "| RMSE raw vs truth, valid frames (" << s.rmse_samples << ") | x "
-       << fmt("%.2f", 100 * s.rmse_m[0]) << " cm, y " << fmt("%.2f", 100 * s.rmse_m[1]) << " cm, z "
-       << fmt("%.2f", 100 * s.rmse_m[2]) << " cm |\n"
-       << "| RMSE filtered vs truth at send time (" << s.rmse_filtered_samples << ") | x "
-       << fmt("%.2f", 100 * s.rmse_filtered_m[0]) << " cm, y "
-       << fmt("%.2f", 100 * s.rmse_filtered_m[1]) << " cm, z "
-       << fmt("%.2f", 100 * s.rmse_filtered_m[2]) << " cm |\n"
-       << "| worst error while valid | " << fmt("%.2f", 100 * s.worst_error_m) << " cm (frame "
-       << s.worst_frame << ") |\n";
-  } else {
-    md << "| truth | none given: no RMSE |\n";
-  }
-  md << "| detections / track losses | " << s.detections << " / " << s.track_losses << " |\n\n";
-  md << "## Loss spells and recovery\n\n";
-  if (s.spells.empty()) {
-    md << "None: every processed frame gave a valid output.\n";
-  } else {
-    md << "| first lost frame | t (s) | frames | in view | recovery (s) |\n|---|---|---|---|---|\n";
-    for (const LossSpell& l : s.spells) {
-      md << "| " << l.first_frame << " | " << fmt("%.3f", l.first_frame / s.rate_hz) << " | "
-         << l.frames << " | " << l.frames_in_view << " | "
-         << (l.recovered ? fmt("%.3f", l.recovery_s) : std::string("not recovered")) << " |\n";
-    }
-  }
-  md << "\n## Switching criteria and L (cf. paper figs. 16, 19)\n\n![criteria](criteria.png)\n\n"
-     << "## Position, estimated vs true (cf. paper figs. 17, 20)\n\n![position](position.png)\n\n"
-     << "## Overlays (cf. paper figs. 15, 18)\n\nGreen box: tracked ROI; yellow: detection; "
-        "cross: ROI centre; small red cross: true centre.\n\n";
-  for (const auto& o : overlays)
-    md << "![" << o.second << "](" << o.first << ")  \n" << o.second << "\n\n";
-  md << "## Files\n\n- `frames.csv`: one row per input frame (`status`: processed, or why not)\n- `plot.dat`, `criteria.gp`, "
-        "`position.gp`: the plots' data and gnuplot scripts\n- `replay.candump.log`: every CAN "
-        "frame the firmware sent (read it with aarvis-canmon)\n";
-  if (!notes.empty()) {
-    md << "\n## Notes\n\n";
-    for (const std::string& n : notes) md << "- " << n << "\n";
-  }
-  md << "\n## Summary (as printed)\n\n```\n" << format_summary(s) << "```\n";
-  md.close();
-  if (!md) throw InputError(path + ": write failed");
-  for (const std::string& n : notes)
-    (void)std::fprintf(stderr, "aarvis-replay: note: %s\n", n.c_str());
-}
-
 }  // namespace
 
 Result run(const Options& opt) {
   Result res;
-  Summary& s = res.summary;
   // The output folder holds this run only (out_dir.hpp): the previous run's
   // files go first, and a run that fails removes its own.
   OutDir out(opt.out_dir,
@@ -949,6 +719,7 @@ Result run(const Options& opt) {
   Staged st;
   sim::TruthTable truth;
   try {
+    Summary& s = res.summary;
     check_input(opt, out.dir(), st, s);
     s.have_truth = read_truth(opt, st.asset_dir, truth);
     stage(opt, out, st);
