@@ -80,6 +80,9 @@ for s in light moderate; do
     run "$build/tests/sim/scene/aarvis-sim" "$s" --out "$scen/$s" --rate 60 --seed 1 >"$out/sim_$s.log"
   fi
   echo "make_results: aarvis-replay $s" >&2
+  # This script's own output folder: aarvis-replay refuses one it holds no
+  # manifest for (one written before the manifest existed).
+  rm -rf "$out/replay-$s"
   run "$build/firmware/gse/replay/aarvis-replay" "$scen/$s" --out "$out/replay-$s" \
     >"$out/replay_$s.log" 2>/dev/null
   rm -f "$img/eval-$s-"*.png
