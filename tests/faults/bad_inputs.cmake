@@ -13,12 +13,30 @@ set_tests_properties(bad_input_setup PROPERTIES FIXTURES_SETUP bad_input LABELS 
 foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
              config_out_of_range config_tomlpp_assert config_missing_file calib_singular
              mask_wrong_size templates_empty template_too_large pgm_truncated pgm_garbage
-             raw_bad_size candump_canmon candump_can_in fault_script_bad)
+             raw_bad_size candump_canmon candump_can_in fault_script_bad
+             # calibration sanity and bounds; calib_tool_*: aarvis-calib (calib-sanity)
+             calib_principal_point calib_tool_principal_point calib_field_of_view
+             calib_k1_1000 calib_tool_k1_1000 calib_folds calib_duplicate_key
+             calib_tool_duplicate_key calib_deep_nesting calib_tool_deep_nesting calib_too_large
+             calib_directory calib_tool_directory calib_fifo calib_tool_fifo
+             calib_tool_unknown_option calib_tool_extra_argument)
   add_test(NAME bad_input_${case}
            COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
                        TIMEOUT 120)
 endforeach()
+# sim-tools (issue 19: aarvis-sim output folder and options, truth.csv, templates)
+if(TARGET aarvis-template)
+  foreach(case sim_out_not_ours sim_out_foreign_frame sim_seed_range sim_duration_range
+               sim_duration_nan truth_duplicate_frame template_check_bad_size template_crop_tiny
+               template_refused_reason)
+    add_test(NAME bad_input_${case}
+             COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+    set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                         TIMEOUT 120)
+  endforeach()
+endif()
+# end sim-tools
 # ---- replay-safety: aarvis-replay's output folder, frame folders, the one
 # PGM reader, raw streams, messages (issue 19 items 1, 3, 5-9, 12, 14, 20).
 foreach(case replay_out_foreign replay_out_overlaps_input replay_rerun_failed fw_frame_gap

@@ -19,7 +19,9 @@ bool processed(const FrameRow& r) { return r.status == kStatusProcessed; }
 bool tracked(const FrameRow& r) { return processed(r) && r.ran == "track"; }
 // A position was computed (published or not: raw_valid is the published flag).
 bool raw(const FrameRow& r) { return processed(r) && r.measured; }
-bool filtered(const FrameRow& r) { return processed(r) && r.filtered_valid; }
+// The filter's estimate whenever it has one (valid, or over the alert limit:
+// filt_valid says which).
+bool filtered(const FrameRow& r) { return processed(r) && (r.filtered_valid || r.have_filt_pl); }
 std::string flag(bool defined, bool v) { return defined ? (v ? "1" : "0") : ""; }
 
 // Cells of a 3-vector member, one column per axis.

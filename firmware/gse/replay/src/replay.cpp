@@ -19,6 +19,7 @@
 #include "aarvis/hal/sim/scenario_camera.hpp"
 #include "out_dir.hpp"
 #include "steps.hpp"
+#include "integrity_report.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
 #define AARVIS_SOURCE_DIR "."
@@ -206,7 +207,9 @@ void observe(const executive::CycleRecord& r, void* c) {
     }
   }
   row.filtered_valid = r.report.filtered_valid;
-  if (r.report.filtered_valid) {
+  // The estimate is written whenever the filter has one (valid or over the
+  // alert limit); filt_valid says which.
+  if (r.report.filtered_valid || r.report.filtered_pl_m.maxCoeff() > 0.0) {
     for (int a = 0; a < 3; ++a) {
       row.filt_m[a] = r.report.filtered_m[a];
       row.filt_sigma_m[a] = r.report.filtered_sigma_m[a];
@@ -433,7 +436,7 @@ std::string format_summary(const Summary& s) {
     o << b;
     (void)std::snprintf(b, sizeof b, "worst error while valid: %.2f cm at frame %u\n",
                         100 * s.worst_error_m, s.worst_frame);
-    o << b;
+    o << b << format_integrity(s.integrity) << "\n";
   } else {
     o << "RMSE: no truth.csv, or no valid output\n";
   }
@@ -727,6 +730,7 @@ Result run(const Options& opt) {
     s.interrupted = app::Firmware::stop_requested();
     res.rows = all_rows(seen, s.frames, s.interrupted, s.rate_hz);
     summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
+    if (s.have_truth) s.integrity = count_integrity(res.rows, st.cfg.integrity.alert_limit_m);
     write_csv(res.rows, out.temp_path("frames.csv"));
     out.commit("frames.csv");
     if (!opt.pictures) return res;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "integrity_report.hpp"
 #include "png_writer.hpp"
 #include "steps.hpp"
 
@@ -88,6 +89,9 @@ void write_plots(OutDir& out, const config::Config& cfg, Result& res,
   for (const char* f : {"plot.dat", "criteria.gp", "position.gp", "criteria.png", "position.png"}) {
     (void)out.add(f);  // listed before gnuplot writes the pictures
   }
+  if (s.have_truth) {
+    for (const char* f : {"stanford.dat", "stanford.gp", "stanford.png"}) (void)out.add(f);
+  }
   {
     std::ofstream d(out.path("plot.dat"));
     d << "# t frame L mae_coarse jump_xy jump_w inside raw_x raw_y raw_z filt_x filt_y filt_z "
@@ -154,7 +158,8 @@ void write_plots(OutDir& out, const config::Config& cfg, Result& res,
   }
   run_gnuplot(out.path("criteria.gp"), notes);
   run_gnuplot(out.path("position.gp"), notes);
-  for (const char* p : {"criteria.png", "position.png"}) {
+  if (s.have_truth) run_gnuplot(write_stanford(res.rows, s.integrity, out.dir()), notes);
+  for (const char* p : {"criteria.png", "position.png", "stanford.png"}) {
     if (is_file(out.path(p))) res.pictures.emplace_back(p);
   }
 }
@@ -208,6 +213,7 @@ void write_report(const Options& opt, const Staged& st, const std::string& path,
          << (l.recovered ? fmt("%.3f", l.recovery_s) : std::string("not recovered")) << " |\n";
     }
   }
+  if (s.have_truth) md << "\n" << integrity_markdown(s.integrity);
   md << "\n## Switching criteria and L (cf. paper figs. 16, 19)\n\n![criteria](criteria.png)\n\n"
      << "## Position, estimated vs true (cf. paper figs. 17, 20)\n\n![position](position.png)\n\n"
      << "## Overlays (cf. paper figs. 15, 18)\n\nGreen box: tracked ROI; yellow: detection; "

@@ -182,7 +182,7 @@ TEST(Replay, SameOutputsAsTheFirmwaresOwnLockStepRunFromAPlainFrameDirectory) {
     const executive::CycleRecord& c = *fresh[i];
     const replay::FrameRow& r = res.rows[i];
     LONGS_EQUAL(c.frame_sequence, r.frame);
-    CHECK_EQUAL(c.report.raw_valid, r.raw_valid);  // the published flag (integrity)
+    CHECK_EQUAL(c.report.raw_valid, r.raw_valid);  // the published flag (docs/integrity.md)
     CHECK_EQUAL(c.report.filtered_valid, r.filtered_valid);
     // Positions where the row has them (a measurement, a filtered estimate).
     for (int a = 0; a < 3 && r.measured; ++a) {
