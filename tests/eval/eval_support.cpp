@@ -225,6 +225,10 @@ EvalRun evaluate(const std::string& root, const std::string& source_dir, const s
   o.input = dir;
   o.config = board_config(root, source_dir, estimator);
   o.out_dir = dir + "-replay-" + estimator;
+  // This evaluation's own output folder: aarvis-replay refuses one it holds
+  // no manifest for (one written before the manifest existed).
+  std::error_code ec;
+  fs::remove_all(o.out_dir, ec);
   o.pictures = false;
   o.progress = false;
   replay::Result res = replay::run(o);
