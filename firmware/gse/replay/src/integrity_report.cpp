@@ -12,7 +12,7 @@ namespace {
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  const auto i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   return v[std::min(i, v.size() - 1)];
 }
 
@@ -122,7 +122,7 @@ std::string write_stanford(const std::vector<FrameRow>& rows, const IntegrityCou
     d << '\n';
   }
   if (!d) throw InputError(dat + ": write failed");
-  const std::string gp = out_dir + "/stanford.gp";
+  std::string gp = out_dir + "/stanford.gp";
   std::ofstream g(gp);
   if (!g) throw InputError(gp + ": cannot write");
   const double al = c.alert_limit_m;
