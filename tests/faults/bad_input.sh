@@ -206,6 +206,53 @@ case $case_name in
     expect="aarvis-calib: check takes one FILE; extra argument '.*b\.yaml'"
     cmd=("$build/firmware/gse/calib_tool/aarvis-calib" check "$dir/calib.yaml" "$dir/b.yaml") ;;
   # --- end of the calibration block
+  # ---- can-tools (issue 19): CAN log/input, firmware options, config keys, canmon ----
+  can_in_directory)
+    expect="$dir: the CAN input is a directory, not a regular file or a FIFO"
+    cmd=(run_fw --can-in "$dir") ;;
+  can_in_other_interface)
+    printf '(0.100000) vcan0 307#6003020000000000\n(0.200000) can1 307#6003020000000000\n' >"$dir/cmds.log"
+    expect="cmds.log:2: frame on interface 'can1', but this bus is 'vcan0' \(can.interface\)"
+    cmd=(run_fw --can-in "$dir/cmds.log") ;;
+  can_log_empty_path)
+    expect="aarvis-fw: --can-log: empty value"
+    cmd=(run_fw --can-log "") ;;
+  can_log_fifo_no_reader)
+    mkfifo "$dir/log.fifo"
+    expect="log.fifo: cannot open the CAN log for writing \(a FIFO with no reader\)"
+    cmd=(run_fw --can-log "$dir/log.fifo") ;;
+  config_fifo)
+    mkfifo "$dir/config.fifo"
+    expect="config.fifo: the configuration file is a FIFO, not a regular file"
+    cmd=(run_fw --config "$dir/config.fifo") ;;
+  faults_fifo)
+    mkfifo "$dir/faults.fifo"
+    expect="faults.fifo: the fault script is a FIFO, not a regular file"
+    cmd=(run_fw --faults "$dir/faults.fifo") ;;
+  duration_out_of_range)
+    expect="aarvis-fw: --duration: 1e300 s is out of range \(0, 2592000\] s"
+    cmd=(run_fw --duration 1e300) ;;
+  config_interface_blank)
+    edit 's/^interface = "vcan0"/interface = "vcan 0"/'
+    expect="config.toml:[0-9]+: 'can.interface' has character 0x20 at position 5"
+    cmd=(run_fw) ;;
+  config_interface_too_long)
+    edit 's/^interface = "vcan0"/interface = "vcan0123456789ab"/'
+    expect="config.toml:[0-9]+: 'can.interface' = \"vcan0123456789ab\" is 16 characters, more than Linux's 15"
+    cmd=(run_fw) ;;
+  config_other_board)
+    edit 's/^name = "host-sim"/name = "arm64-mc"/'
+    expect="config.toml:[0-9]+: 'board.name' = \"arm64-mc\": this configuration is for board arm64-mc, not host-sim"
+    cmd=(run_fw) ;;
+  canmon_base_id_octal)
+    printf '(0.000000) vcan0 300#F2A5D2040CFEFA00\n' >"$dir/ok.log"
+    expect="aarvis-canmon: --base-id '0600': a leading 0 is ambiguous \(octal\?\)"
+    cmd=("$canmon" --base-id 0600 --fail-on-e2e "$dir/ok.log") ;;
+  canmon_command_with_log)
+    printf '(0.000000) vcan0 300#F2A5D2040CFEFA00\n' >"$dir/ok.log"
+    expect="aarvis-canmon: --command writes a COMMAND frame and reads no log"
+    cmd=("$canmon" --command track "$dir/ok.log") ;;
+  # ---- end can-tools ----
   # ---- replay-safety: aarvis-replay's output folder, frame folders, the one
   # PGM reader, raw streams, messages (issue 19 items 1, 3, 5-9, 12, 14, 20).
   # Cases that must also prove nothing was lost run the tool through a
@@ -261,27 +308,27 @@ case $case_name in
     cmd=("$replay" "$dir" --out "$dir.out" --no-pictures --quiet) ;;
   fw_frame_loop)
     rm "$dir/frames/000003.pgm" && ln -s 000003.pgm "$dir/frames/000003.pgm"
-    expect="frames/000003.pgm: cannot open for reading: symbolic link loop"
+    expect="frames/000003.pgm: cannot open the PGM file \(Too many levels of symbolic links\)"
     cmd=(run_fw) ;;
   fw_frame_fifo)
     rm "$dir/frames/000002.pgm" && mkfifo "$dir/frames/000002.pgm"
-    expect="frames/000002.pgm: not a regular file \(a FIFO\)"
+    expect="frames/000002.pgm: the PGM file is a FIFO, not a regular file"
     cmd=(run_fw) ;;
   fw_template_fifo)
     mkfifo "$dir/templates/t99.pgm"
-    expect="t99.pgm: not a regular file \(a FIFO\)"
+    expect="t99.pgm: the PGM file is a FIFO, not a regular file"
     cmd=(run_fw) ;;
   replay_plain_fifo)
     # A plain folder of PGMs (no frames/) with a FIFO among them: refused, not skipped.
     rm -rf "$dir.out"
     mkdir "$dir/pgms" && cp "$dir"/frames/00000[0-4].pgm "$dir/pgms/" && mkfifo "$dir/pgms/000002b.pgm"
-    expect="pgms/000002b.pgm: not a regular file \(a FIFO\)"
+    expect="pgms/000002b.pgm: the PGM file is a FIFO, not a regular file"
     cmd=("$replay" "$dir/pgms" --calib "$dir/calib.yaml" --mask "$dir/probe_mask.pgm"
          --templates "$dir/templates" --out "$dir.out" --no-pictures --quiet) ;;
   replay_mask_fifo)
     rm -rf "$dir.out"
     mkfifo "$dir/fifo_mask.pgm"
-    expect="$dir/fifo_mask.pgm: not a regular file \(a FIFO\)"
+    expect="$dir/fifo_mask.pgm: the PGM file is a FIFO, not a regular file"
     cmd=("$replay" "$dir" --mask "$dir/fifo_mask.pgm" --out "$dir.out" --no-pictures --quiet) ;;
   pgm_plus_width)
     { printf 'P5\n+640 480\n255\n'; tail -c 307200 "$base/frames/000003.pgm"; } >"$dir/frames/000003.pgm"

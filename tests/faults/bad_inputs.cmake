@@ -19,7 +19,13 @@ foreach(case config_missing_key config_unknown_key config_wrong_type config_nan
              calib_k1_1000 calib_tool_k1_1000 calib_folds calib_duplicate_key
              calib_tool_duplicate_key calib_deep_nesting calib_tool_deep_nesting calib_too_large
              calib_directory calib_tool_directory calib_fifo calib_tool_fifo
-             calib_tool_unknown_option calib_tool_extra_argument)
+             calib_tool_unknown_option calib_tool_extra_argument
+
+             # can-tools (issue 19): CAN log/input, firmware options, config keys, canmon
+             can_in_directory can_in_other_interface can_log_empty_path can_log_fifo_no_reader
+             config_fifo faults_fifo duration_out_of_range config_interface_blank
+             config_interface_too_long config_other_board canmon_base_id_octal
+             canmon_command_with_log)
   add_test(NAME bad_input_${case}
            COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
   set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"

@@ -3,7 +3,7 @@
 # counts lost / repeated / corrupt frames per message. Host only (gse/).
 add_library(aarvis_canmon_core STATIC src/candump.cpp src/monitor.cpp src/live.cpp)
 target_include_directories(aarvis_canmon_core PUBLIC src)
-target_link_libraries(aarvis_canmon_core PUBLIC aarvis::icd)
+target_link_libraries(aarvis_canmon_core PUBLIC aarvis::icd aarvis::integrity)
 aarvis_host_rules(aarvis_canmon_core)
 
 add_executable(aarvis-canmon src/main.cpp)
@@ -11,6 +11,7 @@ target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
 aarvis_host_rules(aarvis-canmon)
 
 if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
-  aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core)
+  # aarvis::sim_board: the agreement test with the host-sim board's --can-in parser.
+  aarvis_add_test(canmon_tests SOURCES test/canmon_test.cpp LIBS aarvis_canmon_core aarvis::sim_board)
   target_compile_definitions(canmon_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()

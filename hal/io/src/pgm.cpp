@@ -1,12 +1,10 @@
 #include "aarvis/io/pgm.hpp"
 
-#include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
+
+#include "aarvis/io/regular_file.hpp"
 
 namespace aarvis::io {
 namespace {
@@ -36,43 +34,17 @@ class File {
   std::FILE* f_ = nullptr;
 };
 
-// The reason an open failed, without strerror's shared buffer (the host-sim
-// camera reads on its own thread).
-const char* open_reason(int e) noexcept {
-  switch (e) {
-    case ENOENT: return "no such file";
-    case ELOOP: return "symbolic link loop";
-    case EACCES: return "permission denied";
-    case ENOTDIR: return "a path component is not a directory";
-    case ENAMETOOLONG: return "name too long";
-    default: return "cannot open";
-  }
-}
-
-// Opens a regular file for reading. O_NONBLOCK: opening a FIFO without a
-// writer would otherwise block forever; it is refused after fstat instead.
+// Opens a regular file for reading (io::fopen_regular_file: a FIFO is
+// refused at once instead of blocking forever) and gives its size.
 bool open_regular(const char* path, File& file, std::size_t& size, ErrorText& error) noexcept {
-  const int fd = ::open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // NOLINT(*-vararg)
-  if (fd < 0) {
-    error.set("%s: cannot open for reading: %s", path, open_reason(errno));
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    const char* what = S_ISFIFO(st.st_mode)  ? "a FIFO"
-                       : S_ISDIR(st.st_mode) ? "a directory"
-                                             : "a device or socket";
-    error.set("%s: not a regular file (%s): a PGM must be a file", path, what);
-    (void)::close(fd);
-    return false;
-  }
-  std::FILE* f = ::fdopen(fd, "rb");
-  if (f == nullptr) {
-    (void)::close(fd);
-    error.set("%s: cannot open for reading", path);
-    return false;
-  }
+  std::FILE* f = fopen_regular_file(path, "PGM file", error);
+  if (f == nullptr) return false;
   file.reset(f);
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) != 0) {
+    error.set("%s: cannot read the PGM file's size", path);
+    return false;
+  }
   size = static_cast<std::size_t>(st.st_size);
   return true;
 }

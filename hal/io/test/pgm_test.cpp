@@ -138,10 +138,10 @@ TEST(Pgm, FifoAndDirectoryAreRefusedWithoutBlocking) {
   ErrorText err;
   aarvis::io::PgmHeader hd;
   CHECK(aarvis::io::read_pgm(fifo.c_str(), g_back, err) == PgmStatus::OpenFailed);
-  STRCMP_CONTAINS("not a regular file (a FIFO)", err.c_str());
+  STRCMP_CONTAINS("the PGM file is a FIFO, not a regular file", err.c_str());
   CHECK(aarvis::io::read_pgm_header(fifo.c_str(), hd, err) == PgmStatus::OpenFailed);
   CHECK(aarvis::io::read_pgm(AARVIS_TEST_TMP, g_back, err) == PgmStatus::OpenFailed);
-  STRCMP_CONTAINS("a directory", err.c_str());
+  STRCMP_CONTAINS("is a directory, not a regular file", err.c_str());
   (void)::unlink(fifo.c_str());
 }
 

@@ -173,14 +173,14 @@ TEST(ScenarioCamera, GapLoopAndFifoAmongTheFramesAreInitErrorsNamingTheFrame) {
   {
     hal::sim::ScenarioCamera cam(clock);
     CHECK_FALSE(cam.open(c, err));
-    STRCMP_CONTAINS("000003.pgm: cannot open for reading: symbolic link loop", err.c_str());
+    STRCMP_CONTAINS("000003.pgm: cannot open the PGM file (Too many levels of symbolic links)", err.c_str());
   }
   (void)::unlink(f3.c_str());
   CHECK(::mkfifo(f3.c_str(), 0600) == 0);
   {
     hal::sim::ScenarioCamera cam(clock);
     CHECK_FALSE(cam.open(c, err));
-    STRCMP_CONTAINS("000003.pgm: not a regular file (a FIFO)", err.c_str());
+    STRCMP_CONTAINS("000003.pgm: the PGM file is a FIFO, not a regular file", err.c_str());
   }
   (void)::unlink(f3.c_str());
   // Frames numbered from 000001: frame 0 is named as missing.

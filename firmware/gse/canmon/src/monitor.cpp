@@ -1,5 +1,6 @@
 #include "monitor.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "aarvis/integrity/faults.hpp"
 #include "candump.hpp"
 #include "live.hpp"
 
@@ -24,13 +26,14 @@ namespace {
 constexpr MessageType kTypes[icd::kMessageCount] = {
     MessageType::DroguePos, MessageType::DrogueQuality, MessageType::DrogueCriteria,
     MessageType::DrogueRaw, MessageType::StatusA,       MessageType::StatusB,
-    MessageType::StatusC,   MessageType::Command};
+    MessageType::StatusC,   MessageType::Command,       MessageType::DrogueIntegrity};
 
 std::size_t index(MessageType t) { return static_cast<std::size_t>(t); }
 
 bool is_fast(MessageType t) {
   return t == MessageType::DroguePos || t == MessageType::DrogueQuality ||
-         t == MessageType::DrogueCriteria || t == MessageType::DrogueRaw;
+         t == MessageType::DrogueCriteria || t == MessageType::DrogueRaw ||
+         t == MessageType::DrogueIntegrity;
 }
 
 std::string fmt(const char* f, double v) {
@@ -145,6 +148,8 @@ void Monitor::write_csv_header(std::ostream& csv) {
 }
 
 void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostream* csv) {
+  const bool backwards = total_frames_ > 0 && frame.timestamp_ns < last_ns_;
+  if (backwards) ++time_reversals_;
   ++total_frames_;
   last_ns_ = frame.timestamp_ns;
   MessageType type{};
@@ -157,7 +162,11 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     return;
   }
   MessageStats& st = stats_[index(type)];
-  if (st.frames > 0) {
+  if (st.frames == 0) {
+    st.first_ns = frame.timestamp_ns;
+  } else if (frame.timestamp_ns >= st.last_ns) {
+    // (If time went back there is no interval: a negative one would be a
+    // false minimum.)
     const double dt = static_cast<double>(frame.timestamp_ns - st.last_ns) * 1e-9;
     ++st.intervals;
     const double d = dt - st.mean_s;
@@ -165,8 +174,6 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     st.m2 += d * (dt - st.mean_s);
     st.min_s = st.intervals == 1 ? dt : std::min(st.min_s, dt);
     st.max_s = st.intervals == 1 ? dt : std::max(st.max_s, dt);
-  } else {
-    st.first_ns = frame.timestamp_ns;
   }
   st.last_ns = frame.timestamp_ns;
   ++st.frames;
@@ -239,6 +246,23 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
         if (take) {
           raw_ = m;
           have_raw_ = true;
+        }
+      }
+      break;
+    }
+    case MessageType::DrogueIntegrity: {
+      icd::DrogueIntegrity m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        auto pl = [](double v) { return std::isinf(v) ? std::string("none") : fmt("%.2f", v); };
+        f.set("pl_x_m", pl(m.pl_x_m));
+        f.set("pl_y_m", pl(m.pl_y_m));
+        f.set("pl_z_m", pl(m.pl_z_m));
+        char reasons[128];
+        f.set("reasons", integrity::describe(m.reasons, reasons, sizeof reasons));
+        if (take) {
+          integrity_ = m;
+          have_integrity_ = true;
         }
       }
       break;
@@ -348,6 +372,10 @@ void Monitor::write_summary(std::ostream& out) const {
     out << "\n";
   }
   out << "e2e errors total: " << e2e_errors() << "\n";
+  if (time_reversals_ > 0) {
+    out << "time went backwards: " << time_reversals_
+        << " frames stamped before the frame preceding them (their intervals left out)\n";
+  }
   if (have_pos_) {
     out << "last position: x " << fmt("%.3f", pos_.x_m) << " y " << fmt("%.3f", pos_.y_m) << " z "
         << fmt("%.3f", pos_.z_m) << " m, state " << icd::to_string(pos_.state) << ", valid "
@@ -361,6 +389,13 @@ void Monitor::write_summary(std::ostream& out) const {
     out << "last raw: x " << fmt("%.3f", raw_.x_m) << " y " << fmt("%.3f", raw_.y_m) << " z "
         << fmt("%.3f", raw_.z_m) << " m, source " << icd::to_string(raw_.source) << ", valid "
         << b01(raw_.valid) << "\n";
+  }
+  if (have_integrity_) {
+    char reasons[128];
+    auto pl = [](double v) { return std::isinf(v) ? std::string("none") : fmt("%.2f", v); };
+    out << "last integrity: PL x " << pl(integrity_.pl_x_m) << " y " << pl(integrity_.pl_y_m)
+        << " z " << pl(integrity_.pl_z_m) << " m, reasons "
+        << integrity::describe(integrity_.reasons, reasons, sizeof reasons) << "\n";
   }
   if (have_criteria_) {
     out << "last criteria: MAE " << fmt("%.1f", criteria_.mae_coarse) << ", jump "
@@ -405,14 +440,15 @@ const char* const kUsage =
     "  default format, from a file or '-' = stdin), checks E2E, prints a summary.\n"
     "  --lines             one line per frame on stdout\n"
     "  --csv FILE          one CSV row per ICD frame\n"
-    "  --base-id ID        ICD base CAN ID (default 0x300)\n"
+    "  --base-id ID        ICD base CAN ID, decimal or 0x hex (default 0x300)\n"
     "  --status-rate HZ    nominal status rate, for loss counting beyond 15 frames\n"
     "  --timeout-ms MS     a message is stale after MS without a valid frame\n"
-    "  --fail-on-e2e       exit 3 if any frame was lost, repeated or corrupt\n"
+    "  --fail-on-e2e       exit 3 if any frame was lost, repeated or corrupt, or time\n"
+    "                      went backwards\n"
     "  --live IFACE        read from a SocketCAN interface (e.g. can0, vcan0)\n"
     "  --view              refreshing terminal view (live or stdin)\n"
     "  --command CMD       write a COMMAND frame (standby|track|reset) as a candump -l line\n"
-    "                      on stdout and exit; with --live: send it on IFACE and confirm\n"
+    "                      on stdout and exit (no LOG); with --live: send it on IFACE and confirm\n"
     "                      it from the firmware's STATUS_B within 6 s (exit 4: rejected or\n"
     "                      not confirmed)\n"
     "  --counter N         alive counter of --command (0..15; default: 0 for a log line,\n"
@@ -425,6 +461,34 @@ bool parse_number(const std::string& s, double& v) {
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
   return !s.empty() && end != nullptr && *end == '\0' && std::isfinite(v);
+}
+
+// A CAN ID as decimal or 0x hex. A leading 0 (C's octal: 0600 = 0x180) is
+// refused rather than guessed: it was read as octal, so every frame was "not ICD".
+bool parse_can_id(const std::string& s, unsigned long& id, std::string& why) {
+  const bool hex = s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X');
+  const std::string digits = hex ? s.substr(2) : s;
+  if (digits.empty() || digits.size() > 8) {
+    why = "not a decimal or 0x-hex number";
+    return false;
+  }
+  for (char c : digits) {
+    if (hex ? std::isxdigit(static_cast<unsigned char>(c)) == 0 : (c < '0' || c > '9')) {
+      why = "not a decimal or 0x-hex number";
+      return false;
+    }
+  }
+  if (!hex && digits.size() > 1 && digits[0] == '0') {
+    why = "a leading 0 is ambiguous (octal?): write it in decimal (" +
+          std::to_string(std::strtoul(digits.c_str(), nullptr, 10)) + ") or hex (0x" +
+          digits.substr(digits.find_first_not_of('0') == std::string::npos
+                            ? digits.size() - 1
+                            : digits.find_first_not_of('0')) +
+          ")";
+    return false;
+  }
+  id = std::strtoul(digits.c_str(), nullptr, hex ? 16 : 10);
+  return true;
 }
 
 std::int64_t now_ns() {
@@ -480,11 +544,15 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       counter = static_cast<int>(d);
     } else if (a == "--base-id") {
       if (!value(v)) return 1;
-      char* end = nullptr;
-      const unsigned long id = std::strtoul(v.c_str(), &end, 0);
+      unsigned long id = 0;
+      std::string why;
+      if (!parse_can_id(v, id, why)) {
+        err << "aarvis-canmon: --base-id '" << v << "': " << why << "\n";
+        return 1;
+      }
       opt.ids.base_id = static_cast<std::uint32_t>(id);
-      if (v.empty() || *end != '\0' || id > 0x7FF || !opt.ids.valid()) {
-        err << "aarvis-canmon: --base-id must be 0..0x7F8, got '" << v << "'\n";
+      if (id > 0x7FF || !opt.ids.valid()) {
+        err << "aarvis-canmon: --base-id must be 0..0x7F7 (9 IDs), got '" << v << "'\n";
         return 1;
       }
     } else if (a == "--status-rate" || a == "--timeout-ms") {
@@ -509,6 +577,13 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
     }
   }
 
+  if (!command_name.empty() && !input.empty()) {
+    // --command writes (or sends) one frame; it reads nothing, so a LOG
+    // given with it would be silently ignored.
+    err << "aarvis-canmon: --command writes a COMMAND frame and reads no log: drop '" << input
+        << "' or --command\n";
+    return 1;
+  }
   if (!command_name.empty()) {
     icd::Command c{};
     if (command_name == "standby") {
@@ -572,9 +647,14 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
     std::string text;
     std::size_t lineno = 0;
     std::int64_t last_view = 0;
+    std::uint64_t reversals = 0;
     while (std::getline(*src, text)) {
       ++lineno;
       if (!text.empty() && text.back() == '\r') text.pop_back();
+      if (lineno == 1) {
+        bool bom = false;
+        text = strip_utf8_bom(text, bom);  // an editor's byte-order mark, not a field
+      }
       CandumpLine parsed;
       std::string e;
       const ParseResult r = parse_candump_line(text, parsed, e);
@@ -585,6 +665,15 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       }
       if (!parsed.has_time) parsed.frame.timestamp_ns = now_ns();
       mon.on_frame(parsed.frame, line_out, csv.get());
+      if (mon.time_reversals() != reversals) {
+        if (reversals == 0) {
+          err << name << ":" << lineno
+              << ": warning: time goes backwards (a frame stamped before the one before it)"
+              << (fail_on_e2e ? "" : "; counted in the summary, an error with --fail-on-e2e")
+              << "\n";
+        }
+        reversals = mon.time_reversals();
+      }
       if (view && now_ns() - last_view > 250000000) {
         last_view = now_ns();
         out << "\033[H\033[2J";
@@ -606,7 +695,7 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       return 1;
     }
   }
-  return fail_on_e2e && mon.e2e_errors() > 0 ? 3 : 0;
+  return fail_on_e2e && mon.e2e_errors() + mon.time_reversals() > 0 ? 3 : 0;
 }
 
 }  // namespace aarvis::canmon

@@ -98,6 +98,13 @@ std::vector<CsvColumn> make_columns() {
   c.push_back({"rim_scale_err", [](const FrameRow& r) {
                  return num(processed(r) && std::isfinite(r.rim_scale_error), r.rim_scale_error);
                }});
+  c.push_back({"centre_ratio_err", [](const FrameRow& r) {
+                 return num(processed(r) && std::isfinite(r.centre_ratio_error),
+                            r.centre_ratio_error);
+               }});
+  c.push_back({"inclination_deg", [](const FrameRow& r) {
+                 return num(processed(r) && std::isfinite(r.inclination_deg), r.inclination_deg);
+               }});
   return c;
 }
 

@@ -226,6 +226,8 @@ void observe(const executive::CycleRecord& r, void* c) {
   }
   row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
   row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
+  row.centre_ratio_error = static_cast<double>(pr.centre_ratio_error);
+  row.inclination_deg = static_cast<double>(pr.inclination_deg);
   ctx.rows->push_back(row);
   if (*ctx.progress) (*ctx.progress)(r.frame_sequence);
 }

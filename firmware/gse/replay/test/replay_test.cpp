@@ -441,7 +441,7 @@ TEST(Replay, AGapOrALoopInTheFrameNumberingIsRefusedNamingTheFrame) {
   fs::remove(dir + "/frames/000003.pgm");
   fs::create_symlink("000003.pgm", dir + "/frames/000003.pgm");  // a link to itself
   m = error_of(o);
-  CHECK_TEXT(contains(m, "000003.pgm") && contains(m, "symbolic link loop"), m.c_str());
+  CHECK_TEXT(contains(m, "000003.pgm") && contains(m, "Too many levels of symbolic links"), m.c_str());
 }
 
 TEST(Replay, AFramesFolderStartingAt000001IsRefused) {
