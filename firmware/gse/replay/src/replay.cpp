@@ -398,6 +398,8 @@ std::vector<FrameRow> run_firmware(const std::string& scenario_dir, const std::s
   fw.set_observer(observe, &ctx);
   fw.run_loop();
   fw.set_observer(nullptr, nullptr);
+  // A CAN log that lost lines is not a result (issue 19 item 2): the count named.
+  if (!host->board.outputs_complete(err)) throw InputError(err.c_str());
   return rows;
 }
 
