@@ -1,6 +1,8 @@
 // Fault injection scenario tests (docs/faults.md): the firmware
-// flies the first seconds of the light approach in lock-step on the host-sim
-// board with one fault script per test (aarvis-fw --faults); the CAN log is
+// flies 7 s of x-400 (6.5 m to 3.8 m, where the protection level leaves the
+// output valid: at the light approach's 7.6 m it is mostly over the alert
+// limit, docs/integrity.md) in lock-step on the host-sim board with one
+// fault script per test (aarvis-fw --faults); the CAN log is
 // decoded with the ICD decoder and checked against truth.csv and against
 // what the script injected. For every fault:
 //  - no DROGUE_POS flagged valid is more than 25 cm from the truth;
@@ -35,7 +37,7 @@
 using namespace aarvis;
 
 namespace {
-constexpr int kFrames = 420;        // 7 s of the light approach at 60 Hz
+constexpr int kFrames = 420;        // 7 s of x-400 at 60 Hz
 constexpr double kMaxError = 0.25;  // m: no valid DROGUE_POS farther from the truth
 constexpr double kCoastS = 0.5;     // filter.coast_time_ms of bsp/host-sim/config.toml
 constexpr int kStatusCycles = 12;   // loop.status_rate_hz = 5
@@ -54,7 +56,7 @@ const std::string& scenario_dir() {
   static std::string* cached = nullptr;
   if (cached != nullptr) return *cached;
   LeakCheckOff off;
-  cached = new std::string(std::string(AARVIS_TEST_TMP) + "/fault_scenario");
+  cached = new std::string(std::string(AARVIS_TEST_TMP) + "/fault_scenario_x400");
   const std::string& dir = *cached;
   struct stat st {};
   const std::string last =
@@ -63,7 +65,7 @@ const std::string& scenario_dir() {
     sim::Options opt;
     opt.rate_hz = 60.0;
     opt.duration_s = kFrames / 60.0;
-    auto scenario = sim::Scenario::make("light", opt);
+    auto scenario = sim::Scenario::make("x-400", opt);
     const sim::WriteSummary w = sim::write_scenario(*scenario, dir);
     LONGS_EQUAL(kFrames, w.frames);
   }
@@ -210,9 +212,10 @@ const Run& clean() {
   return *run;
 }
 
-// Frames the firmware means to send in `cycles` cycles: 4 per cycle, 3 per STATUS.
+// Frames the firmware means to send in `cycles` cycles: 5 per cycle (POS,
+// QUALITY, CRITERIA, RAW, INTEGRITY), 3 per STATUS.
 int expected_frames(std::uint32_t cycles) {
-  return static_cast<int>(4 * cycles + 3 * (cycles / kStatusCycles));
+  return static_cast<int>(5 * cycles + 3 * (cycles / kStatusCycles));
 }
 
 // What every run must show, whatever the fault.
@@ -277,10 +280,12 @@ TEST(Faults, ShortCameraTimeoutCoastsWithinTheCoastTime) {
   LONGS_EQUAL(0, r.status.back().a.dropped_frames);
   LONGS_EQUAL(0, r.lost);  // 200 ms < the 500 ms coast time
   CHECK_TRUE(bit_seen(r, icd::health::kCameraFault, frame_time(150), frame_time(162) + 0.2));
-  // Coasting, still valid, through the gap.
+  // Coasting through the gap (valid only while the prediction's protection
+  // level is within the alert limit: at 7.5 m, where this happens, it is
+  // not for long; docs/integrity.md).
   int coasting = 0;
   for (const Pos& p : r.pos) {
-    if (p.p.state == icd::TrackState::Coasting && p.p.valid) ++coasting;
+    if (p.p.state == icd::TrackState::Coasting) ++coasting;
   }
   CHECK_TRUE(coasting >= 12);
 }
@@ -374,8 +379,8 @@ TEST(Faults, BusOffDropsEverythingThenRecovers) {
   LONGS_EQUAL(20, injected(r, sim::FaultKind::CanBusOff));
   LONGS_EQUAL(1, r.tally.bus_off_events);
   const int refused = static_cast<int>(r.tally.can_refused);
-  // 20 cycles of 4 frames, plus the STATUS frames that fell in them.
-  CHECK_TRUE(refused == 80 || refused == 83 || refused == 86);
+  // 20 cycles of 5 frames, plus the STATUS frames that fell in them.
+  CHECK_TRUE(refused == 100 || refused == 103 || refused == 106);
   LONGS_EQUAL(expected_frames(r.cycles) - refused, r.logged);
   LONGS_EQUAL(20, r.pos_e2e.lost);  // the receiver sees the 20 missing DROGUE_POS
   LONGS_EQUAL(refused, r.status.back().b.can_errors);

@@ -51,7 +51,7 @@ double wall_s() {
 struct CycleLog {
   std::uint32_t frame = 0;
   bool fresh = false;
-  bool raw_valid = false;
+  bool fused = false;  // a measurement was fused (it may still be over the alert limit)
   bool loss = false;  // the executive counted a track loss in this cycle
 };
 
@@ -67,7 +67,7 @@ void observe(const executive::CycleRecord& r, void* ctx) {
   CycleLog c;
   c.frame = r.frame_sequence;
   c.fresh = r.frame == executive::FrameCondition::Fresh;
-  c.raw_valid = r.report.raw_valid;
+  c.fused = r.report.raw_fused;
   c.loss = losses != o->losses_seen;
   o->losses_seen = losses;
   if (o->cycles.size() < o->cycles.capacity()) o->cycles.push_back(c);
@@ -195,7 +195,7 @@ TEST(LightScenario, WholeLockStepRunAllocatesNothingFromTheFirstCycleToTheLast) 
   long valid = 0;
   long fresh = 0;
   for (const CycleLog& c : r.obs.cycles) {
-    valid += c.raw_valid ? 1 : 0;
+    valid += c.fused ? 1 : 0;
     fresh += c.fresh ? 1 : 0;
   }
   LONGS_EQUAL(r.scenario_frames, fresh);
@@ -208,8 +208,11 @@ TEST(LightScenario, WholeLockStepRunAllocatesNothingFromTheFirstCycleToTheLast) 
 TEST(LightScenario, RmseBeatsThePapersLightTurbulenceFiguresOnEveryAxis) {
   const LightRun& r = light_run();
   CHECK_TEXT(r.ok, r.error.c_str());
-  CHECK_TRUE(r.summary.truth_samples + 10 >= r.summary.frames);
-  CHECK_TRUE(r.summary.raw_samples + 10 >= r.summary.frames);
+  // The RMSE is over the frames published as valid: beyond ~6 m the
+  // protection level passes the alert limit (docs/integrity.md), so a
+  // quarter of the approach is not; most of it still is.
+  CHECK_TRUE(2 * r.summary.truth_samples >= r.summary.frames);
+  CHECK_TRUE(2 * r.summary.raw_samples >= r.summary.frames);
   for (int a = 0; a < 3; ++a) {
     CHECK_TRUE(std::isfinite(r.summary.rmse_filtered_m[a]));
     CHECK_TRUE(r.summary.rmse_filtered_m[a] < kPaperRmseM[a]);
