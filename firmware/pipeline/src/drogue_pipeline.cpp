@@ -58,6 +58,8 @@ void DroguePipeline::reset() noexcept {
   have_previous_roi_ = false;
   appearance_.clear();
   tilt_age_ = config_.tilt_hold_frames;  // no tilt measured on this track yet
+  last_scale_error_ = 0.0;
+  scale_age_ = 0;
   pose_.reset();
 }
 
@@ -172,16 +174,30 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   const float cx = r.x + 0.5F * r.width - 0.5F;  // corner convention -> pixel centres
   const float cy = r.y + 0.5F * r.height - 0.5F;
   const detector::RimFit rim = detector::fit_rim_radius(grey, cx, cy, 0.5F * r.width, probe_mask_);
-  if (rim.ok && rim.rays_used >= config_.rim_check_min_rays && r.width > 0.0F) {
+  // A scale the tracker held (too little of the template usable: it is then
+  // extrapolated, not measured) is not checked by a rim seen from the same
+  // partial view either: light seed 101 read -4 % on the rim while the range
+  // was 11 % short. Both count as not measured.
+  const bool scale_measured = report_.track.scale_estimated;
+  if (scale_measured && rim.ok && rim.rays_used >= config_.rim_check_min_rays && r.width > 0.0F) {
     const float e = 2.0F * rim.radius / r.width - 1.0F;
     report_.rim_scale_error = e;
     scale_error_ = static_cast<double>(std::fabs(e));
+    last_scale_error_ = scale_error_;
+    scale_age_ = 0;
     if (!(std::fabs(e) <= config_.rim_check_tolerance)) {
       report_.integrity |= integrity::kFaultRimMismatch;
     }
   } else {
+    // Not measured (the drogue overfills the frame, the probe): the scale
+    // error last measured, or unmonitored_scale, grown each frame since.
+    // Light seed 20 drifted from -0.3 % to -5 % with the rim watching, then
+    // the rim left the frame and the error went on to 20 % under a bound
+    // that had dropped back to the unmonitored share.
     report_.integrity |= integrity::kInfoRimUnmonitored;
-    scale_error_ = config_.unmonitored_scale;
+    if (scale_age_ < 100000) ++scale_age_;
+    scale_error_ = std::fmax(config_.unmonitored_scale, last_scale_error_) +
+                   config_.scale_growth_per_frame * static_cast<double>(scale_age_);
   }
   // The throat-to-rim ratio (a whole centre sets centre_ratio_error).
   const int nc = config_.pose.centre_diameter_m > 0.0 ? centre_contour(grey) : 0;

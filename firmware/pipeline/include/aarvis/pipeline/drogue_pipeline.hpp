@@ -111,6 +111,11 @@ struct PipelineConfig {
   int rim_check_min_rays = 24;
   float rim_check_tolerance = 0.05F;
   double unmonitored_scale = 0.03;
+  // While the rim cannot be measured, the scale share grows by this each
+  // frame from the last measured one (or unmonitored_scale): 0.25 % per
+  // frame, 15 % per second, several times the drift the tracker showed
+  // with the drogue overfilling the frame (5 % in a second).
+  double scale_growth_per_frame = 0.0025;
 };
 
 // Which stage ran on a frame (the state after it is executive::VisionState:
@@ -207,6 +212,8 @@ class DroguePipeline final : public executive::CycleWork {
   double scale_error_ = 0.0;  // this frame's scale error bound for the bias (share)
   double last_tilt_rad_ = 0.0;  // the last measured inclination of this track
   int tilt_age_ = 0;            // frames since (tilt_hold_frames: none to hold)
+  double last_scale_error_ = 0.0;  // the rim's last measured |2 r / side - 1|
+  int scale_age_ = 0;              // frames since
   imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> luma_;
   static constexpr int kMaxContour = 1024;
   detector::ContourPoint contour_[kMaxContour] = {};
