@@ -211,7 +211,7 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   // pitch rate a drogue is taken to have (the centre is often hidden by the
   // probe for a few frames); older than that, unmonitored.
   double theta = 0.0;
-  if (inclination(nc, &theta)) {
+  if (inclination(grey, nc, &theta)) {
     report_.inclination_deg = static_cast<float>(theta * 57.29577951308232);
     last_tilt_rad_ = theta;
     tilt_age_ = 0;
@@ -365,16 +365,21 @@ int DroguePipeline::rim_contour(imaging::ConstImageU8 grey) noexcept {
   return n;
 }
 
-bool DroguePipeline::inclination(int centre_points, double* theta_rad) noexcept {
+bool DroguePipeline::inclination(imaging::ConstImageU8 grey, int centre_points,
+                                 double* theta_rad) noexcept {
   // The dark centre's edge when it is whole (crisp against the collar, and
-  // sub-pixel refined: within 1 deg of the truth on light and wave-20). Not
-  // the rim's outline: the ribs scallop it and it read 5-10 deg on a face-on
-  // drogue (an over-estimate on our drogue; nothing says it is on another).
+  // sub-pixel refined: within 1 deg of the truth on light and wave-20); else
+  // the rim's edge points. The rim's outline is scalloped by the ribs and
+  // read 5-10 deg on a face-on drogue: noise on an ellipse fit raises its
+  // eccentricity, so the rim over-estimates the tilt, which is the safe side
+  // for a bound (light seed 102 over the hangar: 20 frames range 6 % short,
+  // misleading, with the centre hidden and the tilt taken as 3 %).
   const bool whole = centre_points > 0 && report_.ellipse_coverage >= config_.centre_whole_coverage;
-  if (!whole) return false;
-  const int n = centre_points;
-  const Eigen::Vector2d* pts = contour_px_;
-  const double radius = 0.5 * config_.pose.centre_diameter_m;
+  const int n = whole ? centre_points : rim_contour(grey);
+  if (n == 0) return false;
+  const Eigen::Vector2d* pts = whole ? contour_px_ : rim_px_;
+  const double radius =
+      0.5 * (whole ? config_.pose.centre_diameter_m : config_.pose.drogue_diameter_m);
   pose::ConicFit fit;
   if (pose::fit_conic(pose_.camera(), pose::Contour{pts, n}, config_.pose.pixel_sigma, fit) !=
       pose::PoseStatus::Ok) {

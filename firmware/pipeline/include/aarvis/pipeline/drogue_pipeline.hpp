@@ -97,10 +97,11 @@ struct PipelineConfig {
   //   inclination theta shrinks one axis by cos(theta), so the tracked side
   //   lies between D f cos(theta) / X and D f / X and the range is up to
   //   1 / cos(theta) - 1 long (6.4 % at 20 deg; wave-20 showed 8 % with the
-  //   other errors). theta is measured on the whole dark centre's contour
-  //   by a conic fit, the larger of its two circle solutions; that share is
-  //   added to the scale bias. Each of scale and tilt that cannot be
-  //   measured adds unmonitored_scale instead.
+  //   other errors). theta is measured on the whole dark centre's contour,
+  //   else on the rim's edge points (an over-estimate), by a conic fit, the
+  //   larger of its two circle solutions; that share is added to the scale
+  //   bias. Each of scale and tilt that cannot be measured adds
+  //   unmonitored_scale instead.
   //   A measured tilt is held for tilt_hold_frames, widened by
   //   tilt_rate_rad_per_frame each (1 deg per frame: 60 deg/s, wave-20's
   //   fastest is ~25 deg/s).
@@ -187,8 +188,9 @@ class DroguePipeline final : public executive::CycleWork {
   void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
   void check_integrity(imaging::ConstImageU8 grey) noexcept;
   // The drogue's inclination from the whole dark centre's contour (the
-  // centre_contour() just run, centre_points of it); false if not measurable.
-  bool inclination(int centre_points, double* theta_rad) noexcept;
+  // centre_contour() just run, centre_points of it), else from the rim's
+  // edge points (an over-estimate); false if neither gives one.
+  bool inclination(imaging::ConstImageU8 grey, int centre_points, double* theta_rad) noexcept;
   float visible_share(const tracker::RoiF& roi, int width, int height) const noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
   int centre_contour(imaging::ConstImageU8 grey) noexcept;
