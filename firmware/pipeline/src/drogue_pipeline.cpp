@@ -59,6 +59,7 @@ void DroguePipeline::reset() noexcept {
   appearance_.clear();
   tilt_age_ = config_.tilt_hold_frames;  // no tilt measured on this track yet
   last_scale_error_ = 0.0;
+  scale_bound_ = 0.0;
   scale_age_ = 0;
   pose_.reset();
 }
@@ -182,8 +183,15 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   if (scale_measured && rim.ok && rim.rays_used >= config_.rim_check_min_rays && r.width > 0.0F) {
     const float e = 2.0F * rim.radius / r.width - 1.0F;
     report_.rim_scale_error = e;
-    scale_error_ = static_cast<double>(std::fabs(e));
-    last_scale_error_ = scale_error_;
+    // A bound grown while the rim was not measured comes down at the rate it
+    // grew, not at once: the rim seen again after a spell may be on the same
+    // wrong edge as the ROI (moderate seed 101, exposure x1.3: the saturated
+    // sky took the outer edge away, the rim came back on the inner one with
+    // e = 0 and 34 frames went out up to 55 cm off).
+    scale_error_ = std::fmax(static_cast<double>(std::fabs(e)),
+                             scale_bound_ - config_.scale_growth_per_frame);
+    scale_bound_ = scale_error_;
+    last_scale_error_ = static_cast<double>(std::fabs(e));
     scale_age_ = 0;
     if (!(std::fabs(e) <= config_.rim_check_tolerance)) {
       report_.integrity |= integrity::kFaultRimMismatch;
@@ -196,8 +204,10 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
     // that had dropped back to the unmonitored share.
     report_.integrity |= integrity::kInfoRimUnmonitored;
     if (scale_age_ < 100000) ++scale_age_;
-    scale_error_ = std::fmax(config_.unmonitored_scale, last_scale_error_) +
-                   config_.scale_growth_per_frame * static_cast<double>(scale_age_);
+    scale_error_ = std::fmax(std::fmax(config_.unmonitored_scale, last_scale_error_) +
+                                 config_.scale_growth_per_frame * static_cast<double>(scale_age_),
+                             scale_bound_);
+    scale_bound_ = scale_error_;
   }
   // The throat-to-rim ratio (a whole centre sets centre_ratio_error).
   const int nc = config_.pose.centre_diameter_m > 0.0 ? centre_contour(grey) : 0;

@@ -215,6 +215,7 @@ class DroguePipeline final : public executive::CycleWork {
   double last_tilt_rad_ = 0.0;  // the last measured inclination of this track
   int tilt_age_ = 0;            // frames since (tilt_hold_frames: none to hold)
   double last_scale_error_ = 0.0;  // the rim's last measured |2 r / side - 1|
+  double scale_bound_ = 0.0;       // the scale share the last frame's bias used
   int scale_age_ = 0;              // frames since
   imaging::FixedImage<std::uint8_t, imaging::kMaxFrameWidth, imaging::kMaxFrameHeight> luma_;
   static constexpr int kMaxContour = 1024;
