@@ -8,7 +8,7 @@ set(AARVIS_TOMLPP_DIR ${CMAKE_CURRENT_BINARY_DIR}/tomlpp-include)
 file(MAKE_DIRECTORY ${AARVIS_TOMLPP_DIR})
 file(CREATE_LINK ${TOMLPP_INCLUDE_DIR}/toml++ ${AARVIS_TOMLPP_DIR}/toml++ SYMBOLIC)
 
-add_library(aarvis_config STATIC src/config.cpp src/toml_subset.cpp)
+add_library(aarvis_config STATIC src/config.cpp src/toml_subset.cpp src/drogue_model_file.cpp)
 add_library(aarvis::config ALIAS aarvis_config)
 target_include_directories(aarvis_config PUBLIC include)
 target_include_directories(aarvis_config SYSTEM PRIVATE ${AARVIS_TOMLPP_DIR})
@@ -24,7 +24,7 @@ target_link_libraries(aarvis_config_mapping PUBLIC aarvis::config aarvis::pipeli
 aarvis_flight_rules(aarvis_config_mapping)
 
 if(AARVIS_BUILD_TESTS)
-  aarvis_add_test(config_tests SOURCES test/config_test.cpp test/toml_subset_test.cpp
+  aarvis_add_test(config_tests SOURCES test/config_test.cpp test/toml_subset_test.cpp test/drogue_model_file_test.cpp
                   LIBS aarvis::config)
   target_include_directories(config_tests PRIVATE src)
   # toml++ calls operator new: the allocation guard's --wrap symbols must come

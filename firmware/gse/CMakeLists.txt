@@ -3,7 +3,7 @@
 if(NOT AARVIS_HOST_TOOLS)
   return()
 endif()
-foreach(tool canmon template_tool replay calib_tool)
+foreach(tool png canmon template_tool replay calib_tool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
     add_subdirectory(${tool})
   endif()

@@ -50,6 +50,7 @@ struct Firmware::Impl {
   char config_path[config::kPathCapacity] = {};
   MaskImage mask;
   io::TemplateBank templates;
+  config::DrogueModelFile model_file;  // paths.drogue_model, unless "templates"
   pose::CameraIntrinsics intrinsics;  // from paths.calibration
   topology::Topology topo;            // pipeline, CAN link, executive
   std::optional<hal::Board> devices;  // the board's, once it is open
@@ -120,8 +121,31 @@ bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
               templates.count(), config.detector.max_templates);
     return false;
   }
+  if (!config.paths.drogue_model_from_templates &&
+      !config::load_drogue_model(config.paths.drogue_model, config_text, model_file, why)) {
+    error.set("drogue model (paths.drogue_model in %s): %s", config.file, why.c_str());
+    return false;
+  }
   return true;
 }
+
+namespace {
+// The model the scale fit will look for, on the init lines: the engineer
+// sees which edges (docs/drogue-model.md).
+void print_model(const pipeline::DroguePipeline& p, const config::Config& c) noexcept {
+  const detector::DrogueModel& m = p.model();
+  std::printf("  drogue model: %s, %d inner edge(s) at", c.paths.drogue_model_from_templates
+                                                            ? "measured from the template bank"
+                                                            : c.paths.drogue_model,
+              m.inner_count);
+  for (int i = 0; i < m.inner_count; ++i) {
+    std::printf(" %.3f%s", static_cast<double>(m.inner[i].fraction),
+                m.inner[i].polarity == detector::EdgePolarity::BrighterOutward ? "+" : "-");
+  }
+  std::printf(" of the outer radius%s\n",
+              m.inner_count == 0 ? " (none: the outer edge alone, as a rim fit)" : "");
+}
+}  // namespace
 
 bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   Impl& m = *impl_;
@@ -141,7 +165,10 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   if (!m.load_assets(error)) return false;
   if (!b.open(options, m.config, error)) return false;
   m.devices.emplace(b.hal());
-  if (!m.topo.configure_pipeline(m.config, m.intrinsics, m.mask.view(), m.templates, error)) {
+  const config::DrogueModelFile* model =
+      m.config.paths.drogue_model_from_templates ? nullptr : &m.model_file;
+  if (!m.topo.configure_pipeline(m.config, m.intrinsics, m.mask.view(), m.templates, model,
+                                 error)) {
     return false;
   }
   executive::CycleWork& work = b.decorate(m.topo.pipeline());
@@ -156,6 +183,7 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
               m.topo.pipeline().template_count(), c.detector.ncc_threshold,
               c.tracker.pyramid_levels, c.tracker.gain_bias ? "gain-bias" : "plain",
               config::to_string(c.pose.estimator));
+  print_model(m.topo.pipeline(), c);
   b.describe_tail(options, facts);
   (void)std::fflush(stdout);
   b.ready();

@@ -52,7 +52,25 @@ pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept {
   pc.rim_check_tolerance = static_cast<float>(c.integrity.rim_tolerance);
   pc.centre_ratio_tolerance = static_cast<float>(c.integrity.centre_tolerance);
   pc.unmonitored_scale = c.integrity.unmonitored_scale;
+  pc.model_from_templates = c.paths.drogue_model_from_templates;
   return pc;
+}
+
+detector::ModelError to_drogue_model(const DrogueModelFile& f, detector::DrogueModel& out,
+                                     int* bad_edge) noexcept {
+  out = detector::DrogueModel{};
+  if (f.edge_count < 0 || f.edge_count > detector::kMaxModelEdges) {
+    return detector::ModelError::TooManyEdges;
+  }
+  const double outer_r = 0.5 * f.outer_diameter_m;
+  out.inner_count = f.edge_count;
+  for (int i = 0; i < f.edge_count; ++i) {
+    out.inner[i].fraction = outer_r > 0.0 ? static_cast<float>(f.edge_radius_m[i] / outer_r) : 0.0F;
+    out.inner[i].polarity = f.edge_polarity[i] == EdgeStep::BrighterOutward
+                                ? detector::EdgePolarity::BrighterOutward
+                                : detector::EdgePolarity::DarkerOutward;
+  }
+  return detector::check_model(out, bad_edge);
 }
 
 executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {

@@ -287,15 +287,15 @@ TEST(Config, CanInterfaceIsALinuxInterfaceName) {
   // A blank splits every candump line; a newline ends it; Linux cuts a name
   // at 15 characters (IFNAMSIZ).
   expect_error(edit("interface = \"vcan0\"", "interface = \"vcan 0\""),
-               "board.toml:33: 'can.interface' has character 0x20 at position 5",
+               "board.toml:34: 'can.interface' has character 0x20 at position 5",
                "letters, digits");
   expect_error(edit("interface = \"vcan0\"", "interface = \"vcan0\\n\""),
-               "'can.interface' has character 0x0A at position 6", ":33:");
+               "'can.interface' has character 0x0A at position 6", ":34:");
   expect_error(edit("interface = \"vcan0\"", "interface = \"abcdefghijklmnop\""),
                "'can.interface' = \"abcdefghijklmnop\" is 16 characters, more than Linux's 15",
                "IFNAMSIZ");
   expect_error(edit("interface = \"vcan0\"", "interface = \"..\""), "is not an interface name",
-               ":33:");
+               ":34:");
   Config c;
   ErrorText e;
   CHECK_TEXT(parse(edit("interface = \"vcan0\"", "interface = \"can-fd_0.1abcde\""), c, e),

@@ -3,9 +3,9 @@
 # host-sim board of bsp/host-sim, lock-step) and writes frames.csv, a summary against truth,
 # overlay PNGs, gnuplot plots and report.md. Host only (gse/).
 add_library(aarvis_replay_core STATIC src/replay.cpp src/report.cpp src/frames_csv.cpp src/out_dir.cpp
-                                      src/integrity_report.cpp src/png_writer.cpp)
+                                      src/integrity_report.cpp)
 target_include_directories(aarvis_replay_core PUBLIC src)
-target_link_libraries(aarvis_replay_core PUBLIC aarvis::bsp_host_sim aarvis::sim_scene)
+target_link_libraries(aarvis_replay_core PUBLIC aarvis::bsp_host_sim aarvis::sim_scene aarvis_gse_png)
 target_compile_definitions(aarvis_replay_core PRIVATE AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 aarvis_host_rules(aarvis_replay_core)
 

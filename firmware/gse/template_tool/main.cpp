@@ -12,6 +12,10 @@
 //       are near-duplicates.
 //   aarvis-template detect FRAME.pgm DIR
 //       Runs the detector with the bank on one frame and prints the result.
+//   aarvis-template model DIR DIAMETER_M CENTRE_M [OUT.toml [OUT.png]]
+//       Measures the drogue model (its concentric edges) from the bank,
+//       prints it, writes the model file and a picture of the largest
+//       template with the edges drawn (docs/drogue-model.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +29,7 @@
 #include "aarvis/imaging/sobel.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
+#include "model_command.hpp"
 
 namespace {
 
@@ -35,7 +40,8 @@ int usage() {
   (void)std::fprintf(stderr,
                      "usage: aarvis-template crop FRAME.pgm X Y W H OUT.pgm\n"
                      "       aarvis-template check DIR [FRAME_W FRAME_H]\n"
-                     "       aarvis-template detect FRAME.pgm DIR\n");
+                     "       aarvis-template detect FRAME.pgm DIR\n"
+                     "       aarvis-template model DIR DIAMETER_M CENTRE_M [OUT.toml [OUT.png]]\n");
   return 2;
 }
 
@@ -306,5 +312,9 @@ int main(int argc, char** argv) {
   if (cmd == "crop") return crop(argc, argv);
   if (cmd == "check") return check(argc, argv);
   if (cmd == "detect") return detect(argc, argv);
+  if (cmd == "model") {
+    const int rc = model_command(argc, argv);
+    return rc < 0 ? usage() : rc;
+  }
   return usage();
 }

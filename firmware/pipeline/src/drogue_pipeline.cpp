@@ -32,6 +32,9 @@ DroguePipeline::DroguePipeline() noexcept
 bool DroguePipeline::configure(const PipelineConfig& config, const pose::CameraModel& camera,
                                imaging::ConstImageU8 probe_mask) noexcept {
   config_ = config;
+  if (detector::check_model(config.model, nullptr) != detector::ModelError::Ok) return false;
+  model_builder_.clear();
+  model_ = config.model_from_templates ? detector::DrogueModel{} : config.model;
   if (config_.ellipse_max_points < pose::kMinEllipsePoints ||
       config_.ellipse_max_points > kMaxContour) {
     return false;
@@ -49,7 +52,11 @@ bool DroguePipeline::configure(const PipelineConfig& config, const pose::CameraM
 }
 
 bool DroguePipeline::add_template(imaging::ConstImageU8 grey_template) noexcept {
-  return detector_.add_template(grey_template);
+  if (!detector_.add_template(grey_template)) return false;
+  // The bank's edges: the model when the configuration names no file.
+  (void)model_builder_.add_template(grey_template);
+  if (config_.model_from_templates) model_ = model_builder_.build();
+  return true;
 }
 
 void DroguePipeline::reset() noexcept {
@@ -134,17 +141,38 @@ void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
 }
 
 // The pose scales with the ROI side (the drogue diameter): give the tracker
-// the rim's measured size rather than the template's or the centre ratio's.
+// the drogue's measured size (every edge of the model, scale_fit.hpp) rather
+// than the template's or the centre ratio's, and its fitted centre when it
+// stays near the detected one.
 void DroguePipeline::refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept {
   const detector::Detection& d = report_.detection;
   const float expected = 0.5F * static_cast<float>(d.roi.width);
-  const detector::RimFit rim =
-      detector::fit_rim_radius(grey, d.centre_x, d.centre_y, expected, probe_mask_);
-  report_.rim = rim;
-  if (!rim.ok) return;
+  const detector::ScaleFit fit = measure_scale(grey, d.centre_x, d.centre_y, expected);
+  report_.rim = fit;
+  if (!fit.ok) return;
+  const bool near = std::hypot(fit.cx - d.centre_x, fit.cy - d.centre_y) <= 0.05F * fit.radius;
+  const float cx = near ? fit.cx : d.centre_x;
+  const float cy = near ? fit.cy : d.centre_y;
   // Corner convention: pixel i spans [i, i + 1], so its centre is i + 0.5.
-  report_.roi = tracker::RoiF{d.centre_x + 0.5F - rim.radius, d.centre_y + 0.5F - rim.radius,
-                              2.0F * rim.radius, 2.0F * rim.radius};
+  report_.roi = tracker::RoiF{cx + 0.5F - fit.radius, cy + 0.5F - fit.radius, 2.0F * fit.radius,
+                              2.0F * fit.radius};
+}
+
+detector::ScaleFit DroguePipeline::measure_scale(imaging::ConstImageU8 grey, float cx, float cy,
+                                                 float expected_radius, float min_factor,
+                                                 float max_factor) noexcept {
+  detector::ScaleFitConfig fc;
+  fc.min_factor = min_factor;
+  fc.max_factor = max_factor;
+  detector::ScaleFit fit = scale_fitter_.fit(grey, cx, cy, expected_radius, probe_mask_, model_, fc);
+  // Edges of the model that do not line up with the others: another drogue
+  // or the wrong model; the radius is not a measurement of this one.
+  if (fit.ok && !(fit.worst_edge_bias_px <= std::fmax(config_.model_max_edge_bias_px,
+                                                      config_.model_max_edge_bias * fit.radius))) {
+    fit.ok = false;
+    report_.integrity |= integrity::kFaultRimMismatch;
+  }
+  return fit;
 }
 
 void DroguePipeline::run_tracking(imaging::ConstImageU8 grey) noexcept {
@@ -174,13 +202,13 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   const tracker::RoiF& r = report_.roi;
   const float cx = r.x + 0.5F * r.width - 0.5F;  // corner convention -> pixel centres
   const float cy = r.y + 0.5F * r.height - 0.5F;
-  const detector::RimFit rim = detector::fit_rim_radius(grey, cx, cy, 0.5F * r.width, probe_mask_);
+  const detector::ScaleFit rim = measure_scale(grey, cx, cy, 0.5F * r.width);
   // A scale the tracker held (too little of the template usable: it is then
   // extrapolated, not measured) is not checked by a rim seen from the same
   // partial view either: light seed 101 read -4 % on the rim while the range
   // was 11 % short. Both count as not measured.
   const bool scale_measured = report_.track.scale_estimated;
-  if (scale_measured && rim.ok && rim.rays_used >= config_.rim_check_min_rays && r.width > 0.0F) {
+  if (scale_measured && rim.ok && rim.rays >= config_.rim_check_min_rays && r.width > 0.0F) {
     const float e = 2.0F * rim.radius / r.width - 1.0F;
     report_.rim_scale_error = e;
     // A bound grown while the rim was not measured comes down at the rate it
@@ -287,10 +315,9 @@ void DroguePipeline::maybe_refresh_template(imaging::ConstImageU8 grey) noexcept
   const tracker::RoiF tr = report_.roi;
   const float cx = tr.x + 0.5F * tr.width - 0.5F;
   const float cy = tr.y + 0.5F * tr.height - 0.5F;
-  const detector::RimFit rim =
-      detector::fit_rim_radius(grey, cx, cy, 0.5F * tr.width, probe_mask_, 0.9F, 1.1F);
+  const detector::ScaleFit rim = measure_scale(grey, cx, cy, 0.5F * tr.width, 0.9F, 1.1F);
   const bool side_measured =
-      rim.ok && rim.rays_used >= config_.refresh_rim_min_rays &&
+      rim.ok && rim.rays >= config_.refresh_rim_min_rays &&
       std::fabs(2.0F * rim.radius - tr.width) <= config_.refresh_rim_tolerance * tr.width;
   if (side_measured) {
     report_.roi = tracker::RoiF{cx + 0.5F - rim.radius, cy + 0.5F - rim.radius, 2.0F * rim.radius,

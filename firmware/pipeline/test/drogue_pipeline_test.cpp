@@ -1,3 +1,4 @@
+#include <cstdio>
 // The joined pipeline on simulator frames: it must find the drogue, hold it
 // with the tracker, put the position near the truth, and allocate nothing
 // per cycle.
@@ -130,10 +131,16 @@ TEST(DroguePipeline, TemplateRefreshHoldsTheTrackAsTheDrogueGrowsThreefold) {
   CHECK(st.refreshes >= 2);  // 1.4x steps over a 3.3x growth
   CHECK(st.worst_error_m < 0.05);
   LONGS_EQUAL(0, st.allocations);
-  // With the template kept (no refresh) the same approach ends the track.
+  // With the template kept (no refresh): since the detection hand-off
+  // measures the side on every edge of the drogue model (issue 17), the
+  // kept template follows this 3.3x growth too (it ended the track when the
+  // side came from the rim's outer edge alone); the refreshes must cost
+  // nothing in accuracy.
   const RunStats kept = fly("x-2000", 2.3, aarvis::pose::Estimator::Homography, 100.0F);
   LONGS_EQUAL(0, kept.refreshes);
-  CHECK(kept.losses >= 1 || kept.worst_error_m > st.worst_error_m);
+  std::printf("\nrefreshed: worst %.4f m; template kept: worst %.4f m, %u losses\n",
+              st.worst_error_m, kept.worst_error_m, kept.losses);
+  CHECK(st.worst_error_m <= kept.worst_error_m + 0.002);
 }
 
 TEST(DroguePipeline, EllipsePoseOnTheRefinedContourIsAsAccurateAsTheHomography) {

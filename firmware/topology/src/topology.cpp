@@ -1,5 +1,7 @@
 #include "aarvis/topology/topology.hpp"
 
+#include <cmath>
+
 #include "aarvis/config/mapping.hpp"
 #include "aarvis/version/version.hpp"
 
@@ -8,8 +10,29 @@ namespace aarvis::topology {
 bool Topology::configure_pipeline(const config::Config& c, const pose::CameraIntrinsics& intrinsics,
                                   imaging::ConstImageU8 probe_mask,
                                   const io::TemplateBank& templates,
+                                  const config::DrogueModelFile* model_file,
                                   io::ErrorText& error) noexcept {
-  const pipeline::PipelineConfig pc = config::to_pipeline_config(c);
+  pipeline::PipelineConfig pc = config::to_pipeline_config(c);
+  if (model_file != nullptr) {
+    // One drogue: the model's diameters are the ones the pose scales with.
+    const auto differs = [](double a, double b) { return !(std::fabs(a / b - 1.0) <= 0.005); };
+    if (differs(model_file->outer_diameter_m, c.pose.drogue_diameter_m) ||
+        differs(model_file->centre_diameter_m, c.pose.centre_diameter_m)) {
+      error.set("%s: outer/centre diameter %.4f/%.4f m, but pose.drogue_diameter_m/"
+                "centre_diameter_m in %s say %.4f/%.4f m: a model of another drogue",
+                c.paths.drogue_model, model_file->outer_diameter_m, model_file->centre_diameter_m,
+                c.file, c.pose.drogue_diameter_m, c.pose.centre_diameter_m);
+      return false;
+    }
+    int bad = -1;
+    const detector::ModelError e = config::to_drogue_model(*model_file, pc.model, &bad);
+    if (e != detector::ModelError::Ok) {
+      error.set("%s: drogue_model.edge_radius_m element %d: %s", c.paths.drogue_model, bad,
+                detector::to_string(e));
+      return false;
+    }
+    pc.model_from_templates = false;
+  }
   if (!pipeline_.configure(pc, pose::CameraModel(intrinsics), probe_mask)) {
     error.set(
         "%s: the tracker or detector refused the configuration (check [tracker], "

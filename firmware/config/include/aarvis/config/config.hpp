@@ -42,10 +42,16 @@ struct CameraConfig {
   std::int64_t sim_readout_ns = 4'000'000;
 };
 
+// paths.drogue_model's value for "measure the model from the template bank".
+inline constexpr const char kModelFromTemplates[] = "templates";
+
 struct PathsConfig {
   char calibration[kPathCapacity] = {};
   char probe_mask[kPathCapacity] = {};
   char templates[kPathCapacity] = {};
+  // A drogue model file (docs/drogue-model.md), or "templates".
+  char drogue_model[kPathCapacity] = {};
+  bool drogue_model_from_templates = true;
 };
 
 // A network interface name as Linux takes it: 1 .. 15 characters (IFNAMSIZ

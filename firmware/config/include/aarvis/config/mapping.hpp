@@ -8,6 +8,8 @@
 // Plain functions of fixed-size data: no heap, no exceptions.
 #include "aarvis/can_link/can_link.hpp"
 #include "aarvis/config/config.hpp"
+#include "aarvis/config/drogue_model_file.hpp"
+#include "aarvis/detector/drogue_model.hpp"
 #include "aarvis/detector/detector.hpp"
 #include "aarvis/executive/executive.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
@@ -32,6 +34,11 @@ pose::Estimator to_estimator(const Config& c) noexcept;
 // The three above and the estimator; the pipeline's other settings keep
 // their defaults.
 pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept;
+
+// A drogue model file's edges as fractions of its outer radius; Ok, or the
+// detector's objection and the edge (index into the file's arrays).
+detector::ModelError to_drogue_model(const DrogueModelFile& f, detector::DrogueModel& out,
+                                     int* bad_edge) noexcept;
 
 // [loop] (period, late wake-up, stage budgets, acquire timeout, stale-frame
 // age, STATUS rate -> every Nth cycle), [camera] (the frame size the

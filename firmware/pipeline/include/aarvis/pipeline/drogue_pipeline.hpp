@@ -17,7 +17,9 @@
 #include <cstdint>
 
 #include "aarvis/detector/detector.hpp"
+#include "aarvis/detector/drogue_model.hpp"
 #include "aarvis/detector/rim_fit.hpp"
+#include "aarvis/detector/scale_fit.hpp"
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/pipeline/appearance_monitor.hpp"
@@ -82,6 +84,16 @@ struct PipelineConfig {
   // the template is retaken, only with the side re-measured on the rim (the
   // half-hidden detection measured it +3.5 %). 0 disables.
   float incomplete_refresh_margin = 0.15F;
+  // The drogue's concentric edges (docs/drogue-model.md): every scale
+  // measurement (detection hand-off, refresh, the integrity check's rim)
+  // fits them together. model_from_templates: measured from the template
+  // bank as it is added (add_template), else `model` (a model file).
+  bool model_from_templates = true;
+  detector::DrogueModel model{};
+  // A fit whose edges do not line up (the largest per-edge mean residual
+  // above max(px, share x radius)) is a rim fault, not a measurement.
+  float model_max_edge_bias_px = 1.5F;
+  float model_max_edge_bias = 0.03F;
   // Integrity monitors on every tracked frame (docs/integrity.md):
   // - appearance: the ZNCC of the tracked region's cells against the
   //   template's (AppearanceMonitor) below min_appearance_zncc is a fault;
@@ -135,7 +147,7 @@ struct PipelineReport {
   bool found = false;               // detector found / tracker kept the drogue
   tracker::RoiF roi{};              // drogue ROI (frame pixels, corner convention)
   detector::Detection detection{};  // valid when mode == Detect
-  detector::RimFit rim{};           // rim measured around a detection's centre
+  detector::ScaleFit rim{};         // the model's edges measured around a detection's centre
   tracker::TrackResult track{};     // valid when mode == Track
   tracker::InitStatus init = tracker::InitStatus::Ok;  // last template init
   pose::PoseStatus pose_status = pose::PoseStatus::InvalidRoi;
@@ -168,6 +180,9 @@ class DroguePipeline final : public executive::CycleWork {
   // Init: one reference template (grey crop of the drogue's bounding square).
   bool add_template(imaging::ConstImageU8 grey_template) noexcept;
   int template_count() const noexcept { return detector_.template_count(); }
+  // The drogue model in use (from the configuration or the bank so far).
+  const detector::DrogueModel& model() const noexcept { return model_; }
+  const detector::ModelBuilder& model_builder() const noexcept { return model_builder_; }
 
   void detect_or_track(const executive::CycleInput& in) noexcept override;
   void estimate_pose(executive::Measurement& out) noexcept override;
@@ -185,6 +200,11 @@ class DroguePipeline final : public executive::CycleWork {
   void run_detection(imaging::ConstImageU8 grey) noexcept;
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
+  // The model fit around (cx, cy); a fit whose edges disagree is not ok
+  // and raises the rim fault.
+  detector::ScaleFit measure_scale(imaging::ConstImageU8 grey, float cx, float cy,
+                                   float expected_radius, float min_factor = 0.8F,
+                                   float max_factor = 1.25F) noexcept;
   void maybe_refresh_template(imaging::ConstImageU8 grey) noexcept;
   void check_integrity(imaging::ConstImageU8 grey) noexcept;
   // The drogue's inclination from the whole dark centre's contour (the
@@ -211,6 +231,9 @@ class DroguePipeline final : public executive::CycleWork {
   std::uint32_t sequence_ = 0;
   PipelineReport report_{};
   AppearanceMonitor appearance_{};
+  detector::DrogueModel model_{};
+  detector::ModelBuilder model_builder_{};
+  detector::ScaleFitter scale_fitter_{};
   double scale_error_ = 0.0;  // this frame's scale error bound for the bias (share)
   double last_tilt_rad_ = 0.0;  // the last measured inclination of this track
   int tilt_age_ = 0;            // frames since (tilt_hold_frames: none to hold)

@@ -15,6 +15,8 @@
 // fixed buffers, in init-time storage).
 #include <optional>
 
+#include "aarvis/config/drogue_model_file.hpp"
+
 #include "aarvis/can_link/can_link.hpp"
 #include "aarvis/config/config.hpp"
 #include "aarvis/executive/executive.hpp"
@@ -32,8 +34,11 @@ class Topology {
   // Every threshold comes from the config file; what it does not name keeps
   // the component default. False, with the file and table named, if the
   // pipeline refuses the configuration or a template.
+  // model_file: the drogue model file paths.drogue_model names (its
+  // diameters must be pose's), or null: measured from the bank.
   bool configure_pipeline(const config::Config& config, const pose::CameraIntrinsics& intrinsics,
                           imaging::ConstImageU8 probe_mask, const io::TemplateBank& templates,
+                          const config::DrogueModelFile* model_file,
                           io::ErrorText& error) noexcept;
   // After configure_pipeline(): the CAN link on board.can, and the executive
   // running `work` (the pipeline, or a decorator of it).

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "replay.hpp"
+#include <stdexcept>
 
 namespace aarvis::replay {
 
@@ -96,7 +96,7 @@ void Overlay::cross(double cx, double cy, int r, Colour c) {
 
 void Overlay::write_png(const std::string& path) const {
   std::ofstream o(path, std::ios::binary);
-  if (!o) throw InputError(path + ": cannot write");
+  if (!o) throw std::runtime_error(path + ": cannot write");
   static const std::uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   o.write(reinterpret_cast<const char*>(sig), 8);
   std::vector<std::uint8_t> ihdr;
@@ -136,7 +136,7 @@ void Overlay::write_png(const std::string& path) const {
   put32(z, adler32(raw.data(), raw.size()));
   chunk(o, "IDAT", z);
   chunk(o, "IEND", {});
-  if (!o) throw InputError(path + ": write failed");
+  if (!o) throw std::runtime_error(path + ": write failed");
 }
 
 }  // namespace aarvis::replay
