@@ -400,6 +400,34 @@ for i in range(1200): os.symlink(f"{d}/frames/{i % 12:06d}.pgm", f"{d}/long/{i:0
     [ "$fail" -eq 0 ] && echo PASS
     exit $fail ;;
   # ---- end replay-safety
+  # ---- drogue-model (issue 17): paths.drogue_model and aarvis-template model
+  model_missing)
+    edit 's|^drogue_model = "templates"|drogue_model = "{scenario}/no_such_model.toml"|'
+    expect="drogue model \(paths.drogue_model in .*config.toml\): .*no_such_model.toml"
+    cmd=(run_fw) ;;
+  model_other_drogue)
+    printf '[drogue_model]\nouter_diameter_m = 0.66\ncentre_diameter_m = 0.104\nedge_radius_m = [0.3]\nedge_polarity = ["brighter-outward"]\nsource = "x"\n' >"$dir/m.toml"
+    edit 's|^drogue_model = "templates"|drogue_model = "{scenario}/m.toml"|'
+    expect="m.toml: outer/centre diameter 0.6600/0.1040 m, but pose.drogue_diameter_m/centre_diameter_m in .*config.toml say 0.6100/0.2000 m: a model of another drogue"
+    cmd=(run_fw) ;;
+  model_bad_polarity)
+    printf '[drogue_model]\nouter_diameter_m = 0.61\ncentre_diameter_m = 0.2\nedge_radius_m = [0.27, 0.1]\nedge_polarity = ["brighter-outward", "up"]\nsource = "x"\n' >"$dir/m.toml"
+    edit 's|^drogue_model = "templates"|drogue_model = "{scenario}/m.toml"|'
+    expect="m.toml:[0-9]+: 'drogue_model.edge_polarity' element 1 must be \"brighter-outward\" or \"darker-outward\""
+    cmd=(run_fw) ;;
+  model_edge_at_rim)
+    printf '[drogue_model]\nouter_diameter_m = 0.61\ncentre_diameter_m = 0.2\nedge_radius_m = [0.30]\nedge_polarity = ["brighter-outward"]\nsource = "x"\n' >"$dir/m.toml"
+    edit 's|^drogue_model = "templates"|drogue_model = "{scenario}/m.toml"|'
+    expect="m.toml: drogue_model.edge_radius_m element 0: edge radius outside 6 % .. 97 % of the outer radius"
+    cmd=(run_fw) ;;
+  template_model_bad_diameter)
+    expect="aarvis-template: model: DIAMETER_M '0.61m' must be a number in \[0.1, 5\] m"
+    cmd=("$build/firmware/gse/template_tool/aarvis-template" model "$dir/templates" 0.61m 0.2) ;;
+  template_model_not_written)
+    mkdir -p "$dir/ro.toml"
+    expect="aarvis-template: .*ro.toml: cannot write"
+    cmd=("$build/firmware/gse/template_tool/aarvis-template" model "$dir/templates" 0.61 0.2 "$dir/ro.toml") ;;
+  # ---- end drogue-model
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

@@ -55,3 +55,13 @@ foreach(case replay_out_foreign replay_out_overlaps_input replay_rerun_failed fw
                        TIMEOUT 120)
 endforeach()
 # ---- end replay-safety
+# drogue-model (issue 17): paths.drogue_model files, aarvis-template model
+if(TARGET aarvis-template)
+  foreach(case model_missing model_other_drogue model_bad_polarity model_edge_at_rim
+               template_model_bad_diameter template_model_not_written)
+    add_test(NAME bad_input_${case}
+             COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+    set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                         TIMEOUT 120)
+  endforeach()
+endif()
