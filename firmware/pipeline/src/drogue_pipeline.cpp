@@ -204,10 +204,15 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   const float cy = r.y + 0.5F * r.height - 0.5F;
   const detector::ScaleFit rim = measure_scale(grey, cx, cy, 0.5F * r.width);
   // A scale the tracker held (too little of the template usable: it is then
-  // extrapolated, not measured) is not checked by a rim seen from the same
-  // partial view either: light seed 101 read -4 % on the rim while the range
-  // was 11 % short. Both count as not measured.
-  const bool scale_measured = report_.track.scale_estimated;
+  // extrapolated, not measured) was not checked by the single-edge rim seen
+  // from the same partial view: light seed 101 read -4 % on the rim while
+  // the range was 11 % short. The model fit keeps the usable part of every
+  // ray and lines up several edges: with at least two of them seen around
+  // half of the outline it measures the scale the tracker could not (light
+  // seed 101: 0 misleading either way, 83 more valid frames; with the model
+  // fit, the spiral's availability went from 70 % at 3291c87 to 96 %).
+  const bool scale_measured = report_.track.scale_estimated ||
+                              (rim.ok && rim.edges_seen >= 2 && rim.coverage >= 0.5F);
   if (scale_measured && rim.ok && rim.rays >= config_.rim_check_min_rays && r.width > 0.0F) {
     const float e = 2.0F * rim.radius / r.width - 1.0F;
     report_.rim_scale_error = e;
