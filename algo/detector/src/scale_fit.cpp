@@ -84,15 +84,24 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
     // The comb reads the strongest derivative of each sign within
     // +-kCombSlack px: the given centre may be a pixel or two off, which
     // moves a small edge (the throat) by as much on each ray.
+    // Unusable samples enter as -inf / +inf (branch-free max / min; the
+    // comb skips a window with no usable sample).
     const int slack = std::max(1, static_cast<int>(std::lround(kCombSlack / step)));
+    float hi_in[kScaleSamples];
+    float lo_in[kScaleSamples];
     for (int j = 0; j < n; ++j) {
-      float hi = NAN;
-      float lo = NAN;
-      for (int i = std::max(0, j - slack); i <= std::min(n - 1, j + slack); ++i) {
-        const float d = deriv_[a][i];
-        if (std::isnan(d)) continue;
-        hi = std::isnan(hi) ? d : std::fmax(hi, d);
-        lo = std::isnan(lo) ? d : std::fmin(lo, d);
+      const float d = deriv_[a][j];
+      const bool usable = !std::isnan(d);
+      hi_in[j] = usable ? d : -INFINITY;
+      lo_in[j] = usable ? d : INFINITY;
+    }
+    for (int j = 0; j < n; ++j) {
+      float hi = -INFINITY;
+      float lo = INFINITY;
+      const int i1 = std::min(n - 1, j + slack);
+      for (int i = std::max(0, j - slack); i <= i1; ++i) {
+        hi = std::fmax(hi, hi_in[i]);
+        lo = std::fmin(lo, lo_in[i]);
       }
       dmax_[a][j] = hi;
       dmin_[a][j] = lo;
@@ -117,7 +126,7 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
       for (int a = 0; a < kScaleRays; ++a) {
         const float hi = dmax_[a][j];
         const float lo = dmin_[a][j];
-        if (std::isnan(hi)) continue;
+        if (!(hi > -INFINITY)) continue;  // no usable sample near this radius
         const float pol = edges[k].pol;
         const float v = pol > 0.0F ? hi : pol < 0.0F ? -lo : std::fmax(hi, -lo);
         sum += std::clamp(v, -kClip, kClip);

@@ -32,7 +32,7 @@ namespace aarvis::detector {
 
 inline constexpr int kScaleRays = 48;
 inline constexpr int kScaleSamples = 192;
-inline constexpr int kScaleCandidates = 96;
+inline constexpr int kScaleCandidates = 64;
 
 struct ScaleFitConfig {
   float min_factor = 0.8F;  // search range for the outer radius, x expected
