@@ -2,7 +2,7 @@
 # half-resolution Sobel edge images (coarse-to-fine, bounded work), dark-centre
 # verification with fixed-capacity region tables, whole-image fallback, and a
 # partial-contour path for centres occluded by the probe.
-add_library(aarvis_detector STATIC src/detector.cpp src/regions.cpp src/rim_fit.cpp src/edge_refine.cpp
+add_library(aarvis_detector STATIC src/detector.cpp src/regions.cpp src/edge_refine.cpp
             src/drogue_model.cpp src/scale_fit.cpp)
 add_library(aarvis::detector ALIAS aarvis_detector)
 target_include_directories(aarvis_detector PUBLIC include)
@@ -10,7 +10,7 @@ target_link_libraries(aarvis_detector PUBLIC aarvis::imaging Eigen3::Eigen)
 aarvis_flight_rules(aarvis_detector)
 
 if(AARVIS_BUILD_TESTS)
-  aarvis_add_test(detector_tests SOURCES test/detector_test.cpp test/regions_test.cpp test/rim_fit_test.cpp test/edge_refine_test.cpp test/scale_fit_test.cpp test/synth.cpp
+  aarvis_add_test(detector_tests SOURCES test/detector_test.cpp test/regions_test.cpp test/edge_refine_test.cpp test/scale_fit_test.cpp test/synth.cpp
                   LIBS aarvis::detector)
   aarvis_add_test(detector_scenario_tests SOURCES test/detector_scenario_test.cpp test/synth.cpp
                   LIBS aarvis::detector LABELS scenario TIMEOUT 900)

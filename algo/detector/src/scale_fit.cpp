@@ -9,7 +9,7 @@
 namespace aarvis::detector {
 namespace {
 
-constexpr int kEdges = kMaxModelEdges + 1;  // the outer edge first
+constexpr int kEdges = kScaleEdges;
 constexpr float kClip = 48.0F;              // grey / px: one ray's say in the comb
 constexpr float kMinDerivative = 4.0F;      // grey / px: weaker is no edge
 constexpr float kLocateShare = 0.35F;       // of the edge's median strength over the rays
@@ -17,18 +17,10 @@ constexpr float kAmbiguitySeparation = 0.04F;
 constexpr float kCombSlack = 1.5F;  // px
 constexpr int kMinEdgePoints = 6;
 constexpr int kCoverageSectors = 24;
-constexpr int kMaxPoints = kScaleRays * kEdges;
 
 struct Edge {
   float f;
   float pol;  // +1, -1, 0 (magnitude)
-};
-
-struct Point {
-  int ray;
-  int edge;
-  float r;
-  bool inlier;
 };
 
 float signed_value(float d, float pol) noexcept { return pol == 0.0F ? std::fabs(d) : pol * d; }
@@ -39,6 +31,8 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
                           imaging::ConstImageU8 probe_mask, const DrogueModel& model,
                           const ScaleFitConfig& config) noexcept {
   ScaleFit out;
+  last_ok_ = false;
+  np_ = 0;
   if (frame.empty() || !std::isfinite(cx) || !std::isfinite(cy) || !(expected_radius > 2.0F) ||
       !(expected_radius < 4096.0F) || !(config.min_factor > 0.0F) ||
       !(config.max_factor > config.min_factor) || check_model(model, nullptr) != ModelError::Ok) {
@@ -164,7 +158,7 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
     const double sn = sinv[a];
     return f * (q(0) + q(1) * (c * c - sn * sn) + q(2) * 2.0 * c * sn) + q(3) * c + q(4) * sn;
   };
-  Point pts[kMaxPoints];
+  Point* const pts = pts_;
   int np = 0;
   double rms = 0.0;
   int inliers = 0;
@@ -291,10 +285,39 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
   out.ellipticity = p(0) > 0.0 ? static_cast<float>(std::hypot(p(1), p(2)) / p(0)) : 0.0F;
   out.rms_px = static_cast<float>(rms);
   out.worst_edge_bias_px = static_cast<float>(worst_bias);
+  np_ = np;
+  last_cx_ = cx;
+  last_cy_ = cy;
+  for (int k = 0; k < ne; ++k) fractions_[k] = edges[k].f;
   out.ok = out.points >= config.min_points && out.rays >= config.min_rays &&
            out.coverage >= config.min_coverage && out.radius >= s_lo * 0.98F &&
            out.radius <= s_hi * 1.02F;
+  last_ok_ = out.ok;
   return out;
+}
+
+int ScaleFitter::strongest_edge(float* fraction) const noexcept {
+  if (!last_ok_) return -1;
+  int count[kEdges] = {};
+  for (int i = 0; i < np_; ++i) count[pts_[i].edge] += pts_[i].inlier ? 1 : 0;
+  int best = 0;
+  for (int k = 1; k < kEdges; ++k) {
+    if (count[k] > count[best]) best = k;
+  }
+  if (count[best] == 0) return -1;
+  if (fraction != nullptr) *fraction = fractions_[best];
+  return best;
+}
+
+int ScaleFitter::edge_points(int edge, ContourPoint* out, int capacity) const noexcept {
+  if (!last_ok_ || out == nullptr) return 0;
+  int n = 0;
+  for (int i = 0; i < np_ && n < capacity; ++i) {
+    if (!pts_[i].inlier || pts_[i].edge != edge) continue;
+    const float t = 6.2831853F * static_cast<float>(pts_[i].ray) / static_cast<float>(kScaleRays);
+    out[n++] = ContourPoint{last_cx_ + pts_[i].r * std::cos(t), last_cy_ + pts_[i].r * std::sin(t)};
+  }
+  return n;
 }
 
 }  // namespace aarvis::detector

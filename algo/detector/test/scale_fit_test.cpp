@@ -6,7 +6,6 @@
 #include <cstdio>
 
 #include "aarvis/detector/drogue_model.hpp"
-#include "aarvis/detector/rim_fit.hpp"
 #include "aarvis/detector/scale_fit.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "alloc_guard.hpp"
@@ -136,10 +135,12 @@ TEST_GROUP(ScaleFit){};
 TEST(ScaleFit, TheBandAsBrightAsTheSkyDoesNotPullTheRadiusInward) {
   const float R = 71.3F;
   render(g_img, 640, 480, 301.4F, 222.7F, R, 232.0F);
-  // Today's single-edge fit takes the band's inner edge (the step it sees).
-  const auto rim = aarvis::detector::fit_rim_radius(g_img.view(), 301.4F, 222.7F, 0.91F * R, {});
+  // One assumed edge (an empty model: the outer edge alone, what the rim
+  // fit before the drogue model did) takes the band's inner edge, the step
+  // it sees.
+  const auto rim = g_fitter.fit(g_img.view(), 301.4F, 222.7F, 0.91F * R, {}, DrogueModel{});
   CHECK(rim.ok);
-  CHECK(std::fabs(rim.radius / R - 1.0F) > 0.05F);
+  DOUBLES_EQUAL(0.909 * R, rim.radius, 0.01 * R);
   // Started from that wrong radius and a centre 1.5 px off, the model fit
   // finds the outer radius and the centre.
   aarvis::test::AllocGuard guard;
@@ -151,6 +152,17 @@ TEST(ScaleFit, TheBandAsBrightAsTheSkyDoesNotPullTheRadiusInward) {
   CHECK(fit.edges_seen >= 3);
   CHECK(fit.rms_px < 0.5F);
   CHECK(fit.ellipticity < 0.01F);
+  // The outline seen best, for the ellipse pose: its points lie on a circle
+  // of that edge's radius.
+  float f = 0.0F;
+  const int e = g_fitter.strongest_edge(&f);
+  CHECK(e >= 0);
+  aarvis::detector::ContourPoint pts[aarvis::detector::kScaleRays];
+  const int n = g_fitter.edge_points(e, pts, aarvis::detector::kScaleRays);
+  CHECK(n >= 24);
+  for (int i = 0; i < n; ++i) {
+    DOUBLES_EQUAL(f * R, std::hypot(pts[i].x - 301.4F, pts[i].y - 222.7F), 0.6);
+  }
   CHECK_EQUAL(0, guard.allocations());
 }
 

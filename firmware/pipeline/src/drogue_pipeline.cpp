@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "aarvis/detector/edge_refine.hpp"
-#include "aarvis/detector/rim_fit.hpp"
 #include "aarvis/integrity/faults.hpp"
 #include "aarvis/integrity/protection.hpp"
 
@@ -254,7 +253,7 @@ void DroguePipeline::check_integrity(imaging::ConstImageU8 grey) noexcept {
   // pitch rate a drogue is taken to have (the centre is often hidden by the
   // probe for a few frames); older than that, unmonitored.
   double theta = 0.0;
-  if (inclination(grey, nc, &theta)) {
+  if (inclination(nc, &theta)) {
     report_.inclination_deg = static_cast<float>(theta * 57.29577951308232);
     last_tilt_rad_ = theta;
     tilt_age_ = 0;
@@ -389,17 +388,22 @@ int DroguePipeline::centre_contour(imaging::ConstImageU8 grey) noexcept {
   return n;
 }
 
-// The rim's outer edge on kRimRays rays from the tracked centre, if enough
-// rays (off the probe, inside the image) cover enough of it.
-int DroguePipeline::rim_contour(imaging::ConstImageU8 grey) noexcept {
+// The outline the drogue model's scale fit saw best on this frame (the
+// fit the integrity check or the detection hand-off just ran around the
+// ROI's centre): one concentric edge of known metric radius, which need not
+// be the outer edge (a band as bright as the sky hides that one). At least
+// rim_min_points points covering enough of 24 sectors, else 0.
+int DroguePipeline::rim_contour() noexcept {
+  float fraction = 1.0F;
+  const int edge = scale_fitter_.strongest_edge(&fraction);
+  const int n = edge < 0 ? 0 : scale_fitter_.edge_points(edge, rim_, detector::kScaleRays);
+  rim_fraction_ = fraction;
+  report_.rim_points = n;
+  if (n < config_.rim_min_points) return 0;
   const tracker::RoiF& r = report_.roi;
   // Corner convention -> pixel centres.
   const float cx = r.x + 0.5F * r.width - 0.5F;
   const float cy = r.y + 0.5F * r.height - 0.5F;
-  const int n = detector::rim_edge_points(grey, cx, cy, 0.5F * r.width, probe_mask_, rim_,
-                                          detector::kRimRays);
-  report_.rim_points = n;
-  if (n < config_.rim_min_points) return 0;
   if (detector::angular_coverage(rim_, n, cx, cy, 24) < config_.ellipse_min_coverage) return 0;
   for (int i = 0; i < n; ++i) {
     rim_px_[i] = Eigen::Vector2d(static_cast<double>(rim_[i].x), static_cast<double>(rim_[i].y));
@@ -407,8 +411,7 @@ int DroguePipeline::rim_contour(imaging::ConstImageU8 grey) noexcept {
   return n;
 }
 
-bool DroguePipeline::inclination(imaging::ConstImageU8 grey, int centre_points,
-                                 double* theta_rad) noexcept {
+bool DroguePipeline::inclination(int centre_points, double* theta_rad) noexcept {
   // The dark centre's edge when it is whole (crisp against the collar, and
   // sub-pixel refined: within 1 deg of the truth on light and wave-20); else
   // the rim's edge points. The rim's outline is scalloped by the ribs and
@@ -417,11 +420,12 @@ bool DroguePipeline::inclination(imaging::ConstImageU8 grey, int centre_points,
   // for a bound (light seed 102 over the hangar: 20 frames range 6 % short,
   // misleading, with the centre hidden and the tilt taken as 3 %).
   const bool whole = centre_points > 0 && report_.ellipse_coverage >= config_.centre_whole_coverage;
-  const int n = whole ? centre_points : rim_contour(grey);
+  const int n = whole ? centre_points : rim_contour();
   if (n == 0) return false;
   const Eigen::Vector2d* pts = whole ? contour_px_ : rim_px_;
   const double radius =
-      0.5 * (whole ? config_.pose.centre_diameter_m : config_.pose.drogue_diameter_m);
+      0.5 * (whole ? config_.pose.centre_diameter_m
+                   : config_.pose.drogue_diameter_m * static_cast<double>(rim_fraction_));
   pose::ConicFit fit;
   if (pose::fit_conic(pose_.camera(), pose::Contour{pts, n}, config_.pose.pixel_sigma, fit) !=
       pose::PoseStatus::Ok) {
@@ -449,13 +453,14 @@ bool DroguePipeline::ellipse_pose(imaging::ConstImageU8 grey) noexcept {
   // outer edge is against whatever the background is. The rim is fitted
   // when the centre is partly hidden.
   const bool centre_whole = nc > 0 && report_.ellipse_coverage >= config_.centre_whole_coverage;
-  const int nr = config_.ellipse_on_rim && !centre_whole ? rim_contour(grey) : 0;
+  const int nr = config_.ellipse_on_rim && !centre_whole ? rim_contour() : 0;
   pose::PoseInput input;
   if (nr > 0) {
     // The rim (3x the centre's size) as the fitted circle; the dark centre,
     // when usable, disambiguates the two solutions (concentric circles).
     input.ellipse.outer = pose::Contour{rim_px_, nr};
-    input.ellipse.outer_radius_m = 0.5 * config_.pose.drogue_diameter_m;
+    input.ellipse.outer_radius_m =
+        0.5 * config_.pose.drogue_diameter_m * static_cast<double>(rim_fraction_);
     if (nc > 0) {
       input.ellipse.inner = pose::Contour{contour_px_, nc};
       input.ellipse.inner_radius_m = 0.5 * config_.pose.centre_diameter_m;

@@ -26,6 +26,7 @@
 // per-edge mean residual (an edge of the model that does not line up with
 // the others: another drogue, or the wrong model), the ambiguity.
 #include "aarvis/detector/drogue_model.hpp"
+#include "aarvis/detector/types.hpp"
 #include "aarvis/imaging/image.hpp"
 
 namespace aarvis::detector {
@@ -33,6 +34,7 @@ namespace aarvis::detector {
 inline constexpr int kScaleRays = 48;
 inline constexpr int kScaleSamples = 192;
 inline constexpr int kScaleCandidates = 64;
+inline constexpr int kScaleEdges = kMaxModelEdges + 1;  // the outer edge, then the model's
 
 struct ScaleFitConfig {
   float min_factor = 0.8F;  // search range for the outer radius, x expected
@@ -67,7 +69,28 @@ class ScaleFitter {
                imaging::ConstImageU8 probe_mask, const DrogueModel& model,
                const ScaleFitConfig& config = ScaleFitConfig{}) noexcept;
 
+  // After an ok fit(): the edge with the most points the fit kept (0 the
+  // outer edge, k the model's inner edge k - 1) and its share of the outer
+  // radius; -1 if the last fit was not ok. For an ellipse fit on a whole
+  // outline whose metric radius is known (the pose's rim contour).
+  int strongest_edge(float* fraction) const noexcept;
+  // The kept points of that edge in frame pixels (at most capacity).
+  int edge_points(int edge, ContourPoint* out, int capacity) const noexcept;
+
  private:
+  struct Point {
+    int ray;
+    int edge;
+    float r;
+    bool inlier;
+  };
+  static constexpr int kMaxPoints = kScaleRays * kScaleEdges;
+  Point pts_[kMaxPoints] = {};
+  int np_ = 0;
+  bool last_ok_ = false;
+  float last_cx_ = 0.0F;
+  float last_cy_ = 0.0F;
+  float fractions_[kScaleEdges] = {};
   float deriv_[kScaleRays][kScaleSamples] = {};
   float dmax_[kScaleRays][kScaleSamples] = {};  // deriv_'s running max / min (the comb's)
   float dmin_[kScaleRays][kScaleSamples] = {};

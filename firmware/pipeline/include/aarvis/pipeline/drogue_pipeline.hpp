@@ -18,7 +18,6 @@
 
 #include "aarvis/detector/detector.hpp"
 #include "aarvis/detector/drogue_model.hpp"
-#include "aarvis/detector/rim_fit.hpp"
 #include "aarvis/detector/scale_fit.hpp"
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/imaging/image.hpp"
@@ -50,8 +49,8 @@ struct PipelineConfig {
   // (when the last frame's came from the ellipse pose).
   double ellipse_max_step = 0.04;
   // When the dark centre's contour covers less than centre_whole_coverage of
-  // its sectors, fit the rim's outer edge instead (kRimRays rays from the
-  // tracked centre, at least rim_min_points usable and covering
+  // its sectors, fit the drogue model's best-seen edge instead (the scale
+  // fit's points on one concentric outline, at least rim_min_points, covering
   // ellipse_min_coverage of 24 sectors); the partial centre, if usable, then
   // disambiguates. The probe hides the centre at the bottom of the wave
   // motion, the rim only on a few rays; a whole centre is preferred because
@@ -68,7 +67,7 @@ struct PipelineConfig {
   float refresh_scale = 1.4F;
   float refresh_min_share = 0.8F;
   float refresh_force_scale = 2.5F;
-  // At a refresh the ROI side is re-measured on the rim (fit_rim_radius)
+  // At a refresh the ROI side is re-measured on the drogue model's edges
   // when at least this many of its 48 rays see the edge and the result is
   // within this share of the tracked width.
   int refresh_rim_min_rays = 40;
@@ -97,7 +96,8 @@ struct PipelineConfig {
   // Integrity monitors on every tracked frame (docs/integrity.md):
   // - appearance: the ZNCC of the tracked region's cells against the
   //   template's (AppearanceMonitor) below min_appearance_zncc is a fault;
-  // - rim: the rim measured around the tracked centre (fit_rim_radius) with
+  // - rim: the outer radius measured on the model's edges around the
+  //   tracked centre (ScaleFitter) with
   //   at least rim_check_min_rays rays: |2 r / side - 1| above
   //   rim_check_tolerance is a fault, below it the scale error whose
   //   position bias the protection level carries; unmeasured, the bias is
@@ -210,11 +210,11 @@ class DroguePipeline final : public executive::CycleWork {
   // The drogue's inclination from the whole dark centre's contour (the
   // centre_contour() just run, centre_points of it), else from the rim's
   // edge points (an over-estimate); false if neither gives one.
-  bool inclination(imaging::ConstImageU8 grey, int centre_points, double* theta_rad) noexcept;
+  bool inclination(int centre_points, double* theta_rad) noexcept;
   float visible_share(const tracker::RoiF& roi, int width, int height) const noexcept;
   bool ellipse_pose(imaging::ConstImageU8 grey) noexcept;
   int centre_contour(imaging::ConstImageU8 grey) noexcept;
-  int rim_contour(imaging::ConstImageU8 grey) noexcept;
+  int rim_contour() noexcept;
 
   PipelineConfig config_{};
   detector::Detector detector_;
@@ -244,8 +244,9 @@ class DroguePipeline final : public executive::CycleWork {
   static constexpr int kMaxContour = 1024;
   detector::ContourPoint contour_[kMaxContour] = {};
   Eigen::Vector2d contour_px_[kMaxContour];
-  detector::ContourPoint rim_[detector::kRimRays] = {};
-  Eigen::Vector2d rim_px_[detector::kRimRays];
+  detector::ContourPoint rim_[detector::kScaleRays] = {};
+  Eigen::Vector2d rim_px_[detector::kScaleRays];
+  float rim_fraction_ = 1.0F;  // rim_'s edge, share of the outer radius
 };
 
 }  // namespace aarvis::pipeline
