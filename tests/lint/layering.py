@@ -64,6 +64,7 @@ HEADERS = {
     "aarvis/version/": "firmware",  # generated (firmware/version)
     "aarvis/sim/": "boards",  # the world model (tests/sim)
     "aarvis/bsp/": "boards",  # a board's own header (bsp/<board>/include)
+    "aarvis/png/": "boards",  # the ground tools' PNG writer (firmware/gse/png)
 }
 
 # Narrower rules inside a layer: files in the folder (longest matching prefix

@@ -153,9 +153,9 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
   Vec5 p = Vec5::Zero();
   p(0) = static_cast<double>(s0);
   const auto predict = [&](const Vec5& q, int k, int a) {
-    const double f = edges[k].f;
-    const double c = cosv[a];
-    const double sn = sinv[a];
+    const auto f = static_cast<double>(edges[k].f);
+    const auto c = static_cast<double>(cosv[a]);
+    const auto sn = static_cast<double>(sinv[a]);
     return f * (q(0) + q(1) * (c * c - sn * sn) + q(2) * 2.0 * c * sn) + q(3) * c + q(4) * sn;
   };
   Point* const pts = pts_;
@@ -220,9 +220,9 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
       int m = 0;
       for (int i = 0; i < np; ++i) {
         if (!pts[i].inlier) continue;
-        const double f = edges[pts[i].edge].f;
-        const double c = cosv[pts[i].ray];
-        const double sn = sinv[pts[i].ray];
+        const auto f = static_cast<double>(edges[pts[i].edge].f);
+        const auto c = static_cast<double>(cosv[pts[i].ray]);
+        const auto sn = static_cast<double>(sinv[pts[i].ray]);
         Vec5 row;
         row << f, f * (c * c - sn * sn), f * 2.0 * c * sn, c, sn;
         ata += row * row.transpose();

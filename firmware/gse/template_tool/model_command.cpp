@@ -13,7 +13,7 @@
 #include "aarvis/config/drogue_model_file.hpp"
 #include "aarvis/detector/drogue_model.hpp"
 #include "aarvis/io/template_bank.hpp"
-#include "png_writer.hpp"
+#include "aarvis/png/png_writer.hpp"
 
 namespace {
 
@@ -37,7 +37,8 @@ void draw(const aarvis::io::TemplateBank& bank, int index, float outer_px,
   std::string packed(static_cast<std::size_t>(img.width() * img.height()), '\0');
   for (int y = 0; y < img.height(); ++y) {
     for (int x = 0; x < img.width(); ++x) {
-      packed[static_cast<std::size_t>(y * img.width() + x)] = static_cast<char>(img.at(x, y));
+      packed[static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width()) +
+             static_cast<std::size_t>(x)] = static_cast<char>(img.at(x, y));
     }
   }
   aarvis::replay::Overlay o(reinterpret_cast<const std::uint8_t*>(packed.data()), img.width(),
@@ -148,8 +149,8 @@ int model_command(int argc, char** argv) {
   if (argc == 7) {
     const aarvis::detector::TemplateEdges& e = builder->edges_of(largest);
     try {
-      draw(*bank, largest, e.usable ? e.outer_px : 0.5F * bank->image(largest).width(), m,
-           argv[6]);
+      const float half_side = 0.5F * static_cast<float>(bank->image(largest).width());
+      draw(*bank, largest, e.usable ? e.outer_px : half_side, m, argv[6]);
     } catch (const std::exception& ex) {
       (void)std::fprintf(stderr, "aarvis-template: %s: %s\n", argv[6], ex.what());
       return 1;

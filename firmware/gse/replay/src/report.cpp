@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "integrity_report.hpp"
-#include "png_writer.hpp"
+#include "aarvis/png/png_writer.hpp"
 #include "steps.hpp"
 
 extern "C" char** environ;  // NOLINT(readability-redundant-declaration)

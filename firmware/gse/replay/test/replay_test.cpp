@@ -12,7 +12,7 @@
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "aarvis/bsp/host_sim_board.hpp"
-#include "png_writer.hpp"
+#include "aarvis/png/png_writer.hpp"
 #include "replay.hpp"
 
 // Last: CppUTest redefines `new` for its leak detector.

@@ -1,4 +1,4 @@
-#include "png_writer.hpp"
+#include "aarvis/png/png_writer.hpp"
 
 #include <algorithm>
 #include <cmath>
