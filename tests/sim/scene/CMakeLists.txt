@@ -27,6 +27,7 @@ if(AARVIS_BUILD_TESTS)
   # long-run statistics and whole-scenario tests (scenario, host-release).
   aarvis_add_test(sim_scene_tests
     SOURCES test/dryden_test.cpp test/receiver_test.cpp test/render_test.cpp test/writer_test.cpp
+            test/standard_frames_test.cpp
     LIBS aarvis::sim_scene)
   target_compile_definitions(sim_scene_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
   aarvis_add_test(sim_scenario_tests
