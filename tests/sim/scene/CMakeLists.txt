@@ -8,6 +8,7 @@ add_library(aarvis_sim_scene STATIC ${sim_scene_sources})
 add_library(aarvis::sim_scene ALIAS aarvis_sim_scene)
 target_include_directories(aarvis_sim_scene PUBLIC include)
 target_link_libraries(aarvis_sim_scene PUBLIC aarvis::imaging aarvis::pose aarvis::io aarvis::sim_truth
+                                               aarvis::calibration
                                                Eigen3::Eigen)
 aarvis_host_rules(aarvis_sim_scene)
 # Host code: dynamic-size Eigen (LQR, matrix exponentials) is allowed here;
@@ -27,7 +28,7 @@ if(AARVIS_BUILD_TESTS)
   # long-run statistics and whole-scenario tests (scenario, host-release).
   aarvis_add_test(sim_scene_tests
     SOURCES test/dryden_test.cpp test/receiver_test.cpp test/render_test.cpp test/writer_test.cpp
-            test/standard_frames_test.cpp
+            test/standard_frames_test.cpp test/design_test.cpp
     LIBS aarvis::sim_scene)
   target_compile_definitions(sim_scene_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
   aarvis_add_test(sim_scenario_tests

@@ -1,5 +1,5 @@
 // aarvis-sim: writes a refuelling scenario directory (frames, truth, probe
-// mask, calibration, detector templates). See docs/simulator.md.
+// mask, calibration, drogue model, detector templates). See docs/simulator.md.
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -20,7 +20,8 @@ void usage(std::FILE* f) {
       f,
       "usage: aarvis-sim <scenario> --out DIR [--seed N] [--rate 60|30] [--duration S]\n"
       "                  [--size WxH] [--background sky|tanker|hangar|flat] [--ideal]\n"
-      "                  [--noise K] [--exposure K]\n"
+      "                  [--noise K] [--exposure K] [--design NAME] [--sky normal|bright|dark]\n"
+      "                  [--k1 K]\n"
       "       aarvis-sim --list\n"
       "  --out DIR   a new or empty folder, or one aarvis-sim wrote before (its files are\n"
       "              replaced; anything else there is refused, never deleted)\n"
@@ -30,12 +31,23 @@ void usage(std::FILE* f) {
       "  --size WxH  64x48 .. 1280x1024 (default 640x480)\n"
       "  --ideal     no camera effects (noise, blur, vignetting, exposure changes)\n"
       "  --noise K   sensor noise times K (0..10, default 1)\n"
-      "  --exposure K  every exposure gain times K (0..4, default 1)\n");
+      "  --exposure K  every exposure gain times K (0..4, default 1)\n"
+      "  --design NAME the drogue (--list shows them; default standard)\n"
+      "  --sky T     background tone: normal, bright or dark (default: the design's own)\n"
+      "  --k1 K      lens radial distortion, -0.4 .. 0.1 (default -0.05)\n");
 }
 
 void list() {
+  std::printf("scenarios:\n");
   for (const aarvis::sim::ScenarioInfo& s : aarvis::sim::scenario_list()) {
-    std::printf("%-10s %s\n", s.name.c_str(), s.description.c_str());
+    std::printf("  %-10s %s\n", s.name.c_str(), s.description.c_str());
+  }
+  std::printf("designs (--design; outer and dark-centre diameters for pose.drogue_diameter_m and\n"
+              "pose.centre_diameter_m):\n");
+  for (const aarvis::sim::DrogueDesign& d : aarvis::sim::drogue_designs()) {
+    std::printf("  %-10s %.3f m / %.3f m, sky %s: %s\n", d.name.c_str(),
+                d.geometry.outer_diameter_m, d.geometry.centre_diameter_m,
+                aarvis::sim::to_string(d.natural_sky), d.description.c_str());
   }
 }
 
@@ -146,6 +158,22 @@ int main(int argc, char** argv) {
         opt.noise_scale = parse_number(a, value(), 0.0, 10.0, false, "");
       } else if (a == "--exposure") {
         opt.exposure_scale = parse_number(a, value(), 0.0, 4.0, true, "");
+      } else if (a == "--design") {
+        opt.design = value();
+        try {
+          (void)find_design(opt.design);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument("--design: " + std::string(e.what()));
+        }
+      } else if (a == "--sky") {
+        const std::string v = value();
+        try {
+          opt.sky = parse_sky(v);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument("--sky: " + std::string(e.what()));
+        }
+      } else if (a == "--k1") {
+        opt.k1 = parse_number(a, value(), -0.4, 0.1, false, "");
       } else if (!a.empty() && a[0] == '-') {
         throw std::invalid_argument("unknown option " + a);
       } else if (name.empty()) {
@@ -167,10 +195,14 @@ int main(int argc, char** argv) {
     check_output_directory(out);
     std::unique_ptr<Scenario> sc = Scenario::make(name, opt);
     std::printf("aarvis-sim: %s: %s\n", sc->name().c_str(), sc->description().c_str());
-    std::printf("aarvis-sim: %d frames at %.0f Hz (%.1f s), %dx%d, background %s, seed %llu\n",
+    std::printf("aarvis-sim: %d frames at %.0f Hz (%.1f s), %dx%d, background %s (%s), seed %llu\n",
                 sc->frame_count(), sc->rate_hz(), sc->frame_count() / sc->rate_hz(), sc->width(),
-                sc->height(), to_string(sc->background()),
+                sc->height(), to_string(sc->background()), to_string(sc->sky()),
                 static_cast<unsigned long long>(opt.seed));
+    const DrogueGeometry& g = sc->renderer().setup().drogue;
+    std::printf("aarvis-sim: drogue %s: %.3f m, dark centre %.3f m; lens k1 %g\n",
+                sc->design().name.c_str(), g.outer_diameter_m, g.centre_diameter_m,
+                sc->intrinsics().k1);
     int last_pct = -1;
     const WriteSummary s = write_scenario(*sc, out, [&](int done, int total) {
       const int pct = done * 100 / total;
@@ -194,6 +226,7 @@ int main(int argc, char** argv) {
     }
     std::printf("  probe_mask.pgm                 probe pixels (nonzero)\n");
     std::printf("  calib.yaml                     camera intrinsics (OpenCV format)\n");
+    std::printf("  drogue_model.toml              the drogue's concentric edges\n");
     std::printf("  templates/t00..t%02d.pgm        %d detector templates (+ index.csv)\n",
                 s.templates - 1, s.templates);
     std::printf("  scenario.txt                   description\n");

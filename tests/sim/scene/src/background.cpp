@@ -73,6 +73,10 @@ class Canvas {
       }
     }
   }
+  template <typename F>
+  void map(F f) {
+    for (float& v : px_) v = f(std::clamp(v, 0.0F, 255.0F));
+  }
   void to_u8(std::vector<std::uint8_t>& out) const {
     out.resize(px_.size());
     for (std::size_t i = 0; i < px_.size(); ++i) {
@@ -203,7 +207,27 @@ BackgroundKind parse_background(const std::string& name) {
   throw std::invalid_argument("unknown background '" + name + "' (sky, tanker, hangar, flat)");
 }
 
-Background::Background(BackgroundKind kind, int width, int height, std::uint64_t seed)
+const char* to_string(SkyTone t) noexcept {
+  switch (t) {
+    case SkyTone::Normal:
+      return "normal";
+    case SkyTone::Bright:
+      return "bright";
+    case SkyTone::Dark:
+      return "dark";
+  }
+  return "?";
+}
+
+SkyTone parse_sky(const std::string& name) {
+  if (name == "normal") return SkyTone::Normal;
+  if (name == "bright") return SkyTone::Bright;
+  if (name == "dark") return SkyTone::Dark;
+  throw std::invalid_argument("unknown sky '" + name + "' (normal, bright, dark)");
+}
+
+Background::Background(BackgroundKind kind, int width, int height, std::uint64_t seed,
+                       SkyTone tone)
     : kind_(kind), width_(width), height_(height), margin_(std::max(width, height) / 4) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("Background: bad size");
   pano_w_ = width + 2 * margin_;
@@ -224,6 +248,10 @@ Background::Background(BackgroundKind kind, int width, int height, std::uint64_t
       c.fill_rect(0, 0, pano_w_, pano_h_, 100.0F);
       break;
   }
+  // Normal leaves the canvas untouched (the frames of every scenario before
+  // the tones existed keep their bytes).
+  if (tone == SkyTone::Bright) c.map([](float v) { return 255.0F - 0.5F * (255.0F - v); });
+  if (tone == SkyTone::Dark) c.map([](float v) { return 8.0F + 0.45F * v; });
   c.to_u8(pixels_);
 }
 

@@ -6,6 +6,8 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "aarvis/calibration/calibration.hpp"
+
 namespace aarvis::sim {
 namespace {
 
@@ -77,8 +79,28 @@ std::unique_ptr<Scenario> Scenario::make(const std::string& name, const Options&
   if (!(options.exposure_scale > 0.0) || options.exposure_scale > 4.0) {
     throw std::invalid_argument("exposure scale must be in (0, 4]");
   }
+  if (!(options.k1 >= -0.4 && options.k1 <= 0.1)) {
+    char buf[96];
+    (void)std::snprintf(buf, sizeof buf, "k1 = %g is out of range [-0.4, 0.1]", options.k1);
+    throw std::invalid_argument(buf);
+  }
+  const DrogueDesign& design = find_design(options.design);
+  pose::CameraIntrinsics camera = default_camera(options.width, options.height);
+  camera.k1 = options.k1;
+  {
+    // The plausibility checks the firmware applies to calib.yaml: a lens
+    // that folds inside the image at this size is refused here, not written.
+    char what[96];
+    (void)std::snprintf(what, sizeof what, "camera (k1 = %g, %dx%d)", options.k1, options.width,
+                        options.height);
+    io::ErrorText err;
+    if (calibration::check_intrinsics(camera, what, err) != calibration::CalibrationStatus::Ok) {
+      throw std::invalid_argument(err.c_str());
+    }
+  }
   std::unique_ptr<Scenario> sc(new Scenario());
   sc->name_ = name;
+  sc->design_ = &design;
   sc->options_ = options;
   const double rate = options.rate_hz;
   BackgroundKind bg = BackgroundKind::Hangar;
@@ -122,8 +144,10 @@ std::unique_ptr<Scenario> Scenario::make(const std::string& name, const Options&
   fit_duration(sc->trajectory_, options.duration_s);
 
   RenderSetup setup;
-  setup.camera = default_camera(options.width, options.height);
+  setup.camera = camera;
+  setup.drogue = design.geometry;
   setup.background = options.background.value_or(bg);
+  setup.sky = options.sky.value_or(design.natural_sky);
   setup.effects.enabled = options.camera_effects;
   setup.effects.exposure = default_exposure(name, natural_s);
   setup.effects.read_noise_grey *= options.noise_scale;

@@ -13,6 +13,7 @@
 
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/calib_yaml.hpp"
+#include "aarvis/sim/drogue_model_file.hpp"
 
 namespace aarvis::sim {
 namespace {
@@ -56,8 +57,9 @@ std::string approach_csv(const ApproachRun& run) {
 
 constexpr const char* kMarker = "aarvis-sim scenario directory";
 // Top-level files every run may write (approach.csv only for approaches).
-constexpr const char* kTopFiles[] = {"truth.csv", "approach.csv", "probe_mask.pgm", "calib.yaml",
-                                     "templates/index.csv", "scenario.txt"};
+constexpr const char* kTopFiles[] = {"truth.csv",  "approach.csv",        "probe_mask.pgm",
+                                     "calib.yaml", "drogue_model.toml",   "templates/index.csv",
+                                     "scenario.txt"};
 
 std::string frame_name(int i) {
   char name[32];
@@ -173,6 +175,8 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
   sum.replaced_files = prepare_directory(dir, directory);
   write_pgm_or_throw(dir / "probe_mask.pgm", sc.probe_mask());
   write_calib_yaml((dir / "calib.yaml").string(), sc.intrinsics());
+  write_drogue_model((dir / "drogue_model.toml").string(), sc.renderer().setup().drogue,
+                     "aarvis-sim design " + sc.design().name);
 
   const std::vector<TemplateCrop> templates = sc.make_templates(10);
   std::ostringstream index;
@@ -225,19 +229,21 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
       << "duration_s: " << n / sc.rate_hz() << "\n"
       << "image: " << k.width << "x" << k.height << " 8-bit grey (P5)\n"
       << "background: " << to_string(sc.background()) << "\n"
+      << "sky: " << to_string(sc.sky()) << "\n"
       << "camera_effects: " << (sc.options().camera_effects ? "on" : "off") << "\n"
       << "noise_scale: " << sc.options().noise_scale << "\n"
       << "exposure_scale: " << sc.options().exposure_scale << "\n"
       << "camera: fx " << k.fx << " fy " << k.fy << " cx " << k.cx << " cy " << k.cy << " k1 "
       << k.k1 << " (calib.yaml)\n"
+      << "design: " << sc.design().name << " (drogue_model.toml)\n"
       << "drogue: outer diameter " << sc.renderer().setup().drogue.outer_diameter_m
       << " m, dark centre diameter " << sc.renderer().setup().drogue.centre_diameter_m << " m\n"
       << "probe tip: " << sc.renderer().setup().probe.tip_z_m << " m ahead of the camera\n";
   if (sc.approach() != nullptr) {
     txt << "contact_time_s: " << sc.approach()->contact_time_s << " (approach.csv: receiver)\n";
   }
-  txt << "files: frames/NNNNNN.pgm truth.csv probe_mask.pgm calib.yaml templates/tNN.pgm "
-         "templates/index.csv scenario.txt\n"
+  txt << "files: frames/NNNNNN.pgm truth.csv probe_mask.pgm calib.yaml drogue_model.toml "
+         "templates/tNN.pgm templates/index.csv scenario.txt\n"
       << "columns: see docs/simulator.md\n";
   write_text(dir / "scenario.txt", txt.str());
   return sum;

@@ -138,8 +138,9 @@ SceneRenderer::SceneRenderer(const RenderSetup& setup)
     : setup_(setup),
       camera_(setup.camera),
       background_(setup.background, setup.camera.width, setup.camera.height,
-                  derive_seed(setup.seed, 10)) {
+                  derive_seed(setup.seed, 10), setup.sky) {
   if (!camera_.valid()) throw std::invalid_argument("SceneRenderer: invalid camera intrinsics");
+  check_geometry(setup.drogue);
   const int w = width();
   const int h = height();
   const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
@@ -270,6 +271,9 @@ void SceneRenderer::render(const RelativePose& now, const RelativePose* previous
 
 void SceneRenderer::draw_drogue(const RelativePose& pose, imaging::ImageU8 out,
                                 const imaging::Rect& box, Counts& counts) const {
+  // The arithmetic of every layer `standard` has is kept exactly as it was
+  // before the designs (its frames keep their bytes); the layers a design
+  // may lack (band, seam, marks) are switched, not zeroed.
   const DrogueGeometry& g = setup_.drogue;
   const Eigen::Vector3f c = pose.drogue_cam.cast<float>();
   const Eigen::Vector3f e1 = pose.R_cam_drogue.col(0).cast<float>();
@@ -280,16 +284,22 @@ void SceneRenderer::draw_drogue(const RelativePose& pose, imaging::ImageU8 out,
   const float a0 = e1.dot(c);
   const float b0 = e2.dot(c);
   const auto fx = static_cast<float>(setup_.camera.fx);
-  const auto r0 = static_cast<float>(0.5 * g.throat_diameter_m);
+  const auto r0 = static_cast<float>(g.throat_radius());
   const auto r1 = static_cast<float>(g.centre_radius());
-  const auto r2 = static_cast<float>(g.centre_radius() + g.collar_width_m);
-  const auto r3 = static_cast<float>(g.outer_radius() - g.rim_width_m);
+  const auto r2 = static_cast<float>(g.collar_outer_radius());
+  const auto r3 = static_cast<float>(g.band_inner_radius());
   const auto r4 = static_cast<float>(g.outer_radius());
+  const bool band = g.has_band();
+  const bool seam = g.seam_width_m > 0.0;
+  const bool marks = g.rim_marks > 0;
   const auto seam_r = static_cast<float>(g.seam_radius_m);
   const auto seam_half = static_cast<float>(0.5 * g.seam_width_m);
   const auto strut_half = static_cast<float>(0.5 * g.strut_width_m);
   const auto sectors_per_rad = static_cast<float>(g.panels / (2.0 * M_PI));
   const auto rad_per_sector = static_cast<float>(2.0 * M_PI / g.panels);
+  const auto marks_per_rad = static_cast<float>(g.rim_marks / (2.0 * M_PI));
+  const auto rad_per_mark = marks ? static_cast<float>(2.0 * M_PI / g.rim_marks) : 0.0F;
+  const auto mark_half = static_cast<float>(0.5 * g.rim_mark_width_m);
   const float r4_outer2 = (r4 + 0.05F) * (r4 + 0.05F);
   const int w = width();
   for (int y = box.y; y < box.bottom(); ++y) {
@@ -312,29 +322,41 @@ void SceneRenderer::draw_drogue(const RelativePose& pose, imaging::ImageU8 out,
       const float inv_s = 1.0F / s;
       const float alpha = 1.0F - ramp((r - r4) * inv_s);
       if (alpha <= 0.0F) continue;
+      const float ang = fast_atan2(b, a) + 3.14159274F;
+      // The band's grey here: the marks are arcs centred between sector
+      // starts, anti-aliased along the circle like the struts.
+      float rim = g.rim_grey;
+      if (marks) {
+        const float m = ang * marks_per_rad;
+        const float mf = m - std::floor(m);
+        const float mark_d = std::fabs(mf - 0.5F) * rad_per_mark * r - mark_half;
+        rim = g.rim_mark_grey + (g.rim_grey - g.rim_mark_grey) * ramp(mark_d * inv_s);
+      }
       float v = g.throat_grey;
       v += (g.coupling_grey - g.throat_grey) * ramp((r - r0) * inv_s);
       v += (g.collar_grey - g.coupling_grey) * ramp((r - r1) * inv_s);
       const float w_canopy = ramp((r - r2) * inv_s);
-      const float w_rim = ramp((r - r3) * inv_s);
+      const float w_rim = band ? ramp((r - r3) * inv_s) : 0.0F;
       if (w_canopy > 0.0F && w_rim < 1.0F) {
         // Canopy: panels between struts, shaded darker toward the centre
         // (the cone) and lit from above (drogue -y).
-        const float ang = fast_atan2(b, a) + 3.14159274F;
         const float sector = ang * sectors_per_rad;
         const float k = std::floor(sector);
         const float f = sector - k;
         const bool light = (static_cast<int>(k) & 1) == 0;
         float panel = light ? g.panel_light_grey : g.panel_dark_grey;
-        panel *= (0.80F + 0.36F * (r - r2) / (r3 - r2)) * (1.0F - 0.10F * b / (r + 1e-6F));
+        panel *= (g.cone_inner + g.cone_gain * (r - r2) / (r3 - r2)) *
+                 (1.0F - g.top_light * b / (r + 1e-6F));
         const float strut_d = std::min(f, 1.0F - f) * rad_per_sector * r - strut_half;
         panel = g.strut_grey + (panel - g.strut_grey) * ramp(strut_d * inv_s);
-        const float seam_d = std::fabs(r - seam_r) - seam_half;
-        panel = g.seam_grey + (panel - g.seam_grey) * ramp(seam_d * inv_s);
+        if (seam) {
+          const float seam_d = std::fabs(r - seam_r) - seam_half;
+          panel = g.seam_grey + (panel - g.seam_grey) * ramp(seam_d * inv_s);
+        }
         v += (panel - g.collar_grey) * w_canopy;
-        v += (g.rim_grey - panel) * w_rim;
+        v += (rim - panel) * w_rim;
       } else {
-        v += (g.rim_grey - g.collar_grey) * w_rim;
+        v += (rim - g.collar_grey) * w_rim;
       }
       const float bg = row[x];
       const float out_v = bg + alpha * (v - bg);

@@ -168,8 +168,8 @@ TEST(Scenario, SameSeedWritesByteIdenticalDirectories) {
   (void)write_scenario(*c, (root / "c").string());
   LONGS_EQUAL(24, sa.frames);  // 0.4 s at 60 Hz
   const int files = compare_trees(root / "a", root / "b");
-  LONGS_EQUAL(24 + 10 + 1 + 1 + 1 + 1 + 1 + 1,
-              files);  // frames, templates, index, mask, calib, truth, approach, txt
+  LONGS_EQUAL(24 + 10 + 1 + 1 + 1 + 1 + 1 + 1 + 1,
+              files);  // frames, templates, index, mask, calib, drogue model, truth, approach, txt
   CHECK(slurp(root / "a" / "frames" / "000003.pgm") != slurp(root / "c" / "frames" / "000003.pgm"));
   // The truth has a header and one row per frame.
   const std::string truth = slurp(root / "a" / "truth.csv");

@@ -80,8 +80,8 @@ TEST(ScenarioWriter, RerunReplacesOnlyTheEarlierRunsFiles) {
   touch(d / "replay" / "report.md");
   const WriteSummary s = write_x400(d, 0.1);
   LONGS_EQUAL(6, s.frames);
-  // 30 frames, 10 templates, index, mask, calib, truth, scenario.txt.
-  LONGS_EQUAL(30 + 10 + 1 + 1 + 1 + 1 + 1, s.replaced_files);
+  // 30 frames, 10 templates, index, mask, calib, drogue model, truth, scenario.txt.
+  LONGS_EQUAL(30 + 10 + 1 + 1 + 1 + 1 + 1 + 1, s.replaced_files);
   LONGS_EQUAL(6, count_entries(d / "frames"));  // before: 30 (6 new + 24 stale)
   LONGS_EQUAL(1 + 6, count_lines(d / "truth.csv"));
   LONGS_EQUAL(10 + 1, count_entries(d / "templates"));

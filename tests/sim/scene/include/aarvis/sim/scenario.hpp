@@ -40,6 +40,9 @@ struct Options {
   bool camera_effects = true;                // false: ideal images
   double noise_scale = 1.0;     // multiplies the sensor noise (read and shot), >= 0
   double exposure_scale = 1.0;  // multiplies every gain of the exposure profile, > 0
+  std::string design = "standard";  // drogue_designs(): the drogue drawn and its template bank
+  std::optional<SkyTone> sky;       // default: the design's natural sky
+  double k1 = -0.05;                // lens radial distortion, [-0.4, 0.1], renderer and calib.yaml
 };
 
 struct ScenarioInfo {
@@ -77,6 +80,8 @@ class Scenario {
   int width() const noexcept { return renderer_->width(); }
   int height() const noexcept { return renderer_->height(); }
   BackgroundKind background() const noexcept { return renderer_->setup().background; }
+  SkyTone sky() const noexcept { return renderer_->setup().sky; }
+  const DrogueDesign& design() const noexcept { return *design_; }
   const pose::CameraIntrinsics& intrinsics() const noexcept { return renderer_->setup().camera; }
   const RelativePose& pose(int i) const {
     return trajectory_.samples.at(static_cast<std::size_t>(i));
@@ -90,8 +95,9 @@ class Scenario {
   // Renders frame i (0 <= i < frame_count()) into out (width x height).
   void render(int i, imaging::ImageU8 out, TruthRow& truth);
 
-  // K reference crops of the drogue rendered with this scenario's
-  // background and camera, at ranges from 7 m to 2.4 m and varied exposure.
+  // K reference crops of the drogue (the scenario's design) rendered with
+  // this scenario's background, sky and camera, at ranges from 7 m to 2.4 m
+  // and varied exposure.
   std::vector<TemplateCrop> make_templates(int k = 10);
 
  private:
@@ -102,6 +108,7 @@ class Scenario {
   Trajectory trajectory_;
   std::optional<ApproachRun> approach_;
   std::unique_ptr<SceneRenderer> renderer_;
+  const DrogueDesign* design_ = nullptr;  // in drogue_designs()
 };
 
 }  // namespace aarvis::sim

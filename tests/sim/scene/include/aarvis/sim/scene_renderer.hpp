@@ -30,6 +30,7 @@ struct RenderSetup {
   DrogueGeometry drogue;
   ProbeGeometry probe;
   BackgroundKind background = BackgroundKind::Tanker;
+  SkyTone sky = SkyTone::Normal;  // the background's tone (brighter or darker than the canopy)
   CameraEffects effects;
   pose::CameraToProbe camera_to_probe = pose::CameraToProbe::paper_default();
   std::uint64_t seed = 1;  // background layout and sensor noise
