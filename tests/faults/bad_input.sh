@@ -428,6 +428,22 @@ for i in range(1200): os.symlink(f"{d}/frames/{i % 12:06d}.pgm", f"{d}/long/{i:0
     expect="aarvis-template: .*ro.toml: cannot write"
     cmd=("$build/firmware/gse/template_tool/aarvis-template" model "$dir/templates" 0.61 0.2 "$dir/ro.toml") ;;
   # ---- end drogue-model
+  # ---- sim-designs (issue 17 item 3): aarvis-sim --design, --sky, --k1
+  sim_design_unknown)
+    expect="aarvis-sim: --design: unknown design 'drouge' \(standard, banded, plain, dark-band\)"
+    cmd=("$sim" x-400 --design drouge --out "$dir/s") ;;
+  sim_sky_unknown)
+    expect="aarvis-sim: --sky: unknown sky 'grey' \(normal, bright, dark\)"
+    cmd=("$sim" x-400 --sky grey --out "$dir/s") ;;
+  sim_k1_range)
+    expect="aarvis-sim: --k1: '-0.5' is out of range \[-0.4, 0.1\]"
+    cmd=("$sim" x-400 --k1 -0.5 --out "$dir/s") ;;
+  sim_k1_folds)
+    # In range, but this lens folds inside a 1280x1024 image: the firmware
+    # would refuse the calib.yaml, so nothing is rendered.
+    expect="aarvis-sim: camera \(k1 = -0.4, 1280x1024\): distortion_coefficients: radial distortion folds over at r = 0.913"
+    cmd=("$sim" x-400 --k1 -0.4 --size 1280x1024 --out "$dir/s") ;;
+  # ---- end sim-designs
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

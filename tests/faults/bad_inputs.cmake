@@ -65,3 +65,11 @@ if(TARGET aarvis-template)
                          TIMEOUT 120)
   endforeach()
 endif()
+# ---- sim-designs (issue 17 item 3): aarvis-sim --design, --sky, --k1
+foreach(case sim_design_unknown sim_sky_unknown sim_k1_range sim_k1_folds)
+  add_test(NAME bad_input_${case}
+           COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+  set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                       TIMEOUT 120)
+endforeach()
+# ---- end sim-designs

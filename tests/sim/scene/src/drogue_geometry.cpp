@@ -14,95 +14,98 @@ namespace {
   throw std::invalid_argument(buf);
 }
 
-std::vector<DrogueDesign> make_designs() {
-  std::vector<DrogueDesign> d;
-  d.push_back({"standard",
-               "0.61 m, 16 ribs, bright rim band, dark centre 0.20 m inside a metal collar "
-               "(every scenario before the designs)",
-               DrogueGeometry{}, SkyTone::Normal});
-  {
-    // Issue 17's drogue: a bright painted band with six dark marks on a
-    // darker canopy; a bright metal coupling ring around the small dark
-    // throat, which is the dark centre. Flown under a bright sky.
-    DrogueGeometry g;
-    g.outer_diameter_m = 0.66;
-    g.centre_diameter_m = 0.104;
-    g.throat_diameter_m = 0.104;
-    g.collar_width_m = 0.038;
-    g.rim_width_m = 0.030;
-    g.seam_width_m = 0.0;
-    g.panels = 18;
-    g.strut_width_m = 0.012;
-    g.rim_marks = 6;
-    g.rim_mark_width_m = 0.05;
-    g.throat_grey = 14.0F;
-    g.coupling_grey = 14.0F;
-    g.collar_grey = 215.0F;
-    g.panel_light_grey = 118.0F;
-    g.panel_dark_grey = 96.0F;
-    g.strut_grey = 60.0F;
-    g.rim_grey = 232.0F;
-    g.rim_mark_grey = 45.0F;
-    d.push_back({"banded",
-                 "0.66 m, 18 ribs, bright 3 cm band with 6 dark marks, dark canopy, metal ring "
-                 "around a 0.104 m throat (issue 17)",
-                 g, SkyTone::Bright});
-  }
-  {
-    // No band: the canopy's own edge is the outer edge; a large dark
-    // centre straight on the canopy; flat shading.
-    DrogueGeometry g;
-    g.outer_diameter_m = 0.60;
-    g.centre_diameter_m = 0.21;
-    g.throat_diameter_m = 0.10;
-    g.collar_width_m = 0.0;
-    g.rim_width_m = 0.0;
-    g.seam_width_m = 0.0;
-    g.panels = 8;
-    g.strut_width_m = 0.014;
-    g.throat_grey = 10.0F;
-    g.coupling_grey = 30.0F;
-    g.panel_light_grey = 150.0F;
-    g.panel_dark_grey = 128.0F;
-    g.strut_grey = 88.0F;
-    g.cone_inner = 1.0F;
-    g.cone_gain = 0.0F;
-    g.top_light = 0.0F;
-    d.push_back({"plain", "0.60 m, 8 ribs, no band, dark centre 0.21 m (ratio 0.35), flat shading",
-                 g, SkyTone::Normal});
-  }
-  {
-    // A dark band with bright marks around a light, strongly shaded canopy
-    // of 24 ribs; a small dark centre without a collar.
-    DrogueGeometry g;
-    g.outer_diameter_m = 0.64;
-    g.centre_diameter_m = 0.085;
-    g.throat_diameter_m = 0.085;
-    g.collar_width_m = 0.0;
-    g.rim_width_m = 0.040;
-    g.seam_width_m = 0.0;
-    g.panels = 24;
-    g.strut_width_m = 0.008;
-    g.rim_marks = 6;
-    g.rim_mark_width_m = 0.06;
-    g.throat_grey = 24.0F;
-    g.coupling_grey = 24.0F;
-    g.panel_light_grey = 205.0F;
-    g.panel_dark_grey = 185.0F;
-    g.strut_grey = 100.0F;
-    g.rim_grey = 48.0F;
-    g.rim_mark_grey = 225.0F;
-    g.cone_inner = 0.55F;
-    g.cone_gain = 0.55F;
-    g.top_light = 0.12F;
-    d.push_back({"dark-band",
-                 "0.64 m, 24 ribs, dark 4 cm band with 6 bright marks, light strongly shaded "
-                 "canopy, dark centre 0.085 m (ratio 0.13)",
-                 g, SkyTone::Normal});
-  }
-  for (const DrogueDesign& x : d) check_geometry(x.geometry);
-  return d;
+// Issue 17's drogue: a bright painted band with six dark marks on a darker
+// canopy; a bright metal coupling ring around the small dark throat, which
+// is the dark centre. Flown under a bright sky.
+constexpr DrogueGeometry banded() {
+  DrogueGeometry g;
+  g.outer_diameter_m = 0.66;
+  g.centre_diameter_m = 0.104;
+  g.throat_diameter_m = 0.104;
+  g.collar_width_m = 0.038;
+  g.rim_width_m = 0.030;
+  g.seam_width_m = 0.0;
+  g.panels = 18;
+  g.strut_width_m = 0.012;
+  g.rim_marks = 6;
+  g.rim_mark_width_m = 0.05;
+  g.throat_grey = 14.0F;
+  g.coupling_grey = 14.0F;
+  g.collar_grey = 215.0F;
+  g.panel_light_grey = 118.0F;
+  g.panel_dark_grey = 96.0F;
+  g.strut_grey = 60.0F;
+  g.rim_grey = 232.0F;
+  g.rim_mark_grey = 45.0F;
+  return g;
 }
+
+// No band: the canopy's own edge is the outer edge; a large dark centre
+// straight on the canopy; flat shading.
+constexpr DrogueGeometry plain() {
+  DrogueGeometry g;
+  g.outer_diameter_m = 0.60;
+  g.centre_diameter_m = 0.21;
+  g.throat_diameter_m = 0.10;
+  g.collar_width_m = 0.0;
+  g.rim_width_m = 0.0;
+  g.seam_width_m = 0.0;
+  g.panels = 8;
+  g.strut_width_m = 0.014;
+  g.throat_grey = 10.0F;
+  g.coupling_grey = 30.0F;
+  g.panel_light_grey = 150.0F;
+  g.panel_dark_grey = 128.0F;
+  g.strut_grey = 88.0F;
+  g.cone_inner = 1.0F;
+  g.cone_gain = 0.0F;
+  g.top_light = 0.0F;
+  return g;
+}
+
+// A dark band with bright marks around a light, strongly shaded canopy of
+// 24 ribs; a small dark centre without a collar.
+constexpr DrogueGeometry dark_band() {
+  DrogueGeometry g;
+  g.outer_diameter_m = 0.64;
+  g.centre_diameter_m = 0.085;
+  g.throat_diameter_m = 0.085;
+  g.collar_width_m = 0.0;
+  g.rim_width_m = 0.040;
+  g.seam_width_m = 0.0;
+  g.panels = 24;
+  g.strut_width_m = 0.008;
+  g.rim_marks = 6;
+  g.rim_mark_width_m = 0.06;
+  g.throat_grey = 24.0F;
+  g.coupling_grey = 24.0F;
+  g.panel_light_grey = 205.0F;
+  g.panel_dark_grey = 185.0F;
+  g.strut_grey = 100.0F;
+  g.rim_grey = 48.0F;
+  g.rim_mark_grey = 225.0F;
+  g.cone_inner = 0.55F;
+  g.cone_gain = 0.55F;
+  g.top_light = 0.12F;
+  return g;
+}
+
+constexpr DrogueDesign kDesigns[] = {
+    {"standard",
+     "0.61 m, 16 ribs, bright rim band, dark centre 0.20 m inside a metal collar (every "
+     "scenario before the designs)",
+     DrogueGeometry{}, SkyTone::Normal},
+    {"banded",
+     "0.66 m, 18 ribs, bright 3 cm band with 6 dark marks, dark canopy, metal ring around a "
+     "0.104 m throat (issue 17)",
+     banded(), SkyTone::Bright},
+    {"plain", "0.60 m, 8 ribs, no band, dark centre 0.21 m (ratio 0.35), flat shading", plain(),
+     SkyTone::Normal},
+    {"dark-band",
+     "0.64 m, 24 ribs, dark 4 cm band with 6 bright marks, light strongly shaded canopy, dark "
+     "centre 0.085 m (ratio 0.13)",
+     dark_band(), SkyTone::Normal},
+};
 
 }  // namespace
 
@@ -160,16 +163,16 @@ void check_geometry(const DrogueGeometry& g) {
   }
 }
 
-const std::vector<DrogueDesign>& drogue_designs() {
-  static const std::vector<DrogueDesign> designs = make_designs();
-  return designs;
+DrogueDesignTable drogue_designs() noexcept {
+  return {kDesigns, sizeof kDesigns / sizeof kDesigns[0]};
 }
 
 const DrogueDesign& find_design(const std::string& name) {
   std::string names;
   for (const DrogueDesign& d : drogue_designs()) {
-    if (d.name == name) return d;
-    names += (names.empty() ? "" : ", ") + d.name;
+    if (name == d.name) return d;
+    names += names.empty() ? "" : ", ";
+    names += d.name;
   }
   throw std::invalid_argument("unknown design '" + name + "' (" + names + ")");
 }

@@ -176,7 +176,7 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
   write_pgm_or_throw(dir / "probe_mask.pgm", sc.probe_mask());
   write_calib_yaml((dir / "calib.yaml").string(), sc.intrinsics());
   write_drogue_model((dir / "drogue_model.toml").string(), sc.renderer().setup().drogue,
-                     "aarvis-sim design " + sc.design().name);
+                     std::string("aarvis-sim design ") + sc.design().name);
 
   const std::vector<TemplateCrop> templates = sc.make_templates(10);
   std::ostringstream index;

@@ -119,18 +119,15 @@ std::string refusal(const Options& o) {
   return "";
 }
 
-// Built before main, so CppUTest's leak checker does not count the table.
-const std::vector<DrogueDesign>& g_designs = drogue_designs();
-
 }  // namespace
 
 TEST_GROUP(Designs){};
 
 TEST(Designs, TheDesignsSpanTheIssuesVariations) {
-  const std::vector<DrogueDesign>& d = g_designs;
+  const DrogueDesignTable d = drogue_designs();
   CHECK(d.size() >= 4);
   for (const char* name : {"standard", "banded", "plain", "dark-band"}) {
-    STRCMP_EQUAL(name, find_design(name).name.c_str());
+    STRCMP_EQUAL(name, find_design(name).name);
   }
   int min_ribs = 1000;
   int max_ribs = 0;
@@ -206,9 +203,9 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
     const DrogueGeometry& g = d.geometry;
     const FaceOn f = render_face_on(g);
     const std::vector<DrogueEdge> edges = drogue_edges(g);
-    CHECK_TEXT(!edges.empty(), d.name.c_str());
+    CHECK_TEXT(!edges.empty(), d.name);
     // The dark centre is dark in the image.
-    CHECK_TEXT(f.px[220U * 440U + 220U] < 40, d.name.c_str());
+    CHECK_TEXT(f.px[220U * 440U + 220U] < 40, d.name);
     std::vector<double> radii_px;
     for (const DrogueEdge& e : edges) {
       const double r = e.radius_m * f.px_per_m;
@@ -216,7 +213,7 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
       const double in = mean_grey(g, e.radius_m - 1e-6);
       const double out = mean_grey(g, e.radius_m + 1e-6);
       const double c = f.profile.crossing(r, 0.5 * (in + out), 2.0);
-      const std::string what = d.name + " edge at " + std::to_string(e.radius_m) + " m";
+      const std::string what = std::string(d.name) + " edge at " + std::to_string(e.radius_m) + " m";
       CHECK_TEXT(c > 0.0, what.c_str());
       CHECK_TEXT(std::fabs(c - r) <= 1.0, what.c_str());
       // Polarity and size of the rendered step.
@@ -228,7 +225,7 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
     const double r_out = g.outer_radius() * f.px_per_m;
     const double c_out =
         f.profile.crossing(r_out, 0.5 * (mean_grey(g, g.outer_radius() - 1e-6) + 100.0), 2.0);
-    CHECK_TEXT(std::fabs(c_out - r_out) <= 1.0, d.name.c_str());
+    CHECK_TEXT(std::fabs(c_out - r_out) <= 1.0, d.name);
     // No step of the model's size anywhere else inside the drogue.
     for (double r = 2.0; r < r_out - 2.5; r += kBin) {
       bool near_edge = false;
@@ -236,7 +233,7 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
       if (near_edge) continue;
       const double step = std::fabs(f.profile.at(r + 1.5) - f.profile.at(r - 1.5));
       if (step >= kMinEdgeStepGrey) {
-        const std::string what = d.name + ": unlisted step at " + std::to_string(r) + " px";
+        const std::string what = std::string(d.name) + ": unlisted step at " + std::to_string(r) + " px";
         FAIL(what.c_str());
       }
     }
@@ -277,7 +274,7 @@ TEST(Designs, TheScenarioDrawsTemplatesAndWritesTheDesign) {
     o.height = 240;
     o.camera_effects = false;
     auto sc = Scenario::make("x-400", o);
-    STRCMP_EQUAL(name, sc->design().name.c_str());
+    STRCMP_EQUAL(name, sc->design().name);
     const std::vector<TemplateCrop> t = sc->make_templates(10);
     const TemplateCrop& c = t.front();
     const double px_per_m = c.diameter_px / sc->design().geometry.outer_diameter_m;
@@ -332,8 +329,8 @@ TEST(Designs, SkiesBrighterAndDarkerThanTheCanopyOnEveryBackground) {
   const double dark_sky = mean(Background(BackgroundKind::Sky, 160, 120, 3, SkyTone::Dark));
   for (const DrogueDesign& d : drogue_designs()) {
     const double canopy = canopy_mean(d.geometry);
-    CHECK_TEXT(bright_sky > canopy, d.name.c_str());
-    if (d.name != "banded") CHECK_TEXT(dark_sky < canopy, d.name.c_str());  // dark canopy
+    CHECK_TEXT(bright_sky > canopy, d.name);
+    if (std::string(d.name) != "banded") CHECK_TEXT(dark_sky < canopy, d.name);  // dark canopy
   }
   // The design's natural sky unless the option says otherwise.
   Options o;

@@ -15,8 +15,8 @@
 // Named designs (drogue_designs()) vary these layers; `standard` is the
 // drogue every scenario rendered before the designs existed, and renders
 // the same bytes.
+#include <cstddef>
 #include <string>
-#include <vector>
 
 #include "aarvis/sim/background.hpp"
 
@@ -70,14 +70,24 @@ struct DrogueGeometry {
 void check_geometry(const DrogueGeometry& g);
 
 struct DrogueDesign {
-  std::string name;
-  std::string description;
+  const char* name;
+  const char* description;
   DrogueGeometry geometry;
-  SkyTone natural_sky = SkyTone::Normal;  // the sky it is rendered on unless --sky says otherwise
+  SkyTone natural_sky;  // the sky it is rendered on unless --sky says otherwise
+};
+
+// The designs, a constant table (no allocation: the tests' leak checker
+// and the host-sim board see none when a scenario first looks one up).
+struct DrogueDesignTable {
+  const DrogueDesign* first;
+  std::size_t count;
+  const DrogueDesign* begin() const noexcept { return first; }
+  const DrogueDesign* end() const noexcept { return first + count; }
+  std::size_t size() const noexcept { return count; }
 };
 
 // standard, banded, plain, dark-band (docs/simulator.md, "Drogue designs").
-const std::vector<DrogueDesign>& drogue_designs();
+DrogueDesignTable drogue_designs() noexcept;
 // The design called name; throws std::invalid_argument listing the names.
 const DrogueDesign& find_design(const std::string& name);
 
