@@ -42,12 +42,12 @@ void list() {
   for (const aarvis::sim::ScenarioInfo& s : aarvis::sim::scenario_list()) {
     std::printf("  %-10s %s\n", s.name.c_str(), s.description.c_str());
   }
-  std::printf("designs (--design; outer and dark-centre diameters for pose.drogue_diameter_m and\n"
-              "pose.centre_diameter_m):\n");
+  std::printf(
+      "designs (--design; outer and dark-centre diameters for pose.drogue_diameter_m and\n"
+      "pose.centre_diameter_m):\n");
   for (const aarvis::sim::DrogueDesign& d : aarvis::sim::drogue_designs()) {
     std::printf("  %-10s %.3f m / %.3f m, sky %s: %s\n", d.name, d.geometry.outer_diameter_m,
-                d.geometry.centre_diameter_m, aarvis::sim::to_string(d.natural_sky),
-                d.description);
+                d.geometry.centre_diameter_m, aarvis::sim::to_string(d.natural_sky), d.description);
   }
 }
 
@@ -201,8 +201,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(opt.seed));
     const DrogueGeometry& g = sc->renderer().setup().drogue;
     std::printf("aarvis-sim: drogue %s: %.3f m, dark centre %.3f m; lens k1 %g\n",
-                sc->design().name, g.outer_diameter_m, g.centre_diameter_m,
-                sc->intrinsics().k1);
+                sc->design().name, g.outer_diameter_m, g.centre_diameter_m, sc->intrinsics().k1);
     int last_pct = -1;
     const WriteSummary s = write_scenario(*sc, out, [&](int done, int total) {
       const int pct = done * 100 / total;

@@ -226,8 +226,7 @@ SkyTone parse_sky(const std::string& name) {
   throw std::invalid_argument("unknown sky '" + name + "' (normal, bright, dark)");
 }
 
-Background::Background(BackgroundKind kind, int width, int height, std::uint64_t seed,
-                       SkyTone tone)
+Background::Background(BackgroundKind kind, int width, int height, std::uint64_t seed, SkyTone tone)
     : kind_(kind), width_(width), height_(height), margin_(std::max(width, height) / 4) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("Background: bad size");
   pano_w_ = width + 2 * margin_;

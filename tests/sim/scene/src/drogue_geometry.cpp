@@ -111,7 +111,8 @@ constexpr DrogueDesign kDesigns[] = {
 
 void check_geometry(const DrogueGeometry& g) {
   const double r4 = g.outer_radius();
-  if (!(r4 > 0.0) || r4 > 5.0) refuse("outer_diameter_m", g.outer_diameter_m, "must be in (0, 10] m");
+  if (!(r4 > 0.0) || r4 > 5.0)
+    refuse("outer_diameter_m", g.outer_diameter_m, "must be in (0, 10] m");
   if (!(g.throat_diameter_m > 0.0) || g.throat_diameter_m > g.centre_diameter_m) {
     refuse("throat_diameter_m", g.throat_diameter_m, "must be in (0, centre_diameter_m]");
   }
@@ -126,29 +127,33 @@ void check_geometry(const DrogueGeometry& g) {
   }
   if (!(g.strut_width_m >= 0.0)) refuse("strut_width_m", g.strut_width_m, "must be >= 0");
   if (!(g.seam_width_m >= 0.0)) refuse("seam_width_m", g.seam_width_m, "must be >= 0");
-  if (g.seam_width_m > 0.0 &&
-      !(g.seam_radius_m - 0.5 * g.seam_width_m > g.collar_outer_radius() &&
-        g.seam_radius_m + 0.5 * g.seam_width_m < g.band_inner_radius())) {
+  if (g.seam_width_m > 0.0 && !(g.seam_radius_m - 0.5 * g.seam_width_m > g.collar_outer_radius() &&
+                                g.seam_radius_m + 0.5 * g.seam_width_m < g.band_inner_radius())) {
     refuse("seam_radius_m", g.seam_radius_m, "the seam must lie inside the canopy");
   }
   if (g.rim_marks < 0 || g.rim_marks > 64) refuse("rim_marks", g.rim_marks, "must be 0..64");
   if (g.rim_marks > 0 && !g.has_band()) refuse("rim_marks", g.rim_marks, "marks need a rim band");
-  if (g.rim_marks > 0 && !(g.rim_mark_width_m > 0.0 && g.rim_marks * g.rim_mark_width_m <
-                                                           2.0 * M_PI * g.band_inner_radius())) {
+  if (g.rim_marks > 0 && !(g.rim_mark_width_m > 0.0 &&
+                           g.rim_marks * g.rim_mark_width_m < 2.0 * M_PI * g.band_inner_radius())) {
     refuse("rim_mark_width_m", g.rim_mark_width_m, "marks must not overlap (> 0, fit the band)");
   }
   const struct {
     const char* field;
     float v;
-  } greys[] = {{"throat_grey", g.throat_grey},           {"coupling_grey", g.coupling_grey},
-               {"collar_grey", g.collar_grey},           {"panel_light_grey", g.panel_light_grey},
-               {"panel_dark_grey", g.panel_dark_grey},   {"strut_grey", g.strut_grey},
-               {"seam_grey", g.seam_grey},               {"rim_grey", g.rim_grey},
+  } greys[] = {{"throat_grey", g.throat_grey},
+               {"coupling_grey", g.coupling_grey},
+               {"collar_grey", g.collar_grey},
+               {"panel_light_grey", g.panel_light_grey},
+               {"panel_dark_grey", g.panel_dark_grey},
+               {"strut_grey", g.strut_grey},
+               {"seam_grey", g.seam_grey},
+               {"rim_grey", g.rim_grey},
                {"rim_mark_grey", g.rim_mark_grey}};
   for (const auto& grey : greys) {
     if (!(grey.v >= 0.0F && grey.v <= 255.0F)) refuse(grey.field, grey.v, "must be in [0, 255]");
   }
-  if (!(g.throat_grey < 40.0F)) refuse("throat_grey", g.throat_grey, "the dark centre must be < 40");
+  if (!(g.throat_grey < 40.0F))
+    refuse("throat_grey", g.throat_grey, "the dark centre must be < 40");
   if (!(g.coupling_grey < 40.0F)) {
     refuse("coupling_grey", g.coupling_grey, "the dark centre must be < 40");
   }

@@ -134,8 +134,8 @@ TEST(Designs, TheDesignsSpanTheIssuesVariations) {
   double min_ratio = 1.0;
   double max_ratio = 0.0;
   bool no_band = false, bright_band = false, dark_band = false, dark_marks = false,
-       bright_marks = false, metal_ring = false, flat = false, strong = false,
-       light_canopy = false, dark_canopy = false;
+       bright_marks = false, metal_ring = false, flat = false, strong = false, light_canopy = false,
+       dark_canopy = false;
   for (const DrogueDesign& x : d) {
     const DrogueGeometry& g = x.geometry;
     check_geometry(g);
@@ -213,7 +213,8 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
       const double in = mean_grey(g, e.radius_m - 1e-6);
       const double out = mean_grey(g, e.radius_m + 1e-6);
       const double c = f.profile.crossing(r, 0.5 * (in + out), 2.0);
-      const std::string what = std::string(d.name) + " edge at " + std::to_string(e.radius_m) + " m";
+      const std::string what =
+          std::string(d.name) + " edge at " + std::to_string(e.radius_m) + " m";
       CHECK_TEXT(c > 0.0, what.c_str());
       CHECK_TEXT(std::fabs(c - r) <= 1.0, what.c_str());
       // Polarity and size of the rendered step.
@@ -233,7 +234,8 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
       if (near_edge) continue;
       const double step = std::fabs(f.profile.at(r + 1.5) - f.profile.at(r - 1.5));
       if (step >= kMinEdgeStepGrey) {
-        const std::string what = std::string(d.name) + ": unlisted step at " + std::to_string(r) + " px";
+        const std::string what =
+            std::string(d.name) + ": unlisted step at " + std::to_string(r) + " px";
         FAIL(what.c_str());
       }
     }
@@ -242,7 +244,8 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
 
 TEST(Designs, TheDrogueModelFileOfTheIssuesDrogue) {
   // The example of the brief, from the geometry alone.
-  const std::string t = drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded");
+  const std::string t =
+      drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded");
   STRCMP_CONTAINS("# aarvis drogue model (docs/drogue-model.md)\n", t.c_str());
   STRCMP_CONTAINS(
       "[drogue_model]\n"
@@ -300,8 +303,9 @@ TEST(Designs, TheScenarioDrawsTemplatesAndWritesTheDesign) {
   o.design = "banded";
   auto sc = Scenario::make("x-400", o);
   (void)write_scenario(*sc, dir.string());
-  STRCMP_EQUAL(drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded").c_str(),
-               slurp(dir / "drogue_model.toml").c_str());
+  STRCMP_EQUAL(
+      drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded").c_str(),
+      slurp(dir / "drogue_model.toml").c_str());
   const std::string txt = slurp(dir / "scenario.txt");
   STRCMP_CONTAINS("\ndesign: banded (drogue_model.toml)\n", txt.c_str());
   STRCMP_CONTAINS("\nsky: bright\n", txt.c_str());
@@ -318,8 +322,8 @@ TEST(Designs, SkiesBrighterAndDarkerThanTheCanopyOnEveryBackground) {
     }
     return s / (static_cast<double>(p.width()) * p.height());
   };
-  for (const BackgroundKind k :
-       {BackgroundKind::Sky, BackgroundKind::Tanker, BackgroundKind::Hangar, BackgroundKind::Flat}) {
+  for (const BackgroundKind k : {BackgroundKind::Sky, BackgroundKind::Tanker,
+                                 BackgroundKind::Hangar, BackgroundKind::Flat}) {
     const double normal = mean(Background(k, 160, 120, 3));
     const double bright = mean(Background(k, 160, 120, 3, SkyTone::Bright));
     const double dark = mean(Background(k, 160, 120, 3, SkyTone::Dark));
@@ -431,4 +435,10 @@ TEST(Designs, BadDesignSkyAndLensOptionsAreRefused) {
   o.height = 1024;
   STRCMP_CONTAINS("camera (k1 = -0.4, 1280x1024): distortion_coefficients: radial distortion folds",
                   refusal(o).c_str());
+  // Frames too small for a plausible field of view (fast tests) still build,
+  // with any k1 in range.
+  o.width = 64;
+  o.height = 48;
+  o.duration_s = 0.05;
+  STRCMP_EQUAL("", refusal(o).c_str());
 }

@@ -32,8 +32,8 @@ std::uint64_t fnv1a(const std::vector<std::uint8_t>& px, std::uint64_t h = 14695
 }
 
 // One frame of a renderer built from setup at pose p.
-std::uint64_t render_hash(const RenderSetup& setup, const RelativePose& p,
-                          const RelativePose* prev, int frame) {
+std::uint64_t render_hash(const RenderSetup& setup, const RelativePose& p, const RelativePose* prev,
+                          int frame) {
   SceneRenderer r(setup);
   std::vector<std::uint8_t> px(static_cast<std::size_t>(r.width() * r.height()));
   TruthRow t;
