@@ -8,7 +8,7 @@ add_library(aarvis_sim_scene STATIC ${sim_scene_sources})
 add_library(aarvis::sim_scene ALIAS aarvis_sim_scene)
 target_include_directories(aarvis_sim_scene PUBLIC include)
 target_link_libraries(aarvis_sim_scene PUBLIC aarvis::imaging aarvis::pose aarvis::io aarvis::sim_truth
-                                               aarvis::calibration
+                                               aarvis::calibration aarvis::config
                                                Eigen3::Eigen)
 aarvis_host_rules(aarvis_sim_scene)
 # Host code: dynamic-size Eigen (LQR, matrix exponentials) is allowed here;

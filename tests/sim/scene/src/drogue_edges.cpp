@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <stdexcept>
 
 namespace aarvis::sim {
 namespace {
@@ -53,6 +55,29 @@ std::vector<DrogueEdge> drogue_edges(const DrogueGeometry& g) {
     if (std::fabs(step) >= kMinEdgeStepGrey) edges.push_back({r, step});
   }
   return edges;
+}
+
+config::DrogueModelFile drogue_model_file(const DrogueGeometry& g, const std::string& source) {
+  const std::vector<DrogueEdge> edges = drogue_edges(g);
+  config::DrogueModelFile m;
+  if (edges.size() > static_cast<std::size_t>(config::kMaxModelFileEdges)) {
+    throw std::invalid_argument("drogue model: " + std::to_string(edges.size()) +
+                                " edges, the file holds at most " +
+                                std::to_string(config::kMaxModelFileEdges));
+  }
+  if (source.size() >= sizeof m.source) {
+    throw std::invalid_argument("drogue model: source text too long: " + source);
+  }
+  m.outer_diameter_m = g.outer_diameter_m;
+  m.centre_diameter_m = g.centre_diameter_m;
+  m.edge_count = static_cast<int>(edges.size());
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    m.edge_radius_m[i] = edges[i].radius_m;
+    m.edge_polarity[i] = edges[i].brighter_outward() ? config::EdgeStep::BrighterOutward
+                                                     : config::EdgeStep::DarkerOutward;
+  }
+  std::memcpy(m.source, source.c_str(), source.size() + 1);
+  return m;
 }
 
 }  // namespace aarvis::sim

@@ -13,7 +13,7 @@
 
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/sim/calib_yaml.hpp"
-#include "aarvis/sim/drogue_model_file.hpp"
+#include "aarvis/sim/drogue_edges.hpp"
 
 namespace aarvis::sim {
 namespace {
@@ -175,8 +175,14 @@ WriteSummary write_scenario(Scenario& sc, const std::string& directory,
   sum.replaced_files = prepare_directory(dir, directory);
   write_pgm_or_throw(dir / "probe_mask.pgm", sc.probe_mask());
   write_calib_yaml((dir / "calib.yaml").string(), sc.intrinsics());
-  write_drogue_model((dir / "drogue_model.toml").string(), sc.renderer().setup().drogue,
-                     std::string("aarvis-sim design ") + sc.design().name);
+  {
+    const config::DrogueModelFile model = drogue_model_file(
+        sc.renderer().setup().drogue, std::string("aarvis-sim design ") + sc.design().name);
+    io::ErrorText err;
+    if (!config::write_drogue_model((dir / "drogue_model.toml").c_str(), model, err)) {
+      throw std::runtime_error(err.c_str());
+    }
+  }
 
   const std::vector<TemplateCrop> templates = sc.make_templates(10);
   std::ostringstream index;

@@ -14,7 +14,6 @@
 
 #include "aarvis/sim/calib_yaml.hpp"
 #include "aarvis/sim/drogue_edges.hpp"
-#include "aarvis/sim/drogue_model_file.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "aarvis/sim/scene_renderer.hpp"
@@ -244,17 +243,26 @@ TEST(Designs, EachDesignRendersTheEdgesOfItsModel) {
 
 TEST(Designs, TheDrogueModelFileOfTheIssuesDrogue) {
   // The example of the brief, from the geometry alone.
-  const std::string t =
-      drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded");
-  STRCMP_CONTAINS("# aarvis drogue model (docs/drogue-model.md)\n", t.c_str());
-  STRCMP_CONTAINS(
-      "[drogue_model]\n"
-      "outer_diameter_m = 0.6600\n"
-      "centre_diameter_m = 0.1040\n"
-      "edge_radius_m = [0.3000, 0.0900, 0.0520]\n"
-      "edge_polarity = [\"brighter-outward\", \"darker-outward\", \"brighter-outward\"]\n"
-      "source = \"aarvis-sim design banded\"\n",
-      t.c_str());
+  const aarvis::config::DrogueModelFile m =
+      drogue_model_file(find_design("banded").geometry, "aarvis-sim design banded");
+  DOUBLES_EQUAL(0.66, m.outer_diameter_m, 0.0);
+  DOUBLES_EQUAL(0.104, m.centre_diameter_m, 0.0);
+  LONGS_EQUAL(3, m.edge_count);
+  const double banded_r[] = {0.300, 0.090, 0.052};
+  const aarvis::config::EdgeStep banded_p[] = {aarvis::config::EdgeStep::BrighterOutward,
+                                               aarvis::config::EdgeStep::DarkerOutward,
+                                               aarvis::config::EdgeStep::BrighterOutward};
+  for (int i = 0; i < 3; ++i) {
+    DOUBLES_EQUAL(banded_r[i], m.edge_radius_m[i], 1e-12);
+    CHECK(banded_p[i] == m.edge_polarity[i]);
+  }
+  STRCMP_EQUAL("aarvis-sim design banded", m.source);
+  // Every design's model passes the firmware's checks.
+  for (const DrogueDesign& d : drogue_designs()) {
+    aarvis::io::ErrorText err;
+    CHECK_TEXT(aarvis::config::check_drogue_model(d.name, drogue_model_file(d.geometry, d.name), err),
+               err.c_str());
+  }
   // standard: band, seam (a dark line: two edges), collar, centre, throat.
   const std::vector<DrogueEdge> e = drogue_edges(find_design("standard").geometry);
   LONGS_EQUAL(6, e.size());
@@ -303,8 +311,22 @@ TEST(Designs, TheScenarioDrawsTemplatesAndWritesTheDesign) {
   o.design = "banded";
   auto sc = Scenario::make("x-400", o);
   (void)write_scenario(*sc, dir.string());
-  STRCMP_EQUAL(
-      drogue_model_text(find_design("banded").geometry, "aarvis-sim design banded").c_str(),
+  // The firmware's reader reads the design's edges back.
+  static aarvis::config::ConfigText text;  // 64 KiB: not on the stack
+  aarvis::config::DrogueModelFile back;
+  aarvis::io::ErrorText err;
+  CHECK_TEXT(aarvis::config::load_drogue_model((dir / "drogue_model.toml").c_str(), text, back, err),
+             err.c_str());
+  const std::vector<DrogueEdge> edges = drogue_edges(find_design("banded").geometry);
+  LONGS_EQUAL(edges.size(), back.edge_count);
+  for (int i = 0; i < back.edge_count; ++i) {
+    DOUBLES_EQUAL(edges[static_cast<std::size_t>(i)].radius_m, back.edge_radius_m[i], 1e-4);
+  }
+  DOUBLES_EQUAL(0.66, back.outer_diameter_m, 1e-9);
+  STRCMP_EQUAL("aarvis-sim design banded", back.source);
+  STRCMP_CONTAINS(
+      "edge_radius_m = [0.3000, 0.0900, 0.0520]\n"
+      "edge_polarity = [\"brighter-outward\", \"darker-outward\", \"brighter-outward\"]\n",
       slurp(dir / "drogue_model.toml").c_str());
   const std::string txt = slurp(dir / "scenario.txt");
   STRCMP_CONTAINS("\ndesign: banded (drogue_model.toml)\n", txt.c_str());

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "aarvis/config/drogue_model_file.hpp"
 #include "aarvis/sim/drogue_geometry.hpp"
 
 namespace aarvis::sim {
@@ -31,5 +32,11 @@ struct DrogueEdge {
 
 // The inner concentric edges, radius descending.
 std::vector<DrogueEdge> drogue_edges(const DrogueGeometry& g);
+
+// The drogue model file's content for g (docs/drogue-model.md), written
+// with the firmware's own writer (aarvis::config::write_drogue_model) as
+// drogue_model.toml of a scenario directory. Throws std::invalid_argument
+// if g has more edges than the file holds or source does not fit.
+config::DrogueModelFile drogue_model_file(const DrogueGeometry& g, const std::string& source);
 
 }  // namespace aarvis::sim

@@ -5,7 +5,7 @@
 //   approach.csv           the receiver's flight (approach scenarios only)
 //   probe_mask.pgm         nonzero where the probe covers the image
 //   calib.yaml             camera intrinsics, OpenCV FileStorage format
-//   drogue_model.toml      the design's concentric edges (drogue_model_file.hpp)
+//   drogue_model.toml      the design's concentric edges (drogue_edges.hpp)
 //   templates/tNN.pgm      K reference crops for the detector, + index.csv
 //   scenario.txt           what the directory holds (written last: the
 //                          mark of a complete aarvis-sim output)
