@@ -3,6 +3,7 @@
 #                              LQR, synthetic camera, scenario writer
 #   aarvis-sim                 writes scenario directories (app/)
 #   bench_sim                  rendering throughput (bench/)
+#   sim_design_pictures        the design pictures of docs/simulator.md (tools/)
 file(GLOB sim_scene_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(aarvis_sim_scene STATIC ${sim_scene_sources})
 add_library(aarvis::sim_scene ALIAS aarvis_sim_scene)
@@ -18,6 +19,11 @@ target_compile_options(aarvis_sim_scene PUBLIC -UEIGEN_NO_MALLOC)
 add_executable(aarvis-sim app/main.cpp)
 target_link_libraries(aarvis-sim PRIVATE aarvis::sim_scene)
 aarvis_host_rules(aarvis-sim)
+
+# The design pictures of docs/simulator.md (tools/).
+add_executable(sim_design_pictures tools/design_pictures.cpp)
+target_link_libraries(sim_design_pictures PRIVATE aarvis::sim_scene aarvis_gse_png)
+aarvis_host_rules(sim_design_pictures)
 
 add_executable(bench_sim bench/bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE aarvis::sim_scene)
