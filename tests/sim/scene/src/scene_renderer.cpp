@@ -323,8 +323,8 @@ void SceneRenderer::draw_drogue(const RelativePose& pose, imaging::ImageU8 out,
       const float alpha = 1.0F - ramp((r - r4) * inv_s);
       if (alpha <= 0.0F) continue;
       const float ang = fast_atan2(b, a) + 3.14159274F;
-      // The band's grey here: the marks are arcs centred between sector
-      // starts, anti-aliased along the circle like the struts.
+      // The band's grey here: each mark is an arc centred in its 1/rim_marks
+      // of the circle, anti-aliased along the circle like the struts.
       float rim = g.rim_grey;
       if (marks) {
         const float m = ang * marks_per_rad;
