@@ -7,7 +7,12 @@
 // (docs/evaluation.md) holds. Output: one RUN line per run, then markdown tables.
 //
 //   bench_eval_sweep [--seeds N] [--variation-seeds M] [--only light|moderate]
-//                    [--scratch DIR] [--keep]
+//                    [--designs all|none|NAME,NAME] [--scratch DIR] [--keep]
+//
+// --designs (default all): the simulator's other drogue designs (issue 17)
+// are swept over the same N seeds, each on its natural sky with the board
+// file's diameters set to the design's; the sky and lens variations run
+// on standard and banded.
 //
 // Scenario directories are written under --scratch (default /dev/shm if it
 // exists, else the current directory) and removed after each run.
@@ -113,12 +118,12 @@ void print_tables(const std::vector<Case>& cases) {
   std::printf("\n### How often each approach gate holds (runs passing / runs)\n\n");
   std::printf(
       "| approach | variation | RMSE x | RMSE y | RMSE z | lost only out of view | "
-      "recovery <= 10 frames | no wrong valid | all |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+      "recovery <= 10 frames | no wrong valid | range bias <= 0.5 %% | all |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& key : order) {
     const std::vector<const Case*>& g = groups[key];
     const PaperFigures p = paper(g.front()->approach);
-    int n[7] = {};
+    int n[8] = {};
     for (const Case* c : g) {
       bool all = true;
       for (int a = 0; a < 3; ++a) {
@@ -129,10 +134,12 @@ void print_tables(const std::vector<Case>& cases) {
       const bool lost = c->run.lost_unexcused == 0;
       const bool rec = c->run.max_recovery_frames <= 10;
       const bool wrong = c->run.wrong_valid == 0;
+      const bool bias = std::fabs(c->run.range_bias) <= 0.005 && c->run.range_bias_samples > 0;
       n[3] += lost ? 1 : 0;
       n[4] += rec ? 1 : 0;
       n[5] += wrong ? 1 : 0;
-      n[6] += (all && lost && rec && wrong) ? 1 : 0;
+      n[6] += bias ? 1 : 0;
+      n[7] += (all && lost && rec && wrong && bias) ? 1 : 0;
     }
     std::printf("| %s | %s |", g.front()->approach.c_str(), g.front()->variation.c_str());
     for (const int k : n) std::printf(" %d / %zu |", k, g.size());
@@ -177,6 +184,7 @@ int main(int argc, char** argv) {
   int seeds = 20;
   int variation_seeds = 2;
   std::string only;
+  std::string designs = "all";
   std::string scratch = std::filesystem::exists("/dev/shm") ? "/dev/shm" : ".";
   bool keep = false;
   for (int i = 1; i < argc; ++i) {
@@ -194,6 +202,8 @@ int main(int argc, char** argv) {
       variation_seeds = std::atoi(value().c_str());
     } else if (a == "--only") {
       only = value();
+    } else if (a == "--designs") {
+      designs = value();
     } else if (a == "--scratch") {
       scratch = value();
     } else if (a == "--keep") {
@@ -201,7 +211,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_eval_sweep [--seeds N] [--variation-seeds M] "
-                   "[--only light|moderate] [--scratch DIR] [--keep]\n");
+                   "[--only light|moderate] [--designs all|none|NAME,NAME] [--scratch DIR] "
+                   "[--keep]\n");
       return 2;
     }
   }
@@ -237,6 +248,59 @@ int main(int argc, char** argv) {
       v.options.seed = seed;
       v.options.exposure_scale = k;
       vars.push_back(v);
+    }
+  }
+  // Designs other than standard: their seeds, then sky and lens variations.
+  std::vector<std::string> other;
+  if (designs == "all") {
+    for (const sim::DrogueDesign& d : sim::drogue_designs()) {
+      if (d.name != "standard") other.push_back(d.name);
+    }
+  } else if (designs != "none") {
+    std::string cur;
+    for (const char ch : designs + ",") {
+      if (ch != ',') {
+        cur.push_back(ch);
+        continue;
+      }
+      try {
+        (void)sim::find_design(cur);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_eval_sweep: --designs: %s\n", e.what());
+        return 2;
+      }
+      other.push_back(cur);
+      cur.clear();
+    }
+  }
+  for (const std::string& d : other) {
+    for (int s = 1; s <= seeds; ++s) {
+      Variation v{"design " + d + " (seeds)", {}};
+      v.options.seed = static_cast<std::uint64_t>(s);
+      v.options.design = d;
+      vars.push_back(v);
+    }
+  }
+  for (int s = 1; s <= variation_seeds; ++s) {
+    const auto seed = static_cast<std::uint64_t>(100 + s);
+    for (const std::string d : {"standard", "banded"}) {
+      if (d != "standard" && std::find(other.begin(), other.end(), d) == other.end()) continue;
+      for (const auto& [label, sky] :
+           {std::pair<const char*, sim::SkyTone>{"sky bright", sim::SkyTone::Bright},
+            {"sky dark", sim::SkyTone::Dark}}) {
+        Variation v{d + ", " + label, {}};
+        v.options.seed = seed;
+        v.options.design = d;
+        v.options.sky = sky;
+        vars.push_back(v);
+      }
+      for (const double k1 : {0.0, -0.3}) {
+        Variation v{d + ", lens k1 " + eval::fmt("%g", k1), {}};
+        v.options.seed = seed;
+        v.options.design = d;
+        v.options.k1 = k1;
+        vars.push_back(v);
+      }
     }
   }
   std::vector<std::string> approaches;

@@ -8,7 +8,15 @@
 //   half visible (the paper took about 60);
 //   no frame valid with an error above 25 cm;
 //   no valid frame with an error above its protection level, and at least
-//   98 % (light) / 95 % (moderate) of the in-view frames valid (issue 18).
+//   98 % (light) / 95 % (moderate) of the in-view frames valid (issue 18);
+//   range bias |mean(x_est / x_true) - 1| <= 0.5 % over the valid frames
+//   (issue 17).
+// The same approaches on the simulator's other drogue designs (issue 17:
+// banded, plain, dark-band, each on its natural sky with the board file's
+// diameters set to the design's and the drogue model measured from the
+// design's template bank, as a flight-test engineer would set up a new
+// drogue): the same gates but availability, which is printed.
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -23,16 +31,20 @@ using eval::gate;
 
 namespace {
 
-void approach_gates(const char* name, const double paper_cm[3], double min_availability) {
+void approach_gates(const char* name, const double paper_cm[3], double min_availability,
+                    const char* design = "standard") {
   sim::Options opt;
   opt.rate_hz = 60.0;
   opt.seed = 1;
+  opt.design = design;
   const eval::EvalRun r = eval::evaluate(eval::scratch_root(AARVIS_EVAL_SCRATCH_DEFAULT),
                                          AARVIS_SOURCE_DIR, name, opt, "homography");
   std::printf("%s\n", eval::format_run(r).c_str());
   CHECK(r.frames > 1000);
   CHECK(r.summary.rmse_samples > 0);
-  const std::string id = std::string("approach.") + name;
+  const std::string standard = "standard";
+  const std::string id =
+      std::string("approach.") + (design == standard ? "" : std::string(design) + ".") + name;
   const char* axes[3] = {"x", "y", "z"};
   // Every gate is evaluated and printed before the test fails on any.
   bool ok = true;
@@ -59,12 +71,21 @@ void approach_gates(const char* name, const double paper_cm[3], double min_avail
              std::to_string(r.misleading) + " frames (PL x median " +
                  fmt("%.1f cm", 100.0 * r.pl_x_median_m) + ", p99 " +
                  fmt("%.1f cm", 100.0 * r.pl_x_p99_m) + ")",
-             "0 frames |error| > PL");
-  ok &= gate(id + ".availability", r.availability() >= min_availability,
-             fmt("%.1f %%", 100.0 * r.availability()) + " (" + std::to_string(r.available) + " of " +
-                 std::to_string(r.in_view) + " in view; " + std::to_string(r.over_alert) +
-                 " found but not valid)",
-             fmt(">= %.0f %%", 100.0 * min_availability));
+             "0 frames with error > PL");
+  ok &= gate(id + ".range_bias", std::fabs(r.range_bias) <= 0.005 && r.range_bias_samples > 0,
+             fmt("%+.3f %%", 100.0 * r.range_bias) + " (" + std::to_string(r.range_bias_samples) +
+                 " valid frames)",
+             "mean(x_est / x_true) - 1 within 0.5 %");
+  const std::string availability = fmt("%.1f %%", 100.0 * r.availability()) + " (" +
+                                   std::to_string(r.available) + " of " +
+                                   std::to_string(r.in_view) + " in view; " +
+                                   std::to_string(r.over_alert) + " found but not valid)";
+  if (min_availability > 0.0) {
+    ok &= gate(id + ".availability", r.availability() >= min_availability, availability,
+               fmt(">= %.0f %%", 100.0 * min_availability));
+  } else {
+    std::printf("GATE|%s.availability|%s|-|INFO\n", id.c_str(), availability.c_str());
+  }
   CHECK_TEXT(ok, "a gate failed: see the GATE lines (tests/eval, docs/evaluation.md)");
 }
 
@@ -80,4 +101,36 @@ TEST(EvalApproach, LightTurbulence) {
 TEST(EvalApproach, ModerateTurbulence) {
   const double paper[3] = {8.6, 5.7, 6.1};
   approach_gates("moderate", paper, 0.95);
+}
+
+TEST_GROUP(EvalApproachDesigns){};
+
+TEST(EvalApproachDesigns, BandedLight) {
+  const double paper[3] = {5.5, 1.3, 1.6};
+  approach_gates("light", paper, 0.0, "banded");
+}
+
+TEST(EvalApproachDesigns, BandedModerate) {
+  const double paper[3] = {8.6, 5.7, 6.1};
+  approach_gates("moderate", paper, 0.0, "banded");
+}
+
+TEST(EvalApproachDesigns, PlainLight) {
+  const double paper[3] = {5.5, 1.3, 1.6};
+  approach_gates("light", paper, 0.0, "plain");
+}
+
+TEST(EvalApproachDesigns, PlainModerate) {
+  const double paper[3] = {8.6, 5.7, 6.1};
+  approach_gates("moderate", paper, 0.0, "plain");
+}
+
+TEST(EvalApproachDesigns, DarkBandLight) {
+  const double paper[3] = {5.5, 1.3, 1.6};
+  approach_gates("light", paper, 0.0, "dark-band");
+}
+
+TEST(EvalApproachDesigns, DarkBandModerate) {
+  const double paper[3] = {8.6, 5.7, 6.1};
+  approach_gates("moderate", paper, 0.0, "dark-band");
 }

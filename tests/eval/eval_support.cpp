@@ -37,7 +37,8 @@ std::string options_key(const std::string& name, const sim::Options& o) {
     << " size=" << o.width << "x" << o.height
     << " background=" << (o.background ? static_cast<int>(*o.background) : -1)
     << " effects=" << (o.camera_effects ? 1 : 0) << " noise=" << o.noise_scale
-    << " exposure=" << o.exposure_scale;
+    << " exposure=" << o.exposure_scale << " design=" << o.design
+    << " sky=" << (o.sky ? static_cast<int>(*o.sky) : -1) << " k1=" << o.k1;
   return k.str();
 }
 
@@ -73,7 +74,8 @@ std::string stage_scenario(const std::string& root, const std::string& name,
 }
 
 std::string board_config(const std::string& root, const std::string& source_dir,
-                         const std::string& estimator) {
+                         const std::string& estimator, const std::string& design) {
+  const sim::DrogueGeometry& g = sim::find_design(design).geometry;
   const std::string src = source_dir + "/bsp/host-sim/config.toml";
   std::ifstream in(src);
   if (!in) throw std::runtime_error(src + ": cannot open");
@@ -84,13 +86,17 @@ std::string board_config(const std::string& root, const std::string& source_dir,
     if (line.rfind("estimator", 0) == 0) {
       out << "estimator = \"" << estimator << "\"\n";
       replaced = true;
+    } else if (line.rfind("drogue_diameter_m", 0) == 0) {
+      out << "drogue_diameter_m = " << fmt("%.4f", g.outer_diameter_m) << "\n";
+    } else if (line.rfind("centre_diameter_m", 0) == 0) {
+      out << "centre_diameter_m = " << fmt("%.4f", g.centre_diameter_m) << "\n";
     } else {
       out << line << "\n";
     }
   }
   if (!replaced) throw std::runtime_error(src + ": no pose.estimator line");
   fs::create_directories(root);
-  std::string path = root + "/config-" + estimator + ".toml";
+  std::string path = root + "/config-" + estimator + "-" + design + ".toml";
   std::ofstream(path) << out.str();
   return path;
 }
@@ -142,8 +148,14 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
   run.available = 0;
   run.over_alert = 0;
   std::vector<double> pl_x;
+  double ratio_sum = 0.0;
+  int ratio_n = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const replay::FrameRow& r = run.rows[i];
+    if (r.raw_valid && r.truth_valid && r.truth_m[0] > 0.1) {
+      ratio_sum += r.raw_m[0] / r.truth_m[0];
+      ++ratio_n;
+    }
     const std::size_t f = r.frame;
     const VisTruth t = f < run.truth.size() ? run.truth[f] : VisTruth{};
     const double vis = t.visible();
@@ -205,6 +217,8 @@ void compute_gates(EvalRun& run, const GateLimits& lim) {
       ++run.lost_unexcused;
     }
   }
+  run.range_bias_samples = ratio_n;
+  run.range_bias = ratio_n > 0 ? ratio_sum / ratio_n - 1.0 : 0.0;
   if (!pl_x.empty()) {
     std::sort(pl_x.begin(), pl_x.end());
     run.pl_x_median_m = pl_x[pl_x.size() / 2];
@@ -220,10 +234,11 @@ EvalRun evaluate(const std::string& root, const std::string& source_dir, const s
   run.seed = options.seed;
   run.width = options.width;
   run.height = options.height;
+  run.design = options.design;
   const std::string dir = stage_scenario(root, name, options);
   replay::Options o;
   o.input = dir;
-  o.config = board_config(root, source_dir, estimator);
+  o.config = board_config(root, source_dir, estimator, options.design);
   o.out_dir = dir + "-replay-" + estimator;
   // This evaluation's own output folder: aarvis-replay refuses one it holds
   // no manifest for (one written before the manifest existed).
@@ -248,13 +263,13 @@ std::string format_run(const EvalRun& r) {
       "lost_unexcused=%d|first_unexcused=%d|track_losses=%d|max_recovery_frames=%d|"
       "recoveries=%d|wrong_valid=%d|max_err_cm=%.1f|max_occl_valid=%.2f|max_occl=%.2f|"
       "misleading=%d|in_view=%d|available=%d|availability=%.4f|over_alert=%d|"
-      "pl_x_cm=%.1f,%.1f",
+      "pl_x_cm=%.1f,%.1f|design=%s|range_bias_pct=%.3f",
       r.scenario.c_str(), r.estimator.c_str(), static_cast<unsigned long long>(r.seed),
       100 * s.rmse_m[0], 100 * s.rmse_m[1], 100 * s.rmse_m[2], r.frames, s.valid, s.lost,
       s.lost_in_view, r.lost_unexcused, r.first_unexcused, r.track_losses, r.max_recovery_frames,
       r.recoveries, r.wrong_valid, 100 * r.max_error_m, r.max_occlusion_valid, r.max_occlusion,
       r.misleading, r.in_view, r.available, r.availability(), r.over_alert,
-      100 * r.pl_x_median_m, 100 * r.pl_x_p99_m);
+      100 * r.pl_x_median_m, 100 * r.pl_x_p99_m, r.design.c_str(), 100 * r.range_bias);
   return b;
 }
 

@@ -41,6 +41,7 @@ struct GateLimits {
 struct EvalRun {
   std::string scenario;
   std::string estimator;  // homography | ellipse
+  std::string design = "standard";  // the simulator's drogue design (sim::drogue_designs())
   std::uint64_t seed = 1;
   int width = 640;  // image size (the centre-out-of-view test)
   int height = 480;
@@ -65,6 +66,9 @@ struct EvalRun {
     return in_view > 0 ? static_cast<double>(available) / in_view : 0.0;
   }
   double max_error_m = 0.0;
+  // Range bias (issue 17): mean(x_est / x_true) - 1 over the valid frames.
+  double range_bias = 0.0;
+  int range_bias_samples = 0;
   double max_occlusion_valid = 0.0;  // largest 1 - visible() on a valid frame with a good fix
   double max_occlusion = 0.0;        // largest 1 - visible() with the centre in the image
   int track_losses = 0;
@@ -79,10 +83,11 @@ std::string scratch_root(const std::string& fallback);
 std::string stage_scenario(const std::string& root, const std::string& name,
                            const sim::Options& options);
 
-// A copy of bsp/host-sim/config.toml with pose.estimator replaced, written
-// under root; returns its path.
+// A copy of bsp/host-sim/config.toml with pose.estimator replaced and the
+// drogue's diameters set to the design's (what an engineer edits for a new
+// drogue, issue 17), written under root; returns its path.
 std::string board_config(const std::string& root, const std::string& source_dir,
-                         const std::string& estimator);
+                         const std::string& estimator, const std::string& design = "standard");
 
 // Reads the visibility columns of truth.csv (by header name).
 std::vector<VisTruth> load_vis_truth(const std::string& truth_csv);

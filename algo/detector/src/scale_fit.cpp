@@ -15,6 +15,8 @@ constexpr float kMinDerivative = 4.0F;      // grey / px: weaker is no edge
 constexpr float kLocateShare = 0.35F;       // of the edge's median strength over the rays
 constexpr float kAmbiguitySeparation = 0.04F;
 constexpr float kCombSlack = 1.5F;  // px
+constexpr int kHypotheses = 3;
+constexpr float kHypothesisShare = 0.6F;
 constexpr int kMinEdgePoints = 6;
 constexpr int kCoverageSectors = 24;
 
@@ -135,34 +137,60 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
     if (score[c] > score[best]) best = c;
   }
   if (best == 0 || best == kScaleCandidates - 1 || !(score[best] > 0.0F)) return out;
-  const float s0 = candidate(best);
-  float second = 0.0F;
-  for (int c = 1; c + 1 < kScaleCandidates; ++c) {
-    const bool peak = score[c] >= score[c - 1] && score[c] >= score[c + 1];
-    if (peak && std::fabs(candidate(c) / s0 - 1.0F) > kAmbiguitySeparation) {
-      second = std::fmax(second, score[c]);
+  // Hypotheses: the best comb peak and up to kHypotheses - 1 others
+  // (local maxima more than kAmbiguitySeparation apart, at least
+  // kHypothesisShare of the best). The comb reads derivatives with slack
+  // for the centre's error, so at a small scale a comb slid by one edge
+  // (the band's inner edge taken for the outer one) can score nearly as
+  // well; the located edges then decide: the right scale lines up more of
+  // them.
+  float hyp[kHypotheses];
+  int nh = 0;
+  hyp[nh++] = candidate(best);
+  for (int round = 1; round < kHypotheses; ++round) {
+    int pick = -1;
+    for (int c = 1; c + 1 < kScaleCandidates; ++c) {
+      const bool peak = score[c] >= score[c - 1] && score[c] >= score[c + 1];
+      if (!peak || !(score[c] >= kHypothesisShare * score[best])) continue;
+      bool apart = true;
+      for (int h = 0; h < nh; ++h) {
+        apart = apart && std::fabs(candidate(c) / hyp[h] - 1.0F) > kAmbiguitySeparation;
+      }
+      if (apart && (pick < 0 || score[c] > score[pick])) pick = c;
     }
+    if (pick < 0) break;
+    hyp[nh++] = candidate(pick);
   }
-  out.ambiguity = std::clamp(second / score[best], 0.0F, 1.0F);
 
-  // 3-4. Locate each edge on each ray near its predicted radius, then fit;
-  // twice: first around the comb's s0 and the given centre, then around
-  // the first fit (centre, ellipse) with a narrower window.
+  // 3-4. For each hypothesis: locate each edge on each ray near its
+  // predicted radius, then fit; twice: first around the hypothesis and the
+  // given centre, then around the first fit (centre, ellipse) with a
+  // narrower window. The hypothesis with the most points kept wins.
   using Vec5 = Eigen::Matrix<double, 5, 1>;
   using Mat5 = Eigen::Matrix<double, 5, 5>;
   Vec5 p = Vec5::Zero();
-  p(0) = static_cast<double>(s0);
   const auto predict = [&](const Vec5& q, int k, int a) {
     const auto f = static_cast<double>(edges[k].f);
     const auto c = static_cast<double>(cosv[a]);
     const auto sn = static_cast<double>(sinv[a]);
     return f * (q(0) + q(1) * (c * c - sn * sn) + q(2) * 2.0 * c * sn) + q(3) * c + q(4) * sn;
   };
-  Point* const pts = pts_;
+  Point* const pts = trial_;
   int np = 0;
   double rms = 0.0;
   int inliers = 0;
-  for (int pass = 0; pass < 2; ++pass) {
+  Vec5 best_p = Vec5::Zero();
+  double best_rms = 0.0;
+  int best_inliers = 0;
+  int runner_up = 0;
+  int best_np = 0;
+  double hyp_radius[kHypotheses] = {};
+  int hyp_inliers[kHypotheses] = {};
+  for (int h = 0; h < nh; ++h) {
+  p = Vec5::Zero();
+  p(0) = static_cast<double>(hyp[h]);
+  bool failed = false;
+  for (int pass = 0; pass < 2 && !failed; ++pass) {
     const auto sf = static_cast<float>(p(0));
     np = 0;
     for (int k = 0; k < ne; ++k) {
@@ -229,11 +257,17 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
         atb += row * static_cast<double>(pts[i].r);
         ++m;
       }
-      if (m < 5) return out;
+      if (m < 5) {
+        failed = true;
+        break;
+      }
       const double prior = 0.02 * static_cast<double>(m);
       for (int d = 1; d < 5; ++d) ata(d, d) += prior;
       const Vec5 q = ata.ldlt().solve(atb);
-      if (!q.allFinite() || !(q(0) > 0.0)) return out;
+      if (!q.allFinite() || !(q(0) > 0.0)) {
+        failed = true;
+        break;
+      }
       p = q;
       double ss = 0.0;
       for (int i = 0; i < np; ++i) {
@@ -255,6 +289,32 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
       if (!dropped) break;
     }
   }
+  if (failed) continue;
+  hyp_radius[h] = p(0);
+  hyp_inliers[h] = inliers;
+  if (inliers > best_inliers) {
+    best_inliers = inliers;
+    best_rms = rms;
+    best_p = p;
+    best_np = np;
+    for (int i = 0; i < np; ++i) pts_[i] = trial_[i];
+  }
+  }
+  // The runner-up: the best of the hypotheses that ended at another scale
+  // (two that converged to the same answer are one).
+  for (int h = 0; h < nh; ++h) {
+    if (hyp_inliers[h] > 0 &&
+        std::fabs(hyp_radius[h] / best_p(0) - 1.0) > static_cast<double>(kAmbiguitySeparation)) {
+      runner_up = std::max(runner_up, hyp_inliers[h]);
+    }
+  }
+  if (best_inliers == 0) return out;
+  p = best_p;
+  rms = best_rms;
+  inliers = best_inliers;
+  np = best_np;
+  const Point* const kept = pts_;
+  out.ambiguity = static_cast<float>(runner_up) / static_cast<float>(best_inliers);
 
   // Quality signals.
   bool ray_hit[kScaleRays] = {};
@@ -262,11 +322,11 @@ ScaleFit ScaleFitter::fit(imaging::ConstImageU8 frame, float cx, float cy, float
   double bias_sum[kEdges] = {};
   int bias_n[kEdges] = {};
   for (int i = 0; i < np; ++i) {
-    if (!pts[i].inlier) continue;
-    ray_hit[pts[i].ray] = true;
-    sector_hit[pts[i].ray * kCoverageSectors / kScaleRays] = true;
-    bias_sum[pts[i].edge] += static_cast<double>(pts[i].r) - predict(p, pts[i].edge, pts[i].ray);
-    ++bias_n[pts[i].edge];
+    if (!kept[i].inlier) continue;
+    ray_hit[kept[i].ray] = true;
+    sector_hit[kept[i].ray * kCoverageSectors / kScaleRays] = true;
+    bias_sum[kept[i].edge] += static_cast<double>(kept[i].r) - predict(p, kept[i].edge, kept[i].ray);
+    ++bias_n[kept[i].edge];
   }
   for (int a = 0; a < kScaleRays; ++a) out.rays += ray_hit[a] ? 1 : 0;
   int sectors = 0;

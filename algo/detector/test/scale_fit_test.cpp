@@ -166,6 +166,20 @@ TEST(ScaleFit, TheBandAsBrightAsTheSkyDoesNotPullTheRadiusInward) {
   CHECK_EQUAL(0, guard.allocations());
 }
 
+TEST(ScaleFit, AtRangeTheCombSlidByOneEdgeLosesToTheRightScale) {
+  // 47 px radius (the banded drogue at 7.6 m): the band is 4 px wide and
+  // the throat and ring edges are 7 and 13 px out, within the comb's slack
+  // of a comb slid onto the band's inner edge; the located edges decide.
+  for (const float start : {1.0F, 0.91F, 1.1F}) {
+    const float R = 47.0F;
+    render(g_img, 640, 480, 324.2F, 222.1F, R, 232.0F);
+    const auto fit =
+        g_fitter.fit(g_img.view(), 324.9F, 221.6F, start * R, {}, banded_model());
+    CHECK(fit.ok);
+    DOUBLES_EQUAL(R, fit.radius, 0.005 * R);
+  }
+}
+
 TEST(ScaleFit, AHalfHiddenOrHalfOutsideDrogueIsStillMeasured) {
   const float R = 90.0F;
   // Half of it below the frame's bottom edge.

@@ -358,6 +358,18 @@ int DroguePipeline::centre_contour(imaging::ConstImageU8 grey) noexcept {
   }
   cx /= static_cast<float>(n);
   cy /= static_cast<float>(n);
+  // The drogue's centre is concentric with the drogue: a dark blob whose
+  // centroid is off the ROI's centre by more than a quarter of the expected
+  // centre radius (at least 2 px) is not it, or not all of it (dark-band
+  // design, light approach at 3.9 m: the probe's nozzle over a 24 px centre
+  // left a sliver whose outline, bounded by the mask, looked whole and read
+  // the centre ratio 64 % large; the track was refused until it ended).
+  const float r_centre_px = 0.5F * report_.roi.width *
+                            static_cast<float>(config_.pose.centre_diameter_m /
+                                               config_.pose.drogue_diameter_m);
+  const float roi_cx = report_.roi.x + 0.5F * report_.roi.width - 0.5F;
+  const float roi_cy = report_.roi.y + 0.5F * report_.roi.height - 0.5F;
+  if (std::hypot(cx - roi_cx, cy - roi_cy) > std::fmax(2.0F, 0.25F * r_centre_px)) return 0;
   // Sub-pixel edge (the thresholded boundary lies inside the true edge).
   n = detector::refine_contour_subpixel(grey, cx, cy, contour_, n, probe_mask_);
   report_.ellipse_points = n;

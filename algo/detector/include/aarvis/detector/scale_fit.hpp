@@ -14,14 +14,16 @@
 //    edge's polarity (the outer edge by its magnitude: the sky may be
 //    either side of it), clipped and averaged over the rays. The best s is
 //    where the whole comb lines up; a single strong edge at the wrong
-//    radius cannot win against the rest of the model. The best score at
-//    another scale (more than 4 % away) over the best is the ambiguity.
+//    radius cannot win against the rest of the model. Up to 3 comb peaks
+//    (more than 4 % apart, at least 60 % of the best) are hypotheses.
 // 3. Each ray's edges are located near f_k s (strongest same-polarity
 //    derivative, sub-sample parabola) and the least-squares fit of
 //        r_ik = f_k (s + a cos 2t_i + b sin 2t_i) + dx cos t_i + dy sin t_i
 //    gives the radius s, the centre (cx + dx, cy + dy) and the ellipticity
 //    sqrt(a^2 + b^2) / s (a tilted drogue); points more than
-//    max(1 px, 2.5 rms) off are dropped and the fit repeated.
+//    max(1 px, 2.5 rms) off are dropped and the fit repeated. The
+//    hypothesis that keeps the most points wins; the runner-up's share is
+//    the ambiguity.
 // Quality signals: rms residual, points, rays, edges seen, the largest
 // per-edge mean residual (an edge of the model that does not line up with
 // the others: another drogue, or the wrong model), the ambiguity.
@@ -52,7 +54,7 @@ struct ScaleFit {
   float ellipticity = 0.0F;  // (major - minor) / (major + minor) of the outline
   float rms_px = 0.0F;
   float worst_edge_bias_px = 0.0F;  // largest |mean residual| of an edge with >= 6 points
-  float ambiguity = 0.0F;           // second-best comb score / best (0 .. 1)
+  float ambiguity = 0.0F;  // points kept by the runner-up hypothesis / the winner's (0 .. 1)
   float coverage = 0.0F;
   int points = 0;
   int rays = 0;
@@ -85,7 +87,8 @@ class ScaleFitter {
     bool inlier;
   };
   static constexpr int kMaxPoints = kScaleRays * kScaleEdges;
-  Point pts_[kMaxPoints] = {};
+  Point pts_[kMaxPoints] = {};    // the kept hypothesis' points
+  Point trial_[kMaxPoints] = {};  // the hypothesis being fitted
   int np_ = 0;
   bool last_ok_ = false;
   float last_cx_ = 0.0F;
