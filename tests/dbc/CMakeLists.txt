@@ -6,6 +6,8 @@
 #   dbc_npm_install  npm ci into <build>/tests/dbc/npm (skipped when current)
 #   dbc_vectors      icd_dbc_vectors writes the encoded frames + decoded values
 #   dbc_candied      node check_dbc.js compares
+#   dbc_icd_doc      node check_icd_doc.js: docs/icd.md's tables against the
+#                    DBC, and its warnings about candied against candied
 add_executable(icd_dbc_vectors dbc_vectors.cpp)
 target_link_libraries(icd_dbc_vectors PRIVATE aarvis::icd)
 aarvis_host_rules(icd_dbc_vectors)
@@ -21,6 +23,11 @@ if(AARVIS_NODE)
   add_test(NAME dbc_candied
            COMMAND ${AARVIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc.js
                    ${PROJECT_SOURCE_DIR}/docs/aarvis.dbc ${dbc_vectors_file} ${dbc_npm_dir})
+  add_test(NAME dbc_icd_doc
+           COMMAND ${AARVIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_icd_doc.js
+                   ${PROJECT_SOURCE_DIR}/docs/icd.md ${PROJECT_SOURCE_DIR}/docs/aarvis.dbc
+                   ${dbc_npm_dir})
+  set_tests_properties(dbc_icd_doc PROPERTIES LABELS dbc FIXTURES_REQUIRED dbc_npm)
 else()
   # Fail loudly rather than skip: the DBC check is part of the suite.
   add_test(NAME dbc_candied COMMAND ${CMAKE_COMMAND} -E echo

@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
     c.fired_mae = (i & 1) != 0;
     c.fired_jump = (i & 2) != 0;
     c.fired_in_image = (i & 4) != 0;
+    c.latency_valid = i % 5 != 3;  // some cycles without a frame
     encode(c, counter, ids, f);
     DrogueCriteria dc;
     require_ok(decode(f, dc), "DROGUE_CRITERIA");
@@ -146,7 +147,10 @@ int main(int argc, char** argv) {
     v.values.emplace_back("RoiJumpXY", dc.roi_jump_xy_px);
     v.values.emplace_back("RoiJumpW", dc.roi_jump_w_px);
     v.values.emplace_back("InImage", dc.in_image_pct);
-    v.values.emplace_back("Latency", dc.latency_ms);
+    // A DBC tool decodes "no frame" (raw 0xFFFF) as 655.35. (The DBC's
+    // VAL_ names raw 65535 "no_frame"; candied looks value tables up by the
+    // physical value, so it does not name it: docs/icd.md, "DBC tools".)
+    v.values.emplace_back("Latency", dc.latency_valid ? dc.latency_ms : 655.35);
     out.push_back(v);
 
     DrogueRaw r;
@@ -187,7 +191,7 @@ int main(int argc, char** argv) {
     StatusA a;
     a.tracking_enabled = (i & 1) != 0;
     a.health = static_cast<std::uint8_t>((i * 37) & health::kDefinedMask);
-    a.overruns = static_cast<std::uint32_t>(i * 1777);
+    a.timing_slips = static_cast<std::uint32_t>(i * 1777);
     a.dropped_frames = static_cast<std::uint32_t>(i * 3001);
     a.cycle_time_max_ms = rng.uniform(0.0, 30.0);
     encode(a, counter, ids, f);
@@ -195,12 +199,12 @@ int main(int argc, char** argv) {
     require_ok(decode(f, da), "STATUS_A");
     v = header(f);
     v.values.emplace_back("TrackingEnabled", da.tracking_enabled ? 1 : 0);
-    const char* health_names[] = {"CameraFault", "FrameStale",    "Overrun",
-                                  "CanDegraded", "CommandReject", "PipelineFault"};
-    for (unsigned b = 0; b < 6; ++b) {
+    const char* health_names[] = {"CameraFault",   "FrameStale",    "CycleOverrun", "CanDegraded",
+                                  "CommandReject", "PipelineFault", "TimingSlip"};
+    for (unsigned b = 0; b < 7; ++b) {
       v.values.emplace_back(health_names[b], (da.health >> b) & 1U);
     }
-    v.values.emplace_back("Overruns", da.overruns);
+    v.values.emplace_back("TimingSlips", da.timing_slips);
     v.values.emplace_back("DroppedFrames", da.dropped_frames);
     v.values.emplace_back("CycleTimeMax", da.cycle_time_max_ms);
     out.push_back(v);

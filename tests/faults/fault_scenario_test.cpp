@@ -399,9 +399,9 @@ TEST(Faults, SlowStageOverrunsAndSkipsExactly) {
   LONGS_EQUAL(3, r.skipped);
   LONGS_EQUAL(clean().cycles - 3, r.cycles);
   const Status& last = r.status.back();
-  LONGS_EQUAL(2 + 3, last.a.overruns);    // budget overruns + skipped periods
+  LONGS_EQUAL(2 + 3, last.a.timing_slips);  // budget overruns + skipped periods
   LONGS_EQUAL(3, last.a.dropped_frames);  // the frames of the skipped periods
-  CHECK_TRUE(bit_seen(r, icd::health::kOverrun, frame_time(150), frame_time(153) + 0.2));
+  CHECK_TRUE(bit_seen(r, icd::health::kCycleOverrun, frame_time(150), frame_time(153) + 0.2));
 }
 
 TEST(Faults, BadCommandsAreCountedAndNeverActedOn) {

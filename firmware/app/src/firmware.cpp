@@ -243,7 +243,15 @@ void Firmware::print_summary() const noexcept {
   std::printf("wake-up latency p50 %.1f  p99 %.1f  max %.1f us   late wake-ups %u\n",
               us(c.wake_latency.quantile(0.5)), us(c.wake_latency.quantile(0.99)),
               us(c.wake_latency.max()), c.late_wakeups);
-  std::printf("overruns %u   skipped periods %u\n", c.cycle_overruns, c.skipped_periods);
+  // The names and the sum of STATUS_A (docs/icd.md): TimingSlips = late
+  // wake-ups + budget overruns + skipped periods; CycleOverrun per overrun.
+  std::uint32_t budget = 0;
+  for (int st = 0; st < executive::kStageCount; ++st) budget += c.budget_overruns[st];
+  std::printf(
+      "cycle overruns %u   skipped periods %u   timing slips %u (late wake-ups %u + budget "
+      "overruns %u + skipped periods)\n",
+      c.cycle_overruns, c.skipped_periods, c.late_wakeups + budget + c.skipped_periods,
+      c.late_wakeups, budget);
   std::printf("exposure-to-send latency p50 %.2f  p99 %.2f  max %.2f ms\n",
               ms(c.send_latency.quantile(0.5)), ms(c.send_latency.quantile(0.99)),
               ms(c.send_latency.max()));

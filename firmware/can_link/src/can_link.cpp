@@ -59,6 +59,7 @@ void CanLink::publish_position(const executive::PositionReport& r) noexcept {
   c.roi_jump_w_px = r.criteria.jump_width_px;
   c.in_image_pct = r.criteria.inside_percent;
   c.latency_ms = static_cast<double>(r.latency_ns) * 1e-6;
+  c.latency_valid = r.latency_valid;  // no frame this cycle: "no frame", not 0 ms
   c.fired_mae = r.criteria.mae > config_.thr_a;
   c.fired_jump = r.criteria.jump_xy_px > config_.thr_b_xy_px ||
                  r.criteria.jump_width_px > config_.thr_b_width_px;
@@ -98,7 +99,8 @@ void CanLink::publish_status(const executive::StatusReport& s) noexcept {
   std::uint8_t h = 0;
   if ((s.health & executive::kHealthCameraFault) != 0) h |= icd::health::kCameraFault;
   if ((s.health & executive::kHealthStaleFrames) != 0) h |= icd::health::kFrameStale;
-  if ((s.health & executive::kHealthOverrun) != 0) h |= icd::health::kOverrun;
+  if ((s.health & executive::kHealthCycleOverrun) != 0) h |= icd::health::kCycleOverrun;
+  if ((s.health & executive::kHealthTimingSlip) != 0) h |= icd::health::kTimingSlip;
   const hal::CanStatus bs = bus_.status();
   if (degraded_since_status_ || bs.state != hal::CanControllerState::ErrorActive) {
     h |= icd::health::kCanDegraded;
@@ -106,7 +108,7 @@ void CanLink::publish_status(const executive::StatusReport& s) noexcept {
   const std::uint32_t rejected = receiver_.counters().rejected();
   if (rejected != rejected_at_last_status_) h |= icd::health::kCommandReject;
   a.health = h;
-  a.overruns = s.late_wakeups + s.budget_overruns + s.skipped_periods;
+  a.timing_slips = s.timing_slips();
   a.dropped_frames = s.stale_frames + s.dropped_frames;
   a.cycle_time_max_ms = static_cast<double>(s.max_cycle_ns) * 1e-6;
   icd::encode(a, alive_.next(icd::MessageType::StatusA), ids_, f);

@@ -74,6 +74,7 @@ executive::PositionReport tracking_report() {
   r.state = executive::OutputState::Tracking;
   r.send_ns = 5'000'000'000LL;
   r.latency_ns = 12'340'000;  // 12.34 ms
+  r.latency_valid = true;
   r.raw_valid = true;
   r.raw_state = executive::VisionState::Tracking;
   r.raw_m << 0.5, -0.25, 4.0;
@@ -324,7 +325,7 @@ TEST(CanLinkStatus, ThreeFramesDecodeToTheStatus_CANLINK_003) {
   CanLink link(config, bus);
   executive::StatusReport s;
   s.health = executive::kHealthCameraFault | executive::kHealthStaleFrames |
-             executive::kHealthOverrun | executive::kHealthCoasting;
+             executive::kHealthCycleOverrun | executive::kHealthCoasting;
   s.late_wakeups = 2;
   s.budget_overruns = 3;
   s.skipped_periods = 4;
@@ -341,9 +342,9 @@ TEST(CanLinkStatus, ThreeFramesDecodeToTheStatus_CANLINK_003) {
   icd::StatusA a;
   CHECK(icd::decode(bus.sent[0], a) == icd::DecodeStatus::Ok);
   CHECK_TRUE(a.tracking_enabled);
-  LONGS_EQUAL(icd::health::kCameraFault | icd::health::kFrameStale | icd::health::kOverrun,
+  LONGS_EQUAL(icd::health::kCameraFault | icd::health::kFrameStale | icd::health::kCycleOverrun,
               a.health);
-  LONGS_EQUAL(2 + 3 + 4, a.overruns);
+  LONGS_EQUAL(2 + 3 + 4, a.timing_slips);
   LONGS_EQUAL(5 + 6, a.dropped_frames);
   DOUBLES_EQUAL(12.3, a.cycle_time_max_ms, 1e-9);
 
@@ -359,6 +360,44 @@ TEST(CanLinkStatus, ThreeFramesDecodeToTheStatus_CANLINK_003) {
   LONGS_EQUAL(2, c.version_minor);
   LONGS_EQUAL(3, c.version_patch);
   LONGS_EQUAL(3, c.uptime_s);
+}
+
+// Issue 21: the two timing flags go to their own STATUS_A bits, and the
+// counter is the executive's timing_slips() (one definition).
+TEST(CanLinkStatus, TimingSlipAndCycleOverrunAreSeparateBits_CANLINK_003) {
+  CanLink link(config, bus);
+  executive::StatusReport s;
+  s.health = executive::kHealthTimingSlip;
+  s.late_wakeups = 1;
+  link.publish_status(s);
+  icd::StatusA a;
+  CHECK(icd::decode(bus.sent[0], a) == icd::DecodeStatus::Ok);
+  LONGS_EQUAL(icd::health::kTimingSlip, a.health);
+  LONGS_EQUAL(1, a.timing_slips);
+  LONGS_EQUAL(0x40, bus.sent[0].data[2]);  // bit 22: TimingSlip
+  s.health = executive::kHealthCycleOverrun;
+  s.skipped_periods = 2;
+  link.publish_status(s);
+  CHECK(icd::decode(bus.sent[3], a) == icd::DecodeStatus::Ok);
+  LONGS_EQUAL(icd::health::kCycleOverrun, a.health);
+  LONGS_EQUAL(0x04, bus.sent[3].data[2]);  // bit 18: CycleOverrun
+  LONGS_EQUAL(3, a.timing_slips);
+}
+
+// Issue 21: a cycle without a processed camera frame sends Latency "no
+// frame" (raw 0xFFFF), never 0 ms.
+TEST(CanLinkPosition, NoFrameLatencyIsSentAsNoFrame_CANLINK_001) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.latency_ns = 0;
+  r.latency_valid = false;
+  link.publish_position(r);
+  const hal::CanFrame& f = bus.last(id_of(icd::MessageType::DrogueCriteria));
+  LONGS_EQUAL(0xFF, f.data[6]);
+  LONGS_EQUAL(0xFF, f.data[7]);
+  icd::DrogueCriteria c;
+  CHECK(icd::decode(f, c) == icd::DecodeStatus::Ok);
+  CHECK_FALSE(c.latency_valid);
 }
 
 // CANLINK-003: standby (executive health bit) is TrackingEnabled = 0.

@@ -223,6 +223,7 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   if (in.condition == FrameCondition::Fresh && in.frame != nullptr) {
     r.exposure_ns = in.frame->exposure_ns;
     r.latency_ns = send_ns - in.frame->exposure_ns;
+    r.latency_valid = true;
   } else {
     r.exposure_ns = last_exposure_ns_;
   }
@@ -293,7 +294,10 @@ const CycleRecord& Executive::step() noexcept {
   record_.skipped = 0;
   const std::int64_t late = wake - dl;
   counters_.wake_latency.add(late);
-  if (late > config_.late_wakeup_ns) ++counters_.late_wakeups;
+  if (late > config_.late_wakeup_ns) {
+    ++counters_.late_wakeups;
+    slip_since_status_ = true;
+  }
 
   apply_commands();
 
@@ -353,12 +357,13 @@ const CycleRecord& Executive::step() noexcept {
   // Stage: filter + publish.
   build_report(m, in, t_pose);
   link_.publish_position(record_.report);
-  if (record_.report.latency_ns > 0) counters_.send_latency.add(record_.report.latency_ns);
+  if (record_.report.latency_valid) counters_.send_latency.add(record_.report.latency_ns);
   ++counters_.cycles;
   if (counters_.cycles % static_cast<std::uint32_t>(config_.status_period_cycles) == 0) {
     link_.publish_status(status());
     ++status_sequence_;
     overrun_since_status_ = false;
+    slip_since_status_ = false;
     stale_since_status_ = false;
     camera_fault_since_status_ = false;
     max_cycle_since_status_ = 0;
@@ -371,7 +376,10 @@ const CycleRecord& Executive::step() noexcept {
   st.ns[kPose] = t_pose - t_det;
   st.ns[kPublish] = t_end - t_pose;
   for (int s = 0; s < kStageCount; ++s) {
-    if (st.ns[s] > config_.stage_budget_ns[s]) ++counters_.budget_overruns[s];
+    if (st.ns[s] > config_.stage_budget_ns[s]) {
+      ++counters_.budget_overruns[s];
+      slip_since_status_ = true;
+    }
     if (st.ns[s] > counters_.max_stage_ns[s]) counters_.max_stage_ns[s] = st.ns[s];
   }
   counters_.cycle_time.add(t_end - wake);
@@ -426,7 +434,8 @@ StatusReport Executive::status() const noexcept {
   std::uint16_t h = 0;
   if (camera_fault_since_status_) h |= kHealthCameraFault;
   if (stale_since_status_) h |= kHealthStaleFrames;
-  if (overrun_since_status_) h |= kHealthOverrun;
+  if (overrun_since_status_) h |= kHealthCycleOverrun;
+  if (slip_since_status_) h |= kHealthTimingSlip;
   // CAN faults of the interval are latched by the link (it sees every send
   // and the controller state); see firmware/can_link/src/can_link.cpp.
   if (mode_ == Mode::Standby) h |= kHealthStandby;

@@ -124,6 +124,62 @@ TEST(Executive, LateWakeupsAreCountedAndAPassedBoundaryIsSkipped) {
   LONGS_EQUAL(15'000'000, c.wake_latency.max());
 }
 
+// Issue 21: STATUS_A's cycle-overrun flag, its timing-slip flag and its
+// TimingSlips counter must agree: the counter advances in a status interval
+// exactly when one of the two flags is latched, and each flag keeps its own
+// meaning (a late wake-up or a budget overrun alone is no cycle overrun).
+TEST(Executive, TimingSlipFlagsAgreeWithTheCounterPerStatusInterval) {
+  Rig rig;
+  rig.config.status_period_cycles = 4;
+  rig.work.slow_cycle_ = 9;        // interval 3: a budget overrun, cycle still in time
+  rig.work.slow_ns_ = 8'000'000;   // detect 11 ms > 10 ms budget, < period
+  Executive& e = rig.make();
+  std::uint32_t last_slips = 0;
+  int statuses = 0;
+  std::uint16_t flags[8] = {};
+  std::uint32_t slips[8] = {};
+  for (int i = 1; i <= 32; ++i) {
+    if (i == 6) rig.clock.oversleep_next_ = 700'000;  // interval 2: a late wake-up only
+    // Interval 5: 15 ms late, the cycle ends past the next boundary.
+    if (i == 18) rig.clock.oversleep_next_ = 15'000'000;
+    (void)e.step();
+    if (rig.link.statuses_ == statuses) continue;
+    statuses = rig.link.statuses_;
+    const StatusReport& s = rig.link.status_;
+    const std::uint16_t f = s.health & (kHealthCycleOverrun | kHealthTimingSlip);
+    CHECK_EQUAL(s.timing_slips() != last_slips, f != 0);
+    flags[statuses - 1] = f;
+    slips[statuses - 1] = s.timing_slips() - last_slips;
+    last_slips = s.timing_slips();
+  }
+  LONGS_EQUAL(8, statuses);
+  LONGS_EQUAL(0, flags[0]);
+  LONGS_EQUAL(kHealthTimingSlip, flags[1]);  // late wake-up
+  LONGS_EQUAL(1, slips[1]);
+  LONGS_EQUAL(kHealthTimingSlip, flags[2]);  // budget overrun in time (counted at cycle 9's end)
+  LONGS_EQUAL(1, slips[2]);
+  // Cycle 18 (in interval 5) woke late and overran: 1 late wake-up + 1 skipped period.
+  LONGS_EQUAL(kHealthCycleOverrun | kHealthTimingSlip, flags[4]);
+  LONGS_EQUAL(2, slips[4]);
+  LONGS_EQUAL(0, flags[5]);
+  const ExecutiveCounters& c = e.counters();
+  LONGS_EQUAL(2, c.late_wakeups);
+  LONGS_EQUAL(1, c.cycle_overruns);
+  LONGS_EQUAL(1, c.skipped_periods);
+}
+
+// Issue 21: latency is defined only for a cycle that processed a camera frame.
+TEST(Executive, LatencyIsUndefinedWithoutAFreshFrame) {
+  Rig rig;
+  Executive& e = rig.make();
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.report.latency_valid);
+  CHECK_TRUE(r.report.latency_ns > 0);
+  rig.camera.exposure_age_ns_ = 60'000'000;  // stale: not processed
+  const CycleRecord& s = e.step();
+  CHECK_FALSE(s.report.latency_valid);
+}
+
 TEST(Executive, StaleFramesAreReportedNotProcessed) {
   Rig rig;
   rig.camera.exposure_age_ns_ = 60'000'000;  // older than the 50 ms stale age

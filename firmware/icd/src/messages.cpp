@@ -300,7 +300,9 @@ void encode(const DrogueCriteria& msg, std::uint8_t counter, const IdMap& ids,
   put_u8(out, 3, quantize(msg.roi_jump_xy_px, kJumpRes, 0, 255));
   put_u8(out, 4, quantize(msg.roi_jump_w_px, kJumpRes, 0, 255));
   put_u8(out, 5, quantize(msg.in_image_pct, kInImageRes, 0, kInImageMaxRaw));
-  put_u16(out, 6, static_cast<std::uint32_t>(quantize(msg.latency_ms, kLatencyRes, 0, 65535)));
+  // The top raw value means "no frame this cycle", so a real latency saturates below it.
+  const std::int32_t latency = quantize(msg.latency_ms, kLatencyRes, 0, static_cast<std::int32_t>(kLatencyRawNoFrame) - 1);
+  put_u16(out, 6, msg.latency_valid ? static_cast<std::uint32_t>(latency) : kLatencyRawNoFrame);
   finish(out, MessageType::DrogueCriteria, counter);
 }
 
@@ -319,7 +321,9 @@ DecodeStatus decode(const CanFrame& frame, DrogueCriteria& out) noexcept {
   out.roi_jump_xy_px = raw_to(frame.data[3], kJumpRes);
   out.roi_jump_w_px = raw_to(frame.data[4], kJumpRes);
   out.in_image_pct = raw_to(frame.data[5], kInImageRes);
-  out.latency_ms = raw_to(static_cast<std::int32_t>(get_u16(frame, 6)), kLatencyRes);
+  const std::uint32_t latency = get_u16(frame, 6);
+  out.latency_valid = latency != kLatencyRawNoFrame;
+  out.latency_ms = out.latency_valid ? raw_to(static_cast<std::int32_t>(latency), kLatencyRes) : 0.0;
   return DecodeStatus::Ok;
 }
 
@@ -353,7 +357,7 @@ void encode(const StatusA& msg, std::uint8_t counter, const IdMap& ids, CanFrame
   start(out, MessageType::StatusA, ids);
   set_high_nibble(out, bit(msg.tracking_enabled, 0));
   out.data[2] = static_cast<std::uint8_t>(msg.health & health::kDefinedMask);
-  put_u16(out, 3, msg.overruns & 0xFFFFU);
+  put_u16(out, 3, msg.timing_slips & 0xFFFFU);
   put_u16(out, 5, msg.dropped_frames & 0xFFFFU);
   put_u8(out, 7, quantize(msg.cycle_time_max_ms, kCycleRes, 0, 255));
   finish(out, MessageType::StatusA, counter);
@@ -369,7 +373,7 @@ DecodeStatus decode(const CanFrame& frame, StatusA& out) noexcept {
   }
   out.tracking_enabled = (nibble & 0x01U) != 0U;
   out.health = frame.data[2];
-  out.overruns = get_u16(frame, 3);
+  out.timing_slips = get_u16(frame, 3);
   out.dropped_frames = get_u16(frame, 5);
   out.cycle_time_max_ms = raw_to(frame.data[7], kCycleRes);
   return DecodeStatus::Ok;

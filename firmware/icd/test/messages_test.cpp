@@ -247,7 +247,8 @@ TEST(IcdRoundTrip, QualityAndCriteriaSaturate) {
   DOUBLES_EQUAL(25.5, dc.roi_jump_xy_px, 1e-12);
   DOUBLES_EQUAL(1.3, dc.roi_jump_w_px, 1e-12);
   DOUBLES_EQUAL(100.0, dc.in_image_pct, 0.0);
-  DOUBLES_EQUAL(655.35, dc.latency_ms, 1e-12);
+  DOUBLES_EQUAL(655.34, dc.latency_ms, 1e-12);  // 655.35 (raw 0xFFFF) means "no frame"
+  CHECK(dc.latency_valid);
   CHECK_FALSE(dc.fired_mae);
   CHECK(dc.fired_jump);
   CHECK_FALSE(dc.fired_in_image);
@@ -256,8 +257,8 @@ TEST(IcdRoundTrip, QualityAndCriteriaSaturate) {
 TEST(IcdRoundTrip, StatusCountersWrapModulo16Bits) {
   StatusA a;
   a.tracking_enabled = true;
-  a.health = health::kOverrun | health::kCanDegraded | 0xC0;  // reserved bits dropped
-  a.overruns = 70000;                                         // 70000 mod 65536 = 4464
+  a.health = health::kCycleOverrun | health::kTimingSlip | 0x80;  // reserved bit dropped
+  a.timing_slips = 70000;  // 70000 mod 65536 = 4464
   a.dropped_frames = 12;
   a.cycle_time_max_ms = 16.66;
   CanFrame f;
@@ -265,8 +266,9 @@ TEST(IcdRoundTrip, StatusCountersWrapModulo16Bits) {
   StatusA da;
   CHECK(decode(f, da) == DecodeStatus::Ok);
   CHECK(da.tracking_enabled);
-  LONGS_EQUAL(health::kOverrun | health::kCanDegraded, da.health);
-  LONGS_EQUAL(4464, da.overruns);
+  LONGS_EQUAL(health::kCycleOverrun | health::kTimingSlip, da.health);
+  LONGS_EQUAL(0x44, f.data[2]);  // bits 18 (CycleOverrun) and 22 (TimingSlip)
+  LONGS_EQUAL(4464, da.timing_slips);
   LONGS_EQUAL(12, da.dropped_frames);
   DOUBLES_EQUAL(16.7, da.cycle_time_max_ms, 1e-12);
 
@@ -307,6 +309,26 @@ TEST(IcdRoundTrip, EncodeDecodeAllocateNothing) {
   LONGS_EQUAL(0, guard.allocations());
 }
 
+// Issue 21: a cycle without a camera frame has no latency; it is sent as
+// raw 0xFFFF ("no frame"), distinct from every real latency.
+TEST(IcdRoundTrip, LatencyWithoutAFrameIsNoFrameNotZero) {
+  DrogueCriteria c;
+  c.latency_ms = 0.0;
+  c.latency_valid = false;
+  CanFrame f;
+  encode(c, 0, IdMap{}, f);
+  LONGS_EQUAL(0xFF, f.data[6]);
+  LONGS_EQUAL(0xFF, f.data[7]);
+  DrogueCriteria dc;
+  CHECK(decode(f, dc) == DecodeStatus::Ok);
+  CHECK_FALSE(dc.latency_valid);
+  c.latency_valid = true;
+  encode(c, 0, IdMap{}, f);
+  CHECK(decode(f, dc) == DecodeStatus::Ok);
+  CHECK(dc.latency_valid);
+  DOUBLES_EQUAL(0.0, dc.latency_ms, 0.0);
+}
+
 TEST(IcdRoundTrip, DecodersRejectBadShapesAndValues) {
   DroguePos p;
   CanFrame f;
@@ -322,7 +344,7 @@ TEST(IcdRoundTrip, DecodersRejectBadShapesAndValues) {
   CHECK(decode(f, c) == DecodeStatus::BadValue);
   StatusA a;
   encode(a, 0, IdMap{}, f);
-  f.data[2] = 0x40;  // reserved health bit
+  f.data[2] = 0x80;  // reserved health bit
   CHECK(decode(f, a) == DecodeStatus::BadValue);
   DrogueQuality q;
   encode(q, 0, IdMap{}, f);

@@ -81,7 +81,7 @@ const char* const kCsvFields[] = {"x_m",
                                   "fired_in_image",
                                   "tracking_enabled",
                                   "health",
-                                  "overruns",
+                                  "timing_slips",
                                   "dropped_frames",
                                   "cycle_time_max_ms",
                                   "can_errors",
@@ -223,7 +223,8 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
         f.set("roi_jump_xy_px", fmt("%.1f", m.roi_jump_xy_px));
         f.set("roi_jump_w_px", fmt("%.1f", m.roi_jump_w_px));
         f.set("in_image_pct", fmt("%.1f", m.in_image_pct));
-        f.set("latency_ms", fmt("%.2f", m.latency_ms));
+        // Empty: the cycle processed no camera frame (latency undefined).
+        f.set("latency_ms", m.latency_valid ? fmt("%.2f", m.latency_ms) : std::string());
         f.set("fired_mae", b01(m.fired_mae));
         f.set("fired_jump", b01(m.fired_jump));
         f.set("fired_in_image", b01(m.fired_in_image));
@@ -275,7 +276,7 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
         char h[8];
         (void)std::snprintf(h, sizeof h, "0x%02X", m.health);
         f.set("health", h);
-        f.set("overruns", std::to_string(m.overruns));
+        f.set("timing_slips", std::to_string(m.timing_slips));
         f.set("dropped_frames", std::to_string(m.dropped_frames));
         f.set("cycle_time_max_ms", fmt("%.1f", m.cycle_time_max_ms));
         if (take) {
@@ -403,13 +404,14 @@ void Monitor::write_summary(std::ostream& out) const {
         << " px, in-image " << fmt("%.1f", criteria_.in_image_pct) << " %, fired "
         << (criteria_.fired_mae ? "A" : "-") << (criteria_.fired_jump ? "B" : "-")
         << (criteria_.fired_in_image ? "C" : "-") << ", latency "
-        << fmt("%.2f", criteria_.latency_ms) << " ms\n";
+        << (criteria_.latency_valid ? fmt("%.2f", criteria_.latency_ms) + " ms" : "none (no frame)")
+        << "\n";
   }
   if (have_a_) {
     char h[8];
     (void)std::snprintf(h, sizeof h, "0x%02X", status_a_.health);
     out << "status: mode " << (status_a_.tracking_enabled ? "track" : "standby") << ", health " << h
-        << ", overruns " << status_a_.overruns << ", dropped frames " << status_a_.dropped_frames
+        << ", timing slips " << status_a_.timing_slips << ", dropped frames " << status_a_.dropped_frames
         << ", cycle max " << fmt("%.1f", status_a_.cycle_time_max_ms) << " ms\n";
   }
   if (have_b_) {

@@ -180,7 +180,7 @@ TEST(Monitor, CountsExactlyTheInjectedFaults) {
       const auto sc = static_cast<std::uint8_t>(status_cycle & 15);
       ++status_cycle;
       icd::StatusA a;
-      a.overruns = 2;
+      a.timing_slips = 2;
       a.tracking_enabled = true;
       icd::encode(a, sc, ids, f);
       if (k != 240) log.add(at(f, t + 2000));  // STATUS_A: 1 lost

@@ -12,8 +12,10 @@
 //  - cycle overrun: the cycle ended after the next deadline. Overrun policy:
 //    the executive never runs cycles back to back to catch up; it skips to
 //    the first period boundary after the cycle's end, counts every boundary
-//    it passed as a skipped period, and sets the overrun flag in the next
-//    DROGUE_POS and the overrun health bit in the next STATUS.
+//    it passed as a skipped period, and sets the report's overrun_flag of the
+//    next cycle and the cycle-overrun health bit in the next STATUS.
+// A late wake-up or a stage budget overrun sets the timing-slip health bit
+// of the next STATUS (StatusReport::timing_slips() counts all three).
 // No heap: everything is sized at construction.
 #include <cstdint>
 
@@ -159,7 +161,8 @@ class Executive {
   bool have_last_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
   bool overrun_pending_ = false;       // for the next DROGUE_POS
-  bool overrun_since_status_ = false;  // for the next STATUS
+  bool overrun_since_status_ = false;  // for the next STATUS: a cycle overrun
+  bool slip_since_status_ = false;     // for the next STATUS: late wake-up / budget overrun
   bool stale_since_status_ = false;
   bool camera_fault_since_status_ = false;
   bool last_tracking_ = false;

@@ -30,6 +30,7 @@ struct PositionReport {
   std::int64_t send_ns = 0;
   std::int64_t exposure_ns = 0;  // of the frame measured (or last measured)
   std::int64_t latency_ns = 0;   // send_ns - exposure_ns of this cycle's frame (0 if none)
+  bool latency_valid = false;    // this cycle processed a fresh frame: latency_ns is defined
   // raw_valid: published as valid (fused, the track confirmed, its PL within
   // the alert limit); raw_fused: fused into the filter (it passed the gate).
   bool raw_valid = false;
@@ -54,10 +55,15 @@ enum HealthBit : std::uint16_t {
   kHealthCameraFault = 1U << 0,  // a camera fault since the last STATUS: status not Ok,
                                  // a frame of the wrong format, or an unusable image
   kHealthStaleFrames = 1U << 1,  // a stale or repeated frame since the last STATUS
-  kHealthOverrun = 1U << 2,      // an overrun or skipped period since the last STATUS
-  kHealthCanFault = 1U << 3,     // CAN error-passive / bus-off / TX drops
-  kHealthStandby = 1U << 4,      // commanded standby
+  // A cycle ended after the next deadline (so >= 1 period was skipped)
+  // since the last STATUS: STATUS_A CycleOverrun.
+  kHealthCycleOverrun = 1U << 2,
+  kHealthCanFault = 1U << 3,  // CAN error-passive / bus-off / TX drops
+  kHealthStandby = 1U << 4,   // commanded standby
   kHealthCoasting = 1U << 5,
+  // A late wake-up or a stage budget overrun since the last STATUS, whether
+  // or not the cycle still ended in time: STATUS_A TimingSlip.
+  kHealthTimingSlip = 1U << 6,
 };
 
 struct StatusReport {
@@ -68,6 +74,12 @@ struct StatusReport {
   std::uint32_t skipped_periods = 0;
   std::uint32_t late_wakeups = 0;
   std::uint32_t budget_overruns = 0;  // all stages
+  // Every timing slip, the STATUS_A TimingSlips counter and the run summary's
+  // "timing slips": it advances exactly when kHealthCycleOverrun (a cycle
+  // overrun skips >= 1 period) or kHealthTimingSlip is latched.
+  std::uint32_t timing_slips() const noexcept {
+    return late_wakeups + budget_overruns + skipped_periods;
+  }
   std::uint32_t stale_frames = 0;
   std::uint32_t missing_frames = 0;
   std::uint32_t dropped_frames = 0;  // frames never processed: sequence gaps + wrong format + unusable

@@ -105,11 +105,17 @@ struct DrogueCriteria {
   double roi_jump_xy_px = 0.0;  // max |dx|, |dy| of the ROI, px: 0..25.5, 0.1
   double roi_jump_w_px = 0.0;   // |d width| of the ROI, px: 0..25.5, 0.1
   double in_image_pct = 0.0;    // template pixels inside the image, %: 0..100, 0.5
-  double latency_ms = 0.0;      // exposure -> send, ms: 0..655.35, 0.01
+  double latency_ms = 0.0;      // exposure -> send, ms: 0..655.34, 0.01 (saturates)
+  // False when this cycle processed no camera frame (none, stale, repeated,
+  // refused): latency is then undefined and sent as raw kLatencyRawNoFrame;
+  // latency_ms decodes as 0 and must be ignored.
+  bool latency_valid = true;
   bool fired_mae = false;       // MAE > thrA
   bool fired_jump = false;      // jump > thrB
   bool fired_in_image = false;  // in-image share < thrC
 };
+
+inline constexpr std::uint32_t kLatencyRawNoFrame = 0xFFFF;
 
 // DROGUE_RAW: the raw measurement of this cycle (pose of the tracked ROI at
 // the exposure instant, unfiltered), probe frame, same scaling as DroguePos.
@@ -141,11 +147,14 @@ double quantize_pl_m(double metres) noexcept;     // = decoded DrogueIntegrity
 namespace health {
 inline constexpr std::uint8_t kCameraFault = 1U << 0U;    // camera timeout / lost / format
 inline constexpr std::uint8_t kFrameStale = 1U << 1U;     // a frame older than the max age
-inline constexpr std::uint8_t kOverrun = 1U << 2U;        // a cycle slip
+// A cycle ended after the next deadline (periods were skipped).
+inline constexpr std::uint8_t kCycleOverrun = 1U << 2U;
 inline constexpr std::uint8_t kCanDegraded = 1U << 3U;    // error-passive, bus-off or TX drops
 inline constexpr std::uint8_t kCommandReject = 1U << 4U;  // a COMMAND frame was rejected
 inline constexpr std::uint8_t kPipelineFault = 1U << 5U;  // pipeline error (pose failed, ...)
-inline constexpr std::uint8_t kDefinedMask = 0x3F;        // bits 6, 7 reserved (0)
+// A late wake-up or a stage budget overrun (the cycle may still have ended in time).
+inline constexpr std::uint8_t kTimingSlip = 1U << 6U;
+inline constexpr std::uint8_t kDefinedMask = 0x7F;  // bit 7 reserved (0)
 }  // namespace health
 
 // STATUS_A. Counters are totals since start, sent modulo 2^16 (receivers
@@ -153,7 +162,9 @@ inline constexpr std::uint8_t kDefinedMask = 0x3F;        // bits 6, 7 reserved 
 struct StatusA {
   bool tracking_enabled = false;     // mode: 0 standby, 1 track (last accepted command)
   std::uint8_t health = 0;           // health:: bits
-  std::uint32_t overruns = 0;        // cycle slips (late wake-ups + budget overruns + skips)
+  // Timing slips: late wake-ups + stage budget overruns + skipped periods.
+  // It advances in an interval exactly when kCycleOverrun or kTimingSlip is set.
+  std::uint32_t timing_slips = 0;
   std::uint32_t dropped_frames = 0;  // camera frames not processed (stale, errors)
   double cycle_time_max_ms = 0.0;    // max cycle time in the interval: 0..25.5 ms, 0.1
 };
