@@ -9,9 +9,23 @@ target_include_directories(aarvis_icd PUBLIC include)
 target_link_libraries(aarvis_icd PUBLIC aarvis::hal)
 aarvis_flight_rules(aarvis_icd)
 
+# The flight controller's receiver library (receiver/, docs/icd.md "The
+# receiver library"): C99, one header and one source, for integrators to
+# compile into their FC. -mgeneral-regs-only makes any floating-point code a
+# compile error (gcc, x86-64 and aarch64): "no floats required" is checked.
+add_library(aarvis_icd_rx STATIC receiver/aarvis_rx.c)
+add_library(aarvis::icd_rx ALIAS aarvis_icd_rx)
+target_include_directories(aarvis_icd_rx PUBLIC receiver)
+set_target_properties(aarvis_icd_rx PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                               C_EXTENSIONS OFF)
+target_compile_options(aarvis_icd_rx PRIVATE
+  -Wall -Wextra -Wpedantic -Wconversion -Wsign-conversion -Wshadow -Wdouble-promotion
+  -Wcast-align -Wnull-dereference -Wstrict-prototypes -Werror -mgeneral-regs-only
+  -fstack-usage)
+
 if(AARVIS_BUILD_TESTS)
   file(GLOB icd_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
-  aarvis_add_test(icd_tests SOURCES ${icd_tests} LIBS aarvis::icd)
+  aarvis_add_test(icd_tests SOURCES ${icd_tests} LIBS aarvis::icd aarvis::icd_rx)
 
   # The DBC check against a third-party decoder (npm `candied`) runs node, so
   # it is registered in host builds only (label dbc).

@@ -8,9 +8,15 @@
 #   dbc_candied      node check_dbc.js compares
 #   dbc_icd_doc      node check_icd_doc.js: docs/icd.md's tables against the
 #                    DBC, and its warnings about candied against candied
+#   dbc_rx_tables    icd_rx_tables + node check_rx_tables.js: the C receiver
+#                    library's message and signal tables against the DBC
 add_executable(icd_dbc_vectors dbc_vectors.cpp)
-target_link_libraries(icd_dbc_vectors PRIVATE aarvis::icd)
+target_link_libraries(icd_dbc_vectors PRIVATE aarvis::icd aarvis::icd_rx)
 aarvis_host_rules(icd_dbc_vectors)
+
+add_executable(icd_rx_tables rx_tables.cpp)
+target_link_libraries(icd_rx_tables PRIVATE aarvis::icd_rx)
+aarvis_host_rules(icd_rx_tables)
 
 set(dbc_npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
 set(dbc_vectors_file ${CMAKE_CURRENT_BINARY_DIR}/icd_vectors.jsonl)
@@ -28,6 +34,13 @@ if(AARVIS_NODE)
                    ${PROJECT_SOURCE_DIR}/docs/icd.md ${PROJECT_SOURCE_DIR}/docs/aarvis.dbc
                    ${dbc_npm_dir})
   set_tests_properties(dbc_icd_doc PROPERTIES LABELS dbc FIXTURES_REQUIRED dbc_npm)
+  set(rx_tables_file ${CMAKE_CURRENT_BINARY_DIR}/rx_tables.json)
+  add_test(NAME dbc_rx_tables_write COMMAND icd_rx_tables ${rx_tables_file})
+  add_test(NAME dbc_rx_tables
+           COMMAND ${AARVIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_rx_tables.js
+                   ${PROJECT_SOURCE_DIR}/docs/aarvis.dbc ${rx_tables_file} ${dbc_npm_dir})
+  set_tests_properties(dbc_rx_tables_write PROPERTIES LABELS dbc FIXTURES_SETUP dbc_rx)
+  set_tests_properties(dbc_rx_tables PROPERTIES LABELS dbc FIXTURES_REQUIRED "dbc_npm;dbc_rx")
 else()
   # Fail loudly rather than skip: the DBC check is part of the suite.
   add_test(NAME dbc_candied COMMAND ${CMAKE_COMMAND} -E echo

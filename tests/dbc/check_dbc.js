@@ -7,6 +7,7 @@
 //  - every signal's physical value equals aarvis::icd's decoded value
 //    (within 1e-9 relative: the DBC multiplies by the factor, we divide by
 //    the scale), and value-table names match,
+//  - the C receiver library reads every signal as candied does,
 //  - every bit the encoder set is covered by some DBC signal,
 //  - every DBC message was exercised.
 // Usage: node check_dbc.js DBC_FILE VECTORS_FILE NODE_MODULES_PARENT_DIR
@@ -70,6 +71,12 @@ lines.forEach((text, index) => {
     }
     const want = expected.get(name);
     expected.delete(name);
+    // The C receiver library (firmware/icd/receiver) reads the same value.
+    const rx = v.rx ? v.rx[name] : undefined;
+    if (rx === undefined) fail(line, `${msg.name}.${name}: not in the receiver library's table`);
+    else if (!(Math.abs(rx - sig.value) <= 1e-9 * Math.max(1, Math.abs(rx)))) {
+      fail(line, `${msg.name}.${name}: DBC decodes ${sig.value}, receiver library ${rx}`);
+    }
     const tol = 1e-9 * Math.max(1, Math.abs(want));
     if (!(Math.abs(sig.value - want) <= tol)) {
       fail(line, `${msg.name}.${name}: DBC decodes ${sig.value} (raw ${sig.rawValue}), aarvis::icd ${want}`);

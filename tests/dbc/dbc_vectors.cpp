@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "aarvis/icd/messages.hpp"
+#include "aarvis_rx.h"
 
 using namespace aarvis::icd;
 using aarvis::hal::CanFrame;
@@ -48,6 +49,16 @@ std::string json(const Vector& v) {
   o << "},\"names\":{";
   for (std::size_t i = 0; i < v.names.size(); ++i) {
     o << (i > 0 ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
+  }
+  // The receiver library's reading of the same frame (signal table, raw x
+  // factor), and whether it accepts the values: check_dbc.js compares it too.
+  const aarvis_rx_message_info_t& info = aarvis_rx_messages[static_cast<int>(type)];
+  o << "},\"rx\":{";
+  for (int i = info.first_signal; i < info.first_signal + info.signal_count; ++i) {
+    const aarvis_rx_signal_t& s = aarvis_rx_signals[i];
+    const double value = static_cast<double>(aarvis_rx_signal_raw(v.frame.data, static_cast<std::uint8_t>(i))) *
+                         s.factor_num / s.factor_den;
+    o << (i > info.first_signal ? "," : "") << '"' << s.name << "\":" << number(value);
   }
   o << "}}";
   return o.str();
