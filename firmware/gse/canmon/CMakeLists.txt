@@ -1,9 +1,11 @@
 # aarvis-canmon: host ground-test CAN monitor. Decodes candump logs / stdin /
 # SocketCAN with the firmware's own ICD code (aarvis::icd), checks E2E and
-# counts lost / repeated / corrupt frames per message. Host only (gse/).
+# counts lost / repeated / corrupt frames per message; every frame also goes
+# through the FC's receiver library (aarvis::icd_rx), whose view it shows
+# next to its own. Host only (gse/).
 add_library(aarvis_canmon_core STATIC src/candump.cpp src/monitor.cpp src/live.cpp)
 target_include_directories(aarvis_canmon_core PUBLIC src)
-target_link_libraries(aarvis_canmon_core PUBLIC aarvis::icd aarvis::integrity)
+target_link_libraries(aarvis_canmon_core PUBLIC aarvis::icd aarvis::icd_rx aarvis::integrity)
 aarvis_host_rules(aarvis_canmon_core)
 
 add_executable(aarvis-canmon src/main.cpp)

@@ -299,6 +299,7 @@ static aarvis_rx_status_t e2e_check(const aarvis_rx_e2e_config_t* c, aarvis_rx_e
     s->last_counter = counter;
     s->sync_counter = 0;
     s->no_new_or_repeated = 0;
+    ++n->initial;
     return AARVIS_RX_INITIAL;
   }
   delta = (uint8_t)((counter - s->last_counter) & 0x0Fu);
@@ -325,7 +326,7 @@ static aarvis_rx_status_t e2e_check(const aarvis_rx_e2e_config_t* c, aarvis_rx_e
     ++n->sync;
     return AARVIS_RX_SYNC;
   }
-  n->lost += (uint32_t)(delta - 1u);
+  if ((uint8_t)(delta - 1u) > s->refused) n->lost += (uint32_t)(delta - 1u - s->refused);
   return delta == 1u ? AARVIS_RX_OK : AARVIS_RX_OK_SOME_LOST;
 }
 
@@ -355,12 +356,17 @@ aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_exten
   n = &rx->counts[m];
   s = &rx->e2e[m];
   ++n->frames;
+  if (is_extended != 0 || dlc != 8u || data == 0 ||
+      data[0] != aarvis_rx_e2e_crc(data, aarvis_rx_messages[m].data_id)) {
+    /* A refused frame occupies a counter slot: widen the window by one. */
+    if (s->max_delta_counter < 15u) ++s->max_delta_counter;
+    if (s->refused < 15u) ++s->refused;
+  }
   if (is_extended != 0 || dlc != 8u || data == 0) {
     ++n->wrong_length;
     return AARVIS_RX_WRONG_LENGTH;
   }
   if (data[0] != aarvis_rx_e2e_crc(data, aarvis_rx_messages[m].data_id)) {
-    if (s->max_delta_counter < 15u) ++s->max_delta_counter; /* this slot is lost */
     for (i = 0; i < AARVIS_RX_MESSAGE_COUNT; ++i) {
       if (i != m && data[0] == aarvis_rx_e2e_crc(data, aarvis_rx_messages[i].data_id)) {
         ++n->wrong_data_id;
@@ -380,6 +386,7 @@ aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_exten
     return st;
   }
   ++n->accepted;
+  s->refused = 0;
   s->have_data = 1;
   s->last_accepted_us = now_us;
   rx->counter[m] = (uint8_t)(data[1] & 0x0Fu);

@@ -175,13 +175,19 @@ typedef struct {
   uint8_t sync_counter;
   uint8_t no_new_or_repeated;
   uint8_t have_data;       /* data accepted at least once */
+  uint8_t refused;         /* frames refused (length, CRC, data ID) since the last accepted */
   int64_t last_accepted_us;
   int64_t last_good_us;    /* last frame with a good CRC */
 } aarvis_rx_e2e_state_t;
 
 typedef struct { /* per message, since init; wrap at 2^32 */
-  uint32_t frames, accepted, lost, repeated, wrong_sequence, sync, wrong_crc, wrong_data_id,
-      wrong_length, bad_value;
+  uint32_t frames;   /* every frame on the message's ID */
+  uint32_t accepted; /* OK + OK_SOME_LOST + INITIAL, values valid */
+  uint32_t initial;  /* INITIAL: first frame, or the first after a silence > timeout */
+  /* Missing frames: (delta - 1) of OK_SOME_LOST less the frames refused in
+   * between (counted in their own class), so every slot is in one class. */
+  uint32_t lost;
+  uint32_t repeated, wrong_sequence, sync, wrong_crc, wrong_data_id, wrong_length, bad_value;
 } aarvis_rx_counts_t;
 
 /* ---- the receiver ------------------------------------------------------- */

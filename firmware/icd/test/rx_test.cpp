@@ -265,6 +265,7 @@ TEST(RxLibrary, ProfileTwoCounterSemantics) {
   LONGS_EQUAL(1, n.wrong_sequence);
   LONGS_EQUAL(5, n.repeated);
   LONGS_EQUAL(4, n.sync);
+  LONGS_EQUAL(2, n.initial);
   LONGS_EQUAL(n.frames, n.accepted + n.repeated + n.wrong_sequence + n.sync + n.wrong_crc +
                             n.wrong_data_id + n.wrong_length + n.bad_value);
 }

@@ -90,7 +90,8 @@ const char* const kCsvFields[] = {"x_m",
                                   "version",
                                   "uptime_s",
                                   "command",
-                                  "command_status"};
+                                  "command_status",
+                                  "rx"};
 constexpr std::size_t kCsvFieldCount = sizeof kCsvFields / sizeof kCsvFields[0];
 
 struct Fields {
@@ -124,6 +125,11 @@ Monitor::Monitor(const MonitorOptions& options) : options_(options), commands_(o
                                                             : options.status_period_ns;
     checkers_[index(t)] = icd::E2eChecker(icd::data_id(t), period, options.timeout_ns);
   }
+  // Same base ID; the library's default timeouts unless --timeout-ms is given.
+  if (aarvis_rx_init(&rx_, options.ids.base_id) == 0) (void)aarvis_rx_init(&rx_, icd::kDefaultBaseId);
+  if (options.timeout_ns > 0) {
+    for (auto& c : rx_.config) c.timeout_us = static_cast<std::uint32_t>(options.timeout_ns / 1000);
+  }
 }
 
 const icd::E2eCounters& Monitor::e2e(MessageType type) const {
@@ -152,6 +158,9 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
   if (backwards) ++time_reversals_;
   ++total_frames_;
   last_ns_ = frame.timestamp_ns;
+  rx_last_us_ = frame.timestamp_ns / 1000;
+  const aarvis_rx_status_t rx_status = aarvis_rx_feed(
+      &rx_, frame.id, frame.extended ? 1 : 0, frame.dlc, frame.data, rx_last_us_);
   MessageType type{};
   if (frame.extended || !options_.ids.lookup(frame.id, type)) {
     ++other_frames_;
@@ -328,6 +337,7 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     }
   }
   if (ds == icd::DecodeStatus::BadValue) ++st.decode_errors;
+  f.set("rx", aarvis_rx_status_name(rx_status));
 
   if (line != nullptr) {
     *line << time_text(frame.timestamp_ns) << ' ' << hex_id(frame.id) << ' ' << icd::to_string(type)
@@ -345,6 +355,35 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     for (const std::string& v : f.csv) *csv << ',' << v;
     *csv << '\n';
   }
+}
+
+// What an FC built on the receiver library saw: its counts per message and
+// its consumer struct at the time of the last frame.
+void Monitor::write_rx_summary(std::ostream& out) const {
+  out << "receiver library (aarvis_rx, E2E Profile 2):\n";
+  out << std::left << std::setw(17) << "  message" << std::right;
+  const char* heads[] = {"accepted", "initial", "lost",   "repeated", "wrong_seq", "sync",
+                         "crc",      "data_id", "length", "value"};
+  for (const char* h : heads) out << ' ' << std::setw(9) << h;
+  out << "\n";
+  for (MessageType t : kTypes) {
+    const aarvis_rx_counts_t& n = rx_.counts[index(t)];
+    out << "  " << std::left << std::setw(15) << icd::to_string(t) << std::right;
+    for (std::uint32_t v : {n.accepted, n.initial, n.lost, n.repeated, n.wrong_sequence, n.sync,
+                            n.wrong_crc, n.wrong_data_id, n.wrong_length, n.bad_value}) {
+      out << ' ' << std::setw(9) << v;
+    }
+    out << "\n";
+  }
+  aarvis_rx_t copy = rx_;  // aarvis_rx_get consumes "new data": not on the live state
+  aarvis_rx_output_t o;
+  aarvis_rx_get(&copy, rx_last_us_, &o);
+  out << "  FC view at the last frame: valid " << static_cast<int>(o.valid) << ", x " << o.x_mm
+      << " y " << o.y_mm << " z " << o.z_mm << " mm, state " << static_cast<int>(o.state)
+      << ", e2e " << aarvis_rx_status_name(o.e2e) << ", age "
+      << (o.age_us < 0 ? std::string("never") : fmt("%.1f", static_cast<double>(o.age_us) * 1e-3) + " ms")
+      << ", sigma " << (o.sigma_valid != 0 ? "paired" : "none") << ", PL "
+      << (o.pl_valid != 0 ? "paired" : "none") << "\n";
 }
 
 void Monitor::write_summary(std::ostream& out) const {
@@ -373,6 +412,7 @@ void Monitor::write_summary(std::ostream& out) const {
     out << "\n";
   }
   out << "e2e errors total: " << e2e_errors() << "\n";
+  write_rx_summary(out);
   if (time_reversals_ > 0) {
     out << "time went backwards: " << time_reversals_
         << " frames stamped before the frame preceding them (their intervals left out)\n";

@@ -2,13 +2,18 @@
 // The CAN monitor's core: decodes every ICD frame with aarvis::icd (the
 // firmware's own code), checks E2E per message, keeps rates and jitter per
 // message, the latest values, and writes per-frame lines / CSV rows and the
-// summary. Input-agnostic: the caller feeds frames (from a log, stdin or a socket).
+// summary. Every frame also goes through the flight controller's receiver
+// library (aarvis_rx, firmware/icd/receiver): its status per frame (CSV
+// column rx) and its counts and consumer struct in the summary, so the
+// ground tool shows what an FC built on the library sees (docs/icd.md maps
+// its statuses onto this monitor's counts). Input-agnostic: the caller feeds frames (from a log, stdin or a socket).
 #include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
 
 #include "aarvis/icd/messages.hpp"
+#include "aarvis_rx.h"
 
 namespace aarvis::canmon {
 
@@ -53,12 +58,18 @@ class Monitor {
   // Frames stamped earlier than the frame before them (a log out of order, a
   // clock stepped back): their interval is left out of the statistics.
   std::uint64_t time_reversals() const { return time_reversals_; }
+  // The receiver library's state (counts per message, latest values).
+  const aarvis_rx_t& rx() const { return rx_; }
 
  private:
+  void write_rx_summary(std::ostream& out) const;
+
   MonitorOptions options_;
   std::array<icd::E2eChecker, icd::kMessageCount> checkers_{};
   std::array<MessageStats, icd::kMessageCount> stats_{};
   icd::CommandReceiver commands_;
+  aarvis_rx_t rx_{};
+  std::int64_t rx_last_us_ = 0;  // receive time of the last frame (the FC's "now")
   std::uint64_t other_frames_ = 0;
   std::uint64_t total_frames_ = 0;
   std::uint64_t time_reversals_ = 0;

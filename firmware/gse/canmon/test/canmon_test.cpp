@@ -245,6 +245,26 @@ TEST(Monitor, CountsExactlyTheInjectedFaults) {
   LONGS_EQUAL(1, mon.commands().bad_counter);
   LONGS_EQUAL(1, mon.other_frames());
   LONGS_EQUAL(21 + 3 + 2 + 2 + 1 + 1, mon.e2e_errors());
+  // The FC's receiver library on the same frames agrees on every class but
+  // the long burst: 20 frames (333 ms) are beyond its 50 ms timeout, so it
+  // restarts (INITIAL) rather than count them (docs/icd.md, "canmon's counts").
+  const aarvis_rx_t& rx = mon.rx();
+  const aarvis_rx_counts_t& rpos = rx.counts[AARVIS_RX_DROGUE_POS];
+  LONGS_EQUAL(579, rpos.accepted);
+  LONGS_EQUAL(2, rpos.initial);  // start, after the burst
+  LONGS_EQUAL(1, rpos.lost);     // the single loss
+  for (int m = 0; m < AARVIS_RX_MESSAGE_COUNT; ++m) {
+    const icd::E2eCounters& e = mon.e2e(static_cast<MessageType>(m));
+    const aarvis_rx_counts_t& n = rx.counts[m];
+    LONGS_EQUAL(e.repeated, n.repeated);
+    LONGS_EQUAL(e.corrupt, n.wrong_crc);
+    LONGS_EQUAL(e.wrong_data_id, n.wrong_data_id);
+    LONGS_EQUAL(e.wrong_length, n.wrong_length);
+    LONGS_EQUAL(0, n.wrong_sequence + n.sync + n.bad_value);
+    if (m != AARVIS_RX_DROGUE_POS) LONGS_EQUAL(e.lost, n.lost);
+    if (m != AARVIS_RX_DROGUE_POS && m != AARVIS_RX_COMMAND) LONGS_EQUAL(e.accepted, n.accepted);
+  }
+  LONGS_EQUAL(1, rx.counts[AARVIS_RX_COMMAND].accepted);
   // rates: 60 Hz frames over 599 periods
   DOUBLES_EQUAL(60.0, mon.stats(MessageType::DrogueCriteria).rate_hz(), 1e-3);
   DOUBLES_EQUAL(0.0, mon.stats(MessageType::DrogueCriteria).jitter_s(), 1e-6);
@@ -258,6 +278,7 @@ TEST(Monitor, CountsExactlyTheInjectedFaults) {
   CHECK_TEXT(contains(out, "e2e errors total: 30"), out.c_str());
   CHECK_TEXT(contains(out, "last position: x 2.005"), out.c_str());
   CHECK_TEXT(contains(out, "latency 24.00 ms"), out.c_str());  // k = 599: 20 + 599 % 7
+  CHECK_TEXT(contains(out, "FC view at the last frame: valid 1, x 2005 y -100 z 0 mm"), out.c_str());
   std::ifstream csv(csv_path);
   std::string header;
   std::getline(csv, header);
