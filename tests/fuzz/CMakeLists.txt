@@ -25,7 +25,7 @@ if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
 endif()
 
 # ---- standalone: the fuzz targets -------------------------------------------
-project(aarvis_fuzz LANGUAGES CXX)
+project(aarvis_fuzz LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
@@ -86,6 +86,11 @@ target_link_libraries(fz_calibration PUBLIC fz_pose fz_io ${YAML_LIBRARY})
 fuzz_lib(fz_icd ${ROOT}/firmware/icd/src/e2e.cpp ${ROOT}/firmware/icd/src/messages.cpp)
 target_include_directories(fz_icd PUBLIC ${ROOT}/firmware/icd/include ${ROOT}/hal/include)
 
+# The FC's C99 receiver library, compared with aarvis::icd by fuzz_rx.
+fuzz_lib(fz_rx ${ROOT}/firmware/icd/receiver/aarvis_rx.c)
+set_target_properties(fz_rx PROPERTIES C_STANDARD 99)
+target_include_directories(fz_rx PUBLIC ${ROOT}/firmware/icd/receiver)
+
 fuzz_lib(fz_candump ${ROOT}/hal/sim/src/candump_can.cpp)
 target_include_directories(fz_candump PUBLIC ${ROOT}/hal/sim/include ${ROOT}/hal/include)
 target_link_libraries(fz_candump PUBLIC fz_io)
@@ -105,6 +110,7 @@ fuzz_target(fuzz_pgm fz_io)
 fuzz_target(fuzz_config fz_config)
 fuzz_target(fuzz_calibration fz_calibration)
 fuzz_target(fuzz_command fz_icd)
+fuzz_target(fuzz_rx fz_rx fz_icd)
 fuzz_target(fuzz_candump fz_candump fz_canmon)
 fuzz_target(fuzz_detector fz_detector)
 fuzz_target(fuzz_tracker fz_tracker)

@@ -17,7 +17,7 @@ seconds=${2:?usage: run_fuzzers.sh BUILD_DIR SECONDS [TARGET...]}
 shift 2
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(fuzz_pgm fuzz_config fuzz_calibration fuzz_command fuzz_candump fuzz_detector fuzz_tracker)
+  targets=(fuzz_pgm fuzz_config fuzz_calibration fuzz_command fuzz_rx fuzz_candump fuzz_detector fuzz_tracker)
 fi
 jobs=${AARVIS_JOBS:-2}
 # Targets named in AARVIS_FUZZ_REPLAY_ONLY (space-separated) only run their
@@ -28,7 +28,7 @@ replay_only=" ${AARVIS_FUZZ_REPLAY_ONLY:-} "
 mkdir -p "$build"
 build=$(cd "$build" && pwd)
 if [ ! -f "$build/build.ninja" ]; then
-  CXX=clang++ cmake -G Ninja -S "$here" -B "$build" -DCMAKE_BUILD_TYPE= >/dev/null
+  CC=clang CXX=clang++ cmake -G Ninja -S "$here" -B "$build" -DCMAKE_BUILD_TYPE= >/dev/null
 fi
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 
