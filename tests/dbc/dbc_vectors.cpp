@@ -256,6 +256,73 @@ int main(int argc, char** argv) {
     v.values.emplace_back("Command", static_cast<double>(dcmd));
     v.names.emplace_back("Command", to_string(dcmd));
     out.push_back(v);
+
+    // ICD v2
+    DrogueVel dv;
+    dv.valid = (i & 1) != 0;
+    dv.vx_mps = edge ? e * 11.0 : rng.uniform(-12.0, 12.0);
+    dv.vy_mps = rng.uniform(-3.0, 3.0);
+    dv.vz_mps = edge ? -e * 11.0 : rng.uniform(-3.0, 3.0);
+    dv.sigma_vx_mps = rng.uniform(0.0, 1.5);
+    dv.sigma_vy_mps = edge ? HUGE_VAL : rng.uniform(0.0, 0.2);
+    dv.sigma_vz_mps = rng.uniform(0.0, 0.2);
+    encode(dv, counter, ids, f);
+    DrogueVel ddv;
+    require_ok(decode(f, ddv), "DROGUE_VEL");
+    v = header(f);
+    auto dbc_sv = [](double m) { return std::isinf(m) ? 1.26 : m; };
+    v.values.emplace_back("VelValid", ddv.valid ? 1 : 0);
+    v.values.emplace_back("VX", ddv.vx_mps);
+    v.values.emplace_back("VY", ddv.vy_mps);
+    v.values.emplace_back("VZ", ddv.vz_mps);
+    v.values.emplace_back("SigmaVX", dbc_sv(ddv.sigma_vx_mps));
+    v.values.emplace_back("SigmaVY", dbc_sv(ddv.sigma_vy_mps));
+    v.values.emplace_back("SigmaVZ", dbc_sv(ddv.sigma_vz_mps));
+    out.push_back(v);
+
+    DrogueTime tm;
+    tm.sample_time_us = static_cast<std::uint32_t>(i) * 13421773U + 7U;
+    tm.sync = static_cast<TimeSyncState>(i % 3);
+    tm.filter_resets = static_cast<std::uint8_t>(i * 5);
+    tm.mode = static_cast<EstimateMode>((i / 3) % 3);
+    encode(tm, counter, ids, f);
+    DrogueTime dtm;
+    require_ok(decode(f, dtm), "DROGUE_TIME");
+    v = header(f);
+    v.values.emplace_back("TimeSync", static_cast<double>(dtm.sync));
+    v.values.emplace_back("SampleTime", dtm.sample_time_us);
+    v.values.emplace_back("FilterResets", dtm.filter_resets);
+    v.values.emplace_back("Mode", static_cast<double>(dtm.mode));
+    v.values.emplace_back("IcdVersion", dtm.icd_version);
+    v.names.emplace_back("TimeSync", to_string(dtm.sync));
+    v.names.emplace_back("Mode", to_string(dtm.mode));
+    out.push_back(v);
+
+    NodeStatus ns;
+    ns.health = static_cast<NodeHealth>(i % 4);
+    ns.mode = static_cast<NodeMode>(i % 3);
+    ns.node_id = static_cast<std::uint8_t>(i % 128);
+    ns.uptime_s = static_cast<std::uint32_t>(i) * 13421771U;
+    encode(ns, counter, ids, f);
+    NodeStatus dns;
+    require_ok(decode(f, dns), "NODE_STATUS");
+    v = header(f);
+    v.values.emplace_back("Health", static_cast<double>(dns.health));
+    v.values.emplace_back("NodeId", dns.node_id);
+    v.values.emplace_back("Mode", static_cast<double>(dns.mode));
+    v.values.emplace_back("Uptime", dns.uptime_s);
+    v.names.emplace_back("Health", to_string(dns.health));
+    v.names.emplace_back("Mode", to_string(dns.mode));
+    out.push_back(v);
+
+    TimeSync ts;
+    ts.previous_tx_time_us = static_cast<std::uint64_t>(i) * 879609302221ULL;  // up to 2^48
+    encode(ts, counter, ids, f);
+    TimeSync dts;
+    require_ok(decode(f, dts), "TIME_SYNC");
+    v = header(f);
+    v.values.emplace_back("PreviousTxTime", static_cast<double>(dts.previous_tx_time_us));
+    out.push_back(v);
   }
   std::ofstream file(argv[1]);
   for (const Vector& v : out) {

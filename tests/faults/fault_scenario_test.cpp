@@ -212,10 +212,11 @@ const Run& clean() {
   return *run;
 }
 
-// Frames the firmware means to send in `cycles` cycles: 5 per cycle (POS,
-// QUALITY, CRITERIA, RAW, INTEGRITY), 3 per STATUS.
+// Frames the firmware means to send in `cycles` cycles: 7 per cycle (POS,
+// QUALITY, CRITERIA, RAW, INTEGRITY, VEL, TIME), 4 per STATUS (A, B, C,
+// NODE_STATUS): ICD 2.
 int expected_frames(std::uint32_t cycles) {
-  return static_cast<int>(5 * cycles + 3 * (cycles / kStatusCycles));
+  return static_cast<int>(7 * cycles + 4 * (cycles / kStatusCycles));
 }
 
 // What every run must show, whatever the fault.
@@ -379,8 +380,8 @@ TEST(Faults, BusOffDropsEverythingThenRecovers) {
   LONGS_EQUAL(20, injected(r, sim::FaultKind::CanBusOff));
   LONGS_EQUAL(1, r.tally.bus_off_events);
   const int refused = static_cast<int>(r.tally.can_refused);
-  // 20 cycles of 5 frames, plus the STATUS frames that fell in them.
-  CHECK_TRUE(refused == 100 || refused == 103 || refused == 106);
+  // 20 cycles of 7 frames, plus the STATUS frames that fell in them.
+  CHECK_TRUE(refused == 140 || refused == 144 || refused == 148);
   LONGS_EQUAL(expected_frames(r.cycles) - refused, r.logged);
   LONGS_EQUAL(20, r.pos_e2e.lost);  // the receiver sees the 20 missing DROGUE_POS
   LONGS_EQUAL(refused, r.status.back().b.can_errors);

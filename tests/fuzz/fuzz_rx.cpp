@@ -28,6 +28,10 @@ bool cpp_decodes(icd::MessageType t, const aarvis::hal::CanFrame& f) {
     case icd::MessageType::StatusC: { icd::StatusC m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
     case icd::MessageType::Command: { icd::Command m{}; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
     case icd::MessageType::DrogueIntegrity: { icd::DrogueIntegrity m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
+    case icd::MessageType::DrogueVel: { icd::DrogueVel m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
+    case icd::MessageType::DrogueTime: { icd::DrogueTime m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
+    case icd::MessageType::NodeStatus: { icd::NodeStatus m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
+    case icd::MessageType::TimeSync: { icd::TimeSync m; return icd::decode(f, m) == icd::DecodeStatus::Ok; }
   }
   return false;
 }

@@ -89,6 +89,73 @@ void CanLink::publish_position(const executive::PositionReport& r) noexcept {
   in.reasons = r.integrity;
   icd::encode(in, alive_.next(icd::MessageType::DrogueIntegrity), ids_, f);
   send(f, r.send_ns);
+
+  // ICD v2: the velocity and when this estimate is true (send_ns is its
+  // prediction instant), on the FC's clock once TIME_SYNC gave an offset.
+  icd::DrogueVel v;
+  v.valid = r.filter_running;
+  if (r.filter_running) {
+    v.vx_mps = r.filtered_v_mps[0];
+    v.vy_mps = r.filtered_v_mps[1];
+    v.vz_mps = r.filtered_v_mps[2];
+    v.sigma_vx_mps = r.filtered_v_sigma_mps[0];
+    v.sigma_vy_mps = r.filtered_v_sigma_mps[1];
+    v.sigma_vz_mps = r.filtered_v_sigma_mps[2];
+  }
+  icd::encode(v, alive_.next(icd::MessageType::DrogueVel), ids_, f);
+  send(f, r.send_ns);
+
+  icd::DrogueTime tm;
+  std::int64_t fc_ns = r.send_ns;
+  tm.sync = fc_time_ns(r.send_ns, fc_ns) ? sync_state(r.send_ns) : icd::TimeSyncState::None;
+  tm.sample_time_us = static_cast<std::uint32_t>(static_cast<std::uint64_t>(fc_ns / 1000) & 0xFFFFFFFFU);
+  tm.filter_resets = static_cast<std::uint8_t>(r.filter_starts & 0xFFU);
+  tm.mode = r.state == executive::OutputState::Standby ? icd::EstimateMode::Standby
+            : r.filter_running                         ? icd::EstimateMode::Estimate
+                                                       : icd::EstimateMode::Search;
+  icd::encode(tm, alive_.next(icd::MessageType::DrogueTime), ids_, f);
+  send(f, r.send_ns);
+}
+
+icd::NodeHealth node_health(std::uint16_t h, bool can_degraded) noexcept {
+  if ((h & executive::kHealthCameraFault) != 0) return icd::NodeHealth::Critical;  // cannot measure
+  if ((h & executive::kHealthCycleOverrun) != 0 || can_degraded) return icd::NodeHealth::Error;
+  if ((h & (executive::kHealthStaleFrames | executive::kHealthTimingSlip)) != 0) {
+    return icd::NodeHealth::Warning;
+  }
+  return icd::NodeHealth::Ok;
+}
+
+bool CanLink::fc_time_ns(std::int64_t t_ns, std::int64_t& fc_ns) const noexcept {
+  if (!have_offset_) return false;
+  fc_ns = t_ns + offset_ns_;
+  return true;
+}
+
+icd::TimeSyncState CanLink::sync_state(std::int64_t now_ns) const noexcept {
+  if (!have_offset_) return icd::TimeSyncState::None;
+  return now_ns - offset_at_ns_ <= config_.sync_timeout_ns ? icd::TimeSyncState::Synced
+                                                           : icd::TimeSyncState::Holdover;
+}
+
+void CanLink::on_time_sync(const hal::CanFrame& f) noexcept {
+  const icd::E2eResult e = sync_checker_.check(f);
+  icd::TimeSync ts;
+  if (!e.accepted() || icd::decode(f, ts) != icd::DecodeStatus::Ok) {
+    ++sync_counters_.rejected;
+    return;
+  }
+  ++sync_counters_.accepted;
+  // Only a frame that directly follows the previous one (counter + 1) carries
+  // that one's transmit time; after a loss, wait for the next pair.
+  if (have_prev_sync_ && e.status == icd::E2eStatus::Ok && ts.previous_tx_time_us != 0U) {
+    offset_ns_ = static_cast<std::int64_t>(ts.previous_tx_time_us) * 1000 - prev_sync_rx_ns_;
+    offset_at_ns_ = f.timestamp_ns;
+    have_offset_ = true;
+    ++sync_counters_.updates;
+  }
+  have_prev_sync_ = true;
+  prev_sync_rx_ns_ = f.timestamp_ns;
 }
 
 void CanLink::publish_status(const executive::StatusReport& s) noexcept {
@@ -133,6 +200,15 @@ void CanLink::publish_status(const executive::StatusReport& s) noexcept {
   c.uptime_s = static_cast<std::uint32_t>(s.uptime_ns / 1'000'000'000LL);
   icd::encode(c, alive_.next(icd::MessageType::StatusC), ids_, f);
   send(f, t);
+
+  icd::NodeStatus n;
+  n.health = node_health(s.health, (a.health & icd::health::kCanDegraded) != 0);
+  n.mode = (s.health & executive::kHealthStandby) != 0 ? icd::NodeMode::Maintenance
+                                                       : icd::NodeMode::Operational;
+  n.node_id = config_.node_id;
+  n.uptime_s = static_cast<std::uint32_t>(s.uptime_ns / 1'000'000'000LL);
+  icd::encode(n, alive_.next(icd::MessageType::NodeStatus), ids_, f);
+  send(f, t);
 }
 
 bool CanLink::poll_command(executive::Command& out) noexcept {
@@ -140,6 +216,10 @@ bool CanLink::poll_command(executive::Command& out) noexcept {
   for (int i = 0; i < kMaxFramesPerPoll; ++i) {
     hal::CanFrame f;
     if (!bus_.receive(f)) return false;
+    if (!f.extended && f.id == ids_.id(icd::MessageType::TimeSync)) {
+      on_time_sync(f);
+      continue;
+    }
     if (f.extended || f.id != ids_.id(icd::MessageType::Command)) continue;  // not for us
     icd::Command c{};
     if (receiver_.receive(f, c) != icd::CommandStatus::Accepted) continue;  // counted there

@@ -23,7 +23,7 @@ namespace {
 // the injected frames in order.
 class FakeCanBus final : public hal::CanBus {
  public:
-  static constexpr int kCapacity = 256;
+  static constexpr int kCapacity = 512;
 
   hal::CanTxResult send(const hal::CanFrame& frame) noexcept override {
     ++send_calls;
@@ -132,7 +132,7 @@ TEST(CanLinkPosition, FiveFramesDecodeToTheReport_CANLINK_001) {
   const executive::PositionReport r = tracking_report();
   link.publish_position(r);
 
-  LONGS_EQUAL(5, bus.sent_count);
+  LONGS_EQUAL(7, bus.sent_count);  // POS, QUALITY, CRITERIA, RAW, INTEGRITY, VEL, TIME
   const std::uint32_t offsets[5] = {0, 1, 2, 3, 8};
   for (int i = 0; i < 5; ++i) {
     LONGS_EQUAL(icd::kDefaultBaseId + offsets[i], bus.sent[i].id);
@@ -182,7 +182,7 @@ TEST(CanLinkPosition, FiveFramesDecodeToTheReport_CANLINK_001) {
   LONGS_EQUAL(1U << 8, in.reasons);
 
   const executive::LinkCounters lc = link.counters();
-  LONGS_EQUAL(5, lc.sent);
+  LONGS_EQUAL(7, lc.sent);
   LONGS_EQUAL(0, lc.send_failures);
 }
 
@@ -335,7 +335,7 @@ TEST(CanLinkStatus, ThreeFramesDecodeToTheStatus_CANLINK_003) {
   s.uptime_ns = 3'700'000'000LL;
   link.publish_status(s);
 
-  LONGS_EQUAL(3, bus.sent_count);
+  LONGS_EQUAL(4, bus.sent_count);  // STATUS_A, B, C, NODE_STATUS
   for (int i = 0; i < 3; ++i) {
     LONGS_EQUAL(icd::kDefaultBaseId + 4U + static_cast<std::uint32_t>(i), bus.sent[i].id);
   }
@@ -378,9 +378,9 @@ TEST(CanLinkStatus, TimingSlipAndCycleOverrunAreSeparateBits_CANLINK_003) {
   s.health = executive::kHealthCycleOverrun;
   s.skipped_periods = 2;
   link.publish_status(s);
-  CHECK(icd::decode(bus.sent[3], a) == icd::DecodeStatus::Ok);
+  CHECK(icd::decode(bus.sent[4], a) == icd::DecodeStatus::Ok);
   LONGS_EQUAL(icd::health::kCycleOverrun, a.health);
-  LONGS_EQUAL(0x04, bus.sent[3].data[2]);  // bit 18: CycleOverrun
+  LONGS_EQUAL(0x04, bus.sent[4].data[2]);  // bit 18: CycleOverrun
   LONGS_EQUAL(3, a.timing_slips);
 }
 
@@ -398,6 +398,111 @@ TEST(CanLinkPosition, NoFrameLatencyIsSentAsNoFrame_CANLINK_001) {
   icd::DrogueCriteria c;
   CHECK(icd::decode(f, c) == icd::DecodeStatus::Ok);
   CHECK_FALSE(c.latency_valid);
+}
+
+// ICD v2: DROGUE_VEL carries the filter's velocity and sigma, DROGUE_TIME
+// the estimate's instant (aarvis's clock before any TIME_SYNC), the filter
+// starts and the mode, with the cycle's counter.
+TEST(CanLinkPosition, VelocityAndTimeFrames_ICD2) {
+  CanLink link(config, bus);
+  executive::PositionReport r = tracking_report();
+  r.filter_running = true;
+  r.filtered_v_mps << 0.5, -1.234, 20.0;  // z saturates at 10.23 m/s
+  r.filtered_v_sigma_mps << 0.05, 0.011, 3.0;
+  r.filter_starts = 259;  // mod 256 = 3
+  link.publish_position(r);
+  LONGS_EQUAL(icd::kDefaultBaseId + 9, bus.sent[5].id);
+  LONGS_EQUAL(icd::kDefaultBaseId + 10, bus.sent[6].id);
+  icd::DrogueVel v;
+  CHECK(icd::decode(bus.sent[5], v) == icd::DecodeStatus::Ok);
+  CHECK(v.valid);
+  DOUBLES_EQUAL(0.5, v.vx_mps, 1e-12);
+  DOUBLES_EQUAL(-1.23, v.vy_mps, 1e-12);
+  DOUBLES_EQUAL(10.23, v.vz_mps, 1e-12);
+  DOUBLES_EQUAL(0.06, v.sigma_vx_mps, 1e-12);  // rounded up to 0.02 m/s steps
+  DOUBLES_EQUAL(0.02, v.sigma_vy_mps, 1e-12);
+  CHECK(v.sigma_vz_mps > 1e300);  // 1.26 m/s or more: none
+  icd::DrogueTime t;
+  CHECK(icd::decode(bus.sent[6], t) == icd::DecodeStatus::Ok);
+  CHECK(t.sync == icd::TimeSyncState::None);
+  LONGS_EQUAL(static_cast<long>((r.send_ns / 1000) & 0xFFFFFFFF), static_cast<long>(t.sample_time_us));
+  LONGS_EQUAL(3, t.filter_resets);
+  CHECK(t.mode == icd::EstimateMode::Estimate);
+  LONGS_EQUAL(2, t.icd_version);
+  LONGS_EQUAL(icd::e2e_counter(bus.sent[0]), icd::e2e_counter(bus.sent[6]));
+}
+
+// ICD v2 time sync: two TIME_SYNC frames in sequence give the offset; the
+// sample time is then on the FC's clock; after the sync timeout, holdover.
+TEST(CanLinkPosition, TimeSyncPutsTheSampleTimeOnTheFcClock_ICD2) {
+  CanLink link(config, bus);
+  auto sync = [&](std::uint64_t prev_tx_us, std::uint8_t ctr, std::int64_t rx_local_ns) {
+    icd::TimeSync ts;
+    ts.previous_tx_time_us = prev_tx_us;
+    hal::CanFrame f;
+    icd::encode(ts, ctr, kIds, f);
+    f.timestamp_ns = rx_local_ns;
+    bus.inject(f);
+  };
+  // The FC sent frame 0 at its 1'000'000'000 us; aarvis received it at local
+  // 5.0 s + 200 us of bus/driver delay that the FC's stamp does not see.
+  sync(0, 0, 5'000'200'000LL);
+  sync(1'000'000'000ULL, 1, 6'000'200'000LL);
+  executive::Command out{};
+  CHECK_FALSE(link.poll_command(out));
+  LONGS_EQUAL(2, link.time_sync_counters().accepted);
+  LONGS_EQUAL(1, link.time_sync_counters().updates);
+  std::int64_t fc = 0;
+  CHECK(link.fc_time_ns(5'000'200'000LL, fc));
+  CHECK_EQUAL(1'000'000'000'000LL, fc);
+  executive::PositionReport r = tracking_report();
+  r.send_ns = 6'500'200'000LL;
+  link.publish_position(r);
+  icd::DrogueTime t;
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::DrogueTime)), t) == icd::DecodeStatus::Ok);
+  CHECK(t.sync == icd::TimeSyncState::Synced);
+  // 1.5 s after frame 0 on the FC's clock: 1'001'500'000 us mod 2^32.
+  LONGS_EQUAL(1'001'500'000L, static_cast<long>(t.sample_time_us));
+  r.send_ns = 6'000'200'000LL + 3'000'000'001LL;  // the last update is older than 3 s
+  link.publish_position(r);
+  CHECK(icd::decode(bus.last(id_of(icd::MessageType::DrogueTime)), t) == icd::DecodeStatus::Ok);
+  CHECK(t.sync == icd::TimeSyncState::Holdover);
+  // A frame after a lost one (counter + 2) does not pair: no update; a corrupt one is refused.
+  sync(1'003'000'000ULL, 3, 9'000'200'000LL);
+  hal::CanFrame bad;
+  icd::TimeSync ts;
+  icd::encode(ts, 4, kIds, bad);
+  bad.data[4] ^= 1U;
+  bus.inject(bad);
+  CHECK_FALSE(link.poll_command(out));
+  LONGS_EQUAL(1, link.time_sync_counters().updates);
+  LONGS_EQUAL(1, link.time_sync_counters().rejected);
+}
+
+// ICD v2 NODE_STATUS: health word from the interval's faults, node id, mode.
+TEST(CanLinkStatus, NodeStatusHealthWord_ICD2) {
+  config.node_id = 42;
+  CanLink link(config, bus);
+  executive::StatusReport s;
+  s.uptime_ns = 7'900'000'000LL;
+  link.publish_status(s);
+  icd::NodeStatus n;
+  CHECK(icd::decode(bus.sent[3], n) == icd::DecodeStatus::Ok);
+  LONGS_EQUAL(icd::kDefaultBaseId + 11, bus.sent[3].id);
+  CHECK(n.health == icd::NodeHealth::Ok);
+  CHECK(n.mode == icd::NodeMode::Operational);
+  LONGS_EQUAL(42, n.node_id);
+  LONGS_EQUAL(7, n.uptime_s);
+  CHECK(can_link::node_health(executive::kHealthTimingSlip, false) == icd::NodeHealth::Warning);
+  CHECK(can_link::node_health(executive::kHealthStaleFrames, false) == icd::NodeHealth::Warning);
+  CHECK(can_link::node_health(executive::kHealthCycleOverrun, false) == icd::NodeHealth::Error);
+  CHECK(can_link::node_health(0, true) == icd::NodeHealth::Error);
+  CHECK(can_link::node_health(executive::kHealthCameraFault | executive::kHealthTimingSlip, false) ==
+        icd::NodeHealth::Critical);
+  s.health = executive::kHealthStandby;
+  link.publish_status(s);
+  CHECK(icd::decode(bus.sent[7], n) == icd::DecodeStatus::Ok);
+  CHECK(n.mode == icd::NodeMode::Maintenance);
 }
 
 // CANLINK-003: standby (executive health bit) is TrackingEnabled = 0.
@@ -578,9 +683,9 @@ TEST(CanLinkFaults, RefusedSendIsCounted_CANLINK_007) {
   bus.bus_status.error_frames = 2;
   bus.refuse_next = 1;
   link.publish_position(tracking_report());
-  LONGS_EQUAL(5, bus.send_calls);
-  LONGS_EQUAL(4, bus.sent_count);
-  LONGS_EQUAL(4, link.counters().sent);
+  LONGS_EQUAL(7, bus.send_calls);
+  LONGS_EQUAL(6, bus.sent_count);
+  LONGS_EQUAL(6, link.counters().sent);
   LONGS_EQUAL(1, link.counters().send_failures);
 
   link.publish_status(executive::StatusReport{});
@@ -660,9 +765,9 @@ TEST(CanLinkFlight, ConfiguredBaseId_CANLINK_009) {
   LONGS_EQUAL(0x100, link.ids().base_id);
   link.publish_position(tracking_report());
   link.publish_status(executive::StatusReport{});
-  LONGS_EQUAL(8, bus.sent_count);
-  const unsigned offsets[8] = {0, 1, 2, 3, 8, 4, 5, 6};  // position frames, then STATUS
-  for (int i = 0; i < 8; ++i) LONGS_EQUAL(0x100U + offsets[i], bus.sent[i].id);
+  LONGS_EQUAL(11, bus.sent_count);
+  const unsigned offsets[11] = {0, 1, 2, 3, 8, 9, 10, 4, 5, 6, 11};  // position frames, then STATUS
+  for (int i = 0; i < 11; ++i) LONGS_EQUAL(0x100U + offsets[i], bus.sent[i].id);
 
   executive::Command out = executive::Command::Reset;
   bus.inject(command(icd::Command::Standby, 1));  // at 0x307: not ours any more

@@ -448,16 +448,20 @@ void check_interface_name(Reader& r, const char* name, int line, const char* s) 
 void read_can(Reader& r, const toml::table& root, const char* name, CanConfig& can) noexcept {
   const toml::table* t = r.table(root, "can");
   if (t == nullptr) return;
-  static const char* const k[] = {"interface", "base_id"};
-  r.only(*t, "can", k, 2);
+  static const char* const k[] = {"interface", "base_id", "node_id"};
+  r.only(*t, "can", k, 3);
   int line = 0;
   if (r.string(*t, "can", "interface", can.interface, kNameCapacity, &line)) {
     check_interface_name(r, name, line, can.interface);
   }
   std::int64_t id = 0;
-  // The ICD's 9 messages use the 11-bit IDs base_id .. base_id + 8.
-  if (r.integer(*t, "can", "base_id", 0, 0x7F7, "(11-bit CAN ID)", id)) {
+  // The ICD's 13 messages (ICD 2) use the 11-bit IDs base_id .. base_id + 12.
+  if (r.integer(*t, "can", "base_id", 0, 0x7F3, "(11-bit CAN ID)", id)) {
     can.base_id = static_cast<std::uint32_t>(id);
+  }
+  // NODE_STATUS NodeId (ICD 2), DroneCAN's range; 0 = not configured.
+  if (r.integer(*t, "can", "node_id", 0, 127, "(7-bit node id)", id)) {
+    can.node_id = static_cast<std::uint8_t>(id);
   }
 }
 

@@ -85,6 +85,7 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {
 can_link::CanLinkConfig to_can_link_config(const Config& c) noexcept {
   can_link::CanLinkConfig lc;
   lc.base_id = c.can.base_id;
+  lc.node_id = c.can.node_id;
   lc.thr_a = c.tracker.thr_a;
   lc.thr_b_xy_px = c.tracker.thr_b_xy_px;
   lc.thr_b_width_px = c.tracker.thr_b_width_px;

@@ -56,6 +56,7 @@ TEST(Config, TheHostSimBoardFileLoadsWithThePaperDefaults) {
   LONGS_EQUAL(50'000'000, c.loop.stale_frame_age_ns);
   LONGS_EQUAL(500'000'000, c.filter.coast_time_ns);
   LONGS_EQUAL(0x300, c.can.base_id);
+  LONGS_EQUAL(42, c.can.node_id);  // ICD 2 NODE_STATUS NodeId
   STRCMP_EQUAL("vcan0", c.can.interface);
   CHECK_TRUE(c.pose.estimator == aarvis::config::PoseEstimator::Homography);
   DOUBLES_EQUAL(50.0, c.tracker.thr_a, 0.0);
@@ -120,6 +121,10 @@ TEST(Config, OutOfRange) {
   expect_error(edit("thr_c_percent = 15.0", "thr_c_percent = 150.0"),
                "'tracker.thr_c_percent' = 150", "out of range [0, 100]");
   expect_error(edit("base_id = 0x300", "base_id = 0x7FF"), "'can.base_id' = 2047", "out of range");
+  // ICD 2: base_id + 12 must be an 11-bit ID; NodeId is 7 bits.
+  expect_error(edit("base_id = 0x300", "base_id = 0x7F4"), "'can.base_id' = 2036", "out of range");
+  expect_error(edit("node_id = 42", "node_id = 128"), "'can.node_id' = 128",
+               "out of range");
   expect_error(edit("status_rate_hz = 5", "status_rate_hz = 0"), "'loop.status_rate_hz' = 0",
                "[1, 10] Hz");
   expect_error(edit("late_wakeup_us = 500", "late_wakeup_us = 20000"), "'loop.late_wakeup_us'",

@@ -44,6 +44,7 @@ config::Config board() {
   c.filter.initial_velocity_sigma = 1.5;
   c.filter.coast_time_ns = 250'000'000;
   c.can.base_id = 0x420;
+  c.can.node_id = 17;
   return c;
 }
 }  // namespace
@@ -112,6 +113,7 @@ TEST(Mapping, ExecutiveLoopCameraAndFilter) {
 TEST(Mapping, CanLinkBaseIdAndCriteriaThresholds) {
   const can_link::CanLinkConfig lc = config::to_can_link_config(board());
   LONGS_EQUAL(0x420, lc.base_id);
+  LONGS_EQUAL(17, lc.node_id);  // NODE_STATUS NodeId (ICD 2)
   DOUBLES_EQUAL(42.5, lc.thr_a, 0.0);
   DOUBLES_EQUAL(7.0, lc.thr_b_xy_px, 0.0);
   DOUBLES_EQUAL(3.5, lc.thr_b_width_px, 0.0);

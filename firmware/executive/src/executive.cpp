@@ -206,7 +206,9 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   const bool attempted = m.valid || integrity::has_fault(m.integrity);
   if (mode_ == Mode::Track && integrity::has_fault(m.integrity)) ++counters_.integrity_faults;
   if (mode_ == Mode::Track && m.valid && !integrity::has_fault(m.integrity)) {
+    const bool was_running = filter_.initialized();
     measured = fuse_measurement(m, r);
+    if (measured && !was_running && filter_.initialized()) ++counters_.filter_starts;
     if (measured) {
       ++counters_.measurements;
       last_exposure_ns_ = m.exposure_ns;
@@ -234,6 +236,7 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   }
   r.criteria = m.criteria;
   r.raw_state = m.state;
+  r.filter_starts = counters_.filter_starts;
 
   if (mode_ == Mode::Standby) {
     filter_.reset();
@@ -245,6 +248,9 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
   }
   const FilterEstimate e = filter_.evaluate(send_ns, measured);
   if (e.valid) {
+    r.filter_running = true;
+    r.filtered_v_mps = e.velocity;
+    r.filtered_v_sigma_mps = e.velocity_sigma;
     r.filtered_m = e.position;
     r.filtered_sigma_m = e.sigma;
     r.filtered_pl_m = config_.integrity.k * e.sigma;

@@ -107,6 +107,7 @@ FilterEstimate DroguePositionFilter::evaluate(std::int64_t t_ns, bool measured_n
     e.position[a] = xp[0];
     e.velocity[a] = xp[1];
     e.sigma[a] = std::sqrt(pp(0, 0));
+    e.velocity_sigma[a] = std::sqrt(pp(1, 1));
   }
   e.valid = true;
   e.coasting = !measured_now;

@@ -286,6 +286,29 @@ TEST(Executive, StandbyAndTrackCommands) {
   LONGS_EQUAL(1, rig.work.resets_);
 }
 
+// ICD v2: the report carries the filter's velocity and its sigma while a
+// filter runs, and a count of filter starts that changes when the estimate
+// restarts (a reset command), not while it keeps running.
+TEST(Executive, FilterStartsAndVelocityForDrogueVelAndTime) {
+  Rig rig;
+  Executive& e = rig.make();
+  const CycleRecord& r1 = e.step();
+  CHECK_TRUE(r1.report.filter_running);
+  LONGS_EQUAL(1, r1.report.filter_starts);
+  for (int i = 0; i < 5; ++i) (void)e.step();
+  const PositionReport& r = e.step().report;
+  LONGS_EQUAL(1, r.filter_starts);
+  CHECK_TRUE(r.filtered_v_sigma_mps.minCoeff() > 0.0);
+  CHECK_TRUE(r.filtered_v_sigma_mps.maxCoeff() < 2.0);  // converging from the initial 2 m/s
+  CHECK_TRUE(r.filtered_v_mps.norm() < 0.5);             // the scripted drogue does not move
+  rig.link.has_command_ = true;
+  rig.link.command_ = Command::Reset;
+  (void)e.step();
+  const PositionReport& after = e.step().report;
+  LONGS_EQUAL(2, after.filter_starts);
+  LONGS_EQUAL(2, e.counters().filter_starts);
+}
+
 TEST(Executive, StatusIsPublishedEveryNthCycleWithTheCounters) {
   Rig rig;
   rig.config.status_period_cycles = 12;

@@ -14,6 +14,10 @@ enum {
   S_SC_CRC, S_SC_COUNTER, S_SC_MAJOR, S_SC_MINOR, S_SC_PATCH, S_SC_UPTIME,
   S_CMD_CRC, S_CMD_COUNTER, S_CMD_CODE,
   S_I_CRC, S_I_COUNTER, S_I_PLX, S_I_PLY, S_I_PLZ, S_I_REASONS,
+  S_V_CRC, S_V_COUNTER, S_V_VALID, S_V_X, S_V_Y, S_V_Z, S_V_SX, S_V_SY, S_V_SZ,
+  S_T_CRC, S_T_COUNTER, S_T_SYNC, S_T_TIME, S_T_RESETS, S_T_MODE, S_T_VERSION,
+  S_N_CRC, S_N_COUNTER, S_N_HEALTH, S_N_ID, S_N_MODE, S_N_UPTIME,
+  S_TS_CRC, S_TS_COUNTER, S_TS_PREV,
   S_COUNT
 };
 
@@ -76,6 +80,27 @@ const aarvis_rx_signal_t aarvis_rx_signals[S_COUNT] = {
     [S_I_PLY] = {"PlY", AARVIS_RX_DROGUE_INTEGRITY, 28, 12, 0, 1, 100, 0, 4095},
     [S_I_PLZ] = {"PlZ", AARVIS_RX_DROGUE_INTEGRITY, 40, 12, 0, 1, 100, 0, 4095},
     [S_I_REASONS] = {"Reasons", AARVIS_RX_DROGUE_INTEGRITY, 52, 12, 0, 1, 1, 0, 1023},
+    E2E(AARVIS_RX_DROGUE_VEL, S_V_CRC, S_V_COUNTER),
+    [S_V_VALID] = BIT(AARVIS_RX_DROGUE_VEL, "VelValid", 12),
+    [S_V_X] = {"VX", AARVIS_RX_DROGUE_VEL, 13, 11, 1, 1, 100, -1024, 1023},
+    [S_V_Y] = {"VY", AARVIS_RX_DROGUE_VEL, 24, 11, 1, 1, 100, -1024, 1023},
+    [S_V_Z] = {"VZ", AARVIS_RX_DROGUE_VEL, 35, 11, 1, 1, 100, -1024, 1023},
+    [S_V_SX] = {"SigmaVX", AARVIS_RX_DROGUE_VEL, 46, 6, 0, 1, 50, 0, 63},
+    [S_V_SY] = {"SigmaVY", AARVIS_RX_DROGUE_VEL, 52, 6, 0, 1, 50, 0, 63},
+    [S_V_SZ] = {"SigmaVZ", AARVIS_RX_DROGUE_VEL, 58, 6, 0, 1, 50, 0, 63},
+    E2E(AARVIS_RX_DROGUE_TIME, S_T_CRC, S_T_COUNTER),
+    [S_T_SYNC] = {"TimeSync", AARVIS_RX_DROGUE_TIME, 12, 2, 0, 1, 1, 0, 2},
+    [S_T_TIME] = {"SampleTime", AARVIS_RX_DROGUE_TIME, 16, 32, 0, 1, 1, 0, 4294967295LL},
+    [S_T_RESETS] = {"FilterResets", AARVIS_RX_DROGUE_TIME, 48, 8, 0, 1, 1, 0, 255},
+    [S_T_MODE] = {"Mode", AARVIS_RX_DROGUE_TIME, 56, 4, 0, 1, 1, 0, 2},
+    [S_T_VERSION] = {"IcdVersion", AARVIS_RX_DROGUE_TIME, 60, 4, 0, 1, 1, 0, 15},
+    E2E(AARVIS_RX_NODE_STATUS, S_N_CRC, S_N_COUNTER),
+    [S_N_HEALTH] = {"Health", AARVIS_RX_NODE_STATUS, 12, 2, 0, 1, 1, 0, 3},
+    [S_N_ID] = {"NodeId", AARVIS_RX_NODE_STATUS, 16, 7, 0, 1, 1, 0, 127},
+    [S_N_MODE] = {"Mode", AARVIS_RX_NODE_STATUS, 24, 3, 0, 1, 1, 0, 2},
+    [S_N_UPTIME] = {"Uptime", AARVIS_RX_NODE_STATUS, 32, 32, 0, 1, 1, 0, 4294967295LL},
+    E2E(AARVIS_RX_TIME_SYNC, S_TS_CRC, S_TS_COUNTER),
+    [S_TS_PREV] = {"PreviousTxTime", AARVIS_RX_TIME_SYNC, 16, 48, 0, 1, 1, 0, 281474976710655LL},
 };
 const uint8_t aarvis_rx_signal_count = S_COUNT;
 
@@ -88,7 +113,11 @@ const aarvis_rx_message_info_t aarvis_rx_messages[AARVIS_RX_MESSAGE_COUNT] = {
     {"STATUS_B", 0xB2, S_B_CRC, S_SC_CRC - S_B_CRC},
     {"STATUS_C", 0xB3, S_SC_CRC, S_CMD_CRC - S_SC_CRC},
     {"COMMAND", 0xC1, S_CMD_CRC, S_I_CRC - S_CMD_CRC},
-    {"DROGUE_INTEGRITY", 0xA5, S_I_CRC, S_COUNT - S_I_CRC},
+    {"DROGUE_INTEGRITY", 0xA5, S_I_CRC, S_V_CRC - S_I_CRC},
+    {"DROGUE_VEL", 0xA6, S_V_CRC, S_T_CRC - S_V_CRC},
+    {"DROGUE_TIME", 0xA7, S_T_CRC, S_N_CRC - S_T_CRC},
+    {"NODE_STATUS", 0xB4, S_N_CRC, S_TS_CRC - S_N_CRC},
+    {"TIME_SYNC", 0xC2, S_TS_CRC, S_COUNT - S_TS_CRC},
 };
 
 static const char* const kStatusNames[AARVIS_RX_STATUS_COUNT] = {
@@ -136,16 +165,16 @@ static uint64_t payload(const uint8_t data[8]) {
   return v;
 }
 
-int32_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index) {
+int64_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index) {
   const aarvis_rx_signal_t* s;
   uint64_t r;
   if (index >= S_COUNT) return 0;
   s = &aarvis_rx_signals[index];
   r = (payload(data) >> s->start_bit) & ((1ull << s->length) - 1u);
   if (s->is_signed != 0u && ((r >> (s->length - 1u)) & 1u) != 0u) {
-    return (int32_t)((int64_t)r - ((int64_t)1 << s->length));
+    return (int64_t)r - ((int64_t)1 << s->length);
   }
-  return (int32_t)r;
+  return (int64_t)r;
 }
 
 /* Every signal within its raw range, every bit outside the signals 0. */
@@ -155,14 +184,14 @@ static aarvis_rx_status_t check_values(const uint8_t data[8], uint8_t message) {
   uint8_t i;
   for (i = m->first_signal; i < m->first_signal + m->signal_count; ++i) {
     const aarvis_rx_signal_t* s = &aarvis_rx_signals[i];
-    const int32_t raw = aarvis_rx_signal_raw(data, i);
+    const int64_t raw = aarvis_rx_signal_raw(data, i);
     if (raw < s->raw_min || raw > s->raw_max) return AARVIS_RX_BAD_VALUE;
     covered |= ((1ull << s->length) - 1u) << s->start_bit;
   }
   return (payload(data) & ~covered) != 0u ? AARVIS_RX_BAD_VALUE : AARVIS_RX_OK;
 }
 
-#define RAW(index) aarvis_rx_signal_raw(data, (uint8_t)(index))
+#define RAW(index) ((int32_t)aarvis_rx_signal_raw(data, (uint8_t)(index)))
 #define URAW(index) ((uint32_t)aarvis_rx_signal_raw(data, (uint8_t)(index)))
 
 aarvis_rx_status_t aarvis_rx_decode_pos(const uint8_t data[8], aarvis_rx_pos_t* out) {
@@ -248,6 +277,51 @@ aarvis_rx_status_t aarvis_rx_decode_command(const uint8_t data[8], uint8_t* code
   return AARVIS_RX_OK;
 }
 
+aarvis_rx_status_t aarvis_rx_decode_vel(const uint8_t data[8], aarvis_rx_vel_t* out) {
+  if (check_values(data, AARVIS_RX_DROGUE_VEL) != AARVIS_RX_OK) return AARVIS_RX_BAD_VALUE;
+  out->valid = (uint8_t)RAW(S_V_VALID);
+  out->v_cms[0] = RAW(S_V_X);
+  out->v_cms[1] = RAW(S_V_Y);
+  out->v_cms[2] = RAW(S_V_Z);
+  out->sigma_v_raw[0] = URAW(S_V_SX);
+  out->sigma_v_raw[1] = URAW(S_V_SY);
+  out->sigma_v_raw[2] = URAW(S_V_SZ);
+  return AARVIS_RX_OK;
+}
+
+aarvis_rx_status_t aarvis_rx_decode_time(const uint8_t data[8], aarvis_rx_time_t* out) {
+  if (check_values(data, AARVIS_RX_DROGUE_TIME) != AARVIS_RX_OK) return AARVIS_RX_BAD_VALUE;
+  out->sync = (uint8_t)RAW(S_T_SYNC);
+  out->sample_time_us = (uint32_t)aarvis_rx_signal_raw(data, S_T_TIME);
+  out->filter_resets = (uint8_t)RAW(S_T_RESETS);
+  out->mode = (uint8_t)RAW(S_T_MODE);
+  out->icd_version = (uint8_t)RAW(S_T_VERSION);
+  return AARVIS_RX_OK;
+}
+
+aarvis_rx_status_t aarvis_rx_decode_node(const uint8_t data[8], aarvis_rx_node_t* out) {
+  if (check_values(data, AARVIS_RX_NODE_STATUS) != AARVIS_RX_OK) return AARVIS_RX_BAD_VALUE;
+  out->health = (uint8_t)RAW(S_N_HEALTH);
+  out->node_id = (uint8_t)RAW(S_N_ID);
+  out->mode = (uint8_t)RAW(S_N_MODE);
+  out->uptime_s = (uint32_t)aarvis_rx_signal_raw(data, S_N_UPTIME);
+  return AARVIS_RX_OK;
+}
+
+aarvis_rx_status_t aarvis_rx_decode_time_sync(const uint8_t data[8], uint64_t* previous_tx_us) {
+  if (check_values(data, AARVIS_RX_TIME_SYNC) != AARVIS_RX_OK) return AARVIS_RX_BAD_VALUE;
+  *previous_tx_us = (uint64_t)aarvis_rx_signal_raw(data, S_TS_PREV);
+  return AARVIS_RX_OK;
+}
+
+void aarvis_rx_encode_time_sync(uint64_t previous_tx_us, uint8_t counter, uint8_t data[8]) {
+  int i;
+  data[0] = 0;
+  data[1] = (uint8_t)(counter & 0x0Fu);
+  for (i = 2; i < 8; ++i) data[i] = (uint8_t)(previous_tx_us >> (8 * (i - 2)));
+  data[0] = aarvis_rx_e2e_crc(data, aarvis_rx_messages[AARVIS_RX_TIME_SYNC].data_id);
+}
+
 int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]) {
   int i;
   if (code < 1u || code > 3u) return 0;
@@ -266,7 +340,9 @@ int aarvis_rx_init(aarvis_rx_t* rx, uint32_t base_id) {
   *rx = kZero;
   rx->base_id = base_id;
   for (m = 0; m < AARVIS_RX_MESSAGE_COUNT; ++m) {
-    const int status = m == AARVIS_RX_STATUS_A || m == AARVIS_RX_STATUS_B || m == AARVIS_RX_STATUS_C;
+    const int status = m == AARVIS_RX_STATUS_A || m == AARVIS_RX_STATUS_B ||
+                       m == AARVIS_RX_STATUS_C || m == AARVIS_RX_NODE_STATUS ||
+                       m == AARVIS_RX_TIME_SYNC;
     rx->config[m].max_delta_counter_init = 3;
     rx->config[m].sync_counter_init = 2;
     rx->config[m].max_no_new_or_repeated = 3;
@@ -340,6 +416,10 @@ static aarvis_rx_status_t decode_into(aarvis_rx_t* rx, uint8_t m, const uint8_t 
     case AARVIS_RX_STATUS_B: return aarvis_rx_decode_status_b(data, &rx->status_b);
     case AARVIS_RX_STATUS_C: return aarvis_rx_decode_status_c(data, &rx->status_c);
     case AARVIS_RX_COMMAND: return aarvis_rx_decode_command(data, &rx->command);
+    case AARVIS_RX_DROGUE_VEL: return aarvis_rx_decode_vel(data, &rx->vel);
+    case AARVIS_RX_DROGUE_TIME: return aarvis_rx_decode_time(data, &rx->time);
+    case AARVIS_RX_NODE_STATUS: return aarvis_rx_decode_node(data, &rx->node);
+    case AARVIS_RX_TIME_SYNC: return aarvis_rx_decode_time_sync(data, &rx->time_sync_prev_tx_us);
     default: return aarvis_rx_decode_integrity(data, &rx->integrity);
   }
 }
@@ -430,6 +510,35 @@ void aarvis_rx_get(aarvis_rx_t* rx, int64_t now_us, aarvis_rx_output_t* out) {
     out->pl_cm[i] = out->pl_valid != 0u ? rx->integrity.pl_cm[i] : AARVIS_RX_PL_NONE;
   }
   out->latency_10us = out->latency_valid != 0u ? rx->criteria.latency_10us : AARVIS_RX_LATENCY_NO_FRAME;
+  out->vel_valid = (uint8_t)(out->valid && paired(rx, AARVIS_RX_DROGUE_VEL, now_us) &&
+                             rx->vel.valid != 0u);
+  for (i = 0; i < 3; ++i) {
+    out->v_cms[i] = out->vel_valid != 0u ? rx->vel.v_cms[i] : 0;
+    out->sigma_v_cms[i] = out->vel_valid != 0u && rx->vel.sigma_v_raw[i] != AARVIS_RX_SIGMA_V_NONE
+                              ? 2u * rx->vel.sigma_v_raw[i]
+                              : AARVIS_RX_SIGMA_V_NONE_CMS;
+  }
+  out->time_valid = (uint8_t)(fresh && paired(rx, AARVIS_RX_DROGUE_TIME, now_us));
+  out->sample_age_us = -1;
+  if (out->time_valid != 0u) {
+    out->sync = rx->time.sync;
+    out->sample_time_us = rx->time.sample_time_us;
+    out->filter_resets = rx->time.filter_resets;
+    out->mode = rx->time.mode;
+    if (rx->time.sync != AARVIS_RX_SYNC_NONE) {
+      /* Both on the FC's clock; mod 2^32 difference, so no unwrapping needed. */
+      out->sample_age_us = (int64_t)(int32_t)((uint32_t)now_us - rx->time.sample_time_us);
+      if (out->sample_age_us > (int64_t)rx->config[AARVIS_RX_DROGUE_POS].timeout_us) {
+        out->valid = 0;
+        out->vel_valid = 0;
+      }
+    }
+  }
+  out->icd_version = rx->time.icd_version;
+  out->node_ok = (uint8_t)aarvis_rx_fresh(rx, AARVIS_RX_NODE_STATUS, now_us);
+  out->node_health = rx->node.health;
+  out->node_id = rx->node.node_id;
+  out->uptime_s = rx->node.uptime_s;
   out->health = rx->status_a.health;
   out->status_ok = (uint8_t)aarvis_rx_fresh(rx, AARVIS_RX_STATUS_A, now_us);
   out->e2e = rx->pos_new != 0u ? rx->pos_accepted : rx->pos_refused;

@@ -38,8 +38,14 @@ enum {
   AARVIS_RX_STATUS_C = 6,
   AARVIS_RX_COMMAND = 7,
   AARVIS_RX_DROGUE_INTEGRITY = 8,
-  AARVIS_RX_MESSAGE_COUNT = 9
+  /* ICD v2 */
+  AARVIS_RX_DROGUE_VEL = 9,
+  AARVIS_RX_DROGUE_TIME = 10,
+  AARVIS_RX_NODE_STATUS = 11,
+  AARVIS_RX_TIME_SYNC = 12, /* FC -> aarvis */
+  AARVIS_RX_MESSAGE_COUNT = 13
 };
+#define AARVIS_RX_ICD_VERSION 2
 
 typedef struct {
   const char* name;   /* the DBC's message name */
@@ -60,8 +66,8 @@ typedef struct {
   uint8_t is_signed;
   uint16_t factor_num;
   uint16_t factor_den;
-  int32_t raw_min;
-  int32_t raw_max;
+  int64_t raw_min;
+  int64_t raw_max;
 } aarvis_rx_signal_t;
 
 extern const aarvis_rx_message_info_t aarvis_rx_messages[AARVIS_RX_MESSAGE_COUNT];
@@ -135,6 +141,36 @@ typedef struct {
 typedef struct { uint32_t can_errors, commands_accepted, commands_rejected; } aarvis_rx_status_b_t;
 typedef struct { uint8_t version[3]; uint32_t uptime_s; } aarvis_rx_status_c_t;
 
+typedef struct { /* DROGUE_VEL */
+  int32_t v_cms[3];       /* cm/s, probe frame */
+  uint32_t sigma_v_raw[3]; /* 0.02 m/s, rounded up; AARVIS_RX_SIGMA_V_NONE = none */
+  uint8_t valid;
+} aarvis_rx_vel_t;
+#define AARVIS_RX_SIGMA_V_NONE 63u
+#define AARVIS_RX_SYNC_NONE 0     /* sample time on aarvis's clock (us since start) */
+#define AARVIS_RX_SYNC_SYNCED 1   /* on the FC's clock (TIME_SYNC) */
+#define AARVIS_RX_SYNC_HOLDOVER 2 /* on the FC's clock, last sync older than aarvis's timeout */
+#define AARVIS_RX_MODE_STANDBY 0
+#define AARVIS_RX_MODE_SEARCH 1
+#define AARVIS_RX_MODE_ESTIMATE 2
+typedef struct { /* DROGUE_TIME */
+  uint32_t sample_time_us; /* when DROGUE_POS is true, mod 2^32 */
+  uint8_t sync;            /* AARVIS_RX_SYNC_* */
+  uint8_t filter_resets;   /* filter starts, mod 256 */
+  uint8_t mode;            /* AARVIS_RX_MODE_* */
+  uint8_t icd_version;
+} aarvis_rx_time_t;
+#define AARVIS_RX_HEALTH_OK 0
+#define AARVIS_RX_HEALTH_WARNING 1
+#define AARVIS_RX_HEALTH_ERROR 2
+#define AARVIS_RX_HEALTH_CRITICAL 3
+typedef struct { /* NODE_STATUS */
+  uint8_t health;  /* AARVIS_RX_HEALTH_* */
+  uint8_t node_id; /* 1..127, 0 = not configured */
+  uint8_t mode;    /* 0 operational, 1 initialization, 2 maintenance (standby) */
+  uint32_t uptime_s;
+} aarvis_rx_node_t;
+
 /* Decoders of one 8-byte payload (no E2E: aarvis_rx_feed does that first).
  * Return AARVIS_RX_OK or AARVIS_RX_BAD_VALUE (and then leave *out as is). */
 aarvis_rx_status_t aarvis_rx_decode_pos(const uint8_t data[8], aarvis_rx_pos_t* out);
@@ -147,9 +183,13 @@ aarvis_rx_status_t aarvis_rx_decode_status_b(const uint8_t data[8], aarvis_rx_st
 aarvis_rx_status_t aarvis_rx_decode_status_c(const uint8_t data[8], aarvis_rx_status_c_t* out);
 /* COMMAND code 1 standby, 2 track, 3 reset. */
 aarvis_rx_status_t aarvis_rx_decode_command(const uint8_t data[8], uint8_t* code);
+aarvis_rx_status_t aarvis_rx_decode_vel(const uint8_t data[8], aarvis_rx_vel_t* out);
+aarvis_rx_status_t aarvis_rx_decode_time(const uint8_t data[8], aarvis_rx_time_t* out);
+aarvis_rx_status_t aarvis_rx_decode_node(const uint8_t data[8], aarvis_rx_node_t* out);
+aarvis_rx_status_t aarvis_rx_decode_time_sync(const uint8_t data[8], uint64_t* previous_tx_us);
 
 /* The raw value of signal `index` of aarvis_rx_signals in `data`. */
-int32_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index);
+int64_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index);
 
 /* CRC-8H2F (poly 0x2F, init 0xFF, xorout 0xFF) and the E2E CRC of a payload:
  * over data[1..7] then the data ID. */
@@ -159,6 +199,12 @@ uint8_t aarvis_rx_e2e_crc(const uint8_t data[8], uint8_t data_id);
 /* The FC's COMMAND frame (ID base + 7, 8 bytes): code 1..3, counter 0..15
  * (+1 per command sent). Returns 0 for an invalid code (data untouched). */
 int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]);
+
+/* The FC's TIME_SYNC frame (ID base + 12), DroneCAN GlobalTimeSync style:
+ * send it at 1..10 Hz; each carries the FC's clock (us, the clock it passes
+ * as now_us) at the transmission of its previous TIME_SYNC (0 the first
+ * time; take the time when the CAN driver reports the frame sent). */
+void aarvis_rx_encode_time_sync(uint64_t previous_tx_us, uint8_t counter, uint8_t data[8]);
 
 /* ---- the E2E Profile 2 receiver state, one per message ------------------ */
 typedef struct {
@@ -206,6 +252,10 @@ typedef struct {
   aarvis_rx_status_b_t status_b;
   aarvis_rx_status_c_t status_c;
   uint8_t command;
+  aarvis_rx_vel_t vel;
+  aarvis_rx_time_t time;
+  aarvis_rx_node_t node;
+  uint64_t time_sync_prev_tx_us;
   aarvis_rx_status_t pos_accepted; /* result of the latest accepted DROGUE_POS */
   aarvis_rx_status_t pos_refused;  /* latest refused DROGUE_POS since the last get */
   uint8_t pos_new;                 /* an accepted DROGUE_POS since the last get */
@@ -238,7 +288,25 @@ typedef struct {
    * NO_NEW_DATA. */
   aarvis_rx_status_t e2e;
   int64_t age_us;     /* now - reception of the latest accepted DROGUE_POS (-1: never) */
+  /* ICD v2, each paired by counter with that DROGUE_POS (else not valid): */
+  int32_t v_cms[3];            /* DROGUE_VEL, cm/s */
+  uint32_t sigma_v_cms[3];     /* 1-sigma, cm/s (rounded up); AARVIS_RX_SIGMA_V_NONE_CMS = none */
+  uint8_t vel_valid;           /* VelValid, paired, and the position valid */
+  uint8_t time_valid;          /* DROGUE_TIME paired */
+  uint8_t sync;                /* AARVIS_RX_SYNC_* */
+  uint32_t sample_time_us;     /* when the position is true, mod 2^32 */
+  /* now - sample time, on the FC's clock (sync SYNCED or HOLDOVER), else -1;
+   * valid also requires it to be within the DROGUE_POS timeout. */
+  int64_t sample_age_us;
+  uint8_t filter_resets;       /* changes when the estimate restarted */
+  uint8_t mode;                /* AARVIS_RX_MODE_* */
+  uint8_t icd_version;         /* 0 before the first DROGUE_TIME (a v1 sensor sends none) */
+  uint8_t node_health;         /* NODE_STATUS AARVIS_RX_HEALTH_* */
+  uint8_t node_id;
+  uint32_t uptime_s;
+  uint8_t node_ok;             /* NODE_STATUS accepted within its timeout */
 } aarvis_rx_output_t;
+#define AARVIS_RX_SIGMA_V_NONE_CMS 0xFFFFFFFFu
 
 void aarvis_rx_get(aarvis_rx_t* rx, int64_t now_us, aarvis_rx_output_t* out);
 

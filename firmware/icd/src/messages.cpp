@@ -144,6 +144,14 @@ const char* to_string(MessageType type) noexcept {
       return "COMMAND";
     case MessageType::DrogueIntegrity:
       return "DROGUE_INTEGRITY";
+    case MessageType::DrogueVel:
+      return "DROGUE_VEL";
+    case MessageType::DrogueTime:
+      return "DROGUE_TIME";
+    case MessageType::NodeStatus:
+      return "NODE_STATUS";
+    case MessageType::TimeSync:
+      return "TIME_SYNC";
   }
   return "?";
 }
@@ -550,3 +558,4 @@ DecodeStatus decode(const CanFrame& frame, DrogueIntegrity& out) noexcept {
 }
 
 }  // namespace aarvis::icd
+

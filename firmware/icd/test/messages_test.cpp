@@ -97,10 +97,12 @@ TEST(IcdGolden, IdMapLookupAndValidity) {
   CHECK(t == MessageType::StatusB);
   CHECK(ids.lookup(0x128, t));
   CHECK(t == MessageType::DrogueIntegrity);
-  CHECK_FALSE(ids.lookup(0x129, t));
+  CHECK(ids.lookup(0x12C, t));  // ICD v2: base + 9 .. 12
+  CHECK(t == MessageType::TimeSync);
+  CHECK_FALSE(ids.lookup(0x12D, t));
   CHECK_FALSE(ids.lookup(0x11F, t));
-  CHECK(IdMap{0x7F7}.valid());
-  CHECK_FALSE(IdMap{0x7F8}.valid());
+  CHECK(IdMap{0x7F3}.valid());
+  CHECK_FALSE(IdMap{0x7F4}.valid());
   STRCMP_EQUAL("DROGUE_QUALITY", to_string(MessageType::DrogueQuality));
 }
 

@@ -180,6 +180,44 @@ TEST(RxLibrary, AgreesWithTheFirmwareDecodersOnRandomPayloads) {
         }
         break;
       }
+      case MessageType::DrogueVel: {
+        DrogueVel q;
+        aarvis_rx_vel_t c;
+        ok_cpp = decode(f, q) == DecodeStatus::Ok;
+        ok_c = aarvis_rx_decode_vel(f.data, &c) == AARVIS_RX_OK;
+        if (ok_c && ok_cpp) {
+          DOUBLES_EQUAL(q.vy_mps, c.v_cms[1] / 100.0, 0.0);
+          CHECK_EQUAL(c.sigma_v_raw[2] == AARVIS_RX_SIGMA_V_NONE, q.sigma_vz_mps > 1e300);
+        }
+        break;
+      }
+      case MessageType::DrogueTime: {
+        DrogueTime q;
+        aarvis_rx_time_t c;
+        ok_cpp = decode(f, q) == DecodeStatus::Ok;
+        ok_c = aarvis_rx_decode_time(f.data, &c) == AARVIS_RX_OK;
+        if (ok_c && ok_cpp) {
+          LONGS_EQUAL(static_cast<long>(q.sample_time_us), static_cast<long>(c.sample_time_us));
+          LONGS_EQUAL(static_cast<long>(q.mode), c.mode);
+        }
+        break;
+      }
+      case MessageType::NodeStatus: {
+        NodeStatus q;
+        aarvis_rx_node_t c;
+        ok_cpp = decode(f, q) == DecodeStatus::Ok;
+        ok_c = aarvis_rx_decode_node(f.data, &c) == AARVIS_RX_OK;
+        if (ok_c && ok_cpp) LONGS_EQUAL(static_cast<long>(q.uptime_s), static_cast<long>(c.uptime_s));
+        break;
+      }
+      case MessageType::TimeSync: {
+        TimeSync q;
+        std::uint64_t c = 0;
+        ok_cpp = decode(f, q) == DecodeStatus::Ok;
+        ok_c = aarvis_rx_decode_time_sync(f.data, &c) == AARVIS_RX_OK;
+        if (ok_c && ok_cpp) CHECK(q.previous_tx_time_us == c);
+        break;
+      }
     }
     if (ok_c != ok_cpp) {
       FAIL(("library and aarvis::icd disagree on a " + std::string(to_string(type)) +
@@ -211,7 +249,7 @@ TEST(RxLibrary, RefusesWhatADbcToolLetsThrough) {
   f.dlc = 6;
   LONGS_EQUAL(status(AARVIS_RX_WRONG_LENGTH), status(feed(rx, f, 0)));
   LONGS_EQUAL(status(AARVIS_RX_NOT_ICD),
-              status(aarvis_rx_feed(&rx, 0x309, 0, 8, f.data, 0)));
+              status(aarvis_rx_feed(&rx, 0x30D, 0, 8, f.data, 0)));
   LONGS_EQUAL(status(AARVIS_RX_NOT_ICD),
               status(aarvis_rx_feed(&rx, 0x2FF, 0, 8, f.data, 0)));
   LONGS_EQUAL(1, rx.counts[AARVIS_RX_DROGUE_POS].bad_value);
@@ -348,3 +386,67 @@ TEST(RxLibrary, SignalTableIsConsistent) {
   }
   LONGS_EQUAL(aarvis_rx_signal_count, total);
 }
+
+// ICD v2 in the consumer struct: velocity, sample time (staleness on the
+// FC's clock once synced), filter restarts, mode, version, node status.
+TEST(RxLibrary, IcdTwoFieldsInTheConsumerStruct) {
+  aarvis_rx_t rx;
+  CHECK(aarvis_rx_init(&rx, 0x300));
+  const std::int64_t t0 = 2'000'000'000;  // the FC's clock, us
+  CanFrame f = pos(7, 3.0);
+  CHECK(feed(rx, f, t0) == AARVIS_RX_INITIAL);
+  DrogueVel v;
+  v.valid = true;
+  v.vx_mps = -0.42;
+  v.sigma_vx_mps = 0.05;
+  encode(v, 7, IdMap{}, f);
+  CHECK(feed(rx, f, t0 + 10) == AARVIS_RX_INITIAL);
+  DrogueTime tm;
+  tm.sync = TimeSyncState::Synced;
+  tm.sample_time_us = static_cast<std::uint32_t>((t0 - 3000) & 0xFFFFFFFF);  // 3 ms before
+  tm.filter_resets = 4;
+  tm.mode = EstimateMode::Estimate;
+  encode(tm, 7, IdMap{}, f);
+  CHECK(feed(rx, f, t0 + 20) == AARVIS_RX_INITIAL);
+  NodeStatus ns;
+  ns.health = NodeHealth::Warning;
+  ns.node_id = 42;
+  ns.uptime_s = 99;
+  encode(ns, 0, IdMap{}, f);
+  CHECK(feed(rx, f, t0 + 30) == AARVIS_RX_INITIAL);
+  aarvis_rx_output_t out;
+  aarvis_rx_get(&rx, t0 + 1000, &out);
+  CHECK(out.valid);
+  CHECK(out.vel_valid);
+  LONGS_EQUAL(-42, out.v_cms[0]);
+  LONGS_EQUAL(6, out.sigma_v_cms[0]);  // 0.05 m/s rounded up to 0.06
+  CHECK(out.time_valid);
+  LONGS_EQUAL(AARVIS_RX_SYNC_SYNCED, out.sync);
+  LONGS_EQUAL(4000, static_cast<long>(out.sample_age_us));
+  LONGS_EQUAL(4, out.filter_resets);
+  LONGS_EQUAL(AARVIS_RX_MODE_ESTIMATE, out.mode);
+  LONGS_EQUAL(2, out.icd_version);
+  CHECK(out.node_ok);
+  LONGS_EQUAL(AARVIS_RX_HEALTH_WARNING, out.node_health);
+  LONGS_EQUAL(42, out.node_id);
+  // The sample is 51 ms old on the FC's clock although received 48 ms ago
+  // (within the reception timeout): stale by the sample time.
+  aarvis_rx_get(&rx, t0 + 48'000, &out);
+  CHECK(out.time_valid);
+  LONGS_EQUAL(51'000, static_cast<long>(out.sample_age_us));
+  CHECK_FALSE(out.valid);
+  CHECK_FALSE(out.vel_valid);
+  // The FC side of TIME_SYNC: what aarvis::icd decodes.
+  std::uint8_t d[8];
+  aarvis_rx_encode_time_sync(0x123456789ABCULL, 5, d);
+  CanFrame ts;
+  ts.id = 0x30C;
+  ts.dlc = 8;
+  std::memcpy(ts.data, d, 8);
+  TimeSync dts;
+  CHECK(decode(ts, dts) == DecodeStatus::Ok);
+  CHECK(dts.previous_tx_time_us == 0x123456789ABCULL);
+  LONGS_EQUAL(status(AARVIS_RX_INITIAL), status(feed(rx, ts, t0)));
+  LONGS_EQUAL(5, e2e_counter(ts));
+}
+

@@ -26,14 +26,17 @@ namespace {
 constexpr MessageType kTypes[icd::kMessageCount] = {
     MessageType::DroguePos, MessageType::DrogueQuality, MessageType::DrogueCriteria,
     MessageType::DrogueRaw, MessageType::StatusA,       MessageType::StatusB,
-    MessageType::StatusC,   MessageType::Command,       MessageType::DrogueIntegrity};
+    MessageType::StatusC,   MessageType::Command,       MessageType::DrogueIntegrity,
+    MessageType::DrogueVel, MessageType::DrogueTime,    MessageType::NodeStatus,
+    MessageType::TimeSync};
 
 std::size_t index(MessageType t) { return static_cast<std::size_t>(t); }
 
 bool is_fast(MessageType t) {
   return t == MessageType::DroguePos || t == MessageType::DrogueQuality ||
          t == MessageType::DrogueCriteria || t == MessageType::DrogueRaw ||
-         t == MessageType::DrogueIntegrity;
+         t == MessageType::DrogueIntegrity || t == MessageType::DrogueVel ||
+         t == MessageType::DrogueTime;
 }
 
 std::string fmt(const char* f, double v) {
@@ -91,6 +94,20 @@ const char* const kCsvFields[] = {"x_m",
                                   "uptime_s",
                                   "command",
                                   "command_status",
+                                  "vx_mps",
+                                  "vy_mps",
+                                  "vz_mps",
+                                  "sigma_vx_mps",
+                                  "sigma_vy_mps",
+                                  "sigma_vz_mps",
+                                  "sample_time_us",
+                                  "time_sync",
+                                  "filter_resets",
+                                  "mode",
+                                  "icd_version",
+                                  "node_health",
+                                  "node_id",
+                                  "fc_previous_tx_us",
                                   "rx"};
 constexpr std::size_t kCsvFieldCount = sizeof kCsvFields / sizeof kCsvFields[0];
 
@@ -260,6 +277,50 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
       }
       break;
     }
+    case MessageType::DrogueVel: {
+      icd::DrogueVel m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        auto sg = [](double v) { return std::isinf(v) ? std::string("none") : fmt("%.2f", v); };
+        f.set("valid", b01(m.valid));
+        f.set("vx_mps", fmt("%.2f", m.vx_mps));
+        f.set("vy_mps", fmt("%.2f", m.vy_mps));
+        f.set("vz_mps", fmt("%.2f", m.vz_mps));
+        f.set("sigma_vx_mps", sg(m.sigma_vx_mps));
+        f.set("sigma_vy_mps", sg(m.sigma_vy_mps));
+        f.set("sigma_vz_mps", sg(m.sigma_vz_mps));
+      }
+      break;
+    }
+    case MessageType::DrogueTime: {
+      icd::DrogueTime m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        f.set("sample_time_us", std::to_string(m.sample_time_us));
+        f.set("time_sync", icd::to_string(m.sync));
+        f.set("filter_resets", std::to_string(m.filter_resets));
+        f.set("mode", icd::to_string(m.mode));
+        f.set("icd_version", std::to_string(m.icd_version));
+      }
+      break;
+    }
+    case MessageType::NodeStatus: {
+      icd::NodeStatus m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        f.set("node_health", icd::to_string(m.health));
+        f.set("node_id", std::to_string(m.node_id));
+        f.set("mode", icd::to_string(m.mode));
+        f.set("uptime_s", std::to_string(m.uptime_s));
+      }
+      break;
+    }
+    case MessageType::TimeSync: {
+      icd::TimeSync m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) f.set("fc_previous_tx_us", std::to_string(m.previous_tx_time_us));
+      break;
+    }
     case MessageType::DrogueIntegrity: {
       icd::DrogueIntegrity m;
       ds = icd::decode(frame, m);
@@ -384,6 +445,13 @@ void Monitor::write_rx_summary(std::ostream& out) const {
       << (o.age_us < 0 ? std::string("never") : fmt("%.1f", static_cast<double>(o.age_us) * 1e-3) + " ms")
       << ", sigma " << (o.sigma_valid != 0 ? "paired" : "none") << ", PL "
       << (o.pl_valid != 0 ? "paired" : "none") << "\n";
+  out << "  FC view, ICD " << static_cast<int>(o.icd_version) << ": velocity "
+      << (o.vel_valid != 0 ? std::to_string(o.v_cms[0]) + " " + std::to_string(o.v_cms[1]) + " " +
+                                 std::to_string(o.v_cms[2]) + " cm/s"
+                           : std::string("none"))
+      << ", time sync " << static_cast<int>(o.sync) << ", filter resets "
+      << static_cast<int>(o.filter_resets) << ", node " << static_cast<int>(o.node_id)
+      << " health " << static_cast<int>(o.node_health) << (o.node_ok != 0 ? "" : " (stale)") << "\n";
 }
 
 void Monitor::write_summary(std::ostream& out) const {

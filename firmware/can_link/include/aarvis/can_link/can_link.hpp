@@ -1,9 +1,10 @@
 #pragma once
 // The firmware's CAN link: executive reports -> aarvis::icd frames on a
-// hal::CanBus (DROGUE_POS, DROGUE_QUALITY, DROGUE_CRITERIA, DROGUE_RAW every
-// cycle; STATUS_A/B/C at the status rate), and COMMAND frames -> validated
-// commands (aarvis::icd::CommandReceiver: bad CRC, counter or value is
-// counted and never acted on). The one component that knows the ICD's frames
+// hal::CanBus (DROGUE_POS, _QUALITY, _CRITERIA, _RAW, _INTEGRITY, _VEL,
+// _TIME every cycle; STATUS_A/B/C and NODE_STATUS at the status rate),
+// COMMAND frames -> validated commands (aarvis::icd::CommandReceiver: bad
+// CRC, counter or value is counted and never acted on), and the FC's
+// TIME_SYNC frames -> the offset that puts DROGUE_TIME on the FC's clock. The one component that knows the ICD's frames
 // (README.md).
 #include <cstdint>
 
@@ -22,6 +23,19 @@ struct CanLinkConfig {
   double thr_b_width_px = 5.0;
   double thr_c_percent = 15.0;
   std::uint8_t version[3] = {0, 1, 0};
+  std::uint8_t node_id = 0;  // NODE_STATUS, 1..127 (0: not configured)
+  // DROGUE_TIME says Synced while the last TIME_SYNC offset is at most this
+  // old, Holdover after (docs/icd.md, "Time sync").
+  std::int64_t sync_timeout_ns = 3'000'000'000;
+};
+
+// The FC's clock from TIME_SYNC (two-step, DroneCAN GlobalTimeSync style):
+// frame k carries the FC's transmit time of frame k - 1, whose local receive
+// time was kept; two frames in sequence (counter + 1) give the offset.
+struct TimeSyncCounters {
+  std::uint32_t accepted = 0;  // TIME_SYNC frames that passed E2E and decode
+  std::uint32_t rejected = 0;  // bad length, CRC, data ID, repeat or value
+  std::uint32_t updates = 0;   // offset (re)computed
 };
 
 class CanLink final : public executive::Link {
@@ -35,10 +49,15 @@ class CanLink final : public executive::Link {
 
   const icd::CommandCounters& command_counters() const noexcept { return receiver_.counters(); }
   const icd::IdMap& ids() const noexcept { return ids_; }
+  const TimeSyncCounters& time_sync_counters() const noexcept { return sync_counters_; }
+  // The FC's clock at local monotonic time t_ns, if an offset is known.
+  bool fc_time_ns(std::int64_t t_ns, std::int64_t& fc_ns) const noexcept;
+  icd::TimeSyncState sync_state(std::int64_t now_ns) const noexcept;
 
  private:
   // Sends; false (counted, and the interval marked CAN-degraded) if the bus refused it.
   bool send(hal::CanFrame& f, std::int64_t t_ns) noexcept;
+  void on_time_sync(const hal::CanFrame& f) noexcept;
 
   CanLinkConfig config_;
   hal::CanBus& bus_;
@@ -51,7 +70,19 @@ class CanLink final : public executive::Link {
   // last STATUS_A that went out: STATUS_A CanDegraded (cleared once a
   // STATUS_A reporting it was sent, so the bit shows recovery).
   bool degraded_since_status_ = false;
+  // TIME_SYNC: E2E per frame, the previous frame's receive time, the offset.
+  icd::E2eChecker sync_checker_{icd::data_id(icd::MessageType::TimeSync), 0, 0};
+  TimeSyncCounters sync_counters_;
+  bool have_prev_sync_ = false;
+  std::int64_t prev_sync_rx_ns_ = 0;
+  bool have_offset_ = false;
+  std::int64_t offset_ns_ = 0;  // FC clock = local monotonic + offset
+  std::int64_t offset_at_ns_ = 0;
 };
+
+// NODE_STATUS health from the executive's health bits of the interval
+// (docs/icd.md, NODE_STATUS).
+icd::NodeHealth node_health(std::uint16_t executive_health, bool can_degraded) noexcept;
 
 icd::TrackState to_icd(executive::OutputState s) noexcept;
 

@@ -54,7 +54,8 @@ inline constexpr int kMaxInterfaceName = 15;
 
 struct CanConfig {
   char interface[kNameCapacity] = "vcan0";
-  std::uint32_t base_id = 0x300;  // 11-bit; the ICD uses base_id .. base_id + 7
+  std::uint32_t base_id = 0x300;  // 11-bit; the ICD uses base_id .. base_id + 12
+  std::uint8_t node_id = 0;       // NODE_STATUS NodeId, 1..127 (0: not configured)
 };
 
 struct PoseConfig {

@@ -89,6 +89,7 @@ struct ExecutiveCounters {
   std::uint32_t unconfirmed = 0;         // fused, but the track was not yet confirmed
   std::uint32_t over_alert_limit = 0;    // fused, PL above the alert limit
   std::uint32_t integrity_resets = 0;    // tracks ended by max_rejections in a row
+  std::uint32_t filter_starts = 0;       // a measurement started a new filter (DROGUE_TIME)
   DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
   DurationHistogram wake_latency{2'000};   // wake minus deadline, 2 us bins (4 ms range)
   DurationHistogram send_latency{20'000};  // exposure to send, 20 us bins

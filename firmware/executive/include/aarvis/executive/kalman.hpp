@@ -30,6 +30,7 @@ struct FilterEstimate {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, probe frame
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s
   Eigen::Vector3d sigma = Eigen::Vector3d::Zero();     // m, position 1-sigma
+  Eigen::Vector3d velocity_sigma = Eigen::Vector3d::Zero();  // m/s, velocity 1-sigma
   std::int64_t age_ns = 0;  // evaluation time minus the newest measurement's exposure
 };
 

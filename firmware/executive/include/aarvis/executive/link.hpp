@@ -43,6 +43,13 @@ struct PositionReport {
   Eigen::Vector3d filtered_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d filtered_sigma_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d filtered_pl_m = Eigen::Vector3d::Zero();  // when an estimate exists
+  // ICD v2: the filter's velocity (probe frame) and its 1-sigma, when an
+  // estimate exists, and how many times a filter was started since power-up
+  // (a change means the estimate restarted).
+  bool filter_running = false;
+  Eigen::Vector3d filtered_v_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d filtered_v_sigma_mps = Eigen::Vector3d::Zero();
+  std::uint32_t filter_starts = 0;
   // integrity::Fault bits of this cycle: the pipeline's and the executive's.
   std::uint16_t integrity = 0;
   TrackCriteria criteria;

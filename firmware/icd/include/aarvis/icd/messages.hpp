@@ -14,6 +14,7 @@
 // (the double nearest the exact value), so decode(encode(v)) equals
 // quantize(v) bit for bit (see the quantize_* helpers, which the pipeline
 // may use to compare its own output with what the bus carries).
+#include <cmath>
 #include <cstdint>
 
 #include "aarvis/icd/e2e.hpp"
@@ -32,15 +33,21 @@ enum class MessageType : std::uint8_t {
   StatusC = 6,         // software version, uptime, 1-10 Hz
   Command = 7,         // flight controller -> aarvis, on demand
   DrogueIntegrity = 8,  // protection levels and reason word of DroguePos, 60 Hz
+  // ICD v2 (docs/icd.md, "Change log"):
+  DrogueVel = 9,    // filtered velocity and its sigma, 60 Hz
+  DrogueTime = 10,  // sample time, time-sync state, filter resets, mode, ICD version, 60 Hz
+  NodeStatus = 11,  // health word, node id, mode, uptime (DroneCAN NodeStatus style), 1-10 Hz
+  TimeSync = 12,    // flight controller -> aarvis: its clock (DroneCAN GlobalTimeSync style)
 };
-inline constexpr std::uint8_t kMessageCount = 9;
+inline constexpr std::uint8_t kMessageCount = 13;
+inline constexpr std::uint8_t kIcdVersion = 2;  // DROGUE_TIME IcdVersion
 
 inline constexpr std::uint32_t kDefaultBaseId = 0x300;
 inline constexpr std::uint32_t kMaxStandardId = 0x7FF;
 
 // Data IDs (E2E, never transmitted), indexed by MessageType.
-inline constexpr std::uint8_t kDataIds[kMessageCount] = {0xA1, 0xA2, 0xA3, 0xA4, 0xB1,
-                                                         0xB2, 0xB3, 0xC1, 0xA5};
+inline constexpr std::uint8_t kDataIds[kMessageCount] = {
+    0xA1, 0xA2, 0xA3, 0xA4, 0xB1, 0xB2, 0xB3, 0xC1, 0xA5, 0xA6, 0xA7, 0xB4, 0xC2};
 
 constexpr std::uint8_t data_id(MessageType type) noexcept {
   return kDataIds[static_cast<std::uint8_t>(type)];
@@ -48,11 +55,11 @@ constexpr std::uint8_t data_id(MessageType type) noexcept {
 
 const char* to_string(MessageType type) noexcept;  // "DROGUE_POS", ...
 
-// CAN ID assignment: message m has ID base_id + m (9 consecutive IDs).
+// CAN ID assignment: message m has ID base_id + m (13 consecutive IDs).
 struct IdMap {
   std::uint32_t base_id = kDefaultBaseId;
 
-  // base_id + 8 must be a valid 11-bit ID.
+  // base_id + 12 must be a valid 11-bit ID (base_id 0 .. 0x7F3).
   constexpr bool valid() const noexcept { return base_id + kMessageCount - 1U <= kMaxStandardId; }
   constexpr std::uint32_t id(MessageType type) const noexcept {
     return base_id + static_cast<std::uint32_t>(type);
@@ -184,6 +191,75 @@ struct StatusC {
   std::uint32_t uptime_s = 0;
 };
 
+// ---- ICD v2 ------------------------------------------------------------------
+
+// DROGUE_VEL: the Kalman velocity of DROGUE_POS's estimate, probe frame, and
+// its 1-sigma per axis. Velocity s11 at 0.01 m/s (-10.24 .. 10.23 m/s,
+// saturated); sigma u6 at 0.02 m/s, rounded up, 63 = 1.26 m/s or more, or none.
+struct DrogueVel {
+  double vx_mps = 0.0;
+  double vy_mps = 0.0;
+  double vz_mps = 0.0;
+  double sigma_vx_mps = HUGE_VAL;  // decodes as +infinity for raw 63
+  double sigma_vy_mps = HUGE_VAL;
+  double sigma_vz_mps = HUGE_VAL;
+  bool valid = false;  // an estimate exists (tracking or coasting)
+};
+inline constexpr std::uint32_t kSigmaVelRawNone = 63;
+double quantize_velocity_mps(double mps) noexcept;   // = decoded DrogueVel.vx_mps
+double quantize_sigma_vel_mps(double mps) noexcept;  // = decoded sigma (rounded up)
+
+// How DROGUE_TIME's sample time relates to the FC's clock.
+enum class TimeSyncState : std::uint8_t {
+  None = 0,      // never synchronised: sample time on aarvis's clock (us since start)
+  Synced = 1,    // on the FC's clock, from a TIME_SYNC within the sync timeout
+  Holdover = 2,  // on the FC's clock, last offset older than the sync timeout
+};
+inline constexpr std::uint8_t kTimeSyncStateCount = 3;
+const char* to_string(TimeSyncState s) noexcept;
+
+// The estimate's mode (DROGUE_TIME Mode).
+enum class EstimateMode : std::uint8_t {
+  Standby = 0,   // commanded standby: no processing
+  Search = 1,    // no filter running (detecting, lost)
+  Estimate = 2,  // the filter runs: DROGUE_POS is its estimate
+};
+inline constexpr std::uint8_t kEstimateModeCount = 3;
+const char* to_string(EstimateMode m) noexcept;
+
+// DROGUE_TIME: when this cycle's DROGUE_POS is true (its prediction instant)
+// in microseconds, mod 2^32 (71.6 min; receivers unwrap against their own
+// clock), which clock, how often the filter (re)started, and the ICD version.
+struct DrogueTime {
+  std::uint32_t sample_time_us = 0;
+  TimeSyncState sync = TimeSyncState::None;
+  std::uint8_t filter_resets = 0;  // filter starts since power-up, mod 256
+  EstimateMode mode = EstimateMode::Search;
+  std::uint8_t icd_version = kIcdVersion;  // 4 bits
+};
+
+// NODE_STATUS health, DroneCAN NodeStatus style.
+enum class NodeHealth : std::uint8_t { Ok = 0, Warning = 1, Error = 2, Critical = 3 };
+const char* to_string(NodeHealth h) noexcept;
+// DroneCAN NodeStatus mode subset.
+enum class NodeMode : std::uint8_t { Operational = 0, Initialization = 1, Maintenance = 2 };
+inline constexpr std::uint8_t kNodeModeCount = 3;
+const char* to_string(NodeMode m) noexcept;
+
+struct NodeStatus {
+  NodeHealth health = NodeHealth::Ok;
+  NodeMode mode = NodeMode::Initialization;
+  std::uint8_t node_id = 0;  // 7 bits, 1..127 (0: not configured)
+  std::uint32_t uptime_s = 0;
+};
+
+// TIME_SYNC (FC -> aarvis), two-step like DroneCAN's GlobalTimeSync: each
+// frame carries the FC's clock at the transmission of its previous TIME_SYNC
+// (48 bits, us; 0 in the first frame).
+struct TimeSync {
+  std::uint64_t previous_tx_time_us = 0;
+};
+
 // COMMAND codes (byte 2). 0 and 4..255 are invalid.
 enum class Command : std::uint8_t { Standby = 1, Track = 2, Reset = 3 };
 const char* to_string(Command command) noexcept;
@@ -219,6 +295,14 @@ DecodeStatus decode(const CanFrame& frame, StatusB& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, StatusC& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, Command& out) noexcept;
 DecodeStatus decode(const CanFrame& frame, DrogueIntegrity& out) noexcept;
+void encode(const DrogueVel& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
+void encode(const DrogueTime& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
+void encode(const NodeStatus& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
+void encode(const TimeSync& msg, std::uint8_t counter, const IdMap& ids, CanFrame& out) noexcept;
+DecodeStatus decode(const CanFrame& frame, DrogueVel& out) noexcept;
+DecodeStatus decode(const CanFrame& frame, DrogueTime& out) noexcept;
+DecodeStatus decode(const CanFrame& frame, NodeStatus& out) noexcept;
+DecodeStatus decode(const CanFrame& frame, TimeSync& out) noexcept;
 
 // ---- quantisation (exactly what encode + decode do) --------------------------
 
