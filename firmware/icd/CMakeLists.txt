@@ -13,9 +13,9 @@ aarvis_flight_rules(aarvis_icd)
 # receiver library"): C99, one header and one source, for integrators to
 # compile into their FC. -mgeneral-regs-only makes any floating-point code a
 # compile error (gcc, x86-64 and aarch64): "no floats required" is checked.
-add_library(aarvis_icd_rx STATIC receiver/aarvis_rx.c)
+add_library(aarvis_icd_rx STATIC receiver/src/aarvis_rx.c)
 add_library(aarvis::icd_rx ALIAS aarvis_icd_rx)
-target_include_directories(aarvis_icd_rx PUBLIC receiver)
+target_include_directories(aarvis_icd_rx PUBLIC receiver/include)
 set_target_properties(aarvis_icd_rx PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                                C_EXTENSIONS OFF)
 target_compile_options(aarvis_icd_rx PRIVATE

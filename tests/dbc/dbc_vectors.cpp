@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "aarvis/icd/messages.hpp"
-#include "aarvis_rx.h"
+#include "aarvis/icd/aarvis_rx.h"
 
 using namespace aarvis::icd;
 using aarvis::hal::CanFrame;

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "aarvis_rx.h"
+#include "aarvis/icd/aarvis_rx.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -87,9 +87,9 @@ fuzz_lib(fz_icd ${ROOT}/firmware/icd/src/e2e.cpp ${ROOT}/firmware/icd/src/messag
 target_include_directories(fz_icd PUBLIC ${ROOT}/firmware/icd/include ${ROOT}/hal/include)
 
 # The FC's C99 receiver library, compared with aarvis::icd by fuzz_rx.
-fuzz_lib(fz_rx ${ROOT}/firmware/icd/receiver/aarvis_rx.c)
+fuzz_lib(fz_rx ${ROOT}/firmware/icd/receiver/src/aarvis_rx.c)
 set_target_properties(fz_rx PROPERTIES C_STANDARD 99)
-target_include_directories(fz_rx PUBLIC ${ROOT}/firmware/icd/receiver)
+target_include_directories(fz_rx PUBLIC ${ROOT}/firmware/icd/receiver/include)
 
 fuzz_lib(fz_candump ${ROOT}/hal/sim/src/candump_can.cpp)
 target_include_directories(fz_candump PUBLIC ${ROOT}/hal/sim/include ${ROOT}/hal/include)

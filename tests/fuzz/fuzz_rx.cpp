@@ -12,7 +12,7 @@
 #include <cstring>
 
 #include "aarvis/icd/messages.hpp"
-#include "aarvis_rx.h"
+#include "aarvis/icd/aarvis_rx.h"
 
 namespace icd = aarvis::icd;
 

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "aarvis/icd/messages.hpp"
-#include "aarvis_rx.h"
+#include "aarvis/icd/aarvis_rx.h"
 
 // Last: CppUTest redefines `new` for its leak detector.
 #include <CppUTest/TestHarness.h>

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "aarvis/icd/messages.hpp"
-#include "aarvis_rx.h"
+#include "aarvis/icd/aarvis_rx.h"
 
 namespace aarvis::canmon {
 

@@ -1,5 +1,5 @@
-/* aarvis_rx: see aarvis_rx.h and docs/icd.md ("The receiver library"). */
-#include "aarvis_rx.h"
+/* aarvis_rx: see aarvis/icd/aarvis_rx.h and docs/icd.md ("The receiver library"). */
+#include "aarvis/icd/aarvis_rx.h"
 
 /* Signal indices: the order of aarvis_rx_signals (designated initialisers
  * below keep the two in step). */
@@ -134,9 +134,8 @@ int aarvis_rx_accepted(aarvis_rx_status_t status) {
 
 /* ---- CRC ------------------------------------------------------------------ */
 static uint8_t crc_step(uint8_t crc, uint8_t byte) {
-  int b;
   crc = (uint8_t)(crc ^ byte);
-  for (b = 0; b < 8; ++b) {
+  for (int b = 0; b < 8; ++b) {
     crc = (uint8_t)((crc & 0x80u) != 0u ? (uint8_t)(crc << 1) ^ 0x2Fu : (uint8_t)(crc << 1));
   }
   return crc;
@@ -144,15 +143,13 @@ static uint8_t crc_step(uint8_t crc, uint8_t byte) {
 
 uint8_t aarvis_rx_crc8h2f(const uint8_t* bytes, uint8_t size) {
   uint8_t crc = 0xFFu;
-  uint8_t i;
-  for (i = 0; i < size; ++i) crc = crc_step(crc, bytes[i]);
+  for (uint8_t i = 0; i < size; ++i) crc = crc_step(crc, bytes[i]);
   return (uint8_t)(crc ^ 0xFFu);
 }
 
 uint8_t aarvis_rx_e2e_crc(const uint8_t data[8], uint8_t data_id) {
   uint8_t crc = 0xFFu;
-  int i;
-  for (i = 1; i < 8; ++i) crc = crc_step(crc, data[i]);
+  for (int i = 1; i < 8; ++i) crc = crc_step(crc, data[i]);
   crc = crc_step(crc, data_id);
   return (uint8_t)(crc ^ 0xFFu);
 }
@@ -160,17 +157,14 @@ uint8_t aarvis_rx_e2e_crc(const uint8_t data[8], uint8_t data_id) {
 /* ---- signals -------------------------------------------------------------- */
 static uint64_t payload(const uint8_t data[8]) {
   uint64_t v = 0;
-  int i;
-  for (i = 7; i >= 0; --i) v = (v << 8) | data[i];
+  for (int i = 7; i >= 0; --i) v = (v << 8) | data[i];
   return v;
 }
 
 int64_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index) {
-  const aarvis_rx_signal_t* s;
-  uint64_t r;
   if (index >= S_COUNT) return 0;
-  s = &aarvis_rx_signals[index];
-  r = (payload(data) >> s->start_bit) & ((1ull << s->length) - 1u);
+  const aarvis_rx_signal_t* s = &aarvis_rx_signals[index];
+  const uint64_t r = (payload(data) >> s->start_bit) & ((1ull << s->length) - 1u);
   if (s->is_signed != 0u && ((r >> (s->length - 1u)) & 1u) != 0u) {
     return (int64_t)r - ((int64_t)1 << s->length);
   }
@@ -181,10 +175,9 @@ int64_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index) {
 static aarvis_rx_status_t check_values(const uint8_t data[8], uint8_t message) {
   const aarvis_rx_message_info_t* m = &aarvis_rx_messages[message];
   uint64_t covered = 0;
-  uint8_t i;
-  for (i = m->first_signal; i < m->first_signal + m->signal_count; ++i) {
+  for (int i = m->first_signal; i < m->first_signal + m->signal_count; ++i) {
     const aarvis_rx_signal_t* s = &aarvis_rx_signals[i];
-    const int64_t raw = aarvis_rx_signal_raw(data, i);
+    const int64_t raw = aarvis_rx_signal_raw(data, (uint8_t)i);
     if (raw < s->raw_min || raw > s->raw_max) return AARVIS_RX_BAD_VALUE;
     covered |= ((1ull << s->length) - 1u) << s->start_bit;
   }
@@ -315,17 +308,15 @@ aarvis_rx_status_t aarvis_rx_decode_time_sync(const uint8_t data[8], uint64_t* p
 }
 
 void aarvis_rx_encode_time_sync(uint64_t previous_tx_us, uint8_t counter, uint8_t data[8]) {
-  int i;
   data[0] = 0;
   data[1] = (uint8_t)(counter & 0x0Fu);
-  for (i = 2; i < 8; ++i) data[i] = (uint8_t)(previous_tx_us >> (8 * (i - 2)));
+  for (int i = 2; i < 8; ++i) data[i] = (uint8_t)(previous_tx_us >> (8 * (i - 2)));
   data[0] = aarvis_rx_e2e_crc(data, aarvis_rx_messages[AARVIS_RX_TIME_SYNC].data_id);
 }
 
 int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]) {
-  int i;
   if (code < 1u || code > 3u) return 0;
-  for (i = 0; i < 8; ++i) data[i] = 0;
+  for (int i = 0; i < 8; ++i) data[i] = 0;
   data[1] = (uint8_t)(counter & 0x0Fu);
   data[2] = code;
   data[0] = aarvis_rx_e2e_crc(data, aarvis_rx_messages[AARVIS_RX_COMMAND].data_id);
@@ -335,11 +326,10 @@ int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]) {
 /* ---- E2E Profile 2 receiver ------------------------------------------------ */
 int aarvis_rx_init(aarvis_rx_t* rx, uint32_t base_id) {
   static const aarvis_rx_t kZero; /* copied from, not built on the stack */
-  uint8_t m;
   if (base_id + AARVIS_RX_MESSAGE_COUNT - 1u > 0x7FFu) return 0;
   *rx = kZero;
   rx->base_id = base_id;
-  for (m = 0; m < AARVIS_RX_MESSAGE_COUNT; ++m) {
+  for (int m = 0; m < AARVIS_RX_MESSAGE_COUNT; ++m) {
     const int status = m == AARVIS_RX_STATUS_A || m == AARVIS_RX_STATUS_B ||
                        m == AARVIS_RX_STATUS_C || m == AARVIS_RX_NODE_STATUS ||
                        m == AARVIS_RX_TIME_SYNC;
@@ -365,7 +355,6 @@ int aarvis_rx_init(aarvis_rx_t* rx, uint32_t base_id) {
  * good CRC, accepted or not). */
 static aarvis_rx_status_t e2e_check(const aarvis_rx_e2e_config_t* c, aarvis_rx_e2e_state_t* s,
                                     aarvis_rx_counts_t* n, uint8_t counter, int64_t now_us) {
-  uint8_t delta;
   const int64_t since_good = now_us - s->last_good_us;
   s->last_good_us = now_us;
   if (s->waiting_first == 0u && since_good > (int64_t)c->timeout_us) s->waiting_first = 1;
@@ -378,7 +367,7 @@ static aarvis_rx_status_t e2e_check(const aarvis_rx_e2e_config_t* c, aarvis_rx_e
     ++n->initial;
     return AARVIS_RX_INITIAL;
   }
-  delta = (uint8_t)((counter - s->last_counter) & 0x0Fu);
+  const uint8_t delta = (uint8_t)((counter - s->last_counter) & 0x0Fu);
   if (delta == 0u) {
     if (s->no_new_or_repeated < 15u) ++s->no_new_or_repeated;
     if (s->max_delta_counter < 15u) ++s->max_delta_counter;
@@ -426,15 +415,10 @@ static aarvis_rx_status_t decode_into(aarvis_rx_t* rx, uint8_t m, const uint8_t 
 
 aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_extended, uint8_t dlc,
                                   const uint8_t* data, int64_t now_us) {
-  uint8_t m;
-  uint8_t i;
-  aarvis_rx_counts_t* n;
-  aarvis_rx_e2e_state_t* s;
-  aarvis_rx_status_t st;
   if (can_id < rx->base_id || can_id - rx->base_id >= AARVIS_RX_MESSAGE_COUNT) return AARVIS_RX_NOT_ICD;
-  m = (uint8_t)(can_id - rx->base_id);
-  n = &rx->counts[m];
-  s = &rx->e2e[m];
+  const uint8_t m = (uint8_t)(can_id - rx->base_id);
+  aarvis_rx_counts_t* n = &rx->counts[m];
+  aarvis_rx_e2e_state_t* s = &rx->e2e[m];
   ++n->frames;
   if (is_extended != 0 || dlc != 8u || data == 0 ||
       data[0] != aarvis_rx_e2e_crc(data, aarvis_rx_messages[m].data_id)) {
@@ -447,7 +431,7 @@ aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_exten
     return AARVIS_RX_WRONG_LENGTH;
   }
   if (data[0] != aarvis_rx_e2e_crc(data, aarvis_rx_messages[m].data_id)) {
-    for (i = 0; i < AARVIS_RX_MESSAGE_COUNT; ++i) {
+    for (int i = 0; i < AARVIS_RX_MESSAGE_COUNT; ++i) {
       if (i != m && data[0] == aarvis_rx_e2e_crc(data, aarvis_rx_messages[i].data_id)) {
         ++n->wrong_data_id;
         return AARVIS_RX_WRONG_DATA_ID;
@@ -456,7 +440,7 @@ aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_exten
     ++n->wrong_crc;
     return AARVIS_RX_WRONG_CRC;
   }
-  st = e2e_check(&rx->config[m], s, n, (uint8_t)(data[1] & 0x0Fu), now_us);
+  aarvis_rx_status_t st = e2e_check(&rx->config[m], s, n, (uint8_t)(data[1] & 0x0Fu), now_us);
   if (aarvis_rx_accepted(st) && decode_into(rx, m, data) != AARVIS_RX_OK) {
     ++n->bad_value;
     st = AARVIS_RX_BAD_VALUE;
@@ -478,9 +462,8 @@ aarvis_rx_status_t aarvis_rx_feed(aarvis_rx_t* rx, uint32_t can_id, int is_exten
 }
 
 int aarvis_rx_fresh(const aarvis_rx_t* rx, uint8_t message, int64_t now_us) {
-  const aarvis_rx_e2e_state_t* s;
   if (message >= AARVIS_RX_MESSAGE_COUNT) return 0;
-  s = &rx->e2e[message];
+  const aarvis_rx_e2e_state_t* s = &rx->e2e[message];
   return s->have_data != 0u && now_us - s->last_accepted_us <= (int64_t)rx->config[message].timeout_us;
 }
 
@@ -491,7 +474,6 @@ static int paired(const aarvis_rx_t* rx, uint8_t m, int64_t now_us) {
 
 void aarvis_rx_get(aarvis_rx_t* rx, int64_t now_us, aarvis_rx_output_t* out) {
   const int fresh = aarvis_rx_fresh(rx, AARVIS_RX_DROGUE_POS, now_us);
-  uint8_t i;
   static const aarvis_rx_output_t kZero;
   *out = kZero;
   out->x_mm = rx->pos.x_mm;
@@ -505,14 +487,14 @@ void aarvis_rx_get(aarvis_rx_t* rx, int64_t now_us, aarvis_rx_output_t* out) {
   out->pl_valid = (uint8_t)(fresh && paired(rx, AARVIS_RX_DROGUE_INTEGRITY, now_us));
   out->latency_valid = (uint8_t)(fresh && paired(rx, AARVIS_RX_DROGUE_CRITERIA, now_us) &&
                                  rx->criteria.latency_10us != AARVIS_RX_LATENCY_NO_FRAME);
-  for (i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3; ++i) {
     out->sigma_mm[i] = out->sigma_valid != 0u ? rx->quality.sigma_mm[i] : 0u;
     out->pl_cm[i] = out->pl_valid != 0u ? rx->integrity.pl_cm[i] : AARVIS_RX_PL_NONE;
   }
   out->latency_10us = out->latency_valid != 0u ? rx->criteria.latency_10us : AARVIS_RX_LATENCY_NO_FRAME;
   out->vel_valid = (uint8_t)(out->valid && paired(rx, AARVIS_RX_DROGUE_VEL, now_us) &&
                              rx->vel.valid != 0u);
-  for (i = 0; i < 3; ++i) {
+  for (int i = 0; i < 3; ++i) {
     out->v_cms[i] = out->vel_valid != 0u ? rx->vel.v_cms[i] : 0;
     out->sigma_v_cms[i] = out->vel_valid != 0u && rx->vel.sigma_v_raw[i] != AARVIS_RX_SIGMA_V_NONE
                               ? 2u * rx->vel.sigma_v_raw[i]

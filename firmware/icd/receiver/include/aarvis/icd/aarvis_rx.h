@@ -1,6 +1,7 @@
 /* aarvis_rx: the flight controller's side of the aarvis CAN ICD (docs/icd.md).
  *
- * C99, this header and aarvis_rx.c, nothing else: no heap, no floating
+ * C99, this header (include it as "aarvis/icd/aarvis_rx.h") and aarvis_rx.c,
+ * nothing else: no heap, no floating
  * point, no libc (only <stdint.h>), every loop bounded by a constant. Compile both files into the FC (PX4, ArduPilot, own
  * code) and feed it every received CAN frame:
  *
