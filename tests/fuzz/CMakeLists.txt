@@ -83,7 +83,8 @@ target_include_directories(fz_calibration PUBLIC ${ROOT}/firmware/calibration/in
 target_include_directories(fz_calibration SYSTEM PRIVATE ${YAML_INCLUDE_DIR})
 target_link_libraries(fz_calibration PUBLIC fz_pose fz_io ${YAML_LIBRARY})
 
-fuzz_lib(fz_icd ${ROOT}/firmware/icd/src/e2e.cpp ${ROOT}/firmware/icd/src/messages.cpp)
+fuzz_lib(fz_icd ${ROOT}/firmware/icd/src/e2e.cpp ${ROOT}/firmware/icd/src/messages.cpp
+                 ${ROOT}/firmware/icd/src/messages_v2.cpp)
 target_include_directories(fz_icd PUBLIC ${ROOT}/firmware/icd/include ${ROOT}/hal/include)
 
 # The FC's C99 receiver library, compared with aarvis::icd by fuzz_rx.
