@@ -143,18 +143,28 @@ void CanLink::on_time_sync(const hal::CanFrame& f) noexcept {
   icd::TimeSync ts;
   if (!e.accepted() || icd::decode(f, ts) != icd::DecodeStatus::Ok) {
     ++sync_counters_.rejected;
+    // The next frame carries this one's transmit time, whose receive time
+    // is not to be trusted: no pair across a refused frame.
+    have_prev_sync_ = false;
     return;
   }
   ++sync_counters_.accepted;
+  const auto counter = icd::e2e_counter(f);
+  const bool follows = have_prev_sync_ && counter == ((prev_sync_counter_ + 1U) & 0x0FU);
   // Only a frame that directly follows the previous one (counter + 1) carries
-  // that one's transmit time; after a loss, wait for the next pair.
-  if (have_prev_sync_ && e.status == icd::E2eStatus::Ok && ts.previous_tx_time_us != 0U) {
+  // that one's transmit time; after a loss, wait for the next pair. As in
+  // DroneCAN, a pair more than 1.1 s apart is not used: 16 lost frames would
+  // look like counter + 1.
+  constexpr std::int64_t kMaxSyncPeriodNs = 1'100'000'000;
+  if (follows && ts.previous_tx_time_us != 0U &&
+      f.timestamp_ns - prev_sync_rx_ns_ <= kMaxSyncPeriodNs) {
     offset_ns_ = static_cast<std::int64_t>(ts.previous_tx_time_us) * 1000 - prev_sync_rx_ns_;
     offset_at_ns_ = f.timestamp_ns;
     have_offset_ = true;
     ++sync_counters_.updates;
   }
   have_prev_sync_ = true;
+  prev_sync_counter_ = counter;
   prev_sync_rx_ns_ = f.timestamp_ns;
 }
 

@@ -477,6 +477,17 @@ TEST(CanLinkPosition, TimeSyncPutsTheSampleTimeOnTheFcClock_ICD2) {
   CHECK_FALSE(link.poll_command(out));
   LONGS_EQUAL(1, link.time_sync_counters().updates);
   LONGS_EQUAL(1, link.time_sync_counters().rejected);
+  // 5 carries the transmit time of the refused 4: no pair across it; 6 then
+  // follows 5, but 1.2 s later: not used.
+  sync(1'004'000'000ULL, 5, 9'100'200'000LL);
+  sync(1'005'000'000ULL, 6, 10'300'200'000LL);
+  CHECK_FALSE(link.poll_command(out));
+  LONGS_EQUAL(1, link.time_sync_counters().updates);
+  sync(1'006'000'000ULL, 7, 11'300'200'000LL);  // 1.0 s after 6: pairs
+  CHECK_FALSE(link.poll_command(out));
+  LONGS_EQUAL(2, link.time_sync_counters().updates);
+  CHECK(link.fc_time_ns(10'300'200'000LL, fc));
+  CHECK_EQUAL(1'006'000'000'000LL, fc);  // 7 says: 6 was sent at 1'006'000'000 us
 }
 
 // ICD v2 NODE_STATUS: health word from the interval's faults, node id, mode.

@@ -74,6 +74,7 @@ class CanLink final : public executive::Link {
   icd::E2eChecker sync_checker_{icd::data_id(icd::MessageType::TimeSync), 0, 0};
   TimeSyncCounters sync_counters_;
   bool have_prev_sync_ = false;
+  std::uint8_t prev_sync_counter_ = 0;
   std::int64_t prev_sync_rx_ns_ = 0;
   bool have_offset_ = false;
   std::int64_t offset_ns_ = 0;  // FC clock = local monotonic + offset
