@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "aarvis/icd/messages.hpp"
+#include "aarvis/icd/aarvis_rx.h"
 
 using namespace aarvis::icd;
 using aarvis::hal::CanFrame;
@@ -48,6 +49,16 @@ std::string json(const Vector& v) {
   o << "},\"names\":{";
   for (std::size_t i = 0; i < v.names.size(); ++i) {
     o << (i > 0 ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
+  }
+  // The receiver library's reading of the same frame (signal table, raw x
+  // factor), and whether it accepts the values: check_dbc.js compares it too.
+  const aarvis_rx_message_info_t& info = aarvis_rx_messages[static_cast<int>(type)];
+  o << "},\"rx\":{";
+  for (int i = info.first_signal; i < info.first_signal + info.signal_count; ++i) {
+    const aarvis_rx_signal_t& s = aarvis_rx_signals[i];
+    const double value = static_cast<double>(aarvis_rx_signal_raw(v.frame.data, static_cast<std::uint8_t>(i))) *
+                         s.factor_num / s.factor_den;
+    o << (i > info.first_signal ? "," : "") << '"' << s.name << "\":" << number(value);
   }
   o << "}}";
   return o.str();
@@ -135,6 +146,7 @@ int main(int argc, char** argv) {
     c.fired_mae = (i & 1) != 0;
     c.fired_jump = (i & 2) != 0;
     c.fired_in_image = (i & 4) != 0;
+    c.latency_valid = i % 5 != 3;  // some cycles without a frame
     encode(c, counter, ids, f);
     DrogueCriteria dc;
     require_ok(decode(f, dc), "DROGUE_CRITERIA");
@@ -146,7 +158,10 @@ int main(int argc, char** argv) {
     v.values.emplace_back("RoiJumpXY", dc.roi_jump_xy_px);
     v.values.emplace_back("RoiJumpW", dc.roi_jump_w_px);
     v.values.emplace_back("InImage", dc.in_image_pct);
-    v.values.emplace_back("Latency", dc.latency_ms);
+    // A DBC tool decodes "no frame" (raw 0xFFFF) as 655.35. (The DBC's
+    // VAL_ names raw 65535 "no_frame"; candied looks value tables up by the
+    // physical value, so it does not name it: docs/icd.md, "DBC tools".)
+    v.values.emplace_back("Latency", dc.latency_valid ? dc.latency_ms : 655.35);
     out.push_back(v);
 
     DrogueRaw r;
@@ -187,7 +202,7 @@ int main(int argc, char** argv) {
     StatusA a;
     a.tracking_enabled = (i & 1) != 0;
     a.health = static_cast<std::uint8_t>((i * 37) & health::kDefinedMask);
-    a.overruns = static_cast<std::uint32_t>(i * 1777);
+    a.timing_slips = static_cast<std::uint32_t>(i * 1777);
     a.dropped_frames = static_cast<std::uint32_t>(i * 3001);
     a.cycle_time_max_ms = rng.uniform(0.0, 30.0);
     encode(a, counter, ids, f);
@@ -195,12 +210,12 @@ int main(int argc, char** argv) {
     require_ok(decode(f, da), "STATUS_A");
     v = header(f);
     v.values.emplace_back("TrackingEnabled", da.tracking_enabled ? 1 : 0);
-    const char* health_names[] = {"CameraFault", "FrameStale",    "Overrun",
-                                  "CanDegraded", "CommandReject", "PipelineFault"};
-    for (unsigned b = 0; b < 6; ++b) {
+    const char* health_names[] = {"CameraFault",   "FrameStale",    "CycleOverrun", "CanDegraded",
+                                  "CommandReject", "PipelineFault", "TimingSlip"};
+    for (unsigned b = 0; b < 7; ++b) {
       v.values.emplace_back(health_names[b], (da.health >> b) & 1U);
     }
-    v.values.emplace_back("Overruns", da.overruns);
+    v.values.emplace_back("TimingSlips", da.timing_slips);
     v.values.emplace_back("DroppedFrames", da.dropped_frames);
     v.values.emplace_back("CycleTimeMax", da.cycle_time_max_ms);
     out.push_back(v);
@@ -240,6 +255,73 @@ int main(int argc, char** argv) {
     v = header(f);
     v.values.emplace_back("Command", static_cast<double>(dcmd));
     v.names.emplace_back("Command", to_string(dcmd));
+    out.push_back(v);
+
+    // ICD v2
+    DrogueVel dv;
+    dv.valid = (i & 1) != 0;
+    dv.vx_mps = edge ? e * 11.0 : rng.uniform(-12.0, 12.0);
+    dv.vy_mps = rng.uniform(-3.0, 3.0);
+    dv.vz_mps = edge ? -e * 11.0 : rng.uniform(-3.0, 3.0);
+    dv.sigma_vx_mps = rng.uniform(0.0, 1.5);
+    dv.sigma_vy_mps = edge ? HUGE_VAL : rng.uniform(0.0, 0.2);
+    dv.sigma_vz_mps = rng.uniform(0.0, 0.2);
+    encode(dv, counter, ids, f);
+    DrogueVel ddv;
+    require_ok(decode(f, ddv), "DROGUE_VEL");
+    v = header(f);
+    auto dbc_sv = [](double m) { return std::isinf(m) ? 1.26 : m; };
+    v.values.emplace_back("VelValid", ddv.valid ? 1 : 0);
+    v.values.emplace_back("VX", ddv.vx_mps);
+    v.values.emplace_back("VY", ddv.vy_mps);
+    v.values.emplace_back("VZ", ddv.vz_mps);
+    v.values.emplace_back("SigmaVX", dbc_sv(ddv.sigma_vx_mps));
+    v.values.emplace_back("SigmaVY", dbc_sv(ddv.sigma_vy_mps));
+    v.values.emplace_back("SigmaVZ", dbc_sv(ddv.sigma_vz_mps));
+    out.push_back(v);
+
+    DrogueTime tm;
+    tm.sample_time_us = static_cast<std::uint32_t>(i) * 13421773U + 7U;
+    tm.sync = static_cast<TimeSyncState>(i % 3);
+    tm.filter_resets = static_cast<std::uint8_t>(i * 5);
+    tm.mode = static_cast<EstimateMode>((i / 3) % 3);
+    encode(tm, counter, ids, f);
+    DrogueTime dtm;
+    require_ok(decode(f, dtm), "DROGUE_TIME");
+    v = header(f);
+    v.values.emplace_back("TimeSync", static_cast<double>(dtm.sync));
+    v.values.emplace_back("SampleTime", dtm.sample_time_us);
+    v.values.emplace_back("FilterResets", dtm.filter_resets);
+    v.values.emplace_back("Mode", static_cast<double>(dtm.mode));
+    v.values.emplace_back("IcdVersion", dtm.icd_version);
+    v.names.emplace_back("TimeSync", to_string(dtm.sync));
+    v.names.emplace_back("Mode", to_string(dtm.mode));
+    out.push_back(v);
+
+    NodeStatus ns;
+    ns.health = static_cast<NodeHealth>(i % 4);
+    ns.mode = static_cast<NodeMode>(i % 3);
+    ns.node_id = static_cast<std::uint8_t>(i % 128);
+    ns.uptime_s = static_cast<std::uint32_t>(i) * 13421771U;
+    encode(ns, counter, ids, f);
+    NodeStatus dns;
+    require_ok(decode(f, dns), "NODE_STATUS");
+    v = header(f);
+    v.values.emplace_back("Health", static_cast<double>(dns.health));
+    v.values.emplace_back("NodeId", dns.node_id);
+    v.values.emplace_back("Mode", static_cast<double>(dns.mode));
+    v.values.emplace_back("Uptime", dns.uptime_s);
+    v.names.emplace_back("Health", to_string(dns.health));
+    v.names.emplace_back("Mode", to_string(dns.mode));
+    out.push_back(v);
+
+    TimeSync ts;
+    ts.previous_tx_time_us = static_cast<std::uint64_t>(i) * 879609302221ULL;  // up to 2^48
+    encode(ts, counter, ids, f);
+    TimeSync dts;
+    require_ok(decode(f, dts), "TIME_SYNC");
+    v = header(f);
+    v.values.emplace_back("PreviousTxTime", static_cast<double>(dts.previous_tx_time_us));
     out.push_back(v);
   }
   std::ofstream file(argv[1]);

@@ -26,14 +26,17 @@ namespace {
 constexpr MessageType kTypes[icd::kMessageCount] = {
     MessageType::DroguePos, MessageType::DrogueQuality, MessageType::DrogueCriteria,
     MessageType::DrogueRaw, MessageType::StatusA,       MessageType::StatusB,
-    MessageType::StatusC,   MessageType::Command,       MessageType::DrogueIntegrity};
+    MessageType::StatusC,   MessageType::Command,       MessageType::DrogueIntegrity,
+    MessageType::DrogueVel, MessageType::DrogueTime,    MessageType::NodeStatus,
+    MessageType::TimeSync};
 
 std::size_t index(MessageType t) { return static_cast<std::size_t>(t); }
 
 bool is_fast(MessageType t) {
   return t == MessageType::DroguePos || t == MessageType::DrogueQuality ||
          t == MessageType::DrogueCriteria || t == MessageType::DrogueRaw ||
-         t == MessageType::DrogueIntegrity;
+         t == MessageType::DrogueIntegrity || t == MessageType::DrogueVel ||
+         t == MessageType::DrogueTime;
 }
 
 std::string fmt(const char* f, double v) {
@@ -81,7 +84,7 @@ const char* const kCsvFields[] = {"x_m",
                                   "fired_in_image",
                                   "tracking_enabled",
                                   "health",
-                                  "overruns",
+                                  "timing_slips",
                                   "dropped_frames",
                                   "cycle_time_max_ms",
                                   "can_errors",
@@ -90,7 +93,22 @@ const char* const kCsvFields[] = {"x_m",
                                   "version",
                                   "uptime_s",
                                   "command",
-                                  "command_status"};
+                                  "command_status",
+                                  "vx_mps",
+                                  "vy_mps",
+                                  "vz_mps",
+                                  "sigma_vx_mps",
+                                  "sigma_vy_mps",
+                                  "sigma_vz_mps",
+                                  "sample_time_us",
+                                  "time_sync",
+                                  "filter_resets",
+                                  "mode",
+                                  "icd_version",
+                                  "node_health",
+                                  "node_id",
+                                  "fc_previous_tx_us",
+                                  "rx"};
 constexpr std::size_t kCsvFieldCount = sizeof kCsvFields / sizeof kCsvFields[0];
 
 struct Fields {
@@ -124,6 +142,11 @@ Monitor::Monitor(const MonitorOptions& options) : options_(options), commands_(o
                                                             : options.status_period_ns;
     checkers_[index(t)] = icd::E2eChecker(icd::data_id(t), period, options.timeout_ns);
   }
+  // Same base ID; the library's default timeouts unless --timeout-ms is given.
+  if (aarvis_rx_init(&rx_, options.ids.base_id) == 0) (void)aarvis_rx_init(&rx_, icd::kDefaultBaseId);
+  if (options.timeout_ns > 0) {
+    for (auto& c : rx_.config) c.timeout_us = static_cast<std::uint32_t>(options.timeout_ns / 1000);
+  }
 }
 
 const icd::E2eCounters& Monitor::e2e(MessageType type) const {
@@ -152,6 +175,9 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
   if (backwards) ++time_reversals_;
   ++total_frames_;
   last_ns_ = frame.timestamp_ns;
+  rx_last_us_ = frame.timestamp_ns / 1000;
+  const aarvis_rx_status_t rx_status = aarvis_rx_feed(
+      &rx_, frame.id, frame.extended ? 1 : 0, frame.dlc, frame.data, rx_last_us_);
   MessageType type{};
   if (frame.extended || !options_.ids.lookup(frame.id, type)) {
     ++other_frames_;
@@ -223,7 +249,8 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
         f.set("roi_jump_xy_px", fmt("%.1f", m.roi_jump_xy_px));
         f.set("roi_jump_w_px", fmt("%.1f", m.roi_jump_w_px));
         f.set("in_image_pct", fmt("%.1f", m.in_image_pct));
-        f.set("latency_ms", fmt("%.2f", m.latency_ms));
+        // Empty: the cycle processed no camera frame (latency undefined).
+        f.set("latency_ms", m.latency_valid ? fmt("%.2f", m.latency_ms) : std::string());
         f.set("fired_mae", b01(m.fired_mae));
         f.set("fired_jump", b01(m.fired_jump));
         f.set("fired_in_image", b01(m.fired_in_image));
@@ -248,6 +275,50 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
           have_raw_ = true;
         }
       }
+      break;
+    }
+    case MessageType::DrogueVel: {
+      icd::DrogueVel m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        auto sg = [](double v) { return std::isinf(v) ? std::string("none") : fmt("%.2f", v); };
+        f.set("valid", b01(m.valid));
+        f.set("vx_mps", fmt("%.2f", m.vx_mps));
+        f.set("vy_mps", fmt("%.2f", m.vy_mps));
+        f.set("vz_mps", fmt("%.2f", m.vz_mps));
+        f.set("sigma_vx_mps", sg(m.sigma_vx_mps));
+        f.set("sigma_vy_mps", sg(m.sigma_vy_mps));
+        f.set("sigma_vz_mps", sg(m.sigma_vz_mps));
+      }
+      break;
+    }
+    case MessageType::DrogueTime: {
+      icd::DrogueTime m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        f.set("sample_time_us", std::to_string(m.sample_time_us));
+        f.set("time_sync", icd::to_string(m.sync));
+        f.set("filter_resets", std::to_string(m.filter_resets));
+        f.set("mode", icd::to_string(m.mode));
+        f.set("icd_version", std::to_string(m.icd_version));
+      }
+      break;
+    }
+    case MessageType::NodeStatus: {
+      icd::NodeStatus m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) {
+        f.set("node_health", icd::to_string(m.health));
+        f.set("node_id", std::to_string(m.node_id));
+        f.set("mode", icd::to_string(m.mode));
+        f.set("uptime_s", std::to_string(m.uptime_s));
+      }
+      break;
+    }
+    case MessageType::TimeSync: {
+      icd::TimeSync m;
+      ds = icd::decode(frame, m);
+      if (ds == icd::DecodeStatus::Ok) f.set("fc_previous_tx_us", std::to_string(m.previous_tx_time_us));
       break;
     }
     case MessageType::DrogueIntegrity: {
@@ -275,7 +346,7 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
         char h[8];
         (void)std::snprintf(h, sizeof h, "0x%02X", m.health);
         f.set("health", h);
-        f.set("overruns", std::to_string(m.overruns));
+        f.set("timing_slips", std::to_string(m.timing_slips));
         f.set("dropped_frames", std::to_string(m.dropped_frames));
         f.set("cycle_time_max_ms", fmt("%.1f", m.cycle_time_max_ms));
         if (take) {
@@ -327,6 +398,7 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     }
   }
   if (ds == icd::DecodeStatus::BadValue) ++st.decode_errors;
+  f.set("rx", aarvis_rx_status_name(rx_status));
 
   if (line != nullptr) {
     *line << time_text(frame.timestamp_ns) << ' ' << hex_id(frame.id) << ' ' << icd::to_string(type)
@@ -344,6 +416,42 @@ void Monitor::on_frame(const hal::CanFrame& frame, std::ostream* line, std::ostr
     for (const std::string& v : f.csv) *csv << ',' << v;
     *csv << '\n';
   }
+}
+
+// What an FC built on the receiver library saw: its counts per message and
+// its consumer struct at the time of the last frame.
+void Monitor::write_rx_summary(std::ostream& out) const {
+  out << "receiver library (aarvis_rx, E2E Profile 2):\n";
+  out << std::left << std::setw(17) << "  message" << std::right;
+  const char* heads[] = {"accepted", "initial", "lost",   "repeated", "wrong_seq", "sync",
+                         "crc",      "data_id", "length", "value"};
+  for (const char* h : heads) out << ' ' << std::setw(9) << h;
+  out << "\n";
+  for (MessageType t : kTypes) {
+    const aarvis_rx_counts_t& n = rx_.counts[index(t)];
+    out << "  " << std::left << std::setw(15) << icd::to_string(t) << std::right;
+    for (std::uint32_t v : {n.accepted, n.initial, n.lost, n.repeated, n.wrong_sequence, n.sync,
+                            n.wrong_crc, n.wrong_data_id, n.wrong_length, n.bad_value}) {
+      out << ' ' << std::setw(9) << v;
+    }
+    out << "\n";
+  }
+  aarvis_rx_t copy = rx_;  // aarvis_rx_get consumes "new data": not on the live state
+  aarvis_rx_output_t o;
+  aarvis_rx_get(&copy, rx_last_us_, &o);
+  out << "  FC view at the last frame: valid " << static_cast<int>(o.valid) << ", x " << o.x_mm
+      << " y " << o.y_mm << " z " << o.z_mm << " mm, state " << static_cast<int>(o.state)
+      << ", e2e " << aarvis_rx_status_name(o.e2e) << ", age "
+      << (o.age_us < 0 ? std::string("never") : fmt("%.1f", static_cast<double>(o.age_us) * 1e-3) + " ms")
+      << ", sigma " << (o.sigma_valid != 0 ? "paired" : "none") << ", PL "
+      << (o.pl_valid != 0 ? "paired" : "none") << "\n";
+  out << "  FC view, ICD " << static_cast<int>(o.icd_version) << ": velocity "
+      << (o.vel_valid != 0 ? std::to_string(o.v_cms[0]) + " " + std::to_string(o.v_cms[1]) + " " +
+                                 std::to_string(o.v_cms[2]) + " cm/s"
+                           : std::string("none"))
+      << ", time sync " << static_cast<int>(o.sync) << ", filter resets "
+      << static_cast<int>(o.filter_resets) << ", node " << static_cast<int>(o.node_id)
+      << " health " << static_cast<int>(o.node_health) << (o.node_ok != 0 ? "" : " (stale)") << "\n";
 }
 
 void Monitor::write_summary(std::ostream& out) const {
@@ -372,6 +480,7 @@ void Monitor::write_summary(std::ostream& out) const {
     out << "\n";
   }
   out << "e2e errors total: " << e2e_errors() << "\n";
+  write_rx_summary(out);
   if (time_reversals_ > 0) {
     out << "time went backwards: " << time_reversals_
         << " frames stamped before the frame preceding them (their intervals left out)\n";
@@ -403,13 +512,14 @@ void Monitor::write_summary(std::ostream& out) const {
         << " px, in-image " << fmt("%.1f", criteria_.in_image_pct) << " %, fired "
         << (criteria_.fired_mae ? "A" : "-") << (criteria_.fired_jump ? "B" : "-")
         << (criteria_.fired_in_image ? "C" : "-") << ", latency "
-        << fmt("%.2f", criteria_.latency_ms) << " ms\n";
+        << (criteria_.latency_valid ? fmt("%.2f", criteria_.latency_ms) + " ms" : "none (no frame)")
+        << "\n";
   }
   if (have_a_) {
     char h[8];
     (void)std::snprintf(h, sizeof h, "0x%02X", status_a_.health);
     out << "status: mode " << (status_a_.tracking_enabled ? "track" : "standby") << ", health " << h
-        << ", overruns " << status_a_.overruns << ", dropped frames " << status_a_.dropped_frames
+        << ", timing slips " << status_a_.timing_slips << ", dropped frames " << status_a_.dropped_frames
         << ", cycle max " << fmt("%.1f", status_a_.cycle_time_max_ms) << " ms\n";
   }
   if (have_b_) {
