@@ -154,20 +154,35 @@ def main():
 
     # ---- approaches
     p.append("## Approach tests (paper sec. 5.2), seed 1, homography pose\n")
-    rows = []
+    p.append("One table per drogue design of the simulator (docs/simulator.md, \"Drogue "
+             "designs\"): each on its natural sky, the board file's diameters set to the "
+             "design's, the drogue model measured from its template bank (docs/drogue-model.md). "
+             "Range bias: mean(x_est / x_true) - 1 over the valid frames (gate: within 0.5 %).\n")
+    designs = []
     for r in runs:
-        if r[1] not in PAPER_RMSE_CM:
-            continue
-        kv = parse_kv(r[4:])
-        pr = PAPER_RMSE_CM[r[1]]
-        rows.append((r[1], r[2], kv["rmse_cm"].replace(",", " / "),
-                     " / ".join(str(x) for x in pr), f"{kv['valid']} / {kv['frames']}",
-                     kv["lost"], kv["lost_unexcused"], kv["track_losses"],
-                     kv["max_recovery_frames"], kv["wrong_valid"], kv["max_err_cm"],
-                     PAPER_NOTES[r[1]]))
-    p.append(md_table(("approach", "pose", "RMSE x / y / z cm", "paper cm", "valid / frames",
-                       "lost", "lost in view (unexcused)", "track losses", "worst recovery (frames)",
-                       "valid > 25 cm", "max error cm", "paper"), rows) + "\n")
+        d = parse_kv(r[4:]).get("design", "standard")
+        if r[1] in PAPER_RMSE_CM and d not in designs:
+            designs.append(d)
+    for d in designs:
+        rows = []
+        for r in runs:
+            if r[1] not in PAPER_RMSE_CM:
+                continue
+            kv = parse_kv(r[4:])
+            if kv.get("design", "standard") != d:
+                continue
+            pr = PAPER_RMSE_CM[r[1]]
+            rows.append((r[1], r[2], kv["rmse_cm"].replace(",", " / "),
+                         " / ".join(str(x) for x in pr), kv.get("range_bias_pct", "?") + " %",
+                         f"{kv['valid']} / {kv['frames']}",
+                         kv["lost"], kv["lost_unexcused"], kv["track_losses"],
+                         kv["max_recovery_frames"], kv["wrong_valid"], kv["max_err_cm"],
+                         PAPER_NOTES[r[1]] if d == "standard" else ""))
+        p.append(f"### Design `{d}`\n")
+        p.append(md_table(("approach", "pose", "RMSE x / y / z cm", "paper cm", "range bias",
+                           "valid / frames", "lost", "lost in view (unexcused)", "track losses",
+                           "worst recovery (frames)", "valid > 25 cm", "max error cm", "paper"),
+                          rows) + "\n")
 
     # ---- integrity (issue 18)
     p.append("## Integrity (docs/integrity.md), every replayed run above and below\n")
@@ -180,7 +195,8 @@ def main():
         kv = parse_kv(r[4:])
         if "misleading" not in kv:
             continue
-        rows.append((r[1], r[2], kv["wrong_valid"], kv["misleading"],
+        rows.append((r[1] + ("" if kv.get("design", "standard") == "standard"
+                             else f" ({kv['design']})"), r[2], kv["wrong_valid"], kv["misleading"],
                      f"{100 * float(kv['availability']):.1f} % of {kv['in_view']}",
                      kv["over_alert"], kv["pl_x_cm"].replace(",", " / ")))
     p.append(md_table(("scenario", "pose", "hazardously misleading", "misleading", "availability",
