@@ -73,10 +73,12 @@ int ModelBuilder::usable_templates() const noexcept {
 // The angle-median radial profile of the square (ribs, struts and marks are
 // outliers in angle and drop out), then the step across each radius between
 // two windows of w px, one each side: a thin line (a seam) steps back and
-// is not an edge; a band boundary is. Beyond the half side only the
-// diagonal rays stay in the square: they show the background in the
-// corners, so a crop a few pixels loose (aarvis-sim's templates have 2 px
-// of margin) has its outer edge measured, not assumed at the half side.
+// is not an edge; a band boundary is. The crop is the drogue's bounding
+// square, so the outer edge lies at the half side or, for a crop a few
+// pixels loose (aarvis-sim's templates have 2 px of margin), just inside
+// it: it is measured there, on every ray, and never beyond the half side
+// (only the corners' background is there: its edges took the outer edge
+// 2-5 % out on the plain design).
 TemplateEdges ModelBuilder::measure(imaging::ConstImageU8 img) noexcept {
   TemplateEdges out;
   const int side = std::min(img.width(), img.height());
@@ -85,7 +87,10 @@ TemplateEdges ModelBuilder::measure(imaging::ConstImageU8 img) noexcept {
   const float cx = 0.5F * static_cast<float>(img.width() - 1);
   const float cy = 0.5F * static_cast<float>(img.height() - 1);
   const float tolerance = std::fmax(2.0F, kOuterSearch * half_side);
-  const float r_end = half_side + tolerance + 6.0F;
+  // The step across a radius reads w px beyond it: past the half side only
+  // the diagonal rays are left, in the corners' background.
+  const float w_px = std::clamp(0.02F * half_side, 1.5F, 4.0F);
+  const float r_end = half_side + w_px + 1.5F;
   const float step = std::fmax(0.5F, r_end / static_cast<float>(kMaxSamples - 1));
   int n = std::min(kMaxSamples, static_cast<int>(r_end / step) + 1);
   for (int j = 0; j < n; ++j) {
@@ -106,7 +111,6 @@ TemplateEdges ModelBuilder::measure(imaging::ConstImageU8 img) noexcept {
     profile_[j] = ray_values_[m / 2];
   }
   // Windows: gap g each side of the radius, then w samples.
-  const float w_px = std::clamp(0.02F * half_side, 1.5F, 4.0F);
   const int g = std::max(1, static_cast<int>(std::lround(0.5F / step)));
   const int w = std::max(2, static_cast<int>(std::lround(w_px / step)));
   float steps[kMaxSamples] = {};
@@ -137,14 +141,15 @@ TemplateEdges ModelBuilder::measure(imaging::ConstImageU8 img) noexcept {
     *r_px = step * (static_cast<float>(j) + off);
     return true;
   };
-  // The outer edge: the strongest step within the crop tolerance of the
-  // half side (the outermost would be a background edge in the corners);
-  // none (a sky as bright as the rim) leaves the half side.
+  // The outer edge: the strongest step within the crop tolerance inside
+  // the half side; none (a tight crop, or a sky as bright as the rim)
+  // leaves the half side.
   float outer = half_side;
   float outer_step = 0.0F;
   for (int j = g + w + 1; j + g + w + 1 < n; ++j) {
     float r = 0.0F;
-    if (std::fabs(step * static_cast<float>(j) - half_side) <= tolerance && peak_at(j, &r) &&
+    const float rj = step * static_cast<float>(j);
+    if (rj >= half_side - tolerance && rj <= half_side && peak_at(j, &r) &&
         std::fabs(steps[j]) > outer_step) {
       outer = r;
       outer_step = std::fabs(steps[j]);

@@ -198,9 +198,14 @@ std::vector<TemplateCrop> Scenario::make_templates(int k) {
     TruthRow truth;
     renderer_->render(p, nullptr, 100000 + j, view, truth, gain);
     const Eigen::Vector2d c = cam.project(p.drogue_cam);
-    const int side = static_cast<int>(std::lround(truth.diameter_px)) + 4;
-    const int x0 = static_cast<int>(std::lround(c.x() - 0.5 * side));
-    const int y0 = static_cast<int>(std::lround(c.y() - 0.5 * side));
+    // The drogue's bounding square, cropped tightly as docs/templates.md
+    // asks of an engineer (the crop's half side is the outer radius the
+    // drogue model is measured against; a 2 px margin each side read the
+    // plain design's edges 2.4 % low and its range 0.5 % short). Pixel i
+    // is centred at i: the square's centre is x0 + (side - 1) / 2.
+    const int side = static_cast<int>(std::lround(truth.diameter_px));
+    const int x0 = static_cast<int>(std::lround(c.x() - 0.5 * (side - 1)));
+    const int y0 = static_cast<int>(std::lround(c.y() - 0.5 * (side - 1)));
     const imaging::Rect roi = imaging::intersect(imaging::Rect{x0, y0, side, side}, view.bounds());
     TemplateCrop t;
     t.width = roi.width;

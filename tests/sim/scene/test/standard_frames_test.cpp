@@ -6,7 +6,10 @@
 // at 6ec2de7 (before DrogueGeometry had designs), then pasted here. The
 // frames cover every layer of the drogue (throat, coupling, collar, panels,
 // struts, seam, rim), face-on and inclined, with and without the camera
-// effects, on three backgrounds, and the template bank.
+// effects, on three backgrounds, and the template bank. The bank's hash
+// changed once on purpose: its crops became tight (the drogue's bounding
+// square, docs/templates.md) instead of 2 px loose each side, printed by
+// this test at that change.
 #include <cstdint>
 #include <cstdio>
 #include <vector>
@@ -98,5 +101,5 @@ TEST(StandardFrames, ScenarioFramesAndTemplatesAreUnchanged) {
   check_hash("x-400 frames 0, 60, 119", 0xda6d66cef9a9cae7ULL, h);
   std::uint64_t ht = 1469598103934665603ULL;
   for (const TemplateCrop& c : sc->make_templates(10)) ht = fnv1a(c.pixels, ht);
-  check_hash("x-400 template bank", 0x9627deacc50936cbULL, ht);
+  check_hash("x-400 template bank", 0x2ac6782484592fb2ULL, ht);
 }
