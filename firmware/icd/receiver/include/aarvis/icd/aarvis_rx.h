@@ -92,7 +92,7 @@ typedef enum {
   AARVIS_RX_BAD_VALUE,        /* E2E good, but an invalid enum or a reserved bit set */
   AARVIS_RX_NOT_ICD,          /* not an ICD ID (ignored, not counted) */
   /* from aarvis_rx_get only */
-  AARVIS_RX_NO_NEW_DATA,      /* no new accepted DROGUE_POS since the last get */
+  AARVIS_RX_NO_NEW_DATA,      /* no further accepted DROGUE_POS since the last get */
   AARVIS_RX_STATUS_COUNT
 } aarvis_rx_status_t;
 
