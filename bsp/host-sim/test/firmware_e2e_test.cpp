@@ -146,6 +146,64 @@ TEST(FirmwareE2e, LockStepRunAllocatesNothingAndTheCanLogDecodesToThePipelineOut
   LONGS_EQUAL(static_cast<long>(c.cycles / 12), status_frames);
 }
 
+// ICD 2 time sync through --can-in: the FC's clock is the log's time + kFcUs;
+// TIME_SYNC k (every 100 ms) carries the FC's time of k - 1. Once two have
+// paired, every DROGUE_TIME is on the FC's clock: its SampleTime is the FC's
+// time at the frame's log time (lock-step: the log's time is the send time).
+// The board used to stamp received frames with the log's relative time, so
+// the offset came out a board start (1 s of lock-step clock) off.
+TEST(FirmwareE2e, TimeSyncFromCanInPutsSampleTimeOnTheFlightControllersClock) {
+  const std::string dir = make_scenario();
+  const std::string log = std::string(AARVIS_TEST_TMP) + "/e2e_sync.candump.log";
+  const std::string in_path = std::string(AARVIS_TEST_TMP) + "/e2e_sync.can_in.log";
+  constexpr std::int64_t kFcUs = 7'000'000'000;  // the FC has been up ~2 h
+  const icd::IdMap ids{0x300};
+  {
+    std::ofstream o(in_path);
+    for (int k = 0; k < 14; ++k) {
+      icd::TimeSync ts;
+      ts.previous_tx_time_us = k == 0 ? 0U : static_cast<std::uint64_t>(kFcUs + (k - 1) * 100'000);
+      hal::CanFrame f;
+      icd::encode(ts, static_cast<std::uint8_t>(k & 0x0F), ids, f);
+      char text[96];
+      CHECK(hal::sim::format_candump_line(f, static_cast<std::int64_t>(k) * 100'000'000, "vcan0",
+                                          text, sizeof text) > 0);
+      o << text;  // the line ends in its newline
+    }
+  }
+  app::Options opt = options_for(dir, log);
+  opt.can_in = in_path.c_str();
+  auto fw_owner = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware* fw = &fw_owner->firmware;
+  io::ErrorText err;
+  CHECK_TEXT(fw->init(opt, err), err.c_str());
+  fw->run_loop();
+  std::ifstream in(log);
+  std::string line;
+  int synced = 0, unsynced = 0;
+  while (std::getline(in, line)) {
+    hal::CanFrame f;
+    CHECK_TEXT(hal::sim::parse_candump_line(line.c_str(), f), line.c_str());
+    icd::MessageType type{};
+    if (!ids.lookup(f.id, type) || type != icd::MessageType::DrogueTime) continue;
+    icd::DrogueTime t;
+    CHECK(icd::decode(f, t) == icd::DecodeStatus::Ok);
+    if (t.sync != icd::TimeSyncState::Synced) {
+      CHECK_EQUAL(0, synced);  // once synced, it stays synced within the run
+      ++unsynced;
+      continue;
+    }
+    ++synced;
+    const auto want = static_cast<std::uint32_t>(
+        static_cast<std::uint64_t>(kFcUs + f.timestamp_ns / 1000) & 0xFFFFFFFFU);
+    const auto diff = static_cast<std::int32_t>(t.sample_time_us - want);
+    CHECK_TEXT(diff >= -1000 && diff <= 1000, line.c_str());
+  }
+  // the pair (0, 1) is complete at 100 ms: the first 6-7 cycles are unsynced
+  CHECK(unsynced >= 1 && unsynced <= 8);
+  CHECK(synced >= kFrames - 8);
+}
+
 TEST(FirmwareE2e, BadConfigurationStopsBeforeTheLoop) {
   const std::string dir = make_scenario();
   const std::string bad = std::string(AARVIS_TEST_TMP) + "/bad.toml";

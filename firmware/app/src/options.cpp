@@ -28,7 +28,7 @@ void usage() noexcept {
       "  --lockstep  virtual time: run as fast as possible, deterministically\n"
       "  --can-log   where the candump -l log of every sent frame goes\n"
       "              (default aarvis-fw.candump.log)\n"
-      "  --can-in    COMMAND frames to receive, candump -l format (file or FIFO)\n"
+      "  --can-in    COMMAND / TIME_SYNC frames to receive, candump -l format (file or FIFO)\n"
       "  --faults    host-sim: inject the faults of this script (docs/faults.md)\n"
       "  --duration  stop after this many seconds of (board) time (at most 2592000 = 30 days)\n"
       "  --no-rt     real-time clock without SCHED_FIFO / mlockall\n");

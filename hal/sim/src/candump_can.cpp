@@ -529,6 +529,10 @@ bool CandumpCanBus::receive(hal::CanFrame& out) noexcept {
   if (!have_pending_) return false;
   if (pending_.timestamp_ns > clock_.now_ns() - t0_) return false;  // not due yet
   out = pending_;
+  // The log's time is relative to the board's start (t0_, as the output log
+  // writes it); a received frame is stamped on the board clock, as the
+  // kernel stamps it on the target: TIME_SYNC's offset is taken against it.
+  out.timestamp_ns = pending_.timestamp_ns + t0_;
   have_pending_ = false;
   ++status_.rx_frames;
   return true;

@@ -111,6 +111,8 @@ TEST(Candump, BusWritesTheLogAndReadsTimedCommands) {
   CHECK_TRUE(bus.receive(rx));
   LONGS_EQUAL(0x1A0, rx.id);
   LONGS_EQUAL(2, rx.dlc);
+  // stamped on the board clock (5 s at open + 10 ms), not the log's 10 ms
+  CHECK_EQUAL(5'010'000'000LL, rx.timestamp_ns);
   LONGS_EQUAL(2, rx.data[1]);
   CHECK_FALSE(bus.receive(rx));  // the garbage line is counted; the next is due at 50 ms
   LONGS_EQUAL(1, bus.status().error_frames);

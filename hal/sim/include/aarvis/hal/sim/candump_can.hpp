@@ -6,7 +6,9 @@
 // writes the same log every time. Received frames (COMMAND from the flight
 // controller) come from a regular file or a FIFO in the same format (anything
 // else, a directory say, is an init error); a frame is delivered once the
-// board clock has reached its timestamp, the log's own timeline. Blank lines,
+// board clock has reached its timestamp, the log's own timeline, and is
+// stamped with that instant on the board clock (open() + the line's time: the
+// receive time TIME_SYNC pairs are taken against). Blank lines,
 // lines whose first non-blank character is '#', a UTF-8 byte-order mark at the
 // start and a final line without a newline are accepted. A frame on another
 // interface than the bus's own (can.interface) is not for this firmware: a
