@@ -161,8 +161,17 @@ void Arm64McBoard::describe(const app::Options& options,
   }
   std::printf("  SocketCAN %s (bitrate %lld set by the system), RX IDs", c.can.interface,
               static_cast<long long>(b.can_bitrate));
-  for (int i = 0; i < b.can_rx_id_count; ++i) std::printf(" 0x%03X", b.can_rx_ids[i]);
+  bool hears_sync = false;  // TIME_SYNC (base + 12) is optional: the FC may not sync
+  for (int i = 0; i < b.can_rx_id_count; ++i) {
+    std::printf(" 0x%03X", b.can_rx_ids[i]);
+    hears_sync = hears_sync || b.can_rx_ids[i] == c.can.base_id + 12U;
+  }
   std::printf(", error frames %s\n", b.can_error_frames ? "on" : "off");
+  if (!hears_sync) {
+    std::printf("  time sync: TIME_SYNC 0x%03X is not in can_rx_ids: DROGUE_TIME stays on "
+                "aarvis's clock (docs/icd.md)\n",
+                c.can.base_id + 12U);
+  }
   if (!realtime_) {
     std::printf("  real time: off (--no-rt)\n");
   } else {

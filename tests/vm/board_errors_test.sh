@@ -34,7 +34,7 @@ expect no-libcamera "camera_backend libcamera: this build has no libcamera suppo
   "$(edit 's/^camera_backend = "v4l2"/camera_backend = "libcamera"/' libcamera)"
 expect bad-backend "'board.camera_backend' = \"gst\" is not one of v4l2, libcamera" \
   "$(edit 's/^camera_backend = "v4l2"/camera_backend = "gst"/' backend)"
-expect no-command-id "does not hold the COMMAND ID 0x307" "$(edit 's/^can_rx_ids = \[0x307\]/can_rx_ids = [0x301]/' rxids)"
+expect no-command-id "does not hold the COMMAND ID 0x307" "$(edit 's/^can_rx_ids = \[0x307, 0x30C\]/can_rx_ids = [0x301, 0x30C]/' rxids)"
 expect bad-buffers "'board.camera_buffers' = 1 is out of range" "$(edit 's/^camera_buffers = 4/camera_buffers = 1/' buffers)"
 expect wrong-board "--board host-sim: this aarvis-fw is the arm64-mc board's" "$good" --board host-sim --scenario "$scn"
 if [ -e /dev/video0 ] || grep -qw can /proc/net/protocols 2>/dev/null; then

@@ -228,8 +228,9 @@ TEST(Config, TheArm64McBoardFileLoadsItsBoardKeys) {
   CHECK_TRUE(b.camera_format == aarvis::config::CameraFormat::Grey);
   LONGS_EQUAL(4, b.camera_buffers);
   LONGS_EQUAL(-1, b.camera_input);
-  LONGS_EQUAL(1, b.can_rx_id_count);
+  LONGS_EQUAL(2, b.can_rx_id_count);  // COMMAND and TIME_SYNC
   LONGS_EQUAL(0x307, b.can_rx_ids[0]);
+  LONGS_EQUAL(0x30C, b.can_rx_ids[1]);
   LONGS_EQUAL(80, b.rt_fifo_priority);
   STRCMP_EQUAL("can0", c.can.interface);
   STRCMP_EQUAL("/dev/video0", c.camera.device);
@@ -270,11 +271,11 @@ TEST(Config, Arm64McBoardKeysAreCheckedByName) {
             "'board.camera_format' = \"BGR888\"", "needs camera_backend = \"libcamera\"");
   arm_error(arm_edit("camera_buffers = 4", "camera_buffers = 9"), "'board.camera_buffers' = 9",
             "out of range");
-  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = [0x306]"), "'board.can_rx_ids'",
+  arm_error(arm_edit("can_rx_ids = [0x307, 0x30C]", "can_rx_ids = [0x306, 0x30C]"), "'board.can_rx_ids'",
             "COMMAND ID 0x307");
-  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = [0x307, 0x800]"),
+  arm_error(arm_edit("can_rx_ids = [0x307, 0x30C]", "can_rx_ids = [0x307, 0x800]"),
             "'board.can_rx_ids' element 1 = 2048", "11-bit");
-  arm_error(arm_edit("can_rx_ids = [0x307]", "can_rx_ids = []"), "'board.can_rx_ids' must hold",
+  arm_error(arm_edit("can_rx_ids = [0x307, 0x30C]", "can_rx_ids = []"), "'board.can_rx_ids' must hold",
             "1 .. 16");
   arm_error(arm_edit("rt_fifo_priority = 80", "rt_fifo_priority = 100"),
             "'board.rt_fifo_priority' = 100", "[0, 99]");
