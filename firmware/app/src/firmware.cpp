@@ -286,6 +286,19 @@ void Firmware::print_summary() const noexcept {
   const executive::LinkCounters lc = m.topo.link().counters();
   std::printf("CAN frames sent %u, send failures %u; commands accepted %u, rejected %u\n", lc.sent,
               lc.send_failures, lc.commands_accepted, lc.commands_rejected);
+  const can_link::TimeSyncCounters& ts = m.topo.link().time_sync_counters();
+  std::int64_t offset_ns = 0;
+  if (m.topo.link().fc_time_ns(0, offset_ns)) {
+    std::printf(
+        "time sync: TIME_SYNC accepted %u, refused %u, offset updates %u; FC clock = local + "
+        "%lld us (updates ranged %lld .. %lld us)\n",
+        ts.accepted, ts.rejected, ts.updates, static_cast<long long>(offset_ns / 1000),
+        static_cast<long long>(ts.offset_min_ns / 1000),
+        static_cast<long long>(ts.offset_max_ns / 1000));
+  } else {
+    std::printf("time sync: no FC clock (TIME_SYNC accepted %u, refused %u)\n", ts.accepted,
+                ts.rejected);
+  }
   if (s.truth_samples > 0) {
     std::printf("RMSE filtered (at send time, %u samples): x %.2f  y %.2f  z %.2f cm\n",
                 s.truth_samples, 100.0 * s.rmse_filtered_m[0], 100.0 * s.rmse_filtered_m[1],

@@ -160,6 +160,12 @@ void CanLink::on_time_sync(const hal::CanFrame& f) noexcept {
       f.timestamp_ns - prev_sync_rx_ns_ <= kMaxSyncPeriodNs) {
     offset_ns_ = static_cast<std::int64_t>(ts.previous_tx_time_us) * 1000 - prev_sync_rx_ns_;
     offset_at_ns_ = f.timestamp_ns;
+    if (!have_offset_ || offset_ns_ < sync_counters_.offset_min_ns) {
+      sync_counters_.offset_min_ns = offset_ns_;
+    }
+    if (!have_offset_ || offset_ns_ > sync_counters_.offset_max_ns) {
+      sync_counters_.offset_max_ns = offset_ns_;
+    }
     have_offset_ = true;
     ++sync_counters_.updates;
   }

@@ -488,6 +488,9 @@ TEST(CanLinkPosition, TimeSyncPutsTheSampleTimeOnTheFcClock_ICD2) {
   LONGS_EQUAL(2, link.time_sync_counters().updates);
   CHECK(link.fc_time_ns(10'300'200'000LL, fc));
   CHECK_EQUAL(1'006'000'000'000LL, fc);  // 7 says: 6 was sent at 1'006'000'000 us
+  // The summary's spread of the offsets: 1e12 - 5.0002e9 ns, then 1.006e12 - 10.3002e9 ns.
+  CHECK_EQUAL(994'999'800'000LL, link.time_sync_counters().offset_min_ns);
+  CHECK_EQUAL(995'699'800'000LL, link.time_sync_counters().offset_max_ns);
 }
 
 // ICD v2 NODE_STATUS: health word from the interval's faults, node id, mode.

@@ -36,6 +36,10 @@ struct TimeSyncCounters {
   std::uint32_t accepted = 0;  // TIME_SYNC frames that passed E2E and decode
   std::uint32_t rejected = 0;  // bad length, CRC, data ID, repeat or value
   std::uint32_t updates = 0;   // offset (re)computed
+  // The offsets computed (FC clock - local monotonic), for the summary: on
+  // one computer (the VM ground test) their spread is the sync residual.
+  std::int64_t offset_min_ns = 0;
+  std::int64_t offset_max_ns = 0;
 };
 
 class CanLink final : public executive::Link {
