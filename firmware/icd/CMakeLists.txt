@@ -23,6 +23,17 @@ target_compile_options(aarvis_icd_rx PRIVATE
   -Wcast-align -Wnull-dereference -Wstrict-prototypes -Werror -mgeneral-regs-only
   -fstack-usage)
 
+# aarvis-rx-fc: a flight controller's receive side on Linux SocketCAN, built
+# on the receiver library alone (receiver/example): TIME_SYNC from its own
+# clock, every frame fed, the output and the E2E counts logged. Its users are
+# integrators reading it and the VM ground test running it beside aarvis-fw.
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_executable(aarvis-rx-fc receiver/example/aarvis_rx_fc.c)
+  target_link_libraries(aarvis-rx-fc PRIVATE aarvis::icd_rx)
+  set_target_properties(aarvis-rx-fc PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+  target_compile_options(aarvis-rx-fc PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Werror)
+endif()
+
 if(AARVIS_BUILD_TESTS)
   file(GLOB icd_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
   aarvis_add_test(icd_tests SOURCES ${icd_tests} LIBS aarvis::icd aarvis::icd_rx)

@@ -6,13 +6,15 @@
 # vivid_feeder at the camera rate; the firmware captures it through the real
 # V4L2 driver (YUYV, luma taken) and publishes through real SocketCAN on
 # vcan0; Debian's candump -l records the bus; aarvis-canmon watches it live
-# and sends COMMAND frames. Faults: vcan0 down for 2 s, the feeder stopped
+# and sends COMMAND frames; aarvis-rx-fc, a flight controller's receive side
+# built on the receiver library alone, syncs aarvis to its own clock with
+# TIME_SYNC and logs what the FC would steer on. Faults: vcan0 down for 2 s, the feeder stopped
 # for 2 s. On the host: aarvis-canmon decodes the log, aarvis-replay plays
 # the same frames through the same pipeline, ground_check.py judges.
 # The verdict comes from console markers and the recorded log, never from
 # QEMU's exit code.
 #
-#   firmware_ground_test.sh --fw AARVIS_FW --feeder VIVID_FEEDER --canmon CANMON_A64
+#   firmware_ground_test.sh --fw AARVIS_FW --feeder VIVID_FEEDER --canmon CANMON_A64 --rx-fc RX_FC_A64
 #       --host-build DIR (host-release build: aarvis-sim, aarvis-replay, aarvis-canmon)
 #       --cache DIR (Debian packages) --work DIR [--scenario DIR (pre-rendered)]
 # Environment: AARVIS_VM_TIMEOUT (s, default 420), AARVIS_GROUND_RUN_S
@@ -20,12 +22,13 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-fw= feeder= canmon= host_build= cache= work= scenario=
+fw= feeder= canmon= rx_fc= host_build= cache= work= scenario=
 while [ $# -gt 0 ]; do
   case $1 in
     --fw) fw=$2; shift 2 ;;
     --feeder) feeder=$2; shift 2 ;;
     --canmon) canmon=$2; shift 2 ;;
+    --rx-fc) rx_fc=$2; shift 2 ;;
     --host-build) host_build=$2; shift 2 ;;
     --cache) cache=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
@@ -34,11 +37,11 @@ while [ $# -gt 0 ]; do
   esac
 done
 fail() { echo "ground: FAIL: $*"; exit 1; }
-[ -n "$fw" ] && [ -n "$feeder" ] && [ -n "$canmon" ] && [ -n "$host_build" ] && [ -n "$cache" ] && [ -n "$work" ] \
+[ -n "$fw" ] && [ -n "$feeder" ] && [ -n "$canmon" ] && [ -n "$rx_fc" ] && [ -n "$host_build" ] && [ -n "$cache" ] && [ -n "$work" ] \
   || { echo "usage: see the head of $0" >&2; exit 2; }
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
-for b in "$fw" "$feeder" "$canmon"; do
+for b in "$fw" "$feeder" "$canmon" "$rx_fc"; do
   [ -f "$b" ] || fail "$b not built (cmake --build --preset aarch64)"
   file -b "$b" | grep -q "ARM aarch64.*statically linked" \
     || fail "$b is not a static aarch64 executable: $(file -b "$b")"
@@ -65,7 +68,18 @@ slowdown=${AARVIS_GROUND_SLOWDOWN:-5}
 # 2 s, then standby / track / reset 4 s apart (each confirmed from STATUS_B).
 can_down_at=10 can_down_s=2 gap_at=15 gap_s=2 cmd_at=21
 [ "$run_s" -ge 38 ] || fail "AARVIS_GROUND_RUN_S=$run_s: the timeline needs >= 38 s"
-first=0
+# The flight controller (aarvis-rx-fc): its clock is the guest's monotonic
+# clock + this offset (~34 h), so a SampleTime on aarvis's own clock cannot
+# pass for a synced one; the residual of aarvis's offset is known exactly
+# because both run on one kernel. Its timeout on the per-cycle messages is
+# the ICD's 50 ms scaled like the coast time (the loop runs slowed down).
+fc_clock_offset_us=123456789012
+fc_timeout_ms=$((50 * slowdown))
+# The slice of the light approach played: from 15 s, where the drogue is
+# ~5 m out and closing. From its start (7.6 m, holding) the sensor tracks
+# but publishes no valid fix (the protection level exceeds the alert limit
+# beyond ~6.5 m, docs/integrity.md), so nothing in the VM would see one.
+first=900
 count=$(( (run_s + 8) * fps / slowdown ))   # the feeder starts ~1.5 s early, init takes ~2-4 s
 
 # 1. The scenario: pre-rendered, or rendered here with the host aarvis-sim.
@@ -123,6 +137,8 @@ CAN_DOWN_S=$can_down_s
 GAP_AT=$gap_at
 GAP_S=$gap_s
 CMD_AT=$cmd_at
+FC_CLOCK_OFFSET_US=$fc_clock_offset_us
+FC_TIMEOUT_MS=$fc_timeout_ms
 EOF
 
 # 4. Debian's kernel, busybox, can-utils; the initramfs.
@@ -134,6 +150,7 @@ initrd=$work/ground.cpio.gz
 "$here/mkinitramfs.sh" --root "$ROOT" --kver "$KVER" --out "$initrd" \
   --modules "vcan can-raw vivid virtio_blk virtio_mmio" --candump \
   --bin "$fw:/bin/aarvis-fw" --bin "$feeder:/bin/vivid_feeder" --bin "$canmon:/bin/aarvis-canmon" \
+  --bin "$rx_fc:/bin/aarvis-rx-fc" \
   --file "$cfg:/etc/aarvis/config.toml" --file "$work/ground.env:/etc/aarvis/ground.env" \
   --file "$scenario/calib.yaml:/opt/aarvis/share/calibration.yaml" \
   --file "$scenario/probe_mask.pgm:/opt/aarvis/share/mask.pgm" \
@@ -180,4 +197,6 @@ rm -rf "$work/replay"
 # 8. The verdict.
 python3 "$here/ground_check.py" --console "$log" --bus-csv "$work/bus.csv" \
   --canmon-summary "$work/canmon_summary.txt" --live "$res/canmon_live.txt" \
-  --replay "$work/replay/frames.csv" --fw-rc "$res/fw_rc" --fps "$fps" --slowdown "$slowdown"
+  --replay "$work/replay/frames.csv" --fw-rc "$res/fw_rc" --fps "$fps" --slowdown "$slowdown" \
+  --fc-csv "$res/fc.csv" --fc-summary "$res/fc_summary.txt" --fc-clock-offset-us "$fc_clock_offset_us" \
+  --fc-timeout-ms "$fc_timeout_ms"

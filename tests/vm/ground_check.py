@@ -19,6 +19,19 @@ monitor's output and the host replay's frames.csv, and checks:
                 accepted (STATUS_B), standby seen in STATUS_A and DROGUE_POS
   canmon_live   the live monitor on vcan0 decoded the firmware's frames,
                 before and after the outage, with E2E clean
+  rx_e2e        aarvis-rx-fc (the FC, on the receiver library alone): every
+                aarvis message E2E clean (no wrong CRC/data ID/length/value,
+                repeated or wrong-sequence frame), DROGUE_POS as many as
+                candump recorded
+  time_sync     aarvis's offset to the FC's clock (its summary) against the
+                FC's true one (both on one kernel): the residual, |r| <= 1 ms
+  sample_time   DROGUE_TIME on the FC's clock: synced on >= 90 % of the
+                cycles, SampleTime increasing, the sample age at the FC >= -1 ms
+                (a negative age is a wrong sync) with median <= 20 ms
+  staleness     the FC's output is never valid without a DROGUE_POS on the
+                bus within its timeout (from the candump log, not from the
+                library), goes invalid (NO_NEW_DATA) in the vcan0 outage and
+                fresh again after it
 Each check prints "ground: PASS|FAIL <name>: <figures>"; exit 1 on any FAIL.
 """
 import argparse
@@ -106,6 +119,10 @@ def main():
     ap.add_argument("--fw-rc", required=True)
     ap.add_argument("--fps", type=float, required=True)
     ap.add_argument("--slowdown", type=float, default=1.0)
+    ap.add_argument("--fc-csv", required=True)
+    ap.add_argument("--fc-summary", required=True)
+    ap.add_argument("--fc-clock-offset-us", type=int, required=True)
+    ap.add_argument("--fc-timeout-ms", type=float, required=True)
     a = ap.parse_args()
     v = Verdict()
     lines, ev, feed0, gap = read_console(a.console)
@@ -335,8 +352,109 @@ def main():
             f"{len(lt)} frames decoded live ({n_pos_live} DROGUE_POS of {len(pos)} recorded), "
             f"{len(bad_live)} E2E errors other than loss; {summary_live[0] if summary_live else 'no summary'}")
 
+    check_flight_controller(v, a, lines, bus, by, t_down, t_up)
+
     print(f"ground: {'FAIL' if v.failed else 'PASS'} ({len(v.failed)} failed: {' '.join(v.failed) or 'none'})")
     return 1 if v.failed else 0
+
+
+# The messages aarvis sends (the FC's own TIME_SYNC and the ground
+# station's COMMAND are not aarvis's).
+AARVIS_MESSAGES = ["DROGUE_POS", "DROGUE_QUALITY", "DROGUE_CRITERIA", "DROGUE_RAW", "STATUS_A", "STATUS_B",
+                   "STATUS_C", "DROGUE_INTEGRITY", "DROGUE_VEL", "DROGUE_TIME", "NODE_STATUS"]
+RESIDUAL_TOL_US = 1000      # docs/icd.md: "under a millisecond on an idle bus"
+SAMPLE_AGE_MIN_US = -1000   # the age can be below 0 only by the residual
+SAMPLE_AGE_MEDIAN_US = 20000
+
+
+def check_flight_controller(v, a, lines, bus, by, t_down, t_up):
+    """rx_e2e, time_sync, sample_time, staleness: the flight controller's view."""
+    summary = open(a.fc_summary, errors="replace").read().splitlines()
+    counts = {}
+    for ln in summary:
+        m = re.match(r"aarvis-rx-fc: message (\w+) (.*)", ln)
+        if m:
+            f = m.group(2).split()
+            counts[m.group(1)] = {f[i]: int(f[i + 1]) for i in range(0, len(f) - 1, 2)}
+    bad_kinds = ["wrong_crc", "wrong_data_id", "wrong_length", "bad_value", "repeated", "wrong_sequence"]
+    bad = {m: {k: c[k] for k in bad_kinds if c.get(k, 0)} for m, c in counts.items() if m in AARVIS_MESSAGES}
+    bad = {m: b for m, b in bad.items() if b}
+    pos_bus = len(by.get("DROGUE_POS", []))
+    pos_fc = counts.get("DROGUE_POS", {})
+    missing = [m for m in AARVIS_MESSAGES if m not in counts]
+    v.check("rx_e2e", not bad and not missing and pos_fc.get("frames", 0) >= 0.95 * pos_bus
+            and pos_fc.get("accepted", 0) >= 0.95 * pos_fc.get("frames", 1),
+            f"aarvis-rx-fc saw {pos_fc.get('frames', 0)} DROGUE_POS (candump {pos_bus}), accepted "
+            f"{pos_fc.get('accepted', 0)}, initial {pos_fc.get('initial', 0)}, lost {pos_fc.get('lost', 0)}; "
+            f"errors {bad or 'none'}; messages never seen {missing or 'none'}")
+
+    # time_sync: the firmware's summary line against the FC's true offset
+    ts = next((ln for ln in lines if ln.startswith("time sync:")), "")
+    m = re.search(r"accepted (\d+), refused (\d+), offset updates (\d+); FC clock = local \+ (-?\d+) us "
+                  r"\(updates ranged (-?\d+) \.\. (-?\d+) us\)", ts)
+    fcs = next((ln for ln in summary if "TIME_SYNC sent" in ln), "")
+    if m:
+        acc, ref, upd, last, lo, hi = (int(x) for x in m.groups())
+        o = a.fc_clock_offset_us
+        r_last, r_lo, r_hi = last - o, lo - o, hi - o
+        worst = max(abs(r_lo), abs(r_hi))
+        v.check("time_sync", upd >= 10 and ref == 0 and worst <= RESIDUAL_TOL_US,
+                f"{upd} offset updates from {acc} TIME_SYNC ({ref} refused; FC: {fcs.split(': ', 1)[-1]}); "
+                f"residual (aarvis's offset - the FC's) last {r_last} us, over all updates {r_lo} .. {r_hi} us "
+                f"(tolerance {RESIDUAL_TOL_US} us)")
+    else:
+        v.check("time_sync", False, f"no time sync line with an offset in the firmware's summary: '{ts}'")
+
+    # sample_time and staleness from the FC's log
+    rows = []
+    with open(a.fc_csv) as f:
+        for r in csv.DictReader(f):
+            r["t"] = float(r["rt_s"])
+            rows.append(r)
+    cyc = [r for r in rows if r["kind"] == "cycle"]
+    synced = [r for r in cyc if r["sync"] == "1" and r["time_valid"] == "1"]
+    first_sync = synced[0]["t"] if synced else None
+    after = [r for r in cyc if first_sync is not None and r["t"] >= first_sync]
+    samples = [int(r["fc_us"]) - int(r["sample_age_us"]) for r in synced]
+    backwards = sum(1 for p, q in zip(samples, samples[1:]) if q <= p)
+    ages = sorted(int(r["sample_age_us"]) for r in synced)
+    if ages:
+        med = ages[len(ages) // 2]
+        v.check("sample_time", len(synced) >= 0.9 * len(after) and len(synced) >= 20 and backwards == 0
+                and ages[0] >= SAMPLE_AGE_MIN_US and med <= SAMPLE_AGE_MEDIAN_US,
+                f"{len(synced)} of {len(after)} cycles since the first sync on the FC's clock "
+                f"({len(cyc)} in all); SampleTime went backwards {backwards} times; sample age at the FC "
+                f"min {ages[0]} p50 {med} p99 {ages[min(len(ages) - 1, len(ages) * 99 // 100)]} max {ages[-1]} us "
+                f"(limits min >= {SAMPLE_AGE_MIN_US}, median <= {SAMPLE_AGE_MEDIAN_US} us)")
+    else:
+        v.check("sample_time", False, f"no synced cycle in {len(cyc)} (TIME_SYNC not received by aarvis?)")
+
+    ticks = [r for r in rows if r["kind"] == "tick"]
+    pos_t = [r["t"] for r in by.get("DROGUE_POS", [])]
+    tmo = a.fc_timeout_ms * 1e-3
+    unbacked = []
+    for r in ticks:
+        if r["valid"] != "1":
+            continue
+        i = bisect.bisect_right(pos_t, r["t"] + 0.002)  # candump and the FC stamp the same frame
+        if i == 0 or r["t"] - pos_t[i - 1] > tmo + 0.005:
+            unbacked.append(r["rt_s"])
+    last_before = [t for t in pos_t if t < t_down]
+    stale_from = (last_before[-1] if last_before else t_down) + tmo + 0.05
+    outage = [r for r in ticks if stale_from < r["t"] < t_up]
+    outage_bad = [r for r in outage if r["valid"] == "1" or r["e2e"] != "NO_NEW_DATA"]
+    # fresh again: the library's age of the latest accepted DROGUE_POS is
+    # within the timeout (valid also needs the fix's protection level within
+    # the alert limit, which the emulated loop's 100-150 ms latency often
+    # does not give at 4-5 m)
+    back = next((r["t"] - t_up for r in ticks
+                 if r["t"] > t_up and 0 <= int(r["age_us"]) <= a.fc_timeout_ms * 1000), None)
+    v.check("staleness", not unbacked and outage and not outage_bad and back is not None and back < 3.0,
+            f"{len(ticks)} FC ticks, {sum(1 for r in ticks if r['valid'] == '1')} valid, "
+            f"{len(unbacked)} valid without a DROGUE_POS on the bus within {a.fc_timeout_ms:.0f} ms"
+            + (f" (first at {unbacked[0]})" if unbacked else "")
+            + f"; vcan0 outage: {len(outage)} ticks, {len(outage_bad)} not invalid/NO_NEW_DATA; fresh again "
+            + (f"{back:.2f} s after the link came up" if back is not None else "never"))
 
 
 if __name__ == "__main__":

@@ -34,6 +34,11 @@ candump_pid=$!
 # The live monitor (line mode for the record; --view is for a terminal).
 /bin/aarvis-canmon --live vcan0 --lines >/tmp/out/canmon_live.txt 2>/tmp/out/canmon_live.err &
 canmon_pid=$!
+# The flight controller: TIME_SYNC at 10 Hz from its own clock, every frame
+# through the receiver library, what it would steer on to fc.csv.
+/bin/aarvis-rx-fc vcan0 --sync-hz 10 --clock-offset-us "$FC_CLOCK_OFFSET_US" \
+  --timeout-ms "$FC_TIMEOUT_MS" --tick-ms 20 --csv /tmp/out/fc.csv >/tmp/out/fc_summary.txt 2>&1 &
+fc_pid=$!
 sleep 0.5
 
 mark fw_start
@@ -62,9 +67,9 @@ fw_rc=$?
 mark fw_end
 say "aarvis-fw exit $fw_rc"
 sleep 0.3
-kill -INT "$candump_pid" "$canmon_pid" 2>/dev/null
+kill -INT "$candump_pid" "$canmon_pid" "$fc_pid" 2>/dev/null
 kill -TERM "$feeder" 2>/dev/null
-wait "$candump_pid" "$canmon_pid" "$feeder" 2>/dev/null
+wait "$candump_pid" "$canmon_pid" "$fc_pid" "$feeder" 2>/dev/null
 cp /tmp/can/candump-*.log /tmp/out/bus.log 2>/dev/null || say "FAIL no candump log"
 echo "$fw_rc" >/tmp/out/fw_rc
 say "candump log: $(wc -l </tmp/out/bus.log) lines; canmon live: $(wc -l </tmp/out/canmon_live.txt) lines"
@@ -72,6 +77,9 @@ echo "AARVIS-GROUND-CANMON-BEGIN"
 cat /tmp/out/canmon_live.err
 tail -n 25 /tmp/out/canmon_live.txt
 echo "AARVIS-GROUND-CANMON-END"
+echo "AARVIS-GROUND-FC-BEGIN"
+cat /tmp/out/fc_summary.txt
+echo "AARVIS-GROUND-FC-END"
 # The results go to the second disk as a tar archive (read on the host).
 (cd /tmp/out && tar -cf "$out" .) && sync && say "results written ($(du -k /tmp/out | tail -n1 | cut -f1) KiB)"
 say "DONE"
