@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> other;
   if (designs == "all") {
     for (const sim::DrogueDesign& d : sim::drogue_designs()) {
-      if (d.name != "standard") other.push_back(d.name);
+      if (std::string(d.name) != "standard") other.push_back(d.name);  // by text, not pointer
     }
   } else if (designs != "none") {
     std::string cur;
