@@ -10,16 +10,22 @@
 //  - the C receiver library reads every signal as candied does,
 //  - every bit the encoder set is covered by some DBC signal,
 //  - every DBC message was exercised.
-// Usage: node check_dbc.js DBC_FILE VECTORS_FILE NODE_MODULES_PARENT_DIR
+// With --log (frames of a recorded firmware log, icd_log_vectors: no
+// aarvis::icd values), candied and the receiver library must read the same
+// signal set and values, and every message aarvis sends must be on the log.
+// Usage: node check_dbc.js DBC_FILE VECTORS_FILE NODE_MODULES_PARENT_DIR [--log]
 'use strict';
 const fs = require('fs');
 const path = require('path');
 
-if (process.argv.length !== 5) {
-  console.error('usage: check_dbc.js DBC_FILE VECTORS_FILE NODE_MODULES_PARENT_DIR');
+const fromLog = process.argv.length === 6 && process.argv[5] === '--log';
+if (process.argv.length !== 5 && !fromLog) {
+  console.error('usage: check_dbc.js DBC_FILE VECTORS_FILE NODE_MODULES_PARENT_DIR [--log]');
   process.exit(2);
 }
-const [dbcFile, vectorsFile, modulesDir] = process.argv.slice(2);
+const [dbcFile, vectorsFile, modulesDir] = process.argv.slice(2, 5);
+// Sent by the flight controller, so never on a log of aarvis's own frames.
+const FC_MESSAGES = new Set(['COMMAND', 'TIME_SYNC']);
 const { Dbc, Can } = require(path.join(path.resolve(modulesDir), 'node_modules', 'candied'));
 
 const dbc = new Dbc();
@@ -63,6 +69,23 @@ lines.forEach((text, index) => {
 
   const bound = can.decode(can.createFrame(v.id, v.data));
   if (!bound) return fail(line, `candied did not decode ${msg.name}`);
+  if (fromLog) {
+    if (v.values !== undefined) return fail(line, 'a --log vector carries aarvis::icd values');
+    const rxNames = new Set(Object.keys(v.rx || {}));
+    for (const [name, sig] of bound.boundSignals) {
+      if (!rxNames.delete(name)) {
+        fail(line, `${msg.name}.${name}: in the DBC but not in the receiver library's table`);
+        continue;
+      }
+      const rx = v.rx[name];
+      if (!(Math.abs(rx - sig.value) <= 1e-9 * Math.max(1, Math.abs(rx)))) {
+        fail(line, `${msg.name}.${name}: DBC decodes ${sig.value}, receiver library ${rx}`);
+      }
+      checked += 1;
+    }
+    for (const name of rxNames) fail(line, `${msg.name}.${name}: in the receiver library but not in the DBC`);
+    return;
+  }
   const expected = new Map(Object.entries(v.values));
   for (const [name, sig] of bound.boundSignals) {
     if (!expected.has(name)) {
@@ -95,10 +118,14 @@ lines.forEach((text, index) => {
 });
 
 for (const [, msg] of data.messages) {
-  if (!seen.has(msg.name)) fail(0, `DBC message ${msg.name} (${msg.id}) has no test vector`);
+  if (fromLog && FC_MESSAGES.has(msg.name)) continue;
+  if (!seen.has(msg.name)) {
+    fail(0, `DBC message ${msg.name} (${msg.id}) has no ${fromLog ? 'frame on the log' : 'test vector'}`);
+  }
 }
 if (errors > 0) {
   console.error(`check_dbc: ${errors} mismatches`);
   process.exit(1);
 }
-console.log(`check_dbc: ${seen.size} messages, ${checked} signal values agree (candied)`);
+console.log(`check_dbc: ${seen.size} messages, ${checked} signal values agree (candied` +
+            `${fromLog ? ' and the receiver library, on a recorded log' : ''})`);

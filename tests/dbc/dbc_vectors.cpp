@@ -15,54 +15,14 @@
 #include <vector>
 
 #include "aarvis/icd/messages.hpp"
-#include "aarvis/icd/aarvis_rx.h"
+#include "vector_json.hpp"
 
 using namespace aarvis::icd;
 using aarvis::hal::CanFrame;
+using aarvis::icd::dbc_check::json;
+using aarvis::icd::dbc_check::Vector;
 
 namespace {
-
-struct Vector {
-  CanFrame frame;
-  std::vector<std::pair<std::string, double>> values;
-  std::vector<std::pair<std::string, std::string>> names;
-};
-
-std::string number(double v) {
-  char buf[64];
-  (void)std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string json(const Vector& v) {
-  std::ostringstream o;
-  MessageType type{};
-  IdMap{}.lookup(v.frame.id, type);
-  o << "{\"message\":\"" << to_string(type) << "\",\"id\":" << v.frame.id << ",\"data\":[";
-  for (int i = 0; i < 8; ++i) {
-    o << (i > 0 ? "," : "") << static_cast<int>(v.frame.data[i]);
-  }
-  o << "],\"values\":{";
-  for (std::size_t i = 0; i < v.values.size(); ++i) {
-    o << (i > 0 ? "," : "") << '"' << v.values[i].first << "\":" << number(v.values[i].second);
-  }
-  o << "},\"names\":{";
-  for (std::size_t i = 0; i < v.names.size(); ++i) {
-    o << (i > 0 ? "," : "") << '"' << v.names[i].first << "\":\"" << v.names[i].second << '"';
-  }
-  // The receiver library's reading of the same frame (signal table, raw x
-  // factor), and whether it accepts the values: check_dbc.js compares it too.
-  const aarvis_rx_message_info_t& info = aarvis_rx_messages[static_cast<int>(type)];
-  o << "},\"rx\":{";
-  for (int i = info.first_signal; i < info.first_signal + info.signal_count; ++i) {
-    const aarvis_rx_signal_t& s = aarvis_rx_signals[i];
-    const double value = static_cast<double>(aarvis_rx_signal_raw(v.frame.data, static_cast<std::uint8_t>(i))) *
-                         s.factor_num / s.factor_den;
-    o << (i > info.first_signal ? "," : "") << '"' << s.name << "\":" << number(value);
-  }
-  o << "}}";
-  return o.str();
-}
 
 Vector header(const CanFrame& f) {
   Vector v;
