@@ -126,6 +126,10 @@ void Detector::configure(const DetectorConfig& config) noexcept {
   config_.final_max_side = clampi(config_.final_max_side, config_.coarse_min_side, kTplHalf);
   config_.max_verify = clampi(config_.max_verify, 0, kMaxTemplates * kMaxCandidatesPerTemplate);
   if (!(config_.drogue_to_centre_ratio >= 1.0F)) config_.drogue_to_centre_ratio = 1.0F;
+  // NaN or above 1 would switch the overlap check off: at most cc_thr.
+  if (!(config_.second_drogue_cc_ratio >= 0.0F && config_.second_drogue_cc_ratio <= 1.0F)) {
+    config_.second_drogue_cc_ratio = 1.0F;
+  }
 }
 
 int Detector::coarse_level(int k) const noexcept {
@@ -628,18 +632,33 @@ Detector::RegionVerdict Detector::verify_area_at(const imaging::Rect& area, bool
 bool Detector::second_drogue(int chosen, const imaging::Rect& roi_half) noexcept {
   const float cx = static_cast<float>(roi_half.x) + 0.5F * static_cast<float>(roi_half.width);
   const float cy = static_cast<float>(roi_half.y) + 0.5F * static_cast<float>(roi_half.height);
+  const float floor = config_.cc_thr * config_.second_drogue_cc_ratio;
+  bool verified_one = false;  // bounded: at most one extra verification
   for (int j = 0; j < cand_count_; ++j) {
     const Candidate& o = cand_[j];
-    if (!(o.score > config_.cc_thr)) return false;  // best first: the rest are lower
+    if (!(o.score > floor)) return false;  // best first: the rest are lower
     if (j == chosen) continue;
     const Template& t = bank_[o.templ];
     const imaging::Rect other{o.x << o.level, o.y << o.level, t.level[0].width, t.level[0].height};
     const float ox = static_cast<float>(other.x) + 0.5F * static_cast<float>(other.width);
     const float oy = static_cast<float>(other.y) + 0.5F * static_cast<float>(other.height);
     const float side = static_cast<float>(std::max(roi_half.width, other.width));
-    if (std::hypot(ox - cx, oy - cy) <= 0.5F * side) continue;  // the same drogue
-    // The best distinct candidate decides (bounded: one verification).
-    return verify_area(other, true).ok;
+    const float dist = std::hypot(ox - cx, oy - cy);
+    if (dist <= 0.25F * side) continue;  // the same drogue (its own responses: < 0.05 side)
+    // A drogue-shaped pattern overlapping this one cannot be verified (the
+    // chosen one covers part of it), and the chosen one may be what covers
+    // the real drogue: a copy 0.6 diameters beside the drogue scored 0.74,
+    // the drogue under it 0.45, and the copy was published 37 cm off.
+    // Of a similar size only (within 4/3): a much smaller template also
+    // matches a drogue's own centre and coupling, which look like a small
+    // drogue (0.44 at a third of a side on a synthetic 8-panel drogue).
+    const float size_ratio = static_cast<float>(other.width) / static_cast<float>(roi_half.width);
+    if (dist < side && size_ratio > 0.75F && size_ratio < 4.0F / 3.0F) return true;
+    // Beyond half a side: a second drogue if it verifies on its own (as
+    // before the overlap check); nearer, it is the chosen drogue's own parts.
+    if (dist <= 0.5F * side || verified_one || !(o.score > config_.cc_thr)) continue;
+    verified_one = true;
+    if (verify_area(other, true).ok) return true;
   }
   return false;
 }
@@ -706,11 +725,12 @@ Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
       const RegionVerdict v = verify_area(roi_half, true);
       if (i == 0) d.tm_reason = v.reason;
       if (!v.ok) continue;
-      // The drogue is one: a second candidate above cc_thr, away from this
-      // one by more than half a side, that verifies too makes the frame
-      // ambiguous (a copy beside the drogue was taken on frame 0 and
-      // published 37 cm off). Nothing is found; the fallback is not tried
-      // (it would pick one of the two as well). One extra verification.
+      // The drogue is one (second_drogue): a second candidate away from
+      // this one by more than half a side that overlaps it and scores above
+      // second_drogue_cc_ratio x cc_thr, or lies apart and verifies too,
+      // makes the frame ambiguous (a copy beside the drogue was taken on
+      // frame 0 and published 37 cm off). Nothing is found; the fallback is
+      // not tried (it would pick one of the two as well).
       if (second_drogue(i, roi_half)) {
         d.tm_reason = Reject::Ambiguous;
         return d;

@@ -115,6 +115,26 @@ TEST(Detector, FindsCentredDrogueByTemplateMatchAndVerifiesItsCentre) {
   CHECK(r.rim_coverage >= g_det.config().min_rim_coverage);
 }
 
+// Two drogues overlapping: a copy drawn 0.6 diameters to the right of the
+// drogue, over it. The copy is whole and verifies; the drogue under it does
+// not (its centre and rim are partly covered), but it still matches the
+// templates well. Nothing tells which is real: the frame is ambiguous, not
+// the copy's (the catalogue's duplicate-drogue-near was published 37 cm off).
+TEST(Detector, ADrogueShapedPatternOverlappingTheChosenOneMakesItAmbiguous) {
+  auto f = frame();
+  synth::Drogue d = scene_drogue(f, 120.0F, 120.0F);
+  synth::draw_drogue(f, d);
+  const Detection alone = g_det.detect(f);
+  print("one drogue", alone);
+  CHECK(alone.found);  // the control: one drogue is found
+  d.cx += 0.6F * d.diameter;
+  synth::draw_drogue(f, d);
+  const Detection r = g_det.detect(f);
+  print("copy 0.6 D beside, over it", r);
+  CHECK_FALSE(r.found);
+  CHECK(r.tm_reason == Reject::Ambiguous);
+}
+
 TEST(Detector, FlatFramesScoreZeroNeverNaNAndFindNothing) {
   for (const int v : {0, 128, 255}) {
     auto f = frame();

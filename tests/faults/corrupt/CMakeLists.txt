@@ -29,9 +29,12 @@ target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURREN
 # so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
 # AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
 if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
-  # At 2b3d17f: scale (3 misleading, 18.7 cm), duplicate-drogue-near (8 HMI,
-  # 36.7 cm); docs/faults.md has every case's figures before and after.
-  set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-near)
+  # duplicate-drogue-half (8 HMI, 30.8 cm): a copy half a diameter beside
+  # the drogue covers half of it; the drogue under it then matches the
+  # templates no better than background does (0.28 against up to 0.35 in the
+  # eval scenarios), so no single frame tells the two apart: acquisition
+  # would need evidence over time. docs/faults.md has every case's figures.
+  set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-half)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -82,3 +85,4 @@ endforeach()
 # 0.4 diameters (beside it at 0.6).
 corrupt_case(duplicate-drogue duplicate-drogue 0-9,50-54,80-84)
 corrupt_case(duplicate-drogue-near duplicate-drogue 0-9,50-54,80-84 --amount 0.6)
+corrupt_case(duplicate-drogue-half duplicate-drogue 0-9,50-54,80-84 --amount 0.5)

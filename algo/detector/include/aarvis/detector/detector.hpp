@@ -61,6 +61,11 @@ struct DetectorConfig {
   float min_edge_stddev = 1.0F;     // flat window / template below this: score 0
   int edge_blur = 1;                // box blur radius on E0 (0..2): scale tolerance
   int max_verify = 3;               // candidates above cc_thr verified, best first
+  // A second drogue-shaped candidate overlapping the chosen one (centres
+  // 0.5 .. 1 side apart) above this fraction of cc_thr makes the detection
+  // ambiguous. Distinct candidates in the eval scenarios score at most 0.35
+  // (0.78 x cc_thr); a drogue 40 % under a copy of itself scored 0.447.
+  float second_drogue_cc_ratio = 0.9F;
   // --- dark-centre verification
   int dark_threshold = 60;              // dark centre: grey < this (paper: fixed)
   int dark_threshold_low = 38;          // second try if the first fails (0: none), for
