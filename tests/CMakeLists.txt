@@ -56,6 +56,7 @@ endif()
 add_subdirectory(fuzz)
 add_subdirectory(stack)
 add_subdirectory(valgrind)
+add_subdirectory(budget)   # instruction counts per stage (docs/results/target-budget.md)
 add_subdirectory(faults)  # fault injection scenarios, bad-input catalogue
 add_subdirectory(vm)      # the VM cache fetch's host test (the VM tests: label vm)
 
