@@ -20,7 +20,7 @@ case "${1:-}" in
 esac
 config=${1:-$root/bsp/arm64-mc/config.toml}
 [ -f "$config" ] || { echo "budget.sh: $config: no such config file" >&2; exit 2; }
-out=${BUDGET_OUT:-$root/build/budget}  
+out=${BUDGET_OUT:-$root/build/budget}
 cd "$root"
 args=""
 if [ $host = 1 ]; then
