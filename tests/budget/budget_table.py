@@ -13,6 +13,7 @@ import argparse
 import glob
 import os
 import re
+import subprocess
 import sys
 
 PERIOD_MS = 1000.0 / 60.0
@@ -54,10 +55,11 @@ def host_segments(d, marks):
         part = summary = None
         with open(path) as f:
             for line in f:
-                if line.startswith("part:"):
-                    part = int(line.split()[1])
-                elif line.startswith("summary:"):
-                    summary = int(line.split()[1])
+                w = line.split()
+                if len(w) == 2 and w[0] == "part:" and w[1].isdigit():
+                    part = int(w[1])
+                elif len(w) == 2 and w[0] == "summary:" and w[1].isdigit():
+                    summary = int(w[1])
                     break
         if part is None or summary is None:
             fail(f"{path}: no part/summary line")
@@ -74,9 +76,9 @@ def qemu_segments(d, marks):
     with open(path) as f:
         for n, line in enumerate(f, 1):
             w = line.split()
-            if w[0] == "mark" and len(w) == 3:
+            if len(w) == 3 and w[0] == "mark" and w[1].isdigit() and w[2].isdigit():
                 snap[int(w[1])] = int(w[2])
-            elif w[0] == "total" and len(w) == 2:
+            elif len(w) == 2 and w[0] == "total" and w[1].isdigit():
                 total = int(w[1])
             else:
                 fail(f"{path}:{n}: unexpected line {line!r}")
@@ -115,7 +117,6 @@ FUNCS = {
 
 def inclusive(path, funcs):
     """Inclusive Ir of each function (name prefix) in one callgrind dump."""
-    import subprocess
     txt = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", "--auto=no",
                           path], capture_output=True, text=True, check=True).stdout
     out = []
@@ -331,4 +332,9 @@ def main():
             print(f"| {s} | {ms(v, 1.2, 0.7):.2f} | {ms(v, 2.0, 1.3):.2f} |")
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except OSError as e:
+        fail(f"{e.filename}: {e.strerror}")
+    except subprocess.CalledProcessError as e:
+        fail(f"{' '.join(e.cmd)} failed: {e.stderr.strip()}")
