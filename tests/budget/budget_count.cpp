@@ -164,6 +164,9 @@ Bus g_bus;
 Health g_health;
 MarkedWork g_work{g_topo.pipeline()};
 aarvis::tracker::Tracker g_tracker{aarvis::tracker::TrackerConfig{}};
+// A second detector with the same configuration and bank, only to print the
+// template matching's work bound (the pipeline's own detector is private).
+aarvis::detector::Detector g_bound_detector{aarvis::detector::DetectorConfig{}};
 
 // The bank: 10 templates (detector.max_templates), 60..440 px, spaced
 // geometrically, drawn like the frames' drogue.
@@ -273,8 +276,11 @@ bool setup(const char* config_path, bool ellipse, bool force_iterations) {
     std::fprintf(stderr, "budget_count: the pipeline refused the configuration of %s\n", config_path);
     return false;
   }
+  g_bound_detector.configure(pc.detector);
   for (int i = 0; i < kBank; ++i) {
-    if (!g_topo.pipeline().add_template(render_template(bank_diameter(i), 0.2F * static_cast<float>(i)))) {
+    const aarvis::imaging::ConstImageU8 t =
+        render_template(bank_diameter(i), 0.2F * static_cast<float>(i));
+    if (!g_topo.pipeline().add_template(t) || !g_bound_detector.add_template(t)) {
       std::fprintf(stderr, "budget_count: template %d (%.0f px) refused\n", i, bank_diameter(i));
       return false;
     }
@@ -418,11 +424,17 @@ int main(int argc, char** argv) {
   if (!setup(argv[1], false, false)) return 1;
   g_topo.connect(g_config, aarvis::hal::Board{g_clock, g_camera, g_bus, g_health}, g_work);
   g_topo.executive().start();
-  std::printf("# config %s: tracker levels %d, max_iterations %d; detector templates %d\n",
+  std::printf("# config %s: tracker levels %d, max_iterations %d; detector templates %d"
+              " (60..440 px), NCC multiply-add bound %lld per frame\n",
               argv[1], g_config.tracker.pyramid_levels, g_config.tracker.max_iterations,
-              g_topo.pipeline().template_count());
+              g_topo.pipeline().template_count(),
+              static_cast<long long>(g_bound_detector.worst_case_macs(kW, kH)));
   detect_cases();
   track_case("track-asis", 160.0F, 3);
+  if (!quick) {
+    track_case("track-asis", 100.0F, 3);
+    track_case("track-asis", 300.0F, 3);
+  }
   if (!quick) {
     // Forced to max_iterations on every level: the tracking bound.
     if (!setup(argv[1], false, true)) return 1;
