@@ -262,9 +262,10 @@ bool setup(const char* config_path, bool ellipse, bool force_iterations) {
   aarvis::pipeline::PipelineConfig pc = aarvis::config::to_pipeline_config(g_config);
   if (ellipse) pc.estimator = aarvis::pose::Estimator::Ellipse;
   if (force_iterations) {
-    // Every level runs max_iterations: the early exits (||dp|| <= eps, the
-    // MAE stalled for `patience`) can only shorten a step, so this is the
-    // step's bound by construction.
+    // Every level runs its cap (max_iterations; finest_max_iterations at
+    // level 0): the early exits (||dp|| <= eps, the MAE stalled for
+    // `patience`) can only shorten a step, so this is the step's bound by
+    // construction.
     pc.tracker.eps = 0.0F;
     pc.tracker.mae_patience = pc.tracker.max_iterations + 1;
   }
@@ -354,6 +355,7 @@ void tracker_cases(float d) {
       aarvis::tracker::TrackerConfig c = base;
       c.levels = levels;
       c.max_iterations = it;
+      c.finest_max_iterations = 0;  // every level the same count: the per-iteration cost
       c.eps = 0.0F;
       c.mae_patience = it + 1;
       (void)g_tracker.configure(c);

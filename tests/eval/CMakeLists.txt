@@ -16,15 +16,17 @@ endif()
 # Availability (issue 18): beyond ~7 m the x protection level from the pose's
 # 0.5 px corner-noise model passes the 25 cm alert limit, so those frames are
 # found but not valid (docs/integrity.md, "Availability").
-# Plain design, light and moderate (issue 17): the drogue slides behind the
-# probe (moderate at 7.6 m, light at 3 m) with its dark centre hidden and
-# 40-60 % of the canopy covered; the tracker's scale drifts 5-7 % on the
-# flat canopy (the rim and appearance checks refuse it, 0 misleading), the
-# track ends, and the detector, which needs the dark centre, finds the
-# drogue again when the centre comes out: 101 / 75 frames lost in view.
+# Plain design, moderate (issue 17): the drogue slides behind the probe at
+# 7.6 m with its dark centre hidden and 40-60 % of the canopy covered; the
+# tracker's scale drifts 5-7 % on the flat canopy (the rim and appearance
+# checks refuse it, 0 misleading), the track ends, and the detector, which
+# needs the dark centre, finds the drogue again when the centre comes out:
+# 81 frames lost in view. (Light, at 3 m, lost 101 frames the same way until
+# level 0 got its own iteration cap, finest_max_iterations = 8: the scale no
+# longer drifts there.)
 if(NOT DEFINED AARVIS_EVAL_KNOWN_FAILING)
   set(AARVIS_EVAL_KNOWN_FAILING
-      "approach.light.availability;approach.moderate.availability;approach.plain.light.lost_only_out_of_view;approach.plain.moderate.lost_only_out_of_view")
+      "approach.light.availability;approach.moderate.availability;approach.plain.moderate.lost_only_out_of_view")
 endif()
 option(AARVIS_EVAL_STRICT "assert every evaluation gate, known failing ones included" OFF)
 

@@ -104,7 +104,8 @@ void dilate3(imaging::ImageU8 m) noexcept {
 
 bool config_ok(const TrackerConfig& c) noexcept {
   return c.levels >= 1 && c.levels <= kMaxLevels && c.max_iterations >= 1 &&
-         c.max_iterations <= 100 && c.mae_patience >= 1 && c.eps >= 0.0f && finite(c.eps) &&
+         c.max_iterations <= 100 && c.finest_max_iterations >= 0 &&
+         c.finest_max_iterations <= 100 && c.mae_patience >= 1 && c.eps >= 0.0f && finite(c.eps) &&
          finite(c.thr_mae) && finite(c.thr_jump_px) && finite(c.thr_jump_width_px) &&
          finite(c.thr_in_image) && c.mask_sigma > 0.0f && finite(c.mask_sigma) &&
          c.search_margin >= 0.0f && c.search_margin <= 4.0f && finite(c.min_share_for_scale) &&
@@ -562,7 +563,9 @@ Tracker::LevelRun Tracker::run_level(int j, double pl[3], bool* scale_used,
   double best_c_band = c_ref_;
   int stall = 0;
   run.stop = StopReason::MaxIterations;
-  for (int it = 0; it < config_.max_iterations; ++it) {
+  const int cap = j == 0 && config_.finest_max_iterations > 0 ? config_.finest_max_iterations
+                                                              : config_.max_iterations;
+  for (int it = 0; it < cap; ++it) {
     double h[6];
     double rhs[3];
     run.iterations = it + 1;

@@ -178,6 +178,15 @@ TEST(TrackerStopping, EachStoppingRuleIsReported) {
     LONGS_EQUAL(static_cast<int>(StopReason::MaxIterations), static_cast<int>(r.stop[j]));
     LONGS_EQUAL(3, r.iterations[j]);
   }
+  // 2b. Level 0's own cap: 2 there, the coarser levels keep max_iterations.
+  c.finest_max_iterations = 2;
+  init_on(s0, c);
+  r = g_tracker.step(g_frame.view());
+  LONGS_EQUAL(static_cast<int>(StopReason::MaxIterations), static_cast<int>(r.stop[0]));
+  LONGS_EQUAL(2, r.iterations[0]);
+  LONGS_EQUAL(3, r.iterations[1]);
+  LONGS_EQUAL(3, r.iterations[2]);
+  c.finest_max_iterations = 0;
   // 3. MAE stalled: eps 0, 100 iterations; the MAE stops decreasing once
   //    converged, so the patience rule ends each level before 100.
   c.max_iterations = 100;

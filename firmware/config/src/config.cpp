@@ -365,15 +365,18 @@ void read_tracker(Reader& r, const toml::table& root, const char* name,
   if (t == nullptr) return;
   static const char* const k[] = {
       "thr_a",   "thr_b_xy_px",    "thr_b_width_px", "thr_c_percent", "pyramid_levels",
-      "epsilon", "max_iterations", "patience",       "illumination",  "mae_photometric_band"};
-  r.only(*t, "tracker", k, 10);
+      "epsilon", "max_iterations", "finest_max_iterations", "patience", "illumination",
+      "mae_photometric_band"};
+  r.only(*t, "tracker", k, 11);
   (void)r.real(*t, "tracker", "thr_a", 0.0, 255.0, "grey levels", s.thr_a);
   (void)r.real(*t, "tracker", "thr_b_xy_px", 0.0, 1000.0, "px", s.thr_b_xy_px);
   (void)r.real(*t, "tracker", "thr_b_width_px", 0.0, 1000.0, "px", s.thr_b_width_px);
   (void)r.real(*t, "tracker", "thr_c_percent", 0.0, 100.0, "%", s.thr_c_percent);
   (void)r.integer(*t, "tracker", "pyramid_levels", 1, 5, "levels", s.pyramid_levels);
   (void)r.real(*t, "tracker", "epsilon", 1e-12, 1.0, "(parameter step norm)", s.epsilon);
-  (void)r.integer(*t, "tracker", "max_iterations", 1, 1000, "iterations", s.max_iterations);
+  (void)r.integer(*t, "tracker", "max_iterations", 1, 100, "iterations", s.max_iterations);
+  (void)r.integer(*t, "tracker", "finest_max_iterations", 0, 100, "iterations",
+                  s.finest_max_iterations);
   (void)r.integer(*t, "tracker", "patience", 1, 1000, "iterations", s.patience);
   int bline = 0;
   if (r.real(*t, "tracker", "mae_photometric_band", 0.0, 8.0, "(gain factor)",

@@ -13,6 +13,7 @@ tracker::TrackerConfig to_tracker_config(const Config& c) noexcept {
   t.thr_in_image = static_cast<float>(c.tracker.thr_c_percent / 100.0);
   t.eps = static_cast<float>(c.tracker.epsilon);
   t.max_iterations = c.tracker.max_iterations;
+  t.finest_max_iterations = c.tracker.finest_max_iterations;
   t.mae_patience = c.tracker.patience;
   t.illumination =
       c.tracker.gain_bias ? tracker::Illumination::GainBias : tracker::Illumination::None;

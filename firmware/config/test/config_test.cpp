@@ -66,6 +66,7 @@ TEST(Config, TheHostSimBoardFileLoadsWithThePaperDefaults) {
   LONGS_EQUAL(3, c.tracker.pyramid_levels);
   DOUBLES_EQUAL(1e-5, c.tracker.epsilon, 0.0);
   LONGS_EQUAL(30, c.tracker.max_iterations);  // 60 Hz worst case, not the paper's 100
+  LONGS_EQUAL(8, c.tracker.finest_max_iterations);  // level 0 refines only (target-budget.md)
   CHECK_TRUE(c.tracker.gain_bias);
   DOUBLES_EQUAL(0.20, c.pose.centre_diameter_m, 0.0);
   DOUBLES_EQUAL(0.5, c.pose.pixel_sigma, 0.0);
@@ -86,6 +87,12 @@ TEST(Config, RelativePathsResolveAgainstTheConfigFolder) {
 
 TEST(Config, MissingKeyNamesTableKeyAndLine) {
   expect_error(edit("coast_time_ms = 500", ""), "missing key 'coast_time_ms'", "[filter]");
+  // The tracker takes at most 100 iterations a level: 101 used to pass the
+  // file (1 .. 1000) and fail the tracker's init without naming the key.
+  expect_error(edit("max_iterations = 30", "max_iterations = 101"),
+               "'tracker.max_iterations' = 101 is out of range [1, 100]", "board.toml:");
+  expect_error(edit("finest_max_iterations = 8", "finest_max_iterations = 101"),
+               "'tracker.finest_max_iterations' = 101 is out of range [0, 100]", "board.toml:");
   expect_error(edit("coast_time_ms = 500", ""), "board.toml:", "(an integer)");
 }
 

@@ -20,6 +20,7 @@ config::Config board() {
   c.tracker.thr_c_percent = 25.0;
   c.tracker.epsilon = 2e-4;
   c.tracker.max_iterations = 77;
+  c.tracker.finest_max_iterations = 9;
   c.tracker.patience = 6;
   c.tracker.gain_bias = false;
   c.tracker.mae_photometric_band = 1.5;
@@ -60,6 +61,7 @@ TEST(Mapping, TrackerThresholdsAndUnits) {
   DOUBLES_EQUAL(0.25, t.thr_in_image, 1e-7);  // percent -> share
   DOUBLES_EQUAL(2e-4, t.eps, 1e-10);
   LONGS_EQUAL(77, t.max_iterations);
+  LONGS_EQUAL(9, t.finest_max_iterations);
   LONGS_EQUAL(6, t.mae_patience);
   CHECK(t.illumination == tracker::Illumination::None);
   DOUBLES_EQUAL(1.5, t.mae_photometric_band, 0.0);

@@ -87,6 +87,11 @@ struct TrackerConfig {
   float thr_in_image = 0.15f;      // thrC
   float eps = 1e-5f;               // ||dp|| stopping threshold (level units)
   int max_iterations = 100;        // per level, 1..100
+  // Level 0 (full resolution, the dominant cost: 3.0 M aarch64 instructions
+  // an iteration at the template cap, docs/results/target-budget.md) only
+  // refines what the coarser levels found: its own cap, 1..100; 0 = the
+  // same as max_iterations.
+  int finest_max_iterations = 0;
   int mae_patience = 10;           // iterations without MAE decrease
   bool use_drogue_mask = true;     // M (false: all ROI pixels, weight 1)
   bool use_probe_mask = true;      // P (needs set_probe_mask)

@@ -100,6 +100,7 @@ struct TrackerSettings {
   int pyramid_levels = 3;
   double epsilon = 1e-5;
   int max_iterations = 100;
+  int finest_max_iterations = 0;  // level 0's own cap (0: max_iterations)
   int patience = 10;
   bool gain_bias = true;  // illumination: "gain-bias" (robust) or "none" (paper)
   // thrA's MAE holds the photometric gain within this factor of the last
