@@ -15,6 +15,7 @@ host_pkgs=(
   gnuplot-nox
   clang libclang-rt-14-dev valgrind python3
   libcamera-dev
+  lintian  # checks the .deb packages (cmake/AarvisPackaging.cmake, tests: label package)
   rt-tests  # cyclictest: the platform wake-up latency beside the real-time run (bsp/host-sim/realtime_figures.sh)
   libopencv-dev  # benchmarks only (bench_tracker_vs_opencv, bench_detector_vs_opencv); never linked into algo/firmware
 )

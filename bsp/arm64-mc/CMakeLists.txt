@@ -2,7 +2,7 @@
 # SocketCAN, POSIX clock, real-time set-up, systemd watchdog). Built by
 # every preset: the aarch64 one for the target, the host ones for the
 # board's init-error tests (this machine has no SocketCAN).
-add_library(aarvis_bsp_arm64_mc STATIC board.cpp)
+add_library(aarvis_bsp_arm64_mc STATIC board.cpp service_status.cpp)
 add_library(aarvis::bsp_arm64_mc ALIAS aarvis_bsp_arm64_mc)
 target_include_directories(aarvis_bsp_arm64_mc PUBLIC include)
 target_link_libraries(aarvis_bsp_arm64_mc PUBLIC aarvis::app aarvis::hal_linux)
@@ -42,4 +42,16 @@ if(AARVIS_BUILD_TESTS AND CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQU
                    --canmon $<TARGET_FILE:aarvis-canmon> --host-build ${AARVIS_VM_HOST_BUILD}
                    --cache ${AARVIS_VM_CACHE} --work ${CMAKE_BINARY_DIR}/vm-ground)
   set_tests_properties(firmware_vm_ground PROPERTIES LABELS "vm" TIMEOUT 600)
+endif()
+
+if(AARVIS_BUILD_TESTS)
+  # The service side (READY=1, STATUS=, WATCHDOG=1) on a notify socket the
+  # test binds; the executive's test doubles come from its test folder.
+  aarvis_add_test(arm64_mc_service_tests SOURCES test/service_test.cpp
+                  LIBS aarvis_bsp_arm64_mc)
+  target_include_directories(arm64_mc_service_tests PRIVATE
+                             ${PROJECT_SOURCE_DIR}/firmware/executive/test)
+  if(AARVIS_SANITIZE)
+    target_compile_options(arm64_mc_service_tests PRIVATE -fno-sanitize=vptr)
+  endif()
 endif()

@@ -187,12 +187,22 @@ void Arm64McBoard::describe(const app::Options& options,
               options.duration_s > 0.0 ? "runs for --duration" : "runs until SIGINT/SIGTERM");
 }
 
-void Arm64McBoard::ready() noexcept { (void)health_.notify_ready(); }
+void Arm64McBoard::ready() noexcept {
+  if (!health_.notify_ready()) return;
+  (void)health_.notify_status("started: the first status line comes after one second");
+}
+
+void Arm64McBoard::after_cycle(const executive::CycleRecord& record) noexcept {
+  if (!health_.enabled()) return;  // not under systemd: nothing to format
+  const char* line = status_.after_cycle(record, can_->status().state);
+  if (line != nullptr) (void)health_.notify_status(line);
+}
 
 void Arm64McBoard::print_summary(const app::Options& /*options*/) const noexcept {
   const hal::lnx::SystemdHealthCounters h = health_.counters();
-  std::printf("watchdog: kicks %u, sent %u, status sent %u, send failures %u%s%s\n", h.kicks,
-              h.kicks_sent, h.status_sent, h.send_failures, h.last_errno != 0 ? ", last: " : "",
+  std::printf("watchdog: kicks %u, sent %u, status sent %u (truncated %u), send failures %u%s%s\n",
+              h.kicks, h.kicks_sent, h.status_sent, h.status_truncated, h.send_failures,
+              h.last_errno != 0 ? ", last: " : "",
               h.last_errno != 0 ? std::strerror(h.last_errno) : "");
   if (camera_ != nullptr) {
     const hal::CameraCounters cc = camera_->counters();

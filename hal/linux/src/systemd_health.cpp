@@ -15,8 +15,7 @@ namespace {
 
 constexpr char kWatchdog[] = "WATCHDOG=1";
 constexpr char kReady[] = "READY=1";
-constexpr char kStatusHealthy[] = "STATUS=healthy";
-constexpr char kStatusUnhealthy[] = "STATUS=unhealthy";
+constexpr char kStatus[] = "STATUS=";
 
 // Bounded strlen: at most `max` + 1 characters are read.
 std::size_t bounded_length(const char* s, std::size_t max) noexcept {
@@ -147,15 +146,27 @@ void SystemdHealth::set_healthy(bool healthy) noexcept {
   if (value == healthy_) return;
   if (healthy_ >= 0) ++counters_.healthy_changes;
   healthy_ = value;
-  if (fd_ < 0) return;
-  const bool ok = healthy ? send(kStatusHealthy, sizeof(kStatusHealthy) - 1)
-                          : send(kStatusUnhealthy, sizeof(kStatusUnhealthy) - 1);
-  if (ok) ++counters_.status_sent;
 }
 
 bool SystemdHealth::notify_ready() noexcept {
   if (fd_ < 0) return false;
   return send(kReady, sizeof(kReady) - 1);
+}
+
+bool SystemdHealth::notify_status(const char* text) noexcept {
+  if (fd_ < 0 || text == nullptr) return false;
+  constexpr std::size_t kPrefix = sizeof(kStatus) - 1;
+  std::memcpy(status_buf_, kStatus, kPrefix);
+  std::size_t n = bounded_length(text, kMaxStatusText);
+  if (n > kMaxStatusText) {
+    n = kMaxStatusText;
+    ++counters_.status_truncated;
+  }
+  std::memcpy(status_buf_ + kPrefix, text, n);
+  status_buf_[kPrefix + n] = '\0';
+  if (!send(status_buf_, kPrefix + n)) return false;
+  ++counters_.status_sent;
+  return true;
 }
 
 const char* to_string(NotifyStatus s) noexcept {

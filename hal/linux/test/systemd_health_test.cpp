@@ -120,28 +120,53 @@ TEST(SystemdHealth, KicksReachAnAbstractNotifySocket) {
   LONGS_EQUAL(1, h.counters().kicks_sent);
 }
 
-TEST(SystemdHealth, StatusIsSentOnlyWhenTheHealthyValueChanges) {
+TEST(SystemdHealth, SetHealthyKeepsTheValueAndSendsNoStatusOfItsOwn) {
+  // The board's once-a-second line is the only STATUS= writer: a
+  // "STATUS=healthy" from here would overwrite the track state.
+  char name[108];
+  temp_name(name, "@", "healthy");
+  NotifyReceiver rx(name);
+  CHECK_TRUE(rx.bound());
+  SystemdHealth h;
+  CHECK(h.init(name, nullptr) == NotifyStatus::Ok);
+  h.set_healthy(true);
+  h.set_healthy(true);
+  h.set_healthy(false);
+  CHECK_FALSE(h.healthy());
+  h.set_healthy(true);
+  CHECK_TRUE(h.healthy());
+  STRCMP_EQUAL("", rx.next());
+  const auto c = h.counters();
+  LONGS_EQUAL(0, c.status_sent);
+  LONGS_EQUAL(2, c.healthy_changes);  // the first value is not a change
+  LONGS_EQUAL(0, c.kicks);
+}
+
+TEST(SystemdHealth, NotifyStatusSendsTheTextBoundedWithoutAllocating) {
   char name[108];
   temp_name(name, "@", "status");
   NotifyReceiver rx(name);
   CHECK_TRUE(rx.bound());
   SystemdHealth h;
   CHECK(h.init(name, nullptr) == NotifyStatus::Ok);
-  h.set_healthy(true);
-  STRCMP_EQUAL("STATUS=healthy", rx.next());
-  h.set_healthy(true);
-  h.set_healthy(true);
-  STRCMP_EQUAL("", rx.next());  // unchanged: nothing sent
-  h.set_healthy(false);
-  STRCMP_EQUAL("STATUS=unhealthy", rx.next());
-  CHECK_FALSE(h.healthy());
-  h.set_healthy(true);
-  STRCMP_EQUAL("STATUS=healthy", rx.next());
+  char longest[SystemdHealth::kMaxStatusText + 40];
+  std::memset(longest, 'x', sizeof longest - 1);
+  longest[sizeof longest - 1] = '\0';
+  {
+    aarvis::test::AllocGuard g;
+    CHECK_TRUE(h.notify_status("tracking pos=(+0.100 -0.200 +5.000) m"));
+    CHECK_TRUE(h.notify_status(longest));
+    LONGS_EQUAL(0, g.allocations());
+  }
+  STRCMP_EQUAL("STATUS=tracking pos=(+0.100 -0.200 +5.000) m", rx.next());
+  const char* cut = rx.next();
+  LONGS_EQUAL(sizeof("STATUS=") - 1 + SystemdHealth::kMaxStatusText, std::strlen(cut));
+  STRNCMP_EQUAL("STATUS=xxxx", cut, 11);
   STRCMP_EQUAL("", rx.next());
   const auto c = h.counters();
-  LONGS_EQUAL(3, c.status_sent);
-  LONGS_EQUAL(2, c.healthy_changes);  // the first value is not a change
-  LONGS_EQUAL(0, c.kicks);
+  LONGS_EQUAL(2, c.status_sent);
+  LONGS_EQUAL(1, c.status_truncated);
+  CHECK_FALSE(h.notify_status(nullptr));
 }
 
 TEST(SystemdHealth, WithoutNotifySocketEverythingIsANoOpThatSaysSo) {
@@ -154,6 +179,7 @@ TEST(SystemdHealth, WithoutNotifySocketEverythingIsANoOpThatSaysSo) {
   h.kick_watchdog();
   h.set_healthy(false);
   CHECK_FALSE(h.notify_ready());
+  CHECK_FALSE(h.notify_status("detecting"));
   const auto c = h.counters();
   LONGS_EQUAL(2, c.kicks);
   LONGS_EQUAL(0, c.kicks_sent);
@@ -170,7 +196,7 @@ TEST(SystemdHealth, AMissingSocketCountsSendFailuresAndKeepsTrying) {
   CHECK(h.init(path, "100000") == NotifyStatus::Ok);  // resolved, not connected
   CHECK_TRUE(h.enabled());
   for (int i = 0; i < 5; ++i) h.kick_watchdog();
-  h.set_healthy(true);
+  CHECK_FALSE(h.notify_status("detecting"));
   auto c = h.counters();
   LONGS_EQUAL(5, c.kicks);
   LONGS_EQUAL(0, c.kicks_sent);

@@ -3,14 +3,15 @@
 // built from the configuration's [board], [camera] and [can] tables at init:
 // V4l2Camera (or a libcamera camera from the factory the libcamera variant
 // hands in), SocketCanBus on the named interface with its RX ID filter,
-// PosixClock, the systemd watchdog (SystemdHealth, a no-op without
-// NOTIFY_SOCKET), and the real-time set-up (apply_realtime, each step
+// PosixClock, the systemd watchdog and status line (SystemdHealth and
+// ServiceStatus, no-ops without NOTIFY_SOCKET), and the real-time set-up (apply_realtime, each step
 // degrading with a warning). Every bad value or missing device is an error
 // before the loop.
 #include <cstdint>
 #include <optional>
 
 #include "aarvis/app/board_port.hpp"
+#include "aarvis/bsp/service_status.hpp"
 #include "aarvis/config/config.hpp"
 #include "aarvis/hal/camera.hpp"
 #include "aarvis/hal/can_bus.hpp"
@@ -58,8 +59,11 @@ class Arm64McBoard final : public app::BoardPort {
                 std::int64_t& run_ns) const noexcept override;
   // Init lines (devices, real-time steps) and the end-of-run driver counters.
   void describe(const app::Options& options, const app::InitFacts& facts) const noexcept override;
-  // READY=1 to systemd (a no-op without NOTIFY_SOCKET).
+  // READY=1 to systemd (a no-op without NOTIFY_SOCKET): init succeeded, the
+  // camera and CAN are up, the loop starts next.
   void ready() noexcept override;
+  // STATUS=<track state ...> to systemd once a second (ServiceStatus).
+  void after_cycle(const executive::CycleRecord& record) noexcept override;
   void print_summary(const app::Options& options) const noexcept override;
 
  private:
@@ -71,6 +75,7 @@ class Arm64McBoard final : public app::BoardPort {
   void* libcamera_storage_ = nullptr;
   hal::lnx::PosixClock clock_;
   hal::lnx::SystemdHealth health_;
+  ServiceStatus status_;
   std::optional<hal::lnx::V4l2Camera> v4l2_;
   std::optional<hal::lnx::SocketCanBus> can_;
   hal::Camera* camera_ = nullptr;

@@ -8,8 +8,10 @@
 //    is not ours) so the board can check its loop period against it;
 //  - kick_watchdog() sends "WATCHDOG=1" with one sendto(): no getenv, no
 //    allocation, never blocks (a full queue is a counted send failure);
-//  - set_healthy() sends "STATUS=healthy" / "STATUS=unhealthy" only when the
-//    value changes (at most one datagram per call);
+//  - set_healthy() only keeps the value (and counts its changes): the one
+//    status line systemd shows is the board's, once a second, through
+//    notify_status() ("STATUS=<text>", the track state; a second writer of
+//    STATUS= would overwrite it between two lines);
 //  - without NOTIFY_SOCKET (not started by systemd, or no Type=notify /
 //    WatchdogSec) every call is a no-op: enabled() says so, and the calls are
 //    still counted.
@@ -18,6 +20,7 @@
 #include <sys/socket.h>
 #include <sys/un.h>
 
+#include <cstddef>
 #include <cstdint>
 
 #include "aarvis/hal/health.hpp"
@@ -35,6 +38,7 @@ struct SystemdHealthCounters {
   std::uint32_t kicks = 0;            // kick_watchdog() calls (also when disabled)
   std::uint32_t kicks_sent = 0;       // "WATCHDOG=1" datagrams accepted by the kernel
   std::uint32_t status_sent = 0;      // "STATUS=..." datagrams accepted by the kernel
+  std::uint32_t status_truncated = 0;  // notify_status() texts cut to kMaxStatusText
   std::uint32_t send_failures = 0;    // sendto() failures, any message
   std::uint32_t healthy_changes = 0;  // set_healthy() values that differed from the last one
   int last_errno = 0;                 // of the last failure (init or send)
@@ -75,6 +79,11 @@ class SystemdHealth final : public Health {
   // Sends "READY=1" (Type=notify units: start-up is complete). Returns false
   // when disabled or the send failed.
   bool notify_ready() noexcept;
+  // Sends "STATUS=<text>" (what `systemctl status` shows), the text cut to
+  // kMaxStatusText characters (counted) and built in a member buffer: no
+  // allocation, one sendto(). Returns false when disabled or the send failed.
+  static constexpr std::size_t kMaxStatusText = 200;
+  bool notify_status(const char* text) noexcept;
 
   bool healthy() const noexcept { return healthy_ == 1; }
   SystemdHealthCounters counters() const noexcept { return counters_; }
@@ -87,6 +96,7 @@ class SystemdHealth final : public Health {
   socklen_t addr_len_ = 0;
   std::int64_t watchdog_ns_ = 0;
   int healthy_ = -1;  // -1: never set
+  char status_buf_[sizeof("STATUS=") + kMaxStatusText] = {};
   NotifyStatus init_status_ = NotifyStatus::NoSocket;
   SystemdHealthCounters counters_{};
 };
