@@ -20,8 +20,15 @@ option(AARVIS_LINT "Register clang-tidy/cppcheck checks as tests" OFF)
 option(AARVIS_BUILD_TESTS "Build CppUTest suites" ON)
 option(AARVIS_HOST_TOOLS "Build host-only programs (simulator, ground tools)" ON)
 
+# cpack (and the install target) install what is built and build nothing
+# themselves: "preinstall" would otherwise build every target of the tree,
+# and the package test runs beside the other tests after the build. Build
+# first, then cpack (docs/building.md, "Packages").
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(AarvisRules)
+include(AarvisPackaging)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -47,3 +54,15 @@ add_subdirectory(bsp)
 if(AARVIS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Debian packages (cmake/AarvisPackaging.cmake): the board's (aarvis,
+# aarvis-libcamera: bsp/arm64-mc/package/) and, in host builds, the ground
+# tools'. `cpack` in the build folder writes them to packages/.
+if(AARVIS_HOST_TOOLS)
+  aarvis_deb_package(ground NAME aarvis-ground SHLIBDEPS
+    SUMMARY "ground tools of the aarvis drogue-tracking sensor"
+    DESCRIPTION "aarvis-replay (the flight pipeline on recorded or simulated frames),\naarvis-calib (camera calibration), aarvis-template (template banks and the\ndrogue model), aarvis-sim (scenario renderer) and aarvis-canmon (CAN\nmonitor and decoder), for the ground station."
+    CONFLICTS aarvis
+    LINTIAN_OVERRIDES ${PROJECT_SOURCE_DIR}/cmake/deb/aarvis-ground.lintian-overrides)
+endif()
+aarvis_packaging_finalize()

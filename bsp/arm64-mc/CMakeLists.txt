@@ -18,6 +18,9 @@ if(TARGET aarvis::hal_libcamera)
   add_subdirectory(libcamera)
 endif()
 
+# The Debian packages aarvis and aarvis-libcamera (package/, docs/target.md).
+include(package/package.cmake)
+
 if(AARVIS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING AND AARVIS_HOST_TOOLS)
   # The board's init errors (bad values, no libcamera support, no SocketCAN
   # on this machine): exit 1 with a message naming the cause.

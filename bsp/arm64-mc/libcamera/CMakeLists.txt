@@ -10,6 +10,13 @@ endif()
 add_executable(aarvis-fw-libcamera main.cpp)
 target_link_libraries(aarvis-fw-libcamera PRIVATE aarvis_bsp_arm64_mc aarvis::hal_libcamera)
 aarvis_flight_rules(aarvis-fw-libcamera)
+if(CMAKE_CROSSCOMPILING)
+  # No RUNPATH into the build's libcamera sysroot: on the board the
+  # libraries are Debian's, in the standard paths (package aarvis-libcamera),
+  # and in the VM test they are copied into the guest's. Without this the
+  # package's install step has to rewrite a RUNPATH and cannot.
+  set_target_properties(aarvis-fw-libcamera PROPERTIES SKIP_BUILD_RPATH ON)
+endif()
 
 if(AARVIS_BUILD_TESTS AND NOT CMAKE_CROSSCOMPILING)
   # Host (no SocketCAN, no camera): the variant gets past the board's "no

@@ -10,6 +10,9 @@ add_executable(aarvis-calib src/main.cpp)
 target_link_libraries(aarvis-calib PRIVATE aarvis_calib_tool_core)
 aarvis_host_rules(aarvis-calib)
 
+# The ground tools' package (aarvis-ground, docs/building.md).
+install(TARGETS aarvis-calib RUNTIME DESTINATION bin COMPONENT ground)
+
 if(AARVIS_BUILD_TESTS)
   # aarvis::sim_scene: the simulator's calib.yaml must pass the checks.
   aarvis_add_test(calib_tool_tests SOURCES test/calib_tool_test.cpp

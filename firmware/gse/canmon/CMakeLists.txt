@@ -11,6 +11,12 @@ aarvis_host_rules(aarvis_canmon_core)
 add_executable(aarvis-canmon src/main.cpp)
 target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
 aarvis_host_rules(aarvis-canmon)
+# In the board's package (aarvis, on the target) and, in host builds, the
+# ground tools' package (aarvis-ground).
+install(TARGETS aarvis-canmon RUNTIME DESTINATION bin COMPONENT target)
+if(AARVIS_HOST_TOOLS)
+  install(TARGETS aarvis-canmon RUNTIME DESTINATION bin COMPONENT ground)
+endif()
 
 if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
   # aarvis::sim_board: the agreement test with the host-sim board's --can-in parser.

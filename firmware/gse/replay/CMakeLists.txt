@@ -13,6 +13,9 @@ add_executable(aarvis-replay src/main.cpp)
 target_link_libraries(aarvis-replay PRIVATE aarvis_replay_core)
 aarvis_host_rules(aarvis-replay)
 
+# The ground tools' package (aarvis-ground, docs/building.md).
+install(TARGETS aarvis-replay RUNTIME DESTINATION bin COMPONENT ground)
+
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(replay_tests SOURCES test/replay_test.cpp test/integrity_report_test.cpp
                   LIBS aarvis_replay_core)

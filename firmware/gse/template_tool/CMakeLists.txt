@@ -5,3 +5,6 @@
 add_executable(aarvis-template main.cpp model_command.cpp)
 target_link_libraries(aarvis-template PRIVATE aarvis::io aarvis::detector aarvis::config aarvis_gse_png)
 aarvis_host_rules(aarvis-template)
+
+# The ground tools' package (aarvis-ground, docs/building.md).
+install(TARGETS aarvis-template RUNTIME DESTINATION bin COMPONENT ground)

@@ -19,6 +19,9 @@ target_compile_options(aarvis_sim_scene PUBLIC -UEIGEN_NO_MALLOC)
 add_executable(aarvis-sim app/main.cpp)
 target_link_libraries(aarvis-sim PRIVATE aarvis::sim_scene)
 aarvis_host_rules(aarvis-sim)
+# A ground tool too: it renders the scenarios aarvis-replay plays
+# (docs/ground-test.md), so it is in the ground tools' package.
+install(TARGETS aarvis-sim RUNTIME DESTINATION bin COMPONENT ground)
 
 # The design pictures of docs/simulator.md (tools/).
 add_executable(sim_design_pictures tools/design_pictures.cpp)

@@ -1,0 +1,158 @@
+#!/usr/bin/env bash
+# The Debian packages of one build folder, as an integrator gets them:
+#   package_test.sh BUILD_DIR ARCH WORK
+# builds every package with cpack (CPackConfig.cmake of BUILD_DIR) into WORK,
+# then checks each with dpkg-deb and lintian:
+#   aarvis            the binaries, the conffile /etc/aarvis/config.toml (listed
+#                     in conffiles, [paths] in /var/lib/aarvis), the asset
+#                     folder, aarvis.service (Type=notify, WatchdogSec, the
+#                     real-time limits, CPUAffinity = the config's rt_cpu), the
+#                     maintainer scripts; on the build machine's own
+#                     architecture the packaged aarvis-fw reads the packaged
+#                     config and stops at the missing asset in /var/lib/aarvis
+#   aarvis-libcamera  (when built) its binary and unit, Depends on aarvis
+#   aarvis-ground     (host builds) the five ground tools, shlibs Depends
+#   lintian           no error or warning that is not overridden (the
+#                     overrides ship in the packages, each with its reason:
+#                     docs/building.md, "Packages")
+# Prints "package: PASS|FAIL <check>" lines; exits 1 on any FAIL.
+set -uo pipefail
+build=$1 arch=$2 work=$3
+fails=0
+pass() { echo "package: PASS $*"; }
+fail() { echo "package: FAIL $*"; fails=$((fails + 1)); }
+need() { command -v "$1" >/dev/null 2>&1 || { echo "package: FAIL $1 not installed (toolchains/bootstrap-debian12.sh)"; exit 1; }; }
+need cpack; need dpkg-deb; need lintian
+
+rm -rf "$work" && mkdir -p "$work"
+if ! cpack --config "$build/CPackConfig.cmake" -B "$work/out" >"$work/cpack.log" 2>&1; then
+  cat "$work/cpack.log"
+  fail "cpack: see $work/cpack.log"
+  exit 1
+fi
+version=$(sed -n 's/^set(CPACK_PACKAGE_VERSION "\(.*\)")$/\1/p' "$build/CPackConfig.cmake")
+components=";$(sed -n 's/^set(CPACK_COMPONENTS_ALL "\(.*\)")$/\1/p' "$build/CPackConfig.cmake");"
+built() { case $components in *";$1;"*) return 0 ;; esac; return 1; }
+deb() { echo "$work/out/$1_${version}_${arch}.deb"; }
+
+# field PKG FIELD -> the control field's value
+field() { dpkg-deb -f "$(deb "$1")" "$2"; }
+# has PKG PATH -> the package's data holds ./PATH
+has() { dpkg-deb -c "$(deb "$1")" | awk '{print $6}' | grep -qx "\.$2"; }
+unpack() { rm -rf "$work/$1" && dpkg-deb -R "$(deb "$1")" "$work/$1"; }
+
+check_common() {
+  local p=$1
+  if [ ! -f "$(deb "$p")" ]; then fail "$p: no $(basename "$(deb "$p")") in $work/out"; return 1; fi
+  [ "$(field "$p" Package)" = "$p" ] && [ "$(field "$p" Architecture)" = "$arch" ] &&
+    [ "$(field "$p" Version)" = "$version" ] && pass "$p: control $p $version $arch" ||
+    fail "$p: control fields: $(dpkg-deb -f "$(deb "$p")" Package Version Architecture | tr '\n' ' ')"
+  for f in /usr/share/doc/$p/copyright /usr/share/doc/$p/changelog.gz; do
+    has "$p" "$f" || fail "$p: no $f"
+  done
+  unpack "$p"
+}
+
+check_lintian() {
+  local p=$1 out rc
+  # Every tag, overridden ones as "O:" with their reason ("N:"); the verdict is
+  # no E: or W: line that is not overridden (--show-overrides makes lintian
+  # exit 2 for overridden tags too, so its exit code only tells a crash).
+  out=$(lintian -I --tag-display-limit 0 --show-overrides "$(deb "$p")" 2>&1)
+  rc=$?
+  echo "$out" | grep -v 'running with root privileges' | sed "s/^/  lintian $p: /"
+  if [ $rc -ne 0 ] && [ $rc -ne 2 ]; then
+    fail "$p: lintian exit $rc"
+  elif echo "$out" | grep -q '^[EW]: '; then
+    fail "$p: lintian errors or warnings (above): fix them or override them with the reason"
+  else
+    pass "$p: lintian ($(echo "$out" | grep -c '^O: ') overridden, $(echo "$out" | grep -c '^[IP]: ') info)"
+  fi
+}
+
+# --- aarvis: the board's package
+p=aarvis
+if check_common $p; then
+  root=$work/$p
+  for f in /usr/bin/aarvis-fw /usr/bin/aarvis-canmon /etc/aarvis/config.toml \
+           /lib/systemd/system/aarvis.service /var/lib/aarvis/ /usr/share/doc/aarvis/target.md; do
+    has $p "$f" || fail "$p: $f missing"
+  done
+  [ -x "$root/usr/bin/aarvis-fw" ] && [ -x "$root/usr/bin/aarvis-canmon" ] && pass "$p: binaries" ||
+    fail "$p: binaries not executable"
+  grep -qx /etc/aarvis/config.toml "$root/DEBIAN/conffiles" && pass "$p: conffile /etc/aarvis/config.toml" ||
+    fail "$p: /etc/aarvis/config.toml not in DEBIAN/conffiles"
+  cfg=$root/etc/aarvis/config.toml
+  bad=$(grep -E '^(calibration|probe_mask|templates|drogue_model) = "' "$cfg" |
+        grep -v -e '= "/var/lib/aarvis/' -e '^drogue_model = "templates"')
+  [ -z "$bad" ] && pass "$p: config [paths] in /var/lib/aarvis" || fail "$p: config paths outside /var/lib/aarvis: $bad"
+  unit=$root/lib/systemd/system/aarvis.service
+  rt_cpu=$(sed -n 's/^rt_cpu = \(-\{0,1\}[0-9]*\).*/\1/p' "$cfg")
+  prio=$(sed -n 's/^rt_fifo_priority = \([0-9]*\).*/\1/p' "$cfg")
+  ok=1
+  for line in Type=notify NotifyAccess=main WatchdogSec=1s Restart=on-failure LimitMEMLOCK=infinity \
+              StartLimitBurst=10 StartLimitIntervalSec=120 "LimitRTPRIO=$prio" \
+              "ExecStart=/usr/bin/aarvis-fw --board arm64-mc --config /etc/aarvis/config.toml"; do
+    grep -qxF "$line" "$unit" || { fail "$p: aarvis.service has no '$line'"; ok=0; }
+  done
+  if [ "$rt_cpu" -ge 0 ]; then
+    grep -qx "CPUAffinity=$rt_cpu" "$unit" || { fail "$p: CPUAffinity is not the config's rt_cpu $rt_cpu"; ok=0; }
+  fi
+  [ $ok = 1 ] && pass "$p: aarvis.service (notify, watchdog, restart, RT limits, CPUAffinity=$rt_cpu)"
+  if command -v systemd-analyze >/dev/null 2>&1; then
+    # Unit syntax; the ExecStart binary is looked up on this machine, not in the package.
+    v=$(systemd-analyze verify "$unit" 2>&1 | grep -v 'is not executable: No such file')
+    [ -z "$v" ] && pass "$p: systemd-analyze verify" || fail "$p: systemd-analyze verify: $v"
+  fi
+  for s in postinst prerm postrm; do
+    sh -n "$root/DEBIAN/$s" || fail "$p: DEBIAN/$s: shell syntax"
+  done
+  if [ "$(dpkg --print-architecture)" = "$arch" ]; then
+    # The packaged firmware reads the packaged config strictly and looks for
+    # the assets where the package says they are.
+    msg=$("$root/usr/bin/aarvis-fw" --board arm64-mc --config "$cfg" --no-rt 2>&1)
+    rc=$?
+    if [ $rc -eq 1 ] && echo "$msg" | grep -q '/var/lib/aarvis/calibration.yaml'; then
+      pass "$p: aarvis-fw reads the installed config (stops at /var/lib/aarvis/calibration.yaml)"
+    else
+      fail "$p: aarvis-fw on the installed config: exit $rc: $msg"
+    fi
+  fi
+  check_lintian $p
+fi
+
+# --- aarvis-libcamera, when the variant is built
+if built libcamera; then
+  p=aarvis-libcamera
+  if check_common $p; then
+    for f in /usr/bin/aarvis-fw-libcamera /lib/systemd/system/aarvis-libcamera.service; do
+      has $p "$f" || fail "$p: $f missing"
+    done
+    field $p Depends | grep -q "aarvis (= $version)" && field $p Depends | grep -q libcamera &&
+      pass "$p: Depends $(field $p Depends)" || fail "$p: Depends: $(field $p Depends)"
+    grep -qx 'Conflicts=aarvis.service' "$work/$p/lib/systemd/system/aarvis-libcamera.service" &&
+      pass "$p: unit conflicts with aarvis.service" || fail "$p: unit does not conflict with aarvis.service"
+    check_lintian $p
+  fi
+fi
+
+# --- aarvis-ground, in host builds
+if built ground; then
+  p=aarvis-ground
+  if check_common $p; then
+    ok=1
+    for t in aarvis-replay aarvis-calib aarvis-template aarvis-sim aarvis-canmon; do
+      [ -x "$work/$p/usr/bin/$t" ] || { fail "$p: /usr/bin/$t missing"; ok=0; }
+    done
+    [ $ok = 1 ] && pass "$p: the five ground tools"
+    field $p Depends | grep -q 'libc6' && pass "$p: Depends $(field $p Depends)" ||
+      fail "$p: no shlibs Depends: $(field $p Depends)"
+    check_lintian $p
+  fi
+fi
+
+if [ $fails -ne 0 ]; then
+  echo "package: FAIL ($fails checks)"
+  exit 1
+fi
+echo "package: all checks passed"
