@@ -110,12 +110,32 @@ if check_common $p; then
   if [ "$(dpkg --print-architecture)" = "$arch" ]; then
     # The packaged firmware reads the packaged config strictly and looks for
     # the assets where the package says they are.
-    msg=$("$root/usr/bin/aarvis-fw" --board arm64-mc --config "$cfg" --no-rt 2>&1)
-    rc=$?
-    if [ $rc -eq 1 ] && echo "$msg" | grep -q '/var/lib/aarvis/calibration.yaml'; then
-      pass "$p: aarvis-fw reads the installed config (stops at /var/lib/aarvis/calibration.yaml)"
+    # Run as the unit runs it, with a notify socket: a failed init must
+    # exit 1 without READY=1 (systemd then counts a failed start).
+    msg=$(python3 - "$root/usr/bin/aarvis-fw" "$cfg" <<'PY'
+import os, socket, subprocess, sys
+name = "\0aarvis-package-test-%d" % os.getpid()
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(name)
+env = dict(os.environ, NOTIFY_SOCKET="@" + name[1:], WATCHDOG_USEC="1000000")
+r = subprocess.run([sys.argv[1], "--board", "arm64-mc", "--config", sys.argv[2], "--no-rt"],
+                   env=env, capture_output=True, text=True, timeout=60)
+s.setblocking(False)
+got = []
+while True:
+    try:
+        got.append(s.recv(512).decode())
+    except BlockingIOError:
+        break
+print("exit=%d notify=%s" % (r.returncode, "|".join(got) or "none"))
+print(r.stdout + r.stderr)
+PY
+)
+    if echo "$msg" | head -1 | grep -qx 'exit=1 notify=none' &&
+       echo "$msg" | grep -q '/var/lib/aarvis/calibration.yaml'; then
+      pass "$p: aarvis-fw reads the installed config (stops at /var/lib/aarvis/calibration.yaml, no READY=1)"
     else
-      fail "$p: aarvis-fw on the installed config: exit $rc: $msg"
+      fail "$p: aarvis-fw on the installed config: $msg"
     fi
   fi
   check_lintian $p
