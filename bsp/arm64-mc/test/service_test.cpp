@@ -170,7 +170,7 @@ TEST(ArmService, ReadyThenAStatusLineWithTheTrackStateOncePerSecond) {
 
   Executive& e = rig.start();
   ServiceStatus status;
-  char lines[3][256] = {};
+  char lines[3][512] = {};
   int line_count = 0;
   int kicks = 0;
   // 3.5 s at 60 Hz: three status lines, one per second, after the cycle's kick.
