@@ -62,7 +62,6 @@ if(AARVIS_HOST_TOOLS)
   aarvis_deb_package(ground NAME aarvis-ground SHLIBDEPS
     SUMMARY "ground tools of the aarvis drogue-tracking sensor"
     DESCRIPTION "aarvis-replay (the flight pipeline on recorded or simulated frames),\naarvis-calib (camera calibration), aarvis-template (template banks and the\ndrogue model), aarvis-sim (scenario renderer) and aarvis-canmon (CAN\nmonitor and decoder), for the ground station."
-    CONFLICTS aarvis
-    LINTIAN_OVERRIDES ${PROJECT_SOURCE_DIR}/cmake/deb/aarvis-ground.lintian-overrides)
+    CONFLICTS aarvis)
 endif()
 aarvis_packaging_finalize()

@@ -94,6 +94,40 @@ function(aarvis_deb_package component)
   endif()
 endfunction()
 
+# aarvis_man_page(<program> COMPONENTS <c>... SUMMARY <line> DESCRIPTION <text>
+#                 DOCS <docs pages> [FILES <roff text>] [SEE_ALSO <text>])
+# writes a short manual page (section 1) for an installed program: what it
+# is, where its options and full description are, and installs it gzip -9n
+# into share/man/man1 of each component. Plain text only: no line may start
+# with '.' or '\''.
+function(aarvis_man_page program)
+  cmake_parse_arguments(M "" "SUMMARY;DESCRIPTION;DOCS;FILES;SEE_ALSO" "COMPONENTS" ${ARGN})
+  set(MAN_NAME ${program})
+  set(MAN_SUMMARY "${M_SUMMARY}")
+  set(MAN_DESCRIPTION "${M_DESCRIPTION}")
+  set(MAN_DOCS "${M_DOCS}")
+  if(M_FILES)
+    set(MAN_FILES ".SH FILES\n${M_FILES}")
+  else()
+    set(MAN_FILES "")
+  endif()
+  if(M_SEE_ALSO)
+    set(MAN_SEE_ALSO "${M_SEE_ALSO}")
+  else()
+    set(MAN_SEE_ALSO "aarvis-canmon(1)")
+  endif()
+  string(TIMESTAMP MAN_DATE "%Y-%m-%d" UTC)
+  set(dir ${CMAKE_BINARY_DIR}/deb-man)
+  configure_file(${AARVIS_DEB_TEMPLATES}/manpage.1.in ${dir}/${program}.1 @ONLY)
+  execute_process(COMMAND gzip -9nf ${dir}/${program}.1 RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "aarvis_man_page(${program}): gzip -9n failed")
+  endif()
+  foreach(c IN LISTS M_COMPONENTS)
+    install(FILES ${dir}/${program}.1.gz DESTINATION share/man/man1 COMPONENT ${c})
+  endforeach()
+endfunction()
+
 # aarvis_installed_config(<in> <out>): the board config as the package
 # installs it: every [paths] file (calibration, probe_mask, templates, and
 # drogue_model unless "templates") moved to AARVIS_ASSET_DIR, its file name

@@ -75,6 +75,7 @@ p=aarvis
 if check_common $p; then
   root=$work/$p
   for f in /usr/bin/aarvis-fw /usr/bin/aarvis-canmon /etc/aarvis/config.toml \
+           /usr/share/man/man1/aarvis-fw.1.gz /usr/share/man/man1/aarvis-canmon.1.gz \
            /lib/systemd/system/aarvis.service /var/lib/aarvis/ /usr/share/doc/aarvis/target.md; do
     has $p "$f" || fail "$p: $f missing"
   done
@@ -145,7 +146,8 @@ fi
 if built libcamera; then
   p=aarvis-libcamera
   if check_common $p; then
-    for f in /usr/bin/aarvis-fw-libcamera /lib/systemd/system/aarvis-libcamera.service; do
+    for f in /usr/bin/aarvis-fw-libcamera /lib/systemd/system/aarvis-libcamera.service \
+             /usr/share/man/man1/aarvis-fw-libcamera.1.gz; do
       has $p "$f" || fail "$p: $f missing"
     done
     field $p Depends | grep -q "aarvis (= $version)" && field $p Depends | grep -q libcamera &&
@@ -163,8 +165,9 @@ if built ground; then
     ok=1
     for t in aarvis-replay aarvis-calib aarvis-template aarvis-sim aarvis-canmon; do
       [ -x "$work/$p/usr/bin/$t" ] || { fail "$p: /usr/bin/$t missing"; ok=0; }
+      has $p /usr/share/man/man1/$t.1.gz || { fail "$p: no manual page $t.1.gz"; ok=0; }
     done
-    [ $ok = 1 ] && pass "$p: the five ground tools"
+    [ $ok = 1 ] && pass "$p: the five ground tools and their manual pages"
     field $p Depends | grep -q 'libc6' && pass "$p: Depends $(field $p Depends)" ||
       fail "$p: no shlibs Depends: $(field $p Depends)"
     check_lintian $p

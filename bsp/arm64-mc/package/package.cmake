@@ -19,6 +19,13 @@ install(FILES ${gen}/config.toml DESTINATION ${AARVIS_ETC_DIR} COMPONENT target)
 # go here (docs/target.md); the package ships the folder only.
 install(DIRECTORY DESTINATION ${AARVIS_ASSET_DIR} COMPONENT target)
 install(TARGETS aarvis-fw-arm64-mc RUNTIME DESTINATION bin COMPONENT target)
+set(fw_files ".TP\n.I ${AARVIS_ETC_DIR}/config.toml\nthe board configuration (a conffile)\n.TP\n.I ${AARVIS_ASSET_DIR}\nthe calibration, probe mask, template bank and drogue model\n.TP\n.I ${AARVIS_UNIT_DIR}\nthe units aarvis.service and aarvis-libcamera.service")
+aarvis_man_page(aarvis-fw COMPONENTS target
+  SUMMARY "aarvis flight firmware on the arm64-mc mission computer"
+  DESCRIPTION "aarvis-fw runs the 60 Hz drogue-tracking loop on the V4L2 camera and the\nSocketCAN bus named in its configuration and sends the drogue position on\nCAN. Started by systemd (aarvis.service) it reports READY=1 once init has\nsucceeded, kicks the watchdog once per completed cycle and sets the\nservice status line once a second."
+  DOCS "docs/target.md, also /usr/share/doc/aarvis/target.md; docs/firmware.md"
+  FILES "${fw_files}"
+  SEE_ALSO "aarvis-canmon(1), systemctl(1), journalctl(1)")
 # The unit's Documentation=: install, service, CAN and camera set-up.
 install(FILES ${PROJECT_SOURCE_DIR}/docs/target.md DESTINATION share/doc/aarvis COMPONENT target)
 
@@ -55,10 +62,10 @@ configure_file(${pkg}/conffiles.in ${gen}/aarvis/conffiles @ONLY)
 # build's are dynamic: dpkg-shlibdeps adds their libraries.
 if(AARVIS_STATIC_EXECUTABLES)
   set(target_shlibdeps)
-  set(target_overrides ${pkg}/aarvis.lintian-overrides)
+  set(target_overrides LINTIAN_OVERRIDES ${pkg}/aarvis.lintian-overrides)
 else()
   set(target_shlibdeps SHLIBDEPS)
-  set(target_overrides ${pkg}/aarvis.host.lintian-overrides)
+  set(target_overrides)
 endif()
 aarvis_deb_package(target NAME aarvis ${target_shlibdeps}
   SUMMARY "drogue-tracking sensor firmware for the arm64-mc mission computer"
@@ -70,10 +77,16 @@ aarvis_deb_package(target NAME aarvis ${target_shlibdeps}
   CONFLICTS aarvis-ground
   CONTROL_EXTRA ${gen}/aarvis/conffiles ${gen}/aarvis/postinst ${gen}/aarvis/prerm
                 ${gen}/aarvis/postrm
-  LINTIAN_OVERRIDES ${target_overrides})
+  ${target_overrides})
 
 if(TARGET aarvis-fw-libcamera)
   install(TARGETS aarvis-fw-libcamera RUNTIME DESTINATION bin COMPONENT libcamera)
+  aarvis_man_page(aarvis-fw-libcamera COMPONENTS libcamera
+    SUMMARY "aarvis flight firmware with the libcamera camera backend"
+    DESCRIPTION "aarvis-fw-libcamera is aarvis-fw(1) for cameras that need libcamera\n(board.camera_backend libcamera in the configuration), started by\naarvis-libcamera.service; same options, same configuration file."
+    DOCS "docs/target.md, The libcamera firmware variant"
+    FILES "${fw_files}"
+    SEE_ALSO "aarvis-fw(1), cam(1)")
   aarvis_arm64_unit(aarvis-libcamera libcamera aarvis-libcamera.service aarvis-fw-libcamera
                     aarvis.service
                     "# No CPUAffinity: libcamera's own threads stay off the flight CPU;\n# the flight thread pins itself to rt_cpu.")
@@ -84,11 +97,11 @@ if(TARGET aarvis-fw-libcamera)
     set(libcamera_depends "aarvis (= ${PROJECT_VERSION})" "libcamera0.0.3" "libcamera-ipa"
                           "libc6 (>= 2.36)" "libstdc++6 (>= 12)" "libgcc-s1 (>= 3.0)")
     set(libcamera_shlibdeps)
-    set(libcamera_overrides ${pkg}/aarvis-libcamera.lintian-overrides)
+    set(libcamera_overrides LINTIAN_OVERRIDES ${pkg}/aarvis-libcamera.lintian-overrides)
   else()
     set(libcamera_depends "aarvis (= ${PROJECT_VERSION})" "libcamera-ipa")
     set(libcamera_shlibdeps SHLIBDEPS)
-    set(libcamera_overrides ${pkg}/aarvis-libcamera.host.lintian-overrides)
+    set(libcamera_overrides)
   endif()
   aarvis_deb_package(libcamera NAME aarvis-libcamera ${libcamera_shlibdeps}
     SUMMARY "aarvis firmware for cameras that need libcamera"
@@ -96,5 +109,5 @@ if(TARGET aarvis-fw-libcamera)
     DEPENDS ${libcamera_depends}
     CONTROL_EXTRA ${gen}/aarvis-libcamera/postinst ${gen}/aarvis-libcamera/prerm
                   ${gen}/aarvis-libcamera/postrm
-    LINTIAN_OVERRIDES ${libcamera_overrides})
+    ${libcamera_overrides})
 endif()

@@ -12,6 +12,10 @@ aarvis_host_rules(aarvis-calib)
 
 # The ground tools' package (aarvis-ground, docs/building.md).
 install(TARGETS aarvis-calib RUNTIME DESTINATION bin COMPONENT ground)
+aarvis_man_page(aarvis-calib COMPONENTS ground
+  SUMMARY "check and convert aarvis camera calibrations"
+  DESCRIPTION "aarvis-calib validates a camera calibration file (OpenCV or ROS YAML), prints\nit with its sanity checks, and converts between the formats."
+  DOCS "docs/calibration.md")
 
 if(AARVIS_BUILD_TESTS)
   # aarvis::sim_scene: the simulator's calib.yaml must pass the checks.

@@ -13,10 +13,18 @@ target_link_libraries(aarvis-canmon PRIVATE aarvis_canmon_core)
 aarvis_host_rules(aarvis-canmon)
 # In the board's package (aarvis, on the target) and, in host builds, the
 # ground tools' package (aarvis-ground).
-install(TARGETS aarvis-canmon RUNTIME DESTINATION bin COMPONENT target)
+set(canmon_components target)
 if(AARVIS_HOST_TOOLS)
-  install(TARGETS aarvis-canmon RUNTIME DESTINATION bin COMPONENT ground)
+  list(APPEND canmon_components ground)
 endif()
+foreach(c IN LISTS canmon_components)
+  install(TARGETS aarvis-canmon RUNTIME DESTINATION bin COMPONENT ${c})
+endforeach()
+aarvis_man_page(aarvis-canmon COMPONENTS ${canmon_components}
+  SUMMARY "decode, check and command the aarvis CAN bus"
+  DESCRIPTION "aarvis-canmon decodes candump logs, standard input or a live SocketCAN\ninterface with the firmware's own ICD code, checks the end-to-end\nprotection and counts lost, repeated and corrupt frames per message; it\nalso sends the sensor's COMMAND frames."
+  DOCS "docs/ground-test.md, docs/icd.md"
+  SEE_ALSO "aarvis-fw(1), candump(1)")
 
 if(AARVIS_BUILD_TESTS AND AARVIS_HOST_TOOLS)
   # aarvis::sim_board: the agreement test with the host-sim board's --can-in parser.

@@ -15,6 +15,10 @@ aarvis_host_rules(aarvis-replay)
 
 # The ground tools' package (aarvis-ground, docs/building.md).
 install(TARGETS aarvis-replay RUNTIME DESTINATION bin COMPONENT ground)
+aarvis_man_page(aarvis-replay COMPONENTS ground
+  SUMMARY "run the aarvis flight pipeline on recorded or simulated frames"
+  DESCRIPTION "aarvis-replay plays a scenario folder or a raw Y8 recording through the\nflight firmware itself, cycle by cycle, and reports what the sensor\nmeasured and sent."
+  DOCS "docs/ground-test.md")
 
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(replay_tests SOURCES test/replay_test.cpp test/integrity_report_test.cpp

@@ -8,3 +8,7 @@ aarvis_host_rules(aarvis-template)
 
 # The ground tools' package (aarvis-ground, docs/building.md).
 install(TARGETS aarvis-template RUNTIME DESTINATION bin COMPONENT ground)
+aarvis_man_page(aarvis-template COMPONENTS ground
+  SUMMARY "build and check aarvis template banks and drogue models"
+  DESCRIPTION "aarvis-template crops drogue templates from frames, checks a template bank\nand measures the drogue model the detector and the scale fit use."
+  DOCS "docs/templates.md, docs/drogue-model.md")

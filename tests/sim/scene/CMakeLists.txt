@@ -22,6 +22,11 @@ aarvis_host_rules(aarvis-sim)
 # A ground tool too: it renders the scenarios aarvis-replay plays
 # (docs/ground-test.md), so it is in the ground tools' package.
 install(TARGETS aarvis-sim RUNTIME DESTINATION bin COMPONENT ground)
+aarvis_man_page(aarvis-sim COMPONENTS ground
+  SUMMARY "render aarvis refuelling scenarios"
+  DESCRIPTION "aarvis-sim renders a probe-and-drogue refuelling scenario (trajectories,\nturbulence, the synthetic camera) into a folder of frames with its\ncalibration, probe mask, templates and truth, for aarvis-replay(1)."
+  DOCS "docs/simulator.md"
+  SEE_ALSO "aarvis-replay(1)")
 
 # The design pictures of docs/simulator.md (tools/).
 add_executable(sim_design_pictures tools/design_pictures.cpp)
