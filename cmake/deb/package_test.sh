@@ -10,6 +10,8 @@
 #                     maintainer scripts; on the build machine's own
 #                     architecture the packaged aarvis-fw reads the packaged
 #                     config and stops at the missing asset in /var/lib/aarvis
+#                     without READY=1, and (as root) installs, keeps a
+#                     conffile edit over a reinstall and purges in a scratch root
 #   aarvis-libcamera  (when built) its binary and unit, Depends on aarvis
 #   aarvis-ground     (host builds) the five ground tools, shlibs Depends
 #   lintian           no error or warning that is not overridden (the
@@ -68,6 +70,30 @@ check_lintian() {
   else
     pass "$p: lintian ($(echo "$out" | grep -c '^O: ') overridden, $(echo "$out" | grep -c '^[IP]: ') info)"
   fi
+}
+
+# dpkg --root into a scratch root with only a shell in it: the maintainer
+# scripts run there (chrooted) and must succeed without systemd; an edit of
+# the conffile survives a reinstall; a purge removes the conffile and the
+# binaries but keeps the box's assets in /var/lib/aarvis.
+check_install() {
+  local r=$work/root p=aarvis l
+  rm -rf "$r" && mkdir -p "$r/bin" "$r/dev" "$r/tmp" "$r/var/lib/dpkg/info" "$r/var/lib/dpkg/updates"
+  cp /bin/sh "$r/bin/sh"
+  for l in $(ldd /bin/sh | grep -o '/[^ ]*'); do mkdir -p "$r$(dirname "$l")" && cp "$l" "$r$l"; done
+  mknod -m 666 "$r/dev/null" c 1 3
+  touch "$r/var/lib/dpkg/status" "$r/var/lib/dpkg/available"
+  local dp="dpkg --root=$r --force-depends --force-not-root"
+  if ! $dp -i "$(deb $p)" >"$work/install.log" 2>&1; then fail "$p: dpkg -i into a scratch root: $(tail -3 "$work/install.log")"; return; fi
+  dpkg --root="$r" -s $p | grep -qx 'Status: install ok installed' || { fail "$p: not installed after dpkg -i"; return; }
+  sed -i 's/^node_id = .*/node_id = 7/' "$r/etc/aarvis/config.toml"
+  echo "box calibration" >"$r/var/lib/aarvis/calibration.yaml"
+  $dp -i "$(deb $p)" >>"$work/install.log" 2>&1 || { fail "$p: reinstall: $(tail -3 "$work/install.log")"; return; }
+  grep -qx 'node_id = 7' "$r/etc/aarvis/config.toml" || { fail "$p: the conffile edit was lost on reinstall"; return; }
+  $dp --purge $p >>"$work/install.log" 2>&1 || { fail "$p: purge: $(tail -3 "$work/install.log")"; return; }
+  if [ -e "$r/etc/aarvis/config.toml" ] || [ -e "$r/usr/bin/aarvis-fw" ]; then fail "$p: purge left the package's files"; return; fi
+  [ -f "$r/var/lib/aarvis/calibration.yaml" ] || { fail "$p: purge removed the box's assets"; return; }
+  pass "$p: dpkg -i / reinstall / purge in a scratch root (scripts ok, conffile edit kept, assets kept)"
 }
 
 # --- aarvis: the board's package
@@ -138,6 +164,11 @@ PY
     else
       fail "$p: aarvis-fw on the installed config: $msg"
     fi
+  fi
+  if [ "$(dpkg --print-architecture)" = "$arch" ] && [ "$(id -u)" = 0 ]; then
+    check_install
+  else
+    echo "package: SKIP aarvis: install into a scratch root (needs root and the build machine's architecture)"
   fi
   check_lintian $p
 fi
