@@ -41,8 +41,8 @@ if(AARVIS_BUILD_TESTS AND CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQU
       "host-release build with aarvis-sim, aarvis-replay, aarvis-canmon (VM ground test)")
   add_test(NAME firmware_vm_ground
            COMMAND ${PROJECT_SOURCE_DIR}/tests/vm/firmware_ground_test.sh
-                   --fw $<TARGET_FILE:aarvis-fw-arm64-mc> --feeder $<TARGET_FILE:vivid_feeder>
-                   --canmon $<TARGET_FILE:aarvis-canmon> --rx-fc $<TARGET_FILE:aarvis-rx-fc>
+                   --deb-build ${CMAKE_BINARY_DIR} --feeder $<TARGET_FILE:vivid_feeder>
+                   --rx-fc $<TARGET_FILE:aarvis-rx-fc>
                    --host-build ${AARVIS_VM_HOST_BUILD}
                    --cache ${AARVIS_VM_CACHE} --work ${CMAKE_BINARY_DIR}/vm-ground)
   set_tests_properties(firmware_vm_ground PROPERTIES LABELS "vm" TIMEOUT 600)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The firmware ground test on an emulated ARM mission computer:
 # Debian's arm64 kernel in qemu-system-aarch64 (virt, Cortex-A72) with vcan,
-# vivid and the static cross-built aarvis-fw on the arm64-mc board. A slice
+# vivid and aarvis-fw on the arm64-mc board, installed from the project's
+# arm64 package (cpack of this build, unpacked with dpkg-deb -x: busybox has
+# no dpkg) and run from its installed paths. A slice
 # of the simulator's `light` scenario is played into vivid's output node by
 # vivid_feeder at the camera rate; the firmware captures it through the real
 # V4L2 driver (YUYV, luma taken) and publishes through real SocketCAN on
@@ -14,7 +16,7 @@
 # The verdict comes from console markers and the recorded log, never from
 # QEMU's exit code.
 #
-#   firmware_ground_test.sh --fw AARVIS_FW --feeder VIVID_FEEDER --canmon CANMON_A64 --rx-fc RX_FC_A64
+#   firmware_ground_test.sh --deb-build AARCH64_BUILD_DIR --feeder VIVID_FEEDER --rx-fc RX_FC_A64
 #       --host-build DIR (host-release build: aarvis-sim, aarvis-replay, aarvis-canmon)
 #       --cache DIR (Debian packages) --work DIR [--scenario DIR (pre-rendered)]
 # Environment: AARVIS_VM_TIMEOUT (s, default 420), AARVIS_GROUND_RUN_S
@@ -22,12 +24,11 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/../.." && pwd)
-fw= feeder= canmon= rx_fc= host_build= cache= work= scenario=
+deb_build= feeder= rx_fc= host_build= cache= work= scenario=
 while [ $# -gt 0 ]; do
   case $1 in
-    --fw) fw=$2; shift 2 ;;
+    --deb-build) deb_build=$2; shift 2 ;;
     --feeder) feeder=$2; shift 2 ;;
-    --canmon) canmon=$2; shift 2 ;;
     --rx-fc) rx_fc=$2; shift 2 ;;
     --host-build) host_build=$2; shift 2 ;;
     --cache) cache=$2; shift 2 ;;
@@ -37,10 +38,25 @@ while [ $# -gt 0 ]; do
   esac
 done
 fail() { echo "ground: FAIL: $*"; exit 1; }
-[ -n "$fw" ] && [ -n "$feeder" ] && [ -n "$canmon" ] && [ -n "$rx_fc" ] && [ -n "$host_build" ] && [ -n "$cache" ] && [ -n "$work" ] \
+[ -n "$deb_build" ] && [ -n "$feeder" ] && [ -n "$rx_fc" ] && [ -n "$host_build" ] && [ -n "$cache" ] && [ -n "$work" ] \
   || { echo "usage: see the head of $0" >&2; exit 2; }
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
+
+# 0. The firmware as an integrator installs it: the arm64 package `aarvis`
+# of this build, unpacked into the guest's root.
+[ -f "$deb_build/CPackConfig.cmake" ] || fail "$deb_build/CPackConfig.cmake not found (cmake --preset aarch64)"
+rm -rf "$work/pkg" "$work/pkgroot"
+# (every package of the build, as package_deb makes them; only `aarvis` goes in)
+cpack --config "$deb_build/CPackConfig.cmake" -B "$work/pkg" >"$work/cpack.log" 2>&1 || { tail -5 "$work/cpack.log"; fail "cpack of the arm64 package failed ($work/cpack.log)"; }
+deb=$(ls "$work/pkg"/aarvis_*_arm64.deb 2>/dev/null | head -n1)
+[ -n "$deb" ] || fail "cpack wrote no aarvis_*_arm64.deb into $work/pkg"
+pkgroot=$work/pkgroot
+dpkg-deb -x "$deb" "$pkgroot" || fail "dpkg-deb -x $deb failed"
+fw=$pkgroot/usr/bin/aarvis-fw
+canmon=$pkgroot/usr/bin/aarvis-canmon
+[ -f "$pkgroot/etc/aarvis/config.toml" ] || fail "$deb has no /etc/aarvis/config.toml"
+echo "ground: installed $(basename "$deb") ($(dpkg-deb -c "$deb" | wc -l) entries) into the guest's root"
 for b in "$fw" "$feeder" "$canmon" "$rx_fc"; do
   [ -f "$b" ] || fail "$b not built (cmake --build --preset aarch64)"
   file -b "$b" | grep -q "ARM aarch64.*statically linked" \
@@ -110,21 +126,35 @@ else
 fi
 echo "ground: $count frames ${fw_w}x${fw_h} from $scenario -> $frames ($(( $(stat -c %s "$frames") / 1048576 )) MiB)"
 
-# 3. The board config: bsp/arm64-mc/config.toml with the VM's devices.
-cfg=$work/config.toml
+# 3. The board config: the package's conffile /etc/aarvis/config.toml, edited
+# for the VM's devices as an integrator edits it, and the assets where its
+# [paths] point (/var/lib/aarvis).
+cfg=$pkgroot/etc/aarvis/config.toml
+cp "$cfg" "$work/config.installed.toml"
 sed -e 's/^camera_format = "GREY"/camera_format = "YUYV"/' \
     -e 's/^camera_input = -1/camera_input = 3/' \
     -e 's/^interface = "can0"/interface = "vcan0"/' \
     -e "s/^coast_time_ms = 500\$/coast_time_ms = $((500 * slowdown))/" \
     -e 's/^stale_frame_age_ms = 50$/stale_frame_age_ms = 250/' \
-    "$src/bsp/arm64-mc/config.toml" >"$cfg"
+    "$work/config.installed.toml" >"$cfg"
 # and the emulation's time scale: the world runs `slowdown` times slower, so
 # the filter's coast time (world time) scales with it; the emulated kernel
 # hands a frame to the loop ~50-150 ms after vivid stamped it (scheduling
 # in TCG), so the stale-frame age is 250 ms instead of 50.
 for k in 'camera_format = "YUYV"' 'camera_input = 3' 'interface = "vcan0"' "coast_time_ms = $((500 * slowdown))\$" 'stale_frame_age_ms = 250$'; do
-  grep -q "^$k" "$cfg" || fail "bsp/arm64-mc/config.toml changed: could not set '$k' for the VM"
+  grep -q "^$k" "$cfg" || fail "the packaged config.toml changed: could not set '$k' for the VM"
 done
+assets=$pkgroot/var/lib/aarvis
+for k in calibration probe_mask templates; do
+  dst=$(sed -n "s|^$k = \"\(/var/lib/aarvis/[^\"]*\)\".*|\1|p" "$cfg")
+  [ -n "$dst" ] || fail "the packaged config's [paths] $k is not under /var/lib/aarvis"
+  case $k in
+    calibration) cp "$scenario/calib.yaml" "$pkgroot$dst" ;;
+    probe_mask) cp "$scenario/probe_mask.pgm" "$pkgroot$dst" ;;
+    templates) rm -rf "${pkgroot:?}$dst"; cp -r "$scenario/templates" "$pkgroot$dst" ;;
+  esac
+done
+[ -d "$assets" ] || fail "the package has no /var/lib/aarvis"
 cat >"$work/ground.env" <<EOF
 RUN_S=$run_s
 FPS=$fps
@@ -149,12 +179,8 @@ eval "$fetched"   # KVER, ROOT
 initrd=$work/ground.cpio.gz
 "$here/mkinitramfs.sh" --root "$ROOT" --kver "$KVER" --out "$initrd" \
   --modules "vcan can-raw vivid virtio_blk virtio_mmio" --candump \
-  --bin "$fw:/bin/aarvis-fw" --bin "$feeder:/bin/vivid_feeder" --bin "$canmon:/bin/aarvis-canmon" \
-  --bin "$rx_fc:/bin/aarvis-rx-fc" \
-  --file "$cfg:/etc/aarvis/config.toml" --file "$work/ground.env:/etc/aarvis/ground.env" \
-  --file "$scenario/calib.yaml:/opt/aarvis/share/calibration.yaml" \
-  --file "$scenario/probe_mask.pgm:/opt/aarvis/share/mask.pgm" \
-  --dir "$scenario/templates:/opt/aarvis/share/templates" \
+  --dir "$pkgroot:/" --bin "$feeder:/bin/vivid_feeder" --bin "$rx_fc:/bin/aarvis-rx-fc" \
+  --file "$work/ground.env:/etc/aarvis/ground.env" \
   --guest "$here/guest/firmware_ground.sh"
 
 # 5. Boot: the frames as one virtio disk, the results as another.

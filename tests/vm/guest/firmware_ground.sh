@@ -32,7 +32,7 @@ sleep 1
 (cd /tmp/can && exec candump -l -D vcan0) &
 candump_pid=$!
 # The live monitor (line mode for the record; --view is for a terminal).
-/bin/aarvis-canmon --live vcan0 --lines >/tmp/out/canmon_live.txt 2>/tmp/out/canmon_live.err &
+/usr/bin/aarvis-canmon --live vcan0 --lines >/tmp/out/canmon_live.txt 2>/tmp/out/canmon_live.err &
 canmon_pid=$!
 # The flight controller: TIME_SYNC at 10 Hz from its own clock, every frame
 # through the receiver library, what it would steer on to fc.csv.
@@ -42,7 +42,7 @@ fc_pid=$!
 sleep 0.5
 
 mark fw_start
-/bin/aarvis-fw --board arm64-mc --config /etc/aarvis/config.toml --duration "$RUN_S" &
+/usr/bin/aarvis-fw --board arm64-mc --config /etc/aarvis/config.toml --duration "$RUN_S" &
 fw=$!
 
 # The timeline, in seconds after the firmware's start (uptime clock).
@@ -59,7 +59,7 @@ at $((GAP_AT + GAP_S)); kill -USR1 "$feeder"; mark feed_resume
 # confirms it from the firmware's STATUS_B (exit 0 accepted).
 for c in standby:$CMD_AT track:$((CMD_AT + 4)) reset:$((CMD_AT + 8)); do
   at "${c#*:}"; mark "cmd_${c%%:*}"
-  /bin/aarvis-canmon --live vcan0 --command "${c%%:*}"
+  /usr/bin/aarvis-canmon --live vcan0 --command "${c%%:*}"
   say "command ${c%%:*}: aarvis-canmon exit $?"
 done
 wait "$fw"
