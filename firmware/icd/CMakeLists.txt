@@ -32,6 +32,7 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   target_link_libraries(aarvis-rx-fc PRIVATE aarvis::icd_rx)
   set_target_properties(aarvis-rx-fc PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
   target_compile_options(aarvis-rx-fc PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Werror)
+  target_compile_definitions(aarvis-rx-fc PRIVATE _GNU_SOURCE)  # MSG_CONFIRM, cmsg
 endif()
 
 if(AARVIS_BUILD_TESTS)

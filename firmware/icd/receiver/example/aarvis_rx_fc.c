@@ -19,8 +19,8 @@
  *
  * The VM ground test (tests/vm) runs it in the emulated mission computer
  * beside aarvis-fw; its figures are the time-sync residual and the staleness
- * check. Ground/test tool: libc is fine here; the library itself uses none. */
-#define _GNU_SOURCE
+ * check. Ground/test tool: libc is fine here; the library itself uses none.
+ * Built with _GNU_SOURCE (MSG_CONFIRM, recvmsg's cmsg macros). */
 #include <errno.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -62,7 +62,7 @@ static int64_t clock_ns(clockid_t id) {
 }
 
 static int usage(const char* why) {
-  fprintf(stderr,
+  (void)fprintf(stderr,
           "aarvis-rx-fc: %s\n"
           "usage: aarvis-rx-fc IFACE [--base-id ID] [--sync-hz HZ (0 = none, 1..10)]\n"
           "                    [--clock-offset-us US] [--timeout-ms MS] [--tick-ms MS]\n"
@@ -139,7 +139,7 @@ static int parse_options(int argc, char** argv, options_t* o) {
 static int open_socket(const char* iface) {
   const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK, CAN_RAW);
   if (fd < 0) {
-    fprintf(stderr, "aarvis-rx-fc: socket(PF_CAN): %s\n", strerror(errno));
+    (void)fprintf(stderr, "aarvis-rx-fc: socket(PF_CAN): %s\n", strerror(errno));
     return -1;
   }
   const int on = 1;
@@ -148,14 +148,14 @@ static int open_socket(const char* iface) {
   addr.can_family = AF_CAN;
   addr.can_ifindex = (int)if_nametoindex(iface);
   if (addr.can_ifindex == 0) {
-    fprintf(stderr, "aarvis-rx-fc: no interface '%s'\n", iface);
+    (void)fprintf(stderr, "aarvis-rx-fc: no interface '%s'\n", iface);
     close(fd);
     return -1;
   }
   if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on) != 0 ||
       setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0 ||
       bind(fd, (struct sockaddr*)&addr, sizeof addr) != 0) {
-    fprintf(stderr, "aarvis-rx-fc: %s: %s\n", iface, strerror(errno));
+    (void)fprintf(stderr, "aarvis-rx-fc: %s: %s\n", iface, strerror(errno));
     close(fd);
     return -1;
   }
@@ -221,7 +221,7 @@ static void row(fc_t* fc, const char* kind, int64_t rt_ns, int64_t now_fc) {
     }
   }
   if (fc->csv != NULL) {
-    fprintf(fc->csv, "%s,%lld.%06lld,%lld,%u,%s,%u,%u,%u,%lld,%lld,%ld,%ld,%ld,%u,%u\n", kind,
+    (void)fprintf(fc->csv, "%s,%lld.%06lld,%lld,%u,%s,%u,%u,%u,%lld,%lld,%ld,%ld,%ld,%u,%u\n", kind,
             (long long)(rt_ns / 1000000000LL), (long long)((rt_ns % 1000000000LL) / 1000),
             (long long)now_fc, (unsigned)out.valid, aarvis_rx_status_name(out.e2e),
             (unsigned)out.state, (unsigned)out.sync, (unsigned)out.time_valid,
@@ -340,16 +340,16 @@ int main(int argc, char** argv) {
   if (fc->o.csv != NULL) {
     fc->csv = fopen(fc->o.csv, "w");
     if (fc->csv == NULL) {
-      fprintf(stderr, "aarvis-rx-fc: %s: %s\n", fc->o.csv, strerror(errno));
+      (void)fprintf(stderr, "aarvis-rx-fc: %s: %s\n", fc->o.csv, strerror(errno));
       return 1;
     }
-    fprintf(fc->csv, "kind,rt_s,fc_us,valid,e2e,state,sync,time_valid,sample_age_us,age_us,x_mm,"
+    (void)fprintf(fc->csv, "kind,rt_s,fc_us,valid,e2e,state,sync,time_valid,sample_age_us,age_us,x_mm,"
                      "y_mm,z_mm,filter_resets,icd_version\n");
   }
   const int fd = open_socket(fc->o.iface);
   if (fd < 0) return 1;
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  (void)signal(SIGINT, on_signal);
+  (void)signal(SIGTERM, on_signal);
 
   const int64_t start = clock_ns(CLOCK_MONOTONIC);
   const int64_t end = fc->o.duration_s > 0.0 ? start + (int64_t)(fc->o.duration_s * 1e9) : INT64_MAX;
@@ -358,7 +358,7 @@ int main(int argc, char** argv) {
   int64_t next_sync = start, next_tick = start + tick_period;
   printf("aarvis-rx-fc: on %s, base 0x%03X, timeout %lld ms\n", fc->o.iface,
          (unsigned)fc->o.base_id, (long long)(fc->timeout_us / 1000));
-  fflush(stdout);
+  (void)fflush(stdout);
   while (!g_stop) {
     int64_t now = clock_ns(CLOCK_MONOTONIC);
     if (now >= end) break;
@@ -381,7 +381,7 @@ int main(int argc, char** argv) {
   }
   close(fd);
   if (fc->csv != NULL && fclose(fc->csv) != 0) {
-    fprintf(stderr, "aarvis-rx-fc: %s: write failed\n", fc->o.csv);
+    (void)fprintf(stderr, "aarvis-rx-fc: %s: write failed\n", fc->o.csv);
     print_summary(fc);
     return 1;
   }
