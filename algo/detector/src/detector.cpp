@@ -5,6 +5,7 @@
 #include <cstddef>
 
 #include "aarvis/imaging/downsample.hpp"
+#include "aarvis/imaging/kernels.hpp"
 #include "aarvis/imaging/sobel.hpp"
 
 namespace aarvis::detector {
@@ -356,20 +357,11 @@ void Detector::search_template(int k) noexcept {
                          static_cast<double>(n);
   for (int y = 0; y < ny; ++y) {
     // Dot products of the template with every window of this row of
-    // positions: one long, vectorisable loop per template pixel. The sum is
-    // < 2^32 (template <= 256 x 256 pixels, 255 x 255 per product).
-    std::uint32_t* acc = row_acc_;
-    for (int x = 0; x < nx; ++x) acc[x] = 0;
-    for (int r = 0; r < c.height; ++r) {
-      const std::uint8_t* er = ec.row(y + r);
-      const std::uint8_t* trow = tp + static_cast<std::ptrdiff_t>(r) * c.width;
-      for (int cc = 0; cc < c.width; ++cc) {
-        const std::uint32_t tv = trow[cc];
-        if (tv == 0) continue;
-        const std::uint8_t* e = er + cc;
-        for (int x = 0; x < nx; ++x) acc[x] += tv * e[x];
-      }
-    }
+    // positions (kernels.hpp: SIMD, bit-exact with the scalar reference).
+    // The sum is < 2^32 (template <= 256 x 256 pixels, 255 x 255 per product).
+    const std::uint32_t* acc = row_acc_;
+    imaging::kernels::ncc_dot_row(row_acc_, ec.row(y), ec.stride_bytes(), tp, c.width, c.height,
+                                  nx);
     work_.ncc_macs += static_cast<std::int64_t>(nx) * n;
     work_.ncc_positions += nx;
     for (int x = 0; x < nx; ++x) {
@@ -383,6 +375,7 @@ void Detector::search_template(int k) noexcept {
         v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
         s = static_cast<float>(v);
       }
+      // cppcheck-suppress negativeIndex -- m >= 1 (clamped by the constructor), so nb == m >= 1
       if (nb == m && !(s > best[nb - 1].score)) continue;
       // Non-maximum suppression against the kept list.
       int near = -1;

@@ -1,5 +1,7 @@
 #include "aarvis/imaging/downsample.hpp"
 
+#include "aarvis/imaging/kernels.hpp"
+
 namespace aarvis::imaging {
 
 namespace {
@@ -12,15 +14,8 @@ bool sizes_ok(ImageView<S> src, ImageView<D> dst) noexcept {
 
 bool downsample_by_2(ConstImageU8 src, ImageU8 dst) noexcept {
   if (!sizes_ok(src, dst)) return false;
-  for (int y = 0; y < dst.height(); ++y) {
-    const std::uint8_t* a = src.row(2 * y);
-    const std::uint8_t* b = src.row(2 * y + 1);
-    std::uint8_t* d = dst.row(y);
-    for (int x = 0; x < dst.width(); ++x, a += 2, b += 2) {
-      const int s = a[0] + a[1] + b[0] + b[1];
-      d[x] = static_cast<std::uint8_t>((s + 2) / 4);
-    }
-  }
+  for (int y = 0; y < dst.height(); ++y)
+    kernels::downsample2_row_u8(src.row(2 * y), src.row(2 * y + 1), dst.row(y), dst.width());
   return true;
 }
 
