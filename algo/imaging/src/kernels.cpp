@@ -148,41 +148,74 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
   scalar::downsample2_row_u8(a, b, d + x, dw - x);  // a, b advanced with x
 }
 
+namespace {
+// NCC dot products of N = 8 or 16 positions from x (e already at x), the sums
+// in registers over the whole template. Two template pixels per pmaddwd:
+// 16-bit pairs (e[x+c], e[x+c+1]) times (t[c], t[c+1]); a pair sum is
+// <= 130050, added mod 2^32. Reads e[r stride + c + i], i < N + 1, c + 1 < tw
+// (the odd last pixel alone: i < N).
+template <int N>
+void ncc_block(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
+               const std::uint8_t* t, int tw, int th) noexcept {
+  const __m128i zero = _mm_setzero_si128();
+  __m128i s0 = zero;  // positions 0-3, 4-7, 8-11, 12-15
+  __m128i s1 = zero;
+  __m128i s2 = zero;
+  __m128i s3 = zero;
+  // Pairs (u[i], v[i]) times (w0, w1) into the sums, for 8 or 16 pixels.
+  const auto madd = [&](const std::uint8_t* pu, const std::uint8_t* pv, __m128i wt) noexcept {
+    if constexpr (N == 16) {
+      const __m128i bu = _mm_loadu_si128(reinterpret_cast<const __m128i*>(pu));
+      const __m128i bv = pv != nullptr ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(pv))
+                                       : zero;
+      const __m128i u0 = _mm_unpacklo_epi8(bu, zero);
+      const __m128i u1 = _mm_unpackhi_epi8(bu, zero);
+      const __m128i v0 = _mm_unpacklo_epi8(bv, zero);
+      const __m128i v1 = _mm_unpackhi_epi8(bv, zero);
+      s0 = _mm_add_epi32(s0, _mm_madd_epi16(_mm_unpacklo_epi16(u0, v0), wt));
+      s1 = _mm_add_epi32(s1, _mm_madd_epi16(_mm_unpackhi_epi16(u0, v0), wt));
+      s2 = _mm_add_epi32(s2, _mm_madd_epi16(_mm_unpacklo_epi16(u1, v1), wt));
+      s3 = _mm_add_epi32(s3, _mm_madd_epi16(_mm_unpackhi_epi16(u1, v1), wt));
+    } else {
+      const __m128i u0 = load8_u16(pu);
+      const __m128i v0 = pv != nullptr ? load8_u16(pv) : zero;
+      s0 = _mm_add_epi32(s0, _mm_madd_epi16(_mm_unpacklo_epi16(u0, v0), wt));
+      s1 = _mm_add_epi32(s1, _mm_madd_epi16(_mm_unpackhi_epi16(u0, v0), wt));
+    }
+  };
+  for (int r = 0; r < th; ++r) {
+    const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride;
+    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
+    int c = 0;
+    for (; c + 1 < tw; c += 2) {
+      const int t0 = tr[c];
+      const int t1 = tr[c + 1];
+      if ((t0 | t1) == 0) continue;
+      madd(er + c, er + c + 1, _mm_set1_epi32(t0 | (t1 << 16)));
+    }
+    if (c < tw && tr[c] != 0) madd(er + c, nullptr, _mm_set1_epi32(tr[c]));  // odd width: alone
+  }
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(acc), s0);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 4), s1);
+  if constexpr (N == 16) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 8), s2);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 12), s3);
+  }
+}
+}  // namespace
+
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept {
-  // 8 positions at a time, the sums kept in registers over the whole
-  // template; two template pixels per pmaddwd (16-bit pairs (e[x+c],
-  // e[x+c+1]) times (t[c], t[c+1]), each pair sum <= 130050, added mod 2^32).
-  const __m128i zero = _mm_setzero_si128();
-  int x = 0;
-  for (; x + 8 <= nx; x += 8) {
-    __m128i s_lo = zero;
-    __m128i s_hi = zero;
-    for (int r = 0; r < th; ++r) {
-      const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride + x;
-      const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
-      int c = 0;
-      for (; c + 1 < tw; c += 2) {
-        const int t0 = tr[c];
-        const int t1 = tr[c + 1];
-        if ((t0 | t1) == 0) continue;
-        const __m128i wt = _mm_set1_epi32(t0 | (t1 << 16));
-        const __m128i e0 = load8_u16(er + c);  // reads er[c .. c+7]
-        const __m128i e1 = load8_u16(er + c + 1);  // er[c+1 .. c+8], c+8 <= nx-1+tw-1 - x
-        s_lo = _mm_add_epi32(s_lo, _mm_madd_epi16(_mm_unpacklo_epi16(e0, e1), wt));
-        s_hi = _mm_add_epi32(s_hi, _mm_madd_epi16(_mm_unpackhi_epi16(e0, e1), wt));
-      }
-      if (c < tw && tr[c] != 0) {  // odd width: the last pixel alone
-        const __m128i wt = _mm_set1_epi32(tr[c]);
-        const __m128i e0 = load8_u16(er + c);
-        s_lo = _mm_add_epi32(s_lo, _mm_madd_epi16(_mm_unpacklo_epi16(e0, zero), wt));
-        s_hi = _mm_add_epi32(s_hi, _mm_madd_epi16(_mm_unpackhi_epi16(e0, zero), wt));
-      }
-    }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + x), s_lo);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + x + 4), s_hi);
+  if (nx < 8) {
+    scalar::ncc_dot_row(acc, e, e_stride, t, tw, th, nx);
+    return;
   }
-  if (x < nx) scalar::ncc_dot_row(acc + x, e + x, e_stride, t, tw, th, nx - x);
+  int x = 0;
+  for (; x + 16 <= nx; x += 16) ncc_block<16>(acc + x, e + x, e_stride, t, tw, th);
+  for (; x + 8 <= nx; x += 8) ncc_block<8>(acc + x, e + x, e_stride, t, tw, th);
+  // The last < 8 positions: one more block ending at nx; the positions it
+  // repeats get the same values again.
+  if (x < nx) ncc_block<8>(acc + nx - 8, e + nx - 8, e_stride, t, tw, th);
 }
 
 // ---------------------------------------------------------------- NEON
@@ -222,28 +255,58 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
   scalar::downsample2_row_u8(a, b, d + x, dw - x);  // a, b advanced with x
 }
 
-void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
-                 const std::uint8_t* t, int tw, int th, int nx) noexcept {
-  // 8 positions at a time, the sums kept in registers over the whole
-  // template: u8 x u8 -> u16 products (<= 65025), widened into u32 lanes.
-  int x = 0;
-  for (; x + 8 <= nx; x += 8) {
-    uint32x4_t s_lo = vdupq_n_u32(0);
-    uint32x4_t s_hi = vdupq_n_u32(0);
-    for (int r = 0; r < th; ++r) {
-      const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride + x;
-      const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
-      for (int c = 0; c < tw; ++c) {
-        if (tr[c] == 0) continue;
-        const uint16x8_t p = vmull_u8(vld1_u8(er + c), vdup_n_u8(tr[c]));
-        s_lo = vaddw_u16(s_lo, vget_low_u16(p));
-        s_hi = vaddw_high_u16(s_hi, p);
+namespace {
+// NCC dot products of N = 8 or 16 positions from x (e already at x), the sums
+// in registers over the whole template: u8 x u8 -> u16 products (<= 65025),
+// widened into u32 lanes. Reads e[r stride + c + i], i < N, c < tw.
+template <int N>
+void ncc_block(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
+               const std::uint8_t* t, int tw, int th) noexcept {
+  uint32x4_t s0 = vdupq_n_u32(0);
+  uint32x4_t s1 = vdupq_n_u32(0);
+  uint32x4_t s2 = vdupq_n_u32(0);
+  uint32x4_t s3 = vdupq_n_u32(0);
+  for (int r = 0; r < th; ++r) {
+    const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride;
+    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
+    for (int c = 0; c < tw; ++c) {
+      if (tr[c] == 0) continue;
+      if constexpr (N == 16) {
+        const uint8x16_t ev = vld1q_u8(er + c);
+        const uint16x8_t p0 = vmull_u8(vget_low_u8(ev), vdup_n_u8(tr[c]));
+        const uint16x8_t p1 = vmull_high_u8(ev, vdupq_n_u8(tr[c]));
+        s0 = vaddw_u16(s0, vget_low_u16(p0));
+        s1 = vaddw_high_u16(s1, p0);
+        s2 = vaddw_u16(s2, vget_low_u16(p1));
+        s3 = vaddw_high_u16(s3, p1);
+      } else {
+        const uint16x8_t p0 = vmull_u8(vld1_u8(er + c), vdup_n_u8(tr[c]));
+        s0 = vaddw_u16(s0, vget_low_u16(p0));
+        s1 = vaddw_high_u16(s1, p0);
       }
     }
-    vst1q_u32(acc + x, s_lo);
-    vst1q_u32(acc + x + 4, s_hi);
   }
-  if (x < nx) scalar::ncc_dot_row(acc + x, e + x, e_stride, t, tw, th, nx - x);
+  vst1q_u32(acc, s0);
+  vst1q_u32(acc + 4, s1);
+  if constexpr (N == 16) {
+    vst1q_u32(acc + 8, s2);
+    vst1q_u32(acc + 12, s3);
+  }
+}
+}  // namespace
+
+void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
+                 const std::uint8_t* t, int tw, int th, int nx) noexcept {
+  if (nx < 8) {
+    scalar::ncc_dot_row(acc, e, e_stride, t, tw, th, nx);
+    return;
+  }
+  int x = 0;
+  for (; x + 16 <= nx; x += 16) ncc_block<16>(acc + x, e + x, e_stride, t, tw, th);
+  for (; x + 8 <= nx; x += 8) ncc_block<8>(acc + x, e + x, e_stride, t, tw, th);
+  // The last < 8 positions: one more block ending at nx; the positions it
+  // repeats get the same values again.
+  if (x < nx) ncc_block<8>(acc + nx - 8, e + nx - 8, e_stride, t, tw, th);
 }
 
 // ---------------------------------------------------------------- other

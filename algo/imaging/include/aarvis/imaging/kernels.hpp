@@ -16,7 +16,7 @@
 // Flight rules: no heap, no exceptions, loops bounded by the width arguments;
 // the caller guarantees the pointers cover the ranges stated per kernel (the
 // SIMD paths read and write nothing outside them: their vector tails fall
-// back to the scalar loop).
+// back to the scalar loop, or for ncc_dot_row repeat the last 8 positions).
 #include <cstddef>
 #include <cstdint>
 
