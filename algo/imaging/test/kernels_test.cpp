@@ -5,8 +5,10 @@
 // outputs carry a sentinel past the range, so a write past it fails here.
 #include <CppUTest/TestHarness.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 #include "aarvis/imaging/downsample.hpp"
 #include "aarvis/imaging/image.hpp"
@@ -195,4 +197,119 @@ TEST(Kernels, NccDotRowIsExactUpToTheLargestTemplate) {
   CHECK_EQUAL(4261478400U, g_acc[8]);
   g_seed = 23;
   check_ncc(kTpl, kTpl, 11, false);
+}
+
+// ---------------------------------------------------------------- float (ICIA)
+namespace {
+constexpr int kMaxN = 20077;  // the tracker's template cap at level 0
+float g_img[61 * 64];
+float g_xs[kMaxN], g_ys[kMaxN];
+float g_out1[kMaxN + 4], g_out2[kMaxN + 4];
+std::uint8_t g_used1[kMaxN + 4], g_used2[kMaxN + 4];
+float g_v[kMaxN], g_t2[kMaxN], g_m[kMaxN], g_gx[kMaxN], g_gy[kMaxN], g_gs[kMaxN];
+
+float next_float(float lo, float hi) {
+  g_seed = g_seed * 1664525U + 1013904223U;
+  return lo + (hi - lo) * static_cast<float>(g_seed >> 8) * (1.0f / 16777216.0f);
+}
+
+void check_warp(int w, int h, int n) {
+  const std::ptrdiff_t stride = 64;
+  for (int i = 0; i < 61 * 64; ++i) g_img[i] = next_float(0.0f, 255.0f);
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t kind = next_byte();
+    g_xs[i] = next_float(-0.6f * static_cast<float>(w), 0.6f * static_cast<float>(w));
+    g_ys[i] = next_float(-0.6f * static_cast<float>(h), 0.6f * static_cast<float>(h));
+    if (kind < 8) g_xs[i] = std::nanf("");
+    if (kind > 248) g_ys[i] = static_cast<float>(h - 1) / 2.0f;  // the bottom edge exactly
+    if (kind > 240 && kind <= 248) g_xs[i] = static_cast<float>(w - 1) / 2.0f;  // the right edge
+  }
+  // s = 2, no shift: 2 x (w-1)/2 = w-1 exactly, so the border cases are hit.
+  const float s = 2.0f;
+  const float rx = 0.0f;
+  const float ry = 0.0f;
+  for (int i = 0; i < n + 4; ++i) {
+    g_out1[i] = g_out2[i] = -1.0f;
+    g_used1[i] = g_used2[i] = 0xA5;
+  }
+  const int c1 = k::scalar::warp_bilinear(g_img, stride, w, h, g_xs, g_ys, n, s, rx, ry, g_out1,
+                                          g_used1);
+  const int c2 = k::warp_bilinear(g_img, stride, w, h, g_xs, g_ys, n, s, rx, ry, g_out2, g_used2);
+  LONGS_EQUAL(c1, c2);
+  for (int i = 0; i < n + 4; ++i) {
+    if (std::memcmp(&g_out1[i], &g_out2[i], sizeof(float)) != 0 || g_used1[i] != g_used2[i]) {
+      std::printf("warp_bilinear w=%d h=%d n=%d i=%d: %.9g/%d != %.9g/%d\n", w, h, n, i,
+                  static_cast<double>(g_out2[i]), g_used2[i], static_cast<double>(g_out1[i]),
+                  g_used1[i]);
+      FAIL("warp_bilinear differs from the scalar reference");
+    }
+  }
+}
+
+// |a - b| <= 2e-6 x mag (the sum of the terms' magnitudes), + a denormal floor.
+void check_close(double a, double b, double mag, const char* what, int n) {
+  if (!(std::fabs(a - b) <= 2e-6 * mag + 1e-300)) {
+    std::printf("icia_sums %s n=%d: %.17g vs %.17g (terms %.6g)\n", what, n, a, b, mag);
+    FAIL("icia_sums beyond its bound");
+  }
+}
+
+void check_sums(int n, bool full, bool with_h) {
+  for (int i = 0; i < n; ++i) {
+    g_used1[i] = next_byte() < 200 ? 1 : 0;
+    g_v[i] = g_used1[i] != 0 ? next_float(0.0f, 255.0f) : 0.0f;
+    g_t2[i] = next_float(0.0f, 255.0f);
+    g_m[i] = next_float(0.0f, 1.0f);
+    g_gx[i] = next_float(-120.0f, 120.0f);
+    g_gy[i] = next_float(-120.0f, 120.0f);
+    g_gs[i] = next_float(-3e4f, 3e4f);
+  }
+  const float a = 1.07f;
+  const float c = -3.5f;
+  const k::IciaSums r = k::scalar::icia_sums(g_v, g_used1, g_t2, g_m, g_gx, g_gy, g_gs, n, a, c,
+                                             full, with_h);
+  const k::IciaSums f = k::icia_sums(g_v, g_used1, g_t2, g_m, g_gx, g_gy, g_gs, n, a, c, full,
+                                     with_h);
+  double mag[10] = {};
+  for (int i = 0; i < n; ++i) {
+    if (g_used1[i] == 0) continue;
+    const double e = std::fabs(static_cast<double>(a * g_v[i] + c - g_t2[i]));
+    const double m = g_m[i];
+    const double x = std::fabs(static_cast<double>(g_gx[i]));
+    const double y = std::fabs(static_cast<double>(g_gy[i]));
+    const double g = std::fabs(static_cast<double>(g_gs[i]));
+    const double t[10] = {e, m * e * g, m * e * x, m * e * y, m * g * g,
+                          m * g * x, m * g * y, m * x * x, m * x * y, m * y * y};
+    for (int q = 0; q < 10; ++q) mag[q] += t[q];
+  }
+  check_close(f.abs_sum, r.abs_sum, mag[0], "abs_sum", n);
+  for (int q = 0; q < 3; ++q) check_close(f.r[q], r.r[q], mag[1 + q], "r", n);
+  for (int q = 0; q < 6; ++q) check_close(f.h[q], r.h[q], mag[4 + q], "h", n);
+  if (!full) {
+    CHECK(f.r[0] == 0.0 && f.h[0] == 0.0 && f.h[1] == 0.0 && f.h[2] == 0.0);
+  }
+  if (!with_h) {
+    for (double v : f.h) CHECK(v == 0.0);
+  }
+}
+}  // namespace
+
+TEST(Kernels, WarpBilinearIsBitExactIncludingBordersAndNan) {
+  g_seed = 29;
+  const int sizes[][2] = {{2, 2}, {3, 2}, {17, 9}, {64, 61}};
+  for (const auto& s : sizes) {
+    for (int n = 1; n <= 67; ++n) check_warp(s[0], s[1], n);
+    check_warp(s[0], s[1], 5003);
+  }
+}
+
+TEST(Kernels, IciaSumsAreWithinTheirBoundOfTheReference) {
+  g_seed = 31;
+  for (int mode = 0; mode < 4; ++mode) {
+    const bool full = (mode & 1) != 0;
+    const bool with_h = (mode & 2) != 0;
+    for (int n = 1; n <= 67; ++n) check_sums(n, full, with_h);
+    check_sums(1189, full, with_h);
+    check_sums(kMaxN, full, with_h);
+  }
 }

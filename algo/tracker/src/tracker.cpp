@@ -5,6 +5,7 @@
 
 #include "aarvis/imaging/downsample.hpp"
 #include "aarvis/imaging/gradient.hpp"
+#include "aarvis/imaging/kernels.hpp"
 
 namespace aarvis::tracker {
 
@@ -16,26 +17,6 @@ bool finite(double v) noexcept { return std::isfinite(v); }
 bool finite(float v) noexcept { return std::isfinite(v); }
 
 double clampd(double v, double lo, double hi) noexcept { return v < lo ? lo : (v > hi ? hi : v); }
-
-// Bilinear sample of a float level image in pixel-centre coordinates; the
-// inline twin of imaging::sample_bilinear for the inner loop.
-inline bool sample(const float* base, std::ptrdiff_t stride_px, int w, int h, float x, float y,
-                   float* v) noexcept {
-  if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(w - 1) && y <= static_cast<float>(h - 1)))
-    return false;
-  int x0 = static_cast<int>(x);
-  int y0 = static_cast<int>(y);
-  if (x0 > w - 2) x0 = w - 2;
-  if (y0 > h - 2) y0 = h - 2;
-  const float ax = x - static_cast<float>(x0);
-  const float ay = y - static_cast<float>(y0);
-  const float* r0 = base + static_cast<std::ptrdiff_t>(y0) * stride_px + x0;
-  const float* r1 = r0 + stride_px;
-  const float top = r0[0] + ax * (r0[1] - r0[0]);
-  const float bot = r1[0] + ax * (r1[1] - r1[0]);
-  *v = top + ay * (bot - top);
-  return true;
-}
 
 // Solves the symmetric n x n system (n = 2: the translation block of h, n = 3:
 // all of it) by Cramer's rule. h = (ss, sx, sy, xx, xy, yy) over (p1, p2, p3).
@@ -400,22 +381,22 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   const float pdx = static_cast<float>(cx - 0.5) + 0.5f;  // + 0.5: round half up below
   const float pdy = static_cast<float>(cy - 0.5) + 0.5f;
 
-  int used = 0;
-  for (int i = 0; i < n; ++i) {
-    const float sx = s * xs[i];
-    const float sy = s * ys[i];
-    float v = 0.0f;
-    bool ok = sample(base, stride, w, hh, sx + rx, sy + ry, &v);
-    if (ok && probe) {
-      const float mx = sx + pdx;
-      const float my = sy + pdy;
+  // Warp and bilinear sampling (kernels.hpp: SIMD, bit-exact with its
+  // reference), then the probe mask on the sampled points.
+  int used = imaging::kernels::warp_bilinear(base, stride, w, hh, xs, ys, n, s, rx, ry, warped_,
+                                             used_);
+  if (probe) {
+    for (int i = 0; i < n; ++i) {
+      if (used_[static_cast<std::size_t>(i)] == 0) continue;
+      const float mx = s * xs[i] + pdx;
+      const float my = s * ys[i] + pdy;
       if (mx >= 0.0f && my >= 0.0f && mx < static_cast<float>(pm.width()) &&
-          my < static_cast<float>(pm.height()))
-        ok = pm.at(static_cast<int>(mx), static_cast<int>(my)) == 0;
+          my < static_cast<float>(pm.height()) &&
+          pm.at(static_cast<int>(mx), static_cast<int>(my)) != 0) {
+        used_[static_cast<std::size_t>(i)] = 0;
+        --used;
+      }
     }
-    warped_[static_cast<std::size_t>(i)] = v;
-    used_[static_cast<std::size_t>(i)] = ok ? 1 : 0;
-    used += ok ? 1 : 0;
   }
   run->used = used;
   if (used < kMinPixels) return used;
@@ -481,45 +462,13 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   const float* gss = &pgs_[static_cast<std::size_t>(lt.offset)];
   const bool full = j == 0;
   const bool own_h = config_.hessian_from_used_pixels;
-  double abs_sum = 0.0;
-  double r0 = 0, r1 = 0, r2 = 0;
-  double h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0;
-  for (int i = 0; i < n; ++i) {
-    if (used_[static_cast<std::size_t>(i)] == 0) continue;
-    const float e = fa * warped_[static_cast<std::size_t>(i)] + fc - ts[i];
-    abs_sum += static_cast<double>(std::fabs(e));
-    const float me = ms[i] * e;
-    r1 += static_cast<double>(me * gxs[i]);
-    r2 += static_cast<double>(me * gys[i]);
-    if (full) r0 += static_cast<double>(me * gss[i]);
-    if (own_h) {
-      const float m = ms[i];
-      const float gx = gxs[i];
-      const float gy = gys[i];
-      h3 += static_cast<double>(m * gx * gx);
-      h4 += static_cast<double>(m * gx * gy);
-      h5 += static_cast<double>(m * gy * gy);
-      if (full) {
-        const float gs = gss[i];
-        h0 += static_cast<double>(m * gs * gs);
-        h1 += static_cast<double>(m * gs * gx);
-        h2 += static_cast<double>(m * gs * gy);
-      }
-    }
-  }
-  rhs[0] = r0;
-  rhs[1] = r1;
-  rhs[2] = r2;
-  if (own_h) {
-    h[0] = h0;
-    h[1] = h1;
-    h[2] = h2;
-    h[3] = h3;
-    h[4] = h4;
-    h[5] = h5;
-  } else {
-    for (int q = 0; q < 6; ++q) h[q] = lt.h[q];
-  }
+  // Residual and Gauss-Newton sums (kernels.hpp: SIMD, float blocks summed
+  // in double; within 2e-6 of the terms' magnitude of the scalar reference).
+  const imaging::kernels::IciaSums sums = imaging::kernels::icia_sums(
+      warped_, used_, ts, ms, gxs, gys, gss, n, fa, fc, full, own_h);
+  const double abs_sum = sums.abs_sum;
+  for (int q = 0; q < 3; ++q) rhs[q] = sums.r[q];
+  for (int q = 0; q < 6; ++q) h[q] = own_h ? sums.h[q] : lt.h[q];
   run->mae = static_cast<float>(abs_sum / used);
   run->mae_band = run->mae;
   if (banded && (ab != a || cb != c)) {

@@ -1,13 +1,14 @@
 #pragma once
 // Pixel kernels with a SIMD path: the inner loops of Sobel, the 8-bit
-// half-resolution downsample and the detector's NCC dot products.
+// half-resolution downsample, the detector's NCC dot products and the
+// tracker's ICIA warp and Gauss-Newton sums.
 //
 // Every kernel has two entry points with the same contract:
 //   kernels::scalar::f  the reference: plain loops, the definition;
 //   kernels::f          the fast path: SSE2 on x86-64 (the baseline ISA, no
 //                       run-time check needed), NEON on aarch64 (always
 //                       present on ARMv8-A), else the scalar reference.
-// The integer kernels are bit-exact: kernels::f == kernels::scalar::f for
+// The integer kernels and the warp are bit-exact: kernels::f == kernels::scalar::f for
 // every input (imaging_tests, Kernels.*, on random rows of every width
 // 1..67 and on odd and even image sizes; the aarch64 build runs the same
 // tests on the NEON path under qemu). kernels::kPath names the path compiled
@@ -46,6 +47,35 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
 
+// ICIA warp (the tracker's inner loop, paper 4.2): for i in [0, n), the point
+// (s xs[i] + rx, s ys[i] + ry) sampled bilinearly in the float image (pixel
+// centres; w, h >= 2). used[i] = 1 and out[i] = the sample if the point is in
+// [0, w-1] x [0, h-1] (NaN is outside), else 0 and 0. Returns the used count.
+// Bit-exact with the reference on both paths: the same float operations in
+// the same order, and this file is compiled with -ffp-contract=off so that
+// neither path fuses a multiply-add.
+int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
+                  const float* ys, int n, float s, float rx, float ry, float* out,
+                  std::uint8_t* used) noexcept;
+
+// ICIA residual and Gauss-Newton sums over the used pixels (used[i] != 0):
+// e = a v[i] + c - t[i], me = m[i] e;
+//   abs_sum += |e|, r = (me gs, me gx, me gy), h = m (gs gs, gs gx, gs gy,
+//   gx gx, gx gy, gy gy), the gs terms only if full, h only if with_h.
+// Per-pixel products in float as in the reference. The reference sums them
+// in double one by one; the SIMD path sums blocks of 16 products per lane in
+// float and then adds the block in double, so each sum differs from the
+// reference by at most ~16 x 2^-24 of the sum of its terms' magnitudes
+// (tested: 2e-6 x that).
+struct IciaSums {
+  double abs_sum = 0.0;
+  double r[3] = {0.0, 0.0, 0.0};
+  double h[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+};
+IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, const float* m,
+                   const float* gx, const float* gy, const float* gs, int n, float a, float c,
+                   bool full, bool with_h) noexcept;
+
 namespace scalar {
 void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
                std::uint8_t* out, int w, std::int16_t* smooth, std::int16_t* diff) noexcept;
@@ -53,6 +83,12 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
                         int dw) noexcept;
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
+int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
+                  const float* ys, int n, float s, float rx, float ry, float* out,
+                  std::uint8_t* used) noexcept;
+IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, const float* m,
+                   const float* gx, const float* gy, const float* gs, int n, float a, float c,
+                   bool full, bool with_h) noexcept;
 }  // namespace scalar
 
 }  // namespace aarvis::imaging::kernels
