@@ -74,6 +74,22 @@ void sums_from(const float* v, const std::uint8_t* used, const float* t, const f
   }
 }
 
+// The illumination sums' reference from i0, into acc.
+void photometric_from(const float* v, const std::uint8_t* used, const float* t, const float* m,
+                      int i0, int n, PhotometricSums* acc) noexcept {
+  for (int i = i0; i < n; ++i) {
+    if (used[i] == 0) continue;
+    const double mm = static_cast<double>(m[i]);
+    const double tt = static_cast<double>(t[i]);
+    const double vv = static_cast<double>(v[i]);
+    acc->sw += mm;
+    acc->st += mm * tt;
+    acc->si += mm * vv;
+    acc->sii += mm * vv * vv;
+    acc->sti += mm * tt * vv;
+  }
+}
+
 // Pixels per float block of the SIMD sums: 16 products per lane.
 constexpr int kBlock = 64;
 }  // namespace
@@ -89,6 +105,12 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
                    bool full, bool with_h) noexcept {
   IciaSums acc;
   sums_from(v, used, t, m, gx, gy, gs, 0, n, a, c, full, with_h, &acc);
+  return acc;
+}
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept {
+  PhotometricSums acc;
+  photometric_from(v, used, t, m, 0, n, &acc);
   return acc;
 }
 }  // namespace scalar
@@ -113,6 +135,8 @@ inline __m128 used_mask(const std::uint8_t* u) noexcept {  // lane = all ones if
 int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
                   const float* ys, int n, float s, float rx, float ry, float* out,
                   std::uint8_t* used) noexcept {
+  if (stride_px > 32767 || w > 32767 || h > 32767)  // beyond the pmaddwd offsets below
+    return warp_from(base, stride_px, w, h, xs, ys, 0, n, s, rx, ry, out, used);
   const __m128 vs = _mm_set1_ps(s);
   const __m128 vrx = _mm_set1_ps(rx);
   const __m128 vry = _mm_set1_ps(ry);
@@ -140,25 +164,31 @@ int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, con
     yi = _mm_or_si128(_mm_and_si128(gy, h2), _mm_andnot_si128(gy, yi));
     const __m128 ax = _mm_sub_ps(x, _mm_cvtepi32_ps(xi));
     const __m128 ay = _mm_sub_ps(y, _mm_cvtepi32_ps(yi));
-    alignas(16) std::int32_t ix[4];
-    alignas(16) std::int32_t iy[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(ix), xi);
-    _mm_store_si128(reinterpret_cast<__m128i*>(iy), yi);
-    alignas(16) float p00[4];
-    alignas(16) float p01[4];
-    alignas(16) float p10[4];
-    alignas(16) float p11[4];
-    for (int k = 0; k < 4; ++k) {
-      const float* r0 = base + static_cast<std::ptrdiff_t>(iy[k]) * stride_px + ix[k];
-      p00[k] = r0[0];
-      p01[k] = r0[1];
-      p10[k] = r0[stride_px];
-      p11[k] = r0[stride_px + 1];
-    }
-    const __m128 a0 = _mm_load_ps(p00);
-    const __m128 a1 = _mm_load_ps(p10);
-    const __m128 top = _mm_add_ps(a0, _mm_mul_ps(ax, _mm_sub_ps(_mm_load_ps(p01), a0)));
-    const __m128 bot = _mm_add_ps(a1, _mm_mul_ps(ax, _mm_sub_ps(_mm_load_ps(p11), a1)));
+    // Offsets y0 stride + x0 by pmaddwd on 16-bit pairs (x0, y0) x (1, stride):
+    // x0, y0 and stride are below 2^15 (levels are at most 512 x 512).
+    const __m128i st = _mm_set1_epi32(static_cast<std::int32_t>(stride_px) << 16 | 1);
+    const __m128i off = _mm_madd_epi16(_mm_or_si128(xi, _mm_slli_epi32(yi, 16)), st);
+    alignas(16) std::int32_t o[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(o), off);
+    // Each lane's two horizontal neighbours as one 64-bit load per row, then
+    // de-interleaved: (p00, p01) of lanes 0..3 -> p00 x 4 and p01 x 4.
+    const auto pairs = [&](std::ptrdiff_t dy, __m128* left, __m128* right) noexcept {
+      const auto at = [&](int k) noexcept {
+        return reinterpret_cast<const __m64*>(base + o[k] + dy);
+      };
+      const __m128 l01 = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), at(0)), at(1));
+      const __m128 l23 = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), at(2)), at(3));
+      *left = _mm_shuffle_ps(l01, l23, _MM_SHUFFLE(2, 0, 2, 0));
+      *right = _mm_shuffle_ps(l01, l23, _MM_SHUFFLE(3, 1, 3, 1));
+    };
+    __m128 a0;
+    __m128 b0;
+    __m128 a1;
+    __m128 b1;
+    pairs(0, &a0, &b0);
+    pairs(stride_px, &a1, &b1);
+    const __m128 top = _mm_add_ps(a0, _mm_mul_ps(ax, _mm_sub_ps(b0, a0)));
+    const __m128 bot = _mm_add_ps(a1, _mm_mul_ps(ax, _mm_sub_ps(b1, a1)));
     const __m128 v = _mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bot, top)));
     _mm_storeu_ps(out + i, _mm_and_ps(v, in));
     const int bits = _mm_movemask_ps(in);
@@ -230,6 +260,41 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
   return acc;
 }
 
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept {
+  // Two pixels per step in double lanes; an unused pixel's weight is 0, so
+  // its terms are exact zeros.
+  __m128d sw = _mm_setzero_pd();
+  __m128d st = sw, si = sw, sii = sw, sti = sw;
+  const auto ld2 = [](const float* p) noexcept {
+    return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+  };
+  int i = 0;
+  for (; i + 2 <= n; i += 2) {
+    if ((used[i] | used[i + 1]) == 0) continue;
+    const __m128d u = _mm_set_pd(used[i + 1] != 0 ? 1.0 : 0.0, used[i] != 0 ? 1.0 : 0.0);
+    const __m128d mm = _mm_mul_pd(ld2(m + i), u);
+    const __m128d tt = ld2(t + i);
+    const __m128d vv = ld2(v + i);
+    const __m128d mt = _mm_mul_pd(mm, tt);
+    const __m128d mv = _mm_mul_pd(mm, vv);
+    sw = _mm_add_pd(sw, mm);
+    st = _mm_add_pd(st, mt);
+    si = _mm_add_pd(si, mv);
+    sii = _mm_add_pd(sii, _mm_mul_pd(mv, vv));
+    sti = _mm_add_pd(sti, _mm_mul_pd(mt, vv));
+  }
+  const auto h = [](__m128d x) noexcept { return _mm_cvtsd_f64(_mm_add_sd(x, _mm_unpackhi_pd(x, x))); };
+  PhotometricSums acc;
+  acc.sw = h(sw);
+  acc.st = h(st);
+  acc.si = h(si);
+  acc.sii = h(sii);
+  acc.sti = h(sti);
+  photometric_from(v, used, t, m, i, n, &acc);
+  return acc;
+}
+
 #elif defined(AARVIS_KERNELS_NEON)
 namespace {
 inline double hsum(float32x4_t x) noexcept {  // the four lanes, added in double
@@ -276,21 +341,20 @@ int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, con
     std::int32_t iy[4];
     vst1q_s32(ix, xi);
     vst1q_s32(iy, yi);
-    float p00[4];
-    float p01[4];
-    float p10[4];
-    float p11[4];
-    for (int k = 0; k < 4; ++k) {
-      const float* r0 = base + static_cast<std::ptrdiff_t>(iy[k]) * stride_px + ix[k];
-      p00[k] = r0[0];
-      p01[k] = r0[1];
-      p10[k] = r0[stride_px];
-      p11[k] = r0[stride_px + 1];
-    }
-    const float32x4_t a0 = vld1q_f32(p00);
-    const float32x4_t a1 = vld1q_f32(p10);
-    const float32x4_t top = vaddq_f32(a0, vmulq_f32(ax, vsubq_f32(vld1q_f32(p01), a0)));
-    const float32x4_t bot = vaddq_f32(a1, vmulq_f32(ax, vsubq_f32(vld1q_f32(p11), a1)));
+    // Each lane's two horizontal neighbours as one 64-bit load per row, then
+    // de-interleaved: (p00, p01) of lanes 0..3 -> p00 x 4 and p01 x 4.
+    const float* r[4];
+    for (int k = 0; k < 4; ++k) r[k] = base + static_cast<std::ptrdiff_t>(iy[k]) * stride_px + ix[k];
+    const float32x4_t t01 = vcombine_f32(vld1_f32(r[0]), vld1_f32(r[1]));
+    const float32x4_t t23 = vcombine_f32(vld1_f32(r[2]), vld1_f32(r[3]));
+    const float32x4_t u01 = vcombine_f32(vld1_f32(r[0] + stride_px), vld1_f32(r[1] + stride_px));
+    const float32x4_t u23 = vcombine_f32(vld1_f32(r[2] + stride_px), vld1_f32(r[3] + stride_px));
+    const float32x4_t a0 = vuzp1q_f32(t01, t23);
+    const float32x4_t b0 = vuzp2q_f32(t01, t23);
+    const float32x4_t a1 = vuzp1q_f32(u01, u23);
+    const float32x4_t b1 = vuzp2q_f32(u01, u23);
+    const float32x4_t top = vaddq_f32(a0, vmulq_f32(ax, vsubq_f32(b0, a0)));
+    const float32x4_t bot = vaddq_f32(a1, vmulq_f32(ax, vsubq_f32(b1, a1)));
     const float32x4_t v = vaddq_f32(top, vmulq_f32(ay, vsubq_f32(bot, top)));
     vst1q_f32(out + i, and_mask(v, in));
     std::uint32_t bits[4];
@@ -359,6 +423,37 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
   return acc;
 }
 
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept {
+  // Two pixels per step in double lanes; an unused pixel's weight is 0, so
+  // its terms are exact zeros.
+  float64x2_t sw = vdupq_n_f64(0.0);
+  float64x2_t st = sw, si = sw, sii = sw, sti = sw;
+  int i = 0;
+  for (; i + 2 <= n; i += 2) {
+    if ((used[i] | used[i + 1]) == 0) continue;
+    const double uu[2] = {used[i] != 0 ? 1.0 : 0.0, used[i + 1] != 0 ? 1.0 : 0.0};
+    const float64x2_t mm = vmulq_f64(vcvt_f64_f32(vld1_f32(m + i)), vld1q_f64(uu));
+    const float64x2_t tt = vcvt_f64_f32(vld1_f32(t + i));
+    const float64x2_t vv = vcvt_f64_f32(vld1_f32(v + i));
+    const float64x2_t mt = vmulq_f64(mm, tt);
+    const float64x2_t mv = vmulq_f64(mm, vv);
+    sw = vaddq_f64(sw, mm);
+    st = vaddq_f64(st, mt);
+    si = vaddq_f64(si, mv);
+    sii = vaddq_f64(sii, vmulq_f64(mv, vv));
+    sti = vaddq_f64(sti, vmulq_f64(mt, vv));
+  }
+  PhotometricSums acc;
+  acc.sw = vaddvq_f64(sw);
+  acc.st = vaddvq_f64(st);
+  acc.si = vaddvq_f64(si);
+  acc.sii = vaddvq_f64(sii);
+  acc.sti = vaddvq_f64(sti);
+  photometric_from(v, used, t, m, i, n, &acc);
+  return acc;
+}
+
 #else
 int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
                   const float* ys, int n, float s, float rx, float ry, float* out,
@@ -369,6 +464,10 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
                    const float* gx, const float* gy, const float* gs, int n, float a, float c,
                    bool full, bool with_h) noexcept {
   return scalar::icia_sums(v, used, t, m, gx, gy, gs, n, a, c, full, with_h);
+}
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept {
+  return scalar::photometric_sums(v, used, t, m, n);
 }
 #endif
 

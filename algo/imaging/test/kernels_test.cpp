@@ -313,3 +313,28 @@ TEST(Kernels, IciaSumsAreWithinTheirBoundOfTheReference) {
     check_sums(kMaxN, full, with_h);
   }
 }
+
+TEST(Kernels, PhotometricSumsAreWithinTheirBoundOfTheReference) {
+  g_seed = 37;
+  const auto check = [](int n) {
+    for (int i = 0; i < n; ++i) {
+      g_used1[i] = next_byte() < 200 ? 1 : 0;
+      g_v[i] = next_float(0.0f, 255.0f);  // unused pixels keep a value (the probe mask)
+      g_t2[i] = next_float(0.0f, 255.0f);
+      g_m[i] = next_float(0.0f, 1.0f);
+    }
+    const k::PhotometricSums r = k::scalar::photometric_sums(g_v, g_used1, g_t2, g_m, n);
+    const k::PhotometricSums f = k::photometric_sums(g_v, g_used1, g_t2, g_m, n);
+    // Every term is >= 0 here, so each sum is its own magnitude.
+    const double got[5] = {f.sw, f.st, f.si, f.sii, f.sti};
+    const double ref[5] = {r.sw, r.st, r.si, r.sii, r.sti};
+    for (int q = 0; q < 5; ++q) {
+      if (!(std::fabs(got[q] - ref[q]) <= 1e-12 * ref[q] + 1e-300)) {
+        std::printf("photometric_sums n=%d q=%d: %.17g vs %.17g\n", n, q, got[q], ref[q]);
+        FAIL("photometric_sums beyond its bound");
+      }
+    }
+  };
+  for (int n = 1; n <= 67; ++n) check(n);
+  check(kMaxN);
+}

@@ -417,18 +417,14 @@ int Tracker::evaluate(int j, const double pl[3], LevelRun* run, double h[6],
   const bool banded = config_.illumination == Illumination::GainBias &&
                       config_.mae_photometric_band > 0.0f && j == levels_ - 1;
   if (config_.illumination == Illumination::GainBias) {
-    double sw = 0, st = 0, si = 0, sii = 0, sti = 0;
-    for (int i = 0; i < n; ++i) {
-      if (used_[static_cast<std::size_t>(i)] == 0) continue;
-      const double m = static_cast<double>(ms[i]);
-      const double t = static_cast<double>(ts[i]);
-      const double v = static_cast<double>(warped_[static_cast<std::size_t>(i)]);
-      sw += m;
-      st += m * t;
-      si += m * v;
-      sii += m * v * v;
-      sti += m * t * v;
-    }
+    // kernels.hpp: double sums, SIMD in two lanes.
+    const imaging::kernels::PhotometricSums ps =
+        imaging::kernels::photometric_sums(warped_, used_, ts, ms, n);
+    const double sw = ps.sw;
+    const double st = ps.st;
+    const double si = ps.si;
+    const double sii = ps.sii;
+    const double sti = ps.sti;
     if (sw > 0.0) {
       const double mt = st / sw;
       const double mi = si / sw;

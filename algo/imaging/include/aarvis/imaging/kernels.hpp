@@ -76,6 +76,20 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
                    const float* gx, const float* gy, const float* gs, int n, float a, float c,
                    bool full, bool with_h) noexcept;
 
+// ICIA illumination (gain-bias) sums over the used pixels, in double:
+// sw = sum m, st = sum m t, si = sum m v, sii = sum m v v, sti = sum m t v.
+// The terms are the reference's, in double; the SIMD path adds them in two
+// double lanes (another order), tested within 1e-12 of the terms' magnitude.
+struct PhotometricSums {
+  double sw = 0.0;
+  double st = 0.0;
+  double si = 0.0;
+  double sii = 0.0;
+  double sti = 0.0;
+};
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept;
+
 namespace scalar {
 void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
                std::uint8_t* out, int w, std::int16_t* smooth, std::int16_t* diff) noexcept;
@@ -89,6 +103,8 @@ int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, con
 IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, const float* m,
                    const float* gx, const float* gy, const float* gs, int n, float a, float c,
                    bool full, bool with_h) noexcept;
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept;
 }  // namespace scalar
 
 }  // namespace aarvis::imaging::kernels
