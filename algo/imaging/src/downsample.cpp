@@ -14,8 +14,9 @@ bool sizes_ok(ImageView<S> src, ImageView<D> dst) noexcept {
 
 bool downsample_by_2(ConstImageU8 src, ImageU8 dst) noexcept {
   if (!sizes_ok(src, dst)) return false;
-  for (int y = 0; y < dst.height(); ++y)
+  for (int y = 0; y < dst.height(); ++y) {
     kernels::downsample2_row_u8(src.row(2 * y), src.row(2 * y + 1), dst.row(y), dst.width());
+  }
   return true;
 }
 
@@ -61,30 +62,11 @@ bool downsample_block(ConstImageU8 src, int log2_factor, ImageF dst) noexcept {
   if (log2_factor < 0 || log2_factor > 7 || src.empty() || dst.empty()) return false;
   if (dst.width() != (src.width() >> log2_factor) || dst.height() != (src.height() >> log2_factor))
     return false;
-  const int f = 1 << log2_factor;
-  if (f == 1) {
-    for (int y = 0; y < dst.height(); ++y) {
-      const std::uint8_t* s = src.row(y);
-      float* d = dst.row(y);
-      for (int x = 0; x < dst.width(); ++x) d[x] = static_cast<float>(s[x]);
-    }
-    return true;
-  }
-  const float inv = 1.0f / static_cast<float>(f * f);
+  // Row by row (kernels.hpp): exact integer block sums, so the result is the
+  // same as log2_factor float box steps up to float rounding (IMG-005).
   for (int y = 0; y < dst.height(); ++y) {
-    float* d = dst.row(y);
-    for (int x = 0; x < dst.width(); ++x) d[x] = 0.0f;
-    // Integer row sums are exact (at most 128 * 255 per block row).
-    for (int r = 0; r < f; ++r) {
-      const std::uint8_t* s = src.row(y * f + r);
-      const std::uint8_t* b = s;
-      for (int x = 0; x < dst.width(); ++x, b += f) {
-        int acc = 0;
-        for (int k = 0; k < f; ++k) acc += b[k];
-        d[x] += static_cast<float>(acc);
-      }
-    }
-    for (int x = 0; x < dst.width(); ++x) d[x] *= inv;
+    kernels::block_mean_row_u8(src.row(y << log2_factor), src.stride_bytes(), log2_factor,
+                               dst.row(y), dst.width());
   }
   return true;
 }

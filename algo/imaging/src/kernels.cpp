@@ -70,6 +70,19 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
   }
 }
 
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept {
+  const int f = 1 << log2_factor;
+  const float inv = 1.0f / static_cast<float>(f * f);
+  for (int x = 0; x < dw; ++x) {
+    const std::uint8_t* b = src + static_cast<std::ptrdiff_t>(x) * f;
+    int sum = 0;  // <= 128 x 128 x 255 < 2^24: exact in float too
+    for (int r = 0; r < f; ++r, b += stride)
+      for (int k = 0; k < f; ++k) sum += b[k];
+    d[x] = static_cast<float>(sum) * inv;
+  }
+}
+
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept {
   // One long loop over the positions per template pixel (zero pixels skipped:
@@ -146,6 +159,36 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
     _mm_storel_epi64(reinterpret_cast<__m128i*>(d + x), _mm_packus_epi16(m, m));
   }
   scalar::downsample2_row_u8(a, b, d + x, dw - x);  // a, b advanced with x
+}
+
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept {
+  const __m128i z = _mm_setzero_si128();
+  int x = 0;
+  if (log2_factor == 0) {
+    for (; x + 8 <= dw; x += 8) {
+      const __m128i p = load8_u16(src + x);
+      _mm_storeu_ps(d + x, _mm_cvtepi32_ps(_mm_unpacklo_epi16(p, z)));
+      _mm_storeu_ps(d + x + 4, _mm_cvtepi32_ps(_mm_unpackhi_epi16(p, z)));
+    }
+  } else if (log2_factor == 1) {
+    const __m128i lo = _mm_set1_epi16(0x00FF);
+    const __m128 q = _mm_set1_ps(0.25f);
+    const std::uint8_t* a = src;
+    const std::uint8_t* b = src + stride;
+    for (; x + 8 <= dw; x += 8, a += 16, b += 16) {
+      const __m128i va = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a));
+      const __m128i vb = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b));
+      const __m128i sum = _mm_add_epi16(_mm_add_epi16(_mm_and_si128(va, lo), _mm_srli_epi16(va, 8)),
+                                        _mm_add_epi16(_mm_and_si128(vb, lo), _mm_srli_epi16(vb, 8)));
+      _mm_storeu_ps(d + x, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(sum, z)), q));
+      _mm_storeu_ps(d + x + 4, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(sum, z)), q));
+    }
+  }
+  if (x < dw) {
+    scalar::block_mean_row_u8(src + (static_cast<std::ptrdiff_t>(x) << log2_factor), stride,
+                              log2_factor, d + x, dw - x);
+  }
 }
 
 namespace {
@@ -255,6 +298,30 @@ void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8
   scalar::downsample2_row_u8(a, b, d + x, dw - x);  // a, b advanced with x
 }
 
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept {
+  int x = 0;
+  if (log2_factor == 0) {
+    for (; x + 8 <= dw; x += 8) {
+      const uint16x8_t p = vmovl_u8(vld1_u8(src + x));
+      vst1q_f32(d + x, vcvtq_f32_u32(vmovl_u16(vget_low_u16(p))));
+      vst1q_f32(d + x + 4, vcvtq_f32_u32(vmovl_high_u16(p)));
+    }
+  } else if (log2_factor == 1) {
+    const std::uint8_t* a = src;
+    const std::uint8_t* b = src + stride;
+    for (; x + 8 <= dw; x += 8, a += 16, b += 16) {
+      const uint16x8_t sum = vpadalq_u8(vpaddlq_u8(vld1q_u8(a)), vld1q_u8(b));
+      vst1q_f32(d + x, vmulq_n_f32(vcvtq_f32_u32(vmovl_u16(vget_low_u16(sum))), 0.25f));
+      vst1q_f32(d + x + 4, vmulq_n_f32(vcvtq_f32_u32(vmovl_high_u16(sum)), 0.25f));
+    }
+  }
+  if (x < dw) {
+    scalar::block_mean_row_u8(src + (static_cast<std::ptrdiff_t>(x) << log2_factor), stride,
+                              log2_factor, d + x, dw - x);
+  }
+}
+
 namespace {
 // NCC dot products of N = 8 or 16 positions from x (e already at x), the sums
 // in registers over the whole template: u8 x u8 -> u16 products (<= 65025),
@@ -320,6 +387,10 @@ void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t*
 void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* d,
                         int dw) noexcept {
   scalar::downsample2_row_u8(a, b, d, dw);
+}
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept {
+  scalar::block_mean_row_u8(src, stride, log2_factor, d, dw);
 }
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept {

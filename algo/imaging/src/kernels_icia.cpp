@@ -262,20 +262,11 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
 
 PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
                                  const float* m, int n) noexcept {
-  // Two pixels per step in double lanes; an unused pixel's weight is 0, so
-  // its terms are exact zeros.
+  // Four pixels per step, each half in double lanes; an unused pixel's weight
+  // is masked to 0, so its terms are exact zeros.
   __m128d sw = _mm_setzero_pd();
   __m128d st = sw, si = sw, sii = sw, sti = sw;
-  const auto ld2 = [](const float* p) noexcept {
-    return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
-  };
-  int i = 0;
-  for (; i + 2 <= n; i += 2) {
-    if ((used[i] | used[i + 1]) == 0) continue;
-    const __m128d u = _mm_set_pd(used[i + 1] != 0 ? 1.0 : 0.0, used[i] != 0 ? 1.0 : 0.0);
-    const __m128d mm = _mm_mul_pd(ld2(m + i), u);
-    const __m128d tt = ld2(t + i);
-    const __m128d vv = ld2(v + i);
+  const auto add = [&](__m128d mm, __m128d tt, __m128d vv) noexcept {
     const __m128d mt = _mm_mul_pd(mm, tt);
     const __m128d mv = _mm_mul_pd(mm, vv);
     sw = _mm_add_pd(sw, mm);
@@ -283,8 +274,19 @@ PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const
     si = _mm_add_pd(si, mv);
     sii = _mm_add_pd(sii, _mm_mul_pd(mv, vv));
     sti = _mm_add_pd(sti, _mm_mul_pd(mt, vv));
+  };
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const __m128 m4 = _mm_and_ps(_mm_loadu_ps(m + i), used_mask(used + i));
+    const __m128 t4 = _mm_loadu_ps(t + i);
+    const __m128 v4 = _mm_loadu_ps(v + i);
+    add(_mm_cvtps_pd(m4), _mm_cvtps_pd(t4), _mm_cvtps_pd(v4));
+    add(_mm_cvtps_pd(_mm_movehl_ps(m4, m4)), _mm_cvtps_pd(_mm_movehl_ps(t4, t4)),
+        _mm_cvtps_pd(_mm_movehl_ps(v4, v4)));
   }
-  const auto h = [](__m128d x) noexcept { return _mm_cvtsd_f64(_mm_add_sd(x, _mm_unpackhi_pd(x, x))); };
+  const auto h = [](__m128d x) noexcept {
+    return _mm_cvtsd_f64(_mm_add_sd(x, _mm_unpackhi_pd(x, x)));
+  };
   PhotometricSums acc;
   acc.sw = h(sw);
   acc.st = h(st);
@@ -425,17 +427,11 @@ IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, con
 
 PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
                                  const float* m, int n) noexcept {
-  // Two pixels per step in double lanes; an unused pixel's weight is 0, so
-  // its terms are exact zeros.
+  // Four pixels per step, each half in double lanes; an unused pixel's weight
+  // is masked to 0, so its terms are exact zeros.
   float64x2_t sw = vdupq_n_f64(0.0);
   float64x2_t st = sw, si = sw, sii = sw, sti = sw;
-  int i = 0;
-  for (; i + 2 <= n; i += 2) {
-    if ((used[i] | used[i + 1]) == 0) continue;
-    const double uu[2] = {used[i] != 0 ? 1.0 : 0.0, used[i + 1] != 0 ? 1.0 : 0.0};
-    const float64x2_t mm = vmulq_f64(vcvt_f64_f32(vld1_f32(m + i)), vld1q_f64(uu));
-    const float64x2_t tt = vcvt_f64_f32(vld1_f32(t + i));
-    const float64x2_t vv = vcvt_f64_f32(vld1_f32(v + i));
+  const auto add = [&](float64x2_t mm, float64x2_t tt, float64x2_t vv) noexcept {
     const float64x2_t mt = vmulq_f64(mm, tt);
     const float64x2_t mv = vmulq_f64(mm, vv);
     sw = vaddq_f64(sw, mm);
@@ -443,6 +439,15 @@ PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const
     si = vaddq_f64(si, mv);
     sii = vaddq_f64(sii, vmulq_f64(mv, vv));
     sti = vaddq_f64(sti, vmulq_f64(mt, vv));
+  };
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const float32x4_t m4 = and_mask(vld1q_f32(m + i), used_mask(used + i));
+    const float32x4_t t4 = vld1q_f32(t + i);
+    const float32x4_t v4 = vld1q_f32(v + i);
+    add(vcvt_f64_f32(vget_low_f32(m4)), vcvt_f64_f32(vget_low_f32(t4)),
+        vcvt_f64_f32(vget_low_f32(v4)));
+    add(vcvt_high_f64_f32(m4), vcvt_high_f64_f32(t4), vcvt_high_f64_f32(v4));
   }
   PhotometricSums acc;
   acc.sw = vaddvq_f64(sw);

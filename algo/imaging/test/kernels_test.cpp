@@ -338,3 +338,30 @@ TEST(Kernels, PhotometricSumsAreWithinTheirBoundOfTheReference) {
   for (int n = 1; n <= 67; ++n) check(n);
   check(kMaxN);
 }
+
+TEST(Kernels, BlockMeanRowIsBitExactForEveryWidthAndFactor) {
+  g_seed = 41;
+  static std::uint8_t src[8 * 1024];
+  constexpr std::ptrdiff_t kStride = 1024;
+  for (int k2 = 0; k2 <= 3; ++k2) {
+    const int f = 1 << k2;
+    for (int dw = 1; dw <= 67 + 250 * (k2 == 0 ? 1 : 0); ++dw) {
+      // The f rows end at the end of src (an over-read is an ASan error).
+      std::uint8_t* s0 = src + (8 * 1024 - ((f - 1) * kStride + f * dw));
+      for (int r = 0; r < f; ++r)
+        for (int x = 0; x < f * dw; ++x) s0[r * kStride + x] = next_pixel();
+      float ref[320 + 8];
+      float got[320 + 8];
+      for (int i = 0; i < dw + 8; ++i) ref[i] = got[i] = -1.0f;
+      k::scalar::block_mean_row_u8(s0, kStride, k2, ref, dw);
+      k::block_mean_row_u8(s0, kStride, k2, got, dw);
+      for (int i = 0; i < dw + 8; ++i) {
+        if (std::memcmp(&ref[i], &got[i], sizeof(float)) != 0) {
+          std::printf("block_mean_row_u8 k=%d dw=%d x=%d: %.9g != %.9g\n", k2, dw, i,
+                      static_cast<double>(got[i]), static_cast<double>(ref[i]));
+          FAIL("block_mean_row_u8 differs from the scalar reference");
+        }
+      }
+    }
+  }
+}

@@ -39,6 +39,14 @@ void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t*
 void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* d,
                         int dw) noexcept;
 
+// Block mean of an 8-bit image into float, one output row (the pyramid's
+// base level): d[x] = float(sum of the 2^k x 2^k block at (2^k x, 0)) / 4^k
+// for x in [0, dw); src holds 2^k rows (stride bytes apart) of 2^k dw pixels.
+// 0 <= k <= 7; SIMD for k = 0 and 1 (the sums are exact integers below 2^24,
+// so the result is exact on every path).
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept;
+
 // NCC dot products of a tw x th template t (rows packed, tw apart) with nx
 // consecutive windows of an 8-bit image: for x in [0, nx),
 //   acc[x] = sum_{r < th, c < tw} t[r tw + c] * e[r e_stride + x + c]   (mod 2^32)
@@ -95,6 +103,8 @@ void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t*
                std::uint8_t* out, int w, std::int16_t* smooth, std::int16_t* diff) noexcept;
 void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* d,
                         int dw) noexcept;
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept;
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
 int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
