@@ -1,0 +1,120 @@
+#pragma once
+// Pixel kernels with a SIMD path: the inner loops of Sobel, the 8-bit
+// half-resolution downsample, the detector's NCC dot products and the
+// tracker's ICIA warp and Gauss-Newton sums.
+//
+// Every kernel has two entry points with the same contract:
+//   kernels::scalar::f  the reference: plain loops, the definition;
+//   kernels::f          the fast path: SSE2 on x86-64 (the baseline ISA, no
+//                       run-time check needed), NEON on aarch64 (always
+//                       present on ARMv8-A), else the scalar reference.
+// The integer kernels and the warp are bit-exact: kernels::f == kernels::scalar::f for
+// every input (imaging_tests, Kernels.*, on random rows of every width
+// 1..67 and on odd and even image sizes; the aarch64 build runs the same
+// tests on the NEON path under qemu). kernels::kPath names the path compiled
+// in, so a test log shows which one it checked.
+//
+// Flight rules: no heap, no exceptions, loops bounded by the width arguments;
+// the caller guarantees the pointers cover the ranges stated per kernel (the
+// SIMD paths read and write nothing outside them: their vector tails fall
+// back to the scalar loop, or for ncc_dot_row repeat the last 8 positions).
+#include <cstddef>
+#include <cstdint>
+
+namespace aarvis::imaging::kernels {
+
+enum class Path { kScalar, kSse2, kNeon };
+extern const Path kPath;
+const char* path_name(Path p) noexcept;
+
+// Sobel, one output row: out[x] = min(255, (|gx| + |gy| + 2) >> 2) for x in
+// [0, w), with a, b, c the rows above, at and below (already clamped at the
+// image's top and bottom) and columns clamped at 0 and w - 1. smooth and
+// diff are scratch of at least w + 2 int16 each. 1 <= w.
+void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+               std::uint8_t* out, int w, std::int16_t* smooth, std::int16_t* diff) noexcept;
+
+// Half-resolution 8-bit downsample, one output row: d[x] = (a[2x] + a[2x+1] +
+// b[2x] + b[2x+1] + 2) >> 2 for x in [0, dw); a and b hold 2 dw pixels.
+void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* d,
+                        int dw) noexcept;
+
+// Block mean of an 8-bit image into float, one output row (the pyramid's
+// base level): d[x] = float(sum of the 2^k x 2^k block at (2^k x, 0)) / 4^k
+// for x in [0, dw); src holds 2^k rows (stride bytes apart) of 2^k dw pixels.
+// 0 <= k <= 7; SIMD for k = 0 and 1 (the sums are exact integers below 2^24,
+// so the result is exact on every path).
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept;
+
+// NCC dot products of a tw x th template t (rows packed, tw apart) with nx
+// consecutive windows of an 8-bit image: for x in [0, nx),
+//   acc[x] = sum_{r < th, c < tw} t[r tw + c] * e[r e_stride + x + c]   (mod 2^32)
+// e must cover th rows of nx + tw - 1 pixels. Exact below 2^32, which every
+// template of <= 256 x 256 pixels is (255 x 255 per product).
+void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
+                 const std::uint8_t* t, int tw, int th, int nx) noexcept;
+
+// ICIA warp (the tracker's inner loop, paper 4.2): for i in [0, n), the point
+// (s xs[i] + rx, s ys[i] + ry) sampled bilinearly in the float image (pixel
+// centres; w, h >= 2). used[i] = 1 and out[i] = the sample if the point is in
+// [0, w-1] x [0, h-1] (NaN is outside), else 0 and 0. Returns the used count.
+// Bit-exact with the reference on both paths: the same float operations in
+// the same order, and this file is compiled with -ffp-contract=off so that
+// neither path fuses a multiply-add.
+int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
+                  const float* ys, int n, float s, float rx, float ry, float* out,
+                  std::uint8_t* used) noexcept;
+
+// ICIA residual and Gauss-Newton sums over the used pixels (used[i] != 0):
+// e = a v[i] + c - t[i], me = m[i] e;
+//   abs_sum += |e|, r = (me gs, me gx, me gy), h = m (gs gs, gs gx, gs gy,
+//   gx gx, gx gy, gy gy), the gs terms only if full, h only if with_h.
+// Per-pixel products in float as in the reference. The reference sums them
+// in double one by one; the SIMD path sums blocks of 16 products per lane in
+// float and then adds the block in double, so each sum differs from the
+// reference by at most ~16 x 2^-24 of the sum of its terms' magnitudes
+// (tested: 2e-6 x that).
+struct IciaSums {
+  double abs_sum = 0.0;
+  double r[3] = {0.0, 0.0, 0.0};
+  double h[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+};
+IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, const float* m,
+                   const float* gx, const float* gy, const float* gs, int n, float a, float c,
+                   bool full, bool with_h) noexcept;
+
+// ICIA illumination (gain-bias) sums over the used pixels, in double:
+// sw = sum m, st = sum m t, si = sum m v, sii = sum m v v, sti = sum m t v.
+// The terms are the reference's, in double; the SIMD path adds them in two
+// double lanes (another order), tested within 1e-12 of the terms' magnitude.
+struct PhotometricSums {
+  double sw = 0.0;
+  double st = 0.0;
+  double si = 0.0;
+  double sii = 0.0;
+  double sti = 0.0;
+};
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept;
+
+namespace scalar {
+void sobel_row(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+               std::uint8_t* out, int w, std::int16_t* smooth, std::int16_t* diff) noexcept;
+void downsample2_row_u8(const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* d,
+                        int dw) noexcept;
+void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_factor, float* d,
+                       int dw) noexcept;
+void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
+                 const std::uint8_t* t, int tw, int th, int nx) noexcept;
+int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
+                  const float* ys, int n, float s, float rx, float ry, float* out,
+                  std::uint8_t* used) noexcept;
+IciaSums icia_sums(const float* v, const std::uint8_t* used, const float* t, const float* m,
+                   const float* gx, const float* gy, const float* gs, int n, float a, float c,
+                   bool full, bool with_h) noexcept;
+PhotometricSums photometric_sums(const float* v, const std::uint8_t* used, const float* t,
+                                 const float* m, int n) noexcept;
+}  // namespace scalar
+
+}  // namespace aarvis::imaging::kernels
