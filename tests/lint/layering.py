@@ -59,6 +59,7 @@ HEADERS = {
     "aarvis/executive/": "firmware",
     "aarvis/pipeline/": "firmware",
     "aarvis/can_link/": "firmware",
+    "aarvis/recorder/": "firmware",
     "aarvis/topology/": "firmware",
     "aarvis/app/": "firmware",
     "aarvis/version/": "firmware",  # generated (firmware/version)
