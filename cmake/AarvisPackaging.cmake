@@ -131,7 +131,7 @@ endfunction()
 # aarvis_installed_config(<in> <out>): the board config as the package
 # installs it: every [paths] file (calibration, probe_mask, templates, and
 # drogue_model unless "templates") moved to AARVIS_ASSET_DIR, its file name
-# kept. The source file keeps its own paths (the tests read them); a key
+# kept, and [recorder] dir set to AARVIS_ASSET_DIR/recordings. The source file keeps its own paths (the tests read them); a key
 # that is missing stops the configure, so the installed file can never keep
 # a build-machine path.
 function(aarvis_installed_config in out)
@@ -149,9 +149,18 @@ function(aarvis_installed_config in out)
     string(REPLACE "\n${key} = \"${value}\"" "\n${key} = \"${AARVIS_ASSET_DIR}/${name}\"" text
            "${text}")
   endforeach()
+  # [recorder] dir: the box's recordings live next to its assets (the
+  # recorder creates the folder; docs/target.md).
+  if(NOT text MATCHES "\n\\[recorder\\][^\n]*\n(([^[][^\n]*)?\n)*dir = \"([^\"]*)\"")
+    message(FATAL_ERROR "${in}: no 'dir = \"...\"' line in [recorder]: cannot point it at "
+                        "${AARVIS_ASSET_DIR}/recordings")
+  endif()
+  string(REPLACE "\ndir = \"${CMAKE_MATCH_3}\"" "\ndir = \"${AARVIS_ASSET_DIR}/recordings\"" text
+         "${text}")
   file(WRITE ${out}
        "# Installed by the aarvis package as a conffile: your edits are kept on\n"
-       "# upgrade. [paths] point at ${AARVIS_ASSET_DIR}, the box's assets (docs/target.md).\n"
+       "# upgrade. [paths] point at ${AARVIS_ASSET_DIR}, the box's assets, and\n"
+       "# [recorder] dir at ${AARVIS_ASSET_DIR}/recordings (docs/target.md).\n"
        "${text}")
 endfunction()
 

@@ -20,7 +20,8 @@ aarvis_flight_rules(aarvis_config)
 # nothing but io.
 add_library(aarvis_config_mapping STATIC src/mapping.cpp)
 add_library(aarvis::config_mapping ALIAS aarvis_config_mapping)
-target_link_libraries(aarvis_config_mapping PUBLIC aarvis::config aarvis::pipeline aarvis::can_link)
+target_link_libraries(aarvis_config_mapping PUBLIC aarvis::config aarvis::pipeline aarvis::can_link
+                                                    aarvis::recorder)
 aarvis_flight_rules(aarvis_config_mapping)
 
 if(AARVIS_BUILD_TESTS)

@@ -22,6 +22,10 @@ const char* to_string(PoseEstimator e) noexcept {
 const char* to_string(CameraBackend b) noexcept {
   return b == CameraBackend::V4l2 ? "v4l2" : "libcamera";
 }
+const char* to_string(RecorderMode m) noexcept {
+  return m == RecorderMode::Roi ? "roi" : "full";
+}
+
 const char* to_string(CameraFormat f) noexcept {
   switch (f) {
     case CameraFormat::Grey:
@@ -48,8 +52,7 @@ bool resolve(const char* file, int line, const char* key, const char* value, con
   int n = 0;
   if (std::strncmp(value, kScenario, sizeof kScenario - 1) == 0) {
     if (scenario_dir == nullptr || scenario_dir[0] == '\0') {
-      error.set("%s:%d: 'paths.%s' uses {scenario} but no scenario directory was given", file, line,
-                key);
+      error.set("%s:%d: '%s' uses {scenario} but no scenario directory was given", file, line, key);
       return false;
     }
     n = std::snprintf(out, kPathCapacity, "%s/%s", scenario_dir, value + sizeof kScenario - 1);
@@ -59,7 +62,7 @@ bool resolve(const char* file, int line, const char* key, const char* value, con
     n = std::snprintf(out, kPathCapacity, "%s/%s", base_dir, value);
   }
   if (n < 0 || n >= kPathCapacity) {
-    error.set("%s:%d: 'paths.%s' resolves to a path longer than %d characters", file, line, key,
+    error.set("%s:%d: '%s' resolves to a path longer than %d characters", file, line, key,
               kPathCapacity - 1);
     return false;
   }
@@ -220,7 +223,9 @@ bool read_paths(Reader& r, const toml::table& root, const char* name, const char
       continue;
     }
     if (i == 3) p.drogue_model_from_templates = false;
-    if (!resolve(name, line, k[i], raw, base_dir, scenario_dir, outs[i], error)) return false;
+    char key[kNameCapacity];
+    (void)std::snprintf(key, sizeof key, "paths.%s", k[i]);
+    if (!resolve(name, line, key, raw, base_dir, scenario_dir, outs[i], error)) return false;
   }
   return true;
 }
@@ -409,14 +414,51 @@ void read_detector(Reader& r, const toml::table& root, DetectorSettings& d) noex
   (void)r.integer(*t, "detector", "max_templates", 1, 10, "templates", d.max_templates);
 }
 
+// [recorder]: every key required, whether or not it is enabled.
+bool read_recorder(Reader& r, const toml::table& root, const char* name, const char* base_dir,
+                   const char* scenario_dir, RecorderSettings& rec, io::ErrorText& error) noexcept {
+  const toml::table* t = r.table(root, "recorder");
+  if (t == nullptr) return true;
+  static const char* const k[] = {"enabled",    "dir",      "mode",      "decimation",
+                                  "segment_mb", "total_mb", "ring_slots"};
+  r.only(*t, "recorder", k, 7);
+  (void)r.boolean(*t, "recorder", "enabled", rec.enabled);
+  char raw[kPathCapacity];
+  int line = 0;
+  if (r.string(*t, "recorder", "dir", raw, kPathCapacity, &line) &&
+      !resolve(name, line, "recorder.dir", raw, base_dir, scenario_dir, rec.dir, error)) {
+    return false;
+  }
+  char word[kNameCapacity];
+  if (r.string(*t, "recorder", "mode", word, kNameCapacity, &line)) {
+    if (std::strcmp(word, "full") == 0) {
+      rec.mode = RecorderMode::Full;
+    } else if (std::strcmp(word, "roi") == 0) {
+      rec.mode = RecorderMode::Roi;
+    } else {
+      r.fail("%s:%d: 'recorder.mode' = \"%s\" is not one of full, roi", name, line, word);
+    }
+  }
+  (void)r.integer(*t, "recorder", "decimation", 1, 16, "(every Nth pixel)", rec.decimation);
+  (void)r.integer(*t, "recorder", "segment_mb", 1, 1024, "MiB", rec.segment_mb);
+  if (r.integer(*t, "recorder", "total_mb", 1, 1 << 20, "MiB", rec.total_mb) && r.ok() &&
+      rec.total_mb < rec.segment_mb) {
+    const toml::node* n = t->get(std::string_view("total_mb"));
+    r.fail("%s:%d: 'recorder.total_mb' = %d is less than segment_mb = %d (one segment)", name,
+           n != nullptr ? line_of(*n) : 0, rec.total_mb, rec.segment_mb);
+  }
+  (void)r.integer(*t, "recorder", "ring_slots", 2, 1024, "cycles", rec.ring_slots);
+  return true;
+}
+
 bool read_all(const toml::table& root, const char* name, const char* base_dir,
               const char* scenario_dir, const char* board, Config& c,
               io::ErrorText& error) noexcept {
   Reader r(name, error);
   static const char* const kTables[] = {"board",  "loop",      "camera",  "paths",
                                         "can",    "pose",      "filter",  "integrity",
-                                        "tracker", "detector"};
-  r.only(root, nullptr, kTables, 10);
+                                        "tracker", "detector", "recorder"};
+  r.only(root, nullptr, kTables, 11);
   const int board_line = read_board(r, root, name, board, c);
   read_loop(r, root, c.loop);
   read_camera(r, root, c.camera);
@@ -428,6 +470,7 @@ bool read_all(const toml::table& root, const char* name, const char* base_dir,
   read_integrity(r, root, c.integrity);
   read_tracker(r, root, name, c.tracker);
   read_detector(r, root, c.detector);
+  if (!read_recorder(r, root, name, base_dir, scenario_dir, c.recorder, error)) return false;
   return r.ok();
 }
 

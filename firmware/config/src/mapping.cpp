@@ -1,6 +1,7 @@
 #include "aarvis/config/mapping.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace aarvis::config {
 
@@ -110,6 +111,18 @@ can_link::CanLinkConfig to_can_link_config(const Config& c) noexcept {
   lc.thr_b_width_px = c.tracker.thr_b_width_px;
   lc.thr_c_percent = c.tracker.thr_c_percent;
   return lc;
+}
+
+recorder::RecorderConfig to_recorder_config(const Config& c) noexcept {
+  recorder::RecorderConfig rc;
+  rc.enabled = c.recorder.enabled;
+  (void)std::snprintf(rc.dir, sizeof rc.dir, "%s", c.recorder.dir);
+  rc.mode = c.recorder.mode == RecorderMode::Roi ? recorder::Mode::Roi : recorder::Mode::Full;
+  rc.decimation = c.recorder.decimation;
+  rc.segment_mb = c.recorder.segment_mb;
+  rc.total_mb = c.recorder.total_mb;
+  rc.ring_slots = c.recorder.ring_slots;
+  return rc;
 }
 
 }  // namespace aarvis::config

@@ -341,3 +341,27 @@ TEST(Config, AFifoIsRefusedNotWaitedOn) {
   CHECK_FALSE(aarvis::config::load(AARVIS_TEST_TMP, nullptr, g_text, c, e));
   STRCMP_CONTAINS("the configuration file is a directory", e.c_str());
 }
+
+TEST(Config, TheRecorderTableIsReadStrictly) {
+  Config c;
+  ErrorText e;
+  CHECK_TEXT(parse(board_text(), c, e), e.c_str());
+  CHECK_FALSE(c.recorder.enabled);
+  STRCMP_EQUAL("/scn/recordings", c.recorder.dir);
+  CHECK_TRUE(c.recorder.mode == aarvis::config::RecorderMode::Full);
+  LONGS_EQUAL(32, c.recorder.ring_slots);
+  CHECK_TEXT(parse(edit("mode = \"full\"", "mode = \"roi\""), c, e), e.c_str());
+  CHECK_TRUE(c.recorder.mode == aarvis::config::RecorderMode::Roi);
+  CHECK_TEXT(parse(edit("\"{scenario}/recordings\"", "\"rec\""), c, e), e.c_str());
+  STRCMP_EQUAL("/etc/aarvis/rec", c.recorder.dir);
+  expect_error(edit("[recorder]", "[recorderx]"), "unknown table or key 'recorderx'", ":");
+  expect_error(edit("ring_slots = 32", ""), "missing key 'ring_slots'", "[recorder]");
+  expect_error(edit("ring_slots = 32", "ring_slots = 1"), "'recorder.ring_slots' = 1",
+               "out of range");
+  expect_error(edit("mode = \"full\"", "mode = \"all\""), "'recorder.mode' = \"all\"", "full, roi");
+  expect_error(edit("enabled = false", "enabled = 1"), "'recorder.enabled' must be a boolean", ":");
+  expect_error(edit("total_mb = 1024", "total_mb = 10"), "'recorder.total_mb' = 10",
+               "less than segment_mb = 64");
+  expect_error(edit("segment_mb = 64", "segment_mb = 64\nsegmnt = 1"),
+               "unknown key 'recorder.segmnt'", ":");
+}

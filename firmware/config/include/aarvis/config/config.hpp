@@ -141,6 +141,19 @@ struct BoardConfig {
   int rt_prefault_stack_kib = 0;  // <= 1024
 };
 
+// [recorder] (firmware/recorder): the flight recorder, started and stopped
+// by this table only (a COMMAND for it would change the ICD).
+enum class RecorderMode : std::uint8_t { Full, Roi };
+struct RecorderSettings {
+  bool enabled = false;
+  char dir[kPathCapacity] = {};  // the recording folder, resolved like [paths]
+  RecorderMode mode = RecorderMode::Full;
+  int decimation = 4;   // roi: the full frame kept every Nth pixel and row
+  int segment_mb = 64;  // MiB per segment file
+  int total_mb = 1024;  // MiB of segments in dir, the oldest deleted first
+  int ring_slots = 32;  // cycles the ring holds before a record is dropped
+};
+
 struct Config {
   char file[kPathCapacity] = {};  // the file it was read from
   char board[kNameCapacity] = {};
@@ -154,6 +167,7 @@ struct Config {
   IntegritySettings integrity;
   TrackerSettings tracker;
   DetectorSettings detector;
+  RecorderSettings recorder;
 };
 
 // The caller's copy of a configuration file while load() checks and parses
@@ -181,5 +195,6 @@ bool parse(const char* text, const char* name, const char* base_dir, const char*
 const char* to_string(PoseEstimator e) noexcept;
 const char* to_string(CameraBackend b) noexcept;
 const char* to_string(CameraFormat f) noexcept;
+const char* to_string(RecorderMode m) noexcept;
 
 }  // namespace aarvis::config

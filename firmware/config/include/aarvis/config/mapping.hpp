@@ -14,6 +14,7 @@
 #include "aarvis/executive/executive.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "aarvis/pose/pose.hpp"
+#include "aarvis/recorder/recorder.hpp"
 #include "aarvis/tracker/tracker.hpp"
 
 namespace aarvis::config {
@@ -49,5 +50,8 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept;
 // bits (firmware/can_link/README.md says why the link compares them itself).
 // The version bytes are the topology's (firmware/version).
 can_link::CanLinkConfig to_can_link_config(const Config& c) noexcept;
+
+// [recorder]: on/off, folder, mode, decimation, segment and total caps, ring.
+recorder::RecorderConfig to_recorder_config(const Config& c) noexcept;
 
 }  // namespace aarvis::config
