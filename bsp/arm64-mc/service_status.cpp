@@ -6,8 +6,8 @@
 
 namespace aarvis::bsp {
 
-const char* ServiceStatus::after_cycle(const executive::CycleRecord& r,
-                                       hal::CanControllerState can) noexcept {
+const char* ServiceStatus::after_cycle(const executive::CycleRecord& r, hal::CanControllerState can,
+                                       std::int64_t recorder_dropped) noexcept {
   if (!started_) {
     // The window opens at the first cycle: its first line one second later.
     started_ = true;
@@ -30,9 +30,14 @@ const char* ServiceStatus::after_cycle(const executive::CycleRecord& r,
   if (n < 0) n = 0;
   const auto used = static_cast<std::size_t>(n) < sizeof text_ ? static_cast<std::size_t>(n)
                                                                : sizeof text_ - 1;
-  (void)std::snprintf(text_ + used, sizeof text_ - used,
-                      " fps=%u/%u overruns=%u camera-faults=%u can=%s", fresh_, cycles_, overruns_,
-                      camera_faults_, hal::to_string(can));
+  const int m = std::snprintf(text_ + used, sizeof text_ - used,
+                              " fps=%u/%u overruns=%u camera-faults=%u can=%s", fresh_, cycles_,
+                              overruns_, camera_faults_, hal::to_string(can));
+  const std::size_t at = used + (m > 0 ? static_cast<std::size_t>(m) : 0U);
+  if (recorder_dropped >= 0 && at < sizeof text_) {
+    (void)std::snprintf(text_ + at, sizeof text_ - at, " rec-dropped=%lld",
+                        static_cast<long long>(recorder_dropped));
+  }
   // The next window starts on this line's second, so a stalled cycle that
   // jumps the grid gives one line, not a burst of catch-up lines.
   next_ns_ = r.deadline_ns + kPeriodNs;

@@ -250,3 +250,18 @@ TEST(ArmService, AStalledLoopSendsNoWatchdogUntilTheCycleCompletes) {
   CHECK_TRUE(longest_gap_ns > rig.health.watchdog_period_ns());
   LONGS_EQUAL(60, rig.health.counters().kicks_sent);
 }
+
+// The flight recorder's dropped records (a disk too slow for the ring) are
+// on the status line when it is on, and absent when it is off.
+TEST(ArmService, TheStatusLineCountsTheRecordersDroppedRecordsWhenItIsOn) {
+  ServiceStatus on;
+  ServiceStatus off;
+  CycleRecord r;
+  r.deadline_ns = 0;
+  CHECK_TRUE(on.after_cycle(r, CanControllerState::ErrorActive, 7) == nullptr);
+  CHECK_TRUE(off.after_cycle(r, CanControllerState::ErrorActive) == nullptr);
+  r.deadline_ns = ServiceStatus::kPeriodNs;
+  STRCMP_CONTAINS(" rec-dropped=7", on.after_cycle(r, CanControllerState::ErrorActive, 7));
+  CHECK_TRUE(std::strstr(off.after_cycle(r, CanControllerState::ErrorActive), "rec-dropped") ==
+             nullptr);
+}

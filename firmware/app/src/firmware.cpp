@@ -9,14 +9,19 @@
 
 #include "aarvis/calibration/calibration.hpp"
 #include "aarvis/config/config.hpp"
+#include "aarvis/config/mapping.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/io/pgm.hpp"
 #include "aarvis/io/template_bank.hpp"
+#include "aarvis/recorder/recorder.hpp"
 #include "aarvis/topology/topology.hpp"
 #include "aarvis/version/version.hpp"
 
 #ifndef AARVIS_SOURCE_DIR
 #define AARVIS_SOURCE_DIR "."
+#endif
+#ifndef AARVIS_BUILD_COMMIT
+#define AARVIS_BUILD_COMMIT "unknown"
 #endif
 
 namespace aarvis::app {
@@ -37,6 +42,10 @@ bool board_name_ok(const Options& options, const BoardPort& board, io::ErrorText
             options.board, board.name());
   return false;
 }
+
+// The build the recordings name: the version and the git commit the build
+// was configured from ("+dirty": with uncommitted changes).
+constexpr const char kBuildId[] = "aarvis-fw " AARVIS_VERSION_TEXT " " AARVIS_BUILD_COMMIT;
 
 }  // namespace
 
@@ -60,6 +69,8 @@ struct Firmware::Impl {
   Summary summary;
   Firmware::Observer observer = nullptr;
   void* observer_context = nullptr;
+  std::uint64_t config_hash = 0;  // FNV-1a 64 of the configuration file's bytes
+  recorder::Recorder recorder;    // [recorder]; inactive when disabled
 
   bool load_config(io::ErrorText& error) noexcept;
   bool load_assets(io::ErrorText& error) noexcept;
@@ -68,6 +79,10 @@ struct Firmware::Impl {
 
 Firmware::Firmware(BoardPort& board) : impl_(new Impl(board)) {}  // flight-ok: init, once
 Firmware::~Firmware() = default;
+
+const char* build_id() noexcept { return kBuildId; }
+std::uint64_t Firmware::config_hash() const noexcept { return impl_->config_hash; }
+const recorder::Recorder& Firmware::recorder() const noexcept { return impl_->recorder; }
 
 void Firmware::request_stop() noexcept { g_stop = 1; }
 bool Firmware::stop_requested() noexcept { return g_stop != 0; }
@@ -89,7 +104,13 @@ bool Firmware::Impl::load_config(io::ErrorText& error) noexcept {
                         board.name());
   }
   // The board is named to load(): another board's file is refused at board.name.
-  return config::load(config_path, board.scenario_dir(), config_text, config, error, board.name());
+  if (!config::load(config_path, board.scenario_dir(), config_text, config, error, board.name())) {
+    return false;
+  }
+  // The recording's fingerprint of the configuration: the bytes just read.
+  config_hash = recorder::fnv1a64(config_text.bytes,
+                                  ::strnlen(config_text.bytes, config::ConfigText::kCapacity));
+  return true;
 }
 
 bool Firmware::Impl::load_assets(io::ErrorText& error) noexcept {
@@ -164,13 +185,26 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   if (!m.load_config(error)) return false;
   if (!m.load_assets(error)) return false;
   if (!b.open(options, m.config, error)) return false;
-  m.devices.emplace(b.hal());
+  recorder::RunInfo run_info;
+  run_info.build_id = build_id();
+  run_info.config_hash = m.config_hash;
+  run_info.board = b.name();
+  run_info.config_path = m.config_path;
+  run_info.scenario_dir = b.scenario_dir() != nullptr ? b.scenario_dir() : "";
+  run_info.width = m.config.camera.width;
+  run_info.height = m.config.camera.height;
+  recorder::RecorderConfig rec_config = config::to_recorder_config(m.config);
+  if (options.recorder_off) rec_config.enabled = false;
+  if (!m.recorder.open(rec_config, run_info, error)) return false;
+  // With the recorder on, the executive reads the board's devices through its taps.
+  m.devices.emplace(m.recorder.tap(b.hal()));
   const config::DrogueModelFile* model =
       m.config.paths.drogue_model_from_templates ? nullptr : &m.model_file;
   if (!m.topo.configure_pipeline(m.config, m.intrinsics, m.mask.view(), m.templates, model,
                                  error)) {
     return false;
   }
+  m.recorder.set_roi_source(&m.topo.pipeline().report().roi);
   executive::CycleWork& work = b.decorate(m.topo.pipeline());
   m.topo.connect(m.config, *m.devices, work);
   b.plan_run(options, m.config, m.max_cycles, m.run_ns);
@@ -185,6 +219,13 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
               config::to_string(c.pose.estimator));
   print_model(m.topo.pipeline(), c);
   b.describe_tail(options, facts);
+  if (m.recorder.active()) {
+    const config::RecorderSettings& rs = c.recorder;
+    std::printf("  recorder: %s mode, run %u in %s (segments of %d MiB, %d MiB in all, ring %d)\n",
+                config::to_string(rs.mode), m.recorder.counters().run, rs.dir, rs.segment_mb,
+                rs.total_mb, rs.ring_slots);
+    b.recorder_ready(m.recorder);
+  }
   (void)std::fflush(stdout);
   b.ready();
   return true;
@@ -221,7 +262,9 @@ void Firmware::run_loop() noexcept {
   const auto per_second = static_cast<std::int64_t>(std::lround(rate));
   std::uint32_t fresh_mark = 0;
   for (std::int64_t i = 0; i < m.max_cycles && g_stop == 0; ++i) {
+    m.recorder.begin_cycle();
     const executive::CycleRecord& r = exec.step();
+    m.recorder.end_cycle(r, exec.start_ns());
     if (r.report.state == executive::OutputState::Lost) ++m.summary.lost_cycles;
     m.board.after_cycle(r);
     if (m.observer != nullptr) m.observer(r, m.observer_context);
@@ -234,6 +277,7 @@ void Firmware::run_loop() noexcept {
     if (m.board.finished(r)) break;
   }
   camera.stop();
+  m.recorder.close();  // every queued record written and synced
   m.board.after_loop();
   const executive::ExecutiveCounters& c = exec.counters();
   Summary& s = m.summary;
@@ -298,6 +342,15 @@ void Firmware::print_summary() const noexcept {
   } else {
     std::printf("time sync: no FC clock (TIME_SYNC accepted %u, refused %u)\n", ts.accepted,
                 ts.rejected);
+  }
+  if (m.recorder.active()) {
+    const recorder::RecorderCounters rc = m.recorder.counters();
+    std::printf(
+        "recorder: run %u, cycles %u, written %u, dropped %u (ring full), lost %u (write errors%s%s), "
+        "segments %u, deleted %u (total cap)\n",
+        rc.run, rc.offered, rc.written, rc.dropped, rc.write_errors,
+        rc.last_errno != 0 ? ": " : "", rc.last_errno != 0 ? std::strerror(rc.last_errno) : "",
+        rc.segments, rc.segments_deleted);
   }
   if (s.truth_samples > 0) {
     std::printf("RMSE filtered (at send time, %u samples): x %.2f  y %.2f  z %.2f cm\n",

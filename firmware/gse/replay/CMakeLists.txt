@@ -2,7 +2,7 @@
 # a raw Y8 stream) through the flight firmware itself (aarvis::app on the
 # host-sim board of bsp/host-sim, lock-step) and writes frames.csv, a summary against truth,
 # overlay PNGs, gnuplot plots and report.md. Host only (gse/).
-add_library(aarvis_replay_core STATIC src/replay.cpp src/report.cpp src/frames_csv.cpp src/out_dir.cpp
+add_library(aarvis_replay_core STATIC src/replay.cpp src/report.cpp src/frames_csv.cpp src/out_dir.cpp src/recording.cpp
                                       src/integrity_report.cpp)
 target_include_directories(aarvis_replay_core PUBLIC src)
 target_link_libraries(aarvis_replay_core PUBLIC aarvis::bsp_host_sim aarvis::sim_scene aarvis_gse_png)

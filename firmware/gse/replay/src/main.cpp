@@ -9,6 +9,7 @@
 #include <string>
 
 #include "aarvis/app/firmware.hpp"
+#include "recording.hpp"
 #include "replay.hpp"
 
 namespace {
@@ -16,6 +17,7 @@ namespace {
 void usage() {
   std::printf(
       "usage: aarvis-replay DIR [options]\n"
+      "       aarvis-replay --recording DIR [--run N] [--config FILE] [--scenario DIR] [--quiet]\n"
       "       aarvis-replay --raw FILE --width W --height H --rate HZ [options]\n"
       "  DIR           a scenario directory (frames/000000.pgm ..., calib.yaml, probe_mask.pgm,\n"
       "                templates/, truth.csv) or a directory of 8-bit PGM frames (sorted by name)\n"
@@ -30,7 +32,14 @@ void usage() {
       "  --no-pictures       frames.csv and the summary only\n"
       "  --assume-grey       --raw: skip the check that the stream does not look like YUYV\n"
       "  --count-compute     lock-step clock counts compute time (default: pure virtual time)\n"
-      "  --quiet             no progress line\n");
+      "  --quiet             no progress line\n"
+      "  --recording DIR     a flight recording (firmware/recorder): play it through this\n"
+      "                      firmware and compare its CAN frames with the recorded ones bit for\n"
+      "                      bit; exit 0 all reproduced, 3 a difference, 1 a bad or truncated\n"
+      "                      recording (named: file, record, byte)\n"
+      "  --run N             the run to play (default: the newest in DIR)\n"
+      "  --scenario DIR      --recording: the {scenario} folder of its configuration\n"
+      "                      (default: the one the recording names)\n");
 }
 
 constexpr long long kMaxInt = 1000000;  // the limit of every integer option
@@ -51,8 +60,34 @@ extern "C" void replay_on_signal(int /*sig*/) { aarvis::app::Firmware::request_s
 
 }  // namespace
 
+namespace {
+int run_recording(const aarvis::replay::RecordingOptions& ro) {
+  try {
+    const aarvis::replay::RecordingResult r = aarvis::replay::replay_recording(ro);
+    std::printf("\n== aarvis-replay --recording %s ==\n%s", ro.dir.c_str(),
+                aarvis::replay::format_recording_summary(r).c_str());
+    if (!r.error.empty()) {
+      (void)std::fprintf(stderr,
+                         "aarvis-replay: error: %s (the %u cycles before it were played)\n",
+                         r.error.c_str(), r.cycles);
+      return 1;
+    }
+    if (!r.stopped.empty()) {
+      (void)std::fprintf(stderr, "aarvis-replay: error: %s\n", r.stopped.c_str());
+      return 1;
+    }
+    return r.differs ? 3 : 0;
+  } catch (const std::exception& e) {
+    (void)std::fprintf(stderr, "aarvis-replay: error: %s\n", e.what());
+    return 1;
+  }
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   aarvis::replay::Options o;
+  aarvis::replay::RecordingOptions ro;
+  int run_number = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -74,7 +109,14 @@ int main(int argc, char** argv) {
       usage();
       return 0;
     }
-    if (a == "--raw") {
+    if (a == "--recording") {
+      ro.dir = value();
+    } else if (a == "--run") {
+      int_value(run_number, 1);
+      ro.run = static_cast<std::uint32_t>(run_number);
+    } else if (a == "--scenario") {
+      ro.scenario = value();
+    } else if (a == "--raw") {
       o.raw_file = value();
     } else if (a == "--width") {
       int_value(o.raw_width, 1);
@@ -122,6 +164,17 @@ int main(int argc, char** argv) {
                          a.c_str());
       return 2;
     }
+  }
+  if (!ro.dir.empty()) {
+    if (!o.input.empty() || !o.raw_file.empty()) {
+      (void)std::fprintf(stderr, "aarvis-replay: --recording takes no other input\n");
+      return 2;
+    }
+    ro.config = o.config;
+    ro.progress = o.progress;
+    (void)std::signal(SIGINT, replay_on_signal);
+    (void)std::signal(SIGTERM, replay_on_signal);
+    return run_recording(ro);
   }
   if (o.raw_file.empty() == o.input.empty()) {
     (void)std::fprintf(stderr,

@@ -64,6 +64,10 @@ class Arm64McBoard final : public app::BoardPort {
   void ready() noexcept override;
   // STATUS=<track state ...> to systemd once a second (ServiceStatus).
   void after_cycle(const executive::CycleRecord& record) noexcept override;
+  // The recorder's dropped records go on the STATUS= line.
+  void recorder_ready(const recorder::Recorder& recorder) noexcept override {
+    recorder_ = &recorder;
+  }
   void print_summary(const app::Options& options) const noexcept override;
 
  private:
@@ -76,6 +80,7 @@ class Arm64McBoard final : public app::BoardPort {
   hal::lnx::PosixClock clock_;
   hal::lnx::SystemdHealth health_;
   ServiceStatus status_;
+  const recorder::Recorder* recorder_ = nullptr;  // the firmware's, when [recorder] is on
   std::optional<hal::lnx::V4l2Camera> v4l2_;
   std::optional<hal::lnx::SocketCanBus> can_;
   hal::Camera* camera_ = nullptr;

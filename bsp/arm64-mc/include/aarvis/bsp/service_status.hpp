@@ -21,9 +21,11 @@ class ServiceStatus {
 
   // Once per completed cycle. Returns the line when one is due (the first
   // second of the grid has passed since the last one), else null. The text
-  // stays valid until the next call.
-  const char* after_cycle(const executive::CycleRecord& record,
-                          hal::CanControllerState can) noexcept;
+  // stays valid until the next call. recorder_dropped >= 0: the flight
+  // recorder is on and dropped that many records since the start (a ring
+  // full: the disk is too slow), shown as rec-dropped=N.
+  const char* after_cycle(const executive::CycleRecord& record, hal::CanControllerState can,
+                          std::int64_t recorder_dropped = -1) noexcept;
   // Lines formatted so far.
   std::uint32_t lines() const noexcept { return lines_; }
 

@@ -15,6 +15,7 @@
 #include "aarvis/executive/executive.hpp"
 #include "aarvis/hal/board.hpp"
 #include "aarvis/io/error_text.hpp"
+#include "aarvis/recorder/recorder.hpp"
 
 namespace aarvis::app {
 
@@ -62,6 +63,9 @@ class BoardPort {
   virtual void describe(const Options& options, const InitFacts& facts) const noexcept = 0;
   virtual void describe_tail(const Options& /*options*/,
                              const InitFacts& /*facts*/) const noexcept {}
+  // The flight recorder is on (init, before ready()): the board may report
+  // its dropped records (arm64-mc: the STATUS= line). It outlives the loop.
+  virtual void recorder_ready(const recorder::Recorder& /*recorder*/) noexcept {}
   // Init succeeded: the board may tell its supervisor (arm64-mc: sd_notify
   // READY=1, so a Type=notify service is up only once camera and CAN are).
   virtual void ready() noexcept {}

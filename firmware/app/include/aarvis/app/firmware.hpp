@@ -13,6 +13,7 @@
 #include "aarvis/executive/executive.hpp"
 #include "aarvis/io/error_text.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
+#include "aarvis/recorder/recorder.hpp"
 
 namespace aarvis::app {
 
@@ -58,11 +59,19 @@ class Firmware {
   // The vision pipeline's report of the last cycle (aarvis-replay: MAE per
   // level, criterion fired, ROI); valid after init().
   const pipeline::PipelineReport& pipeline_report() const noexcept;
+  // The FNV-1a 64 hash of the configuration file (valid after init()): the
+  // recording's header holds it, aarvis-replay compares it.
+  std::uint64_t config_hash() const noexcept;
+  // The flight recorder ([recorder]; active() only when enabled).
+  const recorder::Recorder& recorder() const noexcept;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// "aarvis-fw VERSION COMMIT": the build a recording names.
+const char* build_id() noexcept;
 
 // A board's main(): parse, init, loop, summary. Returns the process exit code.
 int run(int argc, char** argv, BoardPort& board) noexcept;

@@ -17,6 +17,9 @@ struct Options {
   bool quiet = false;                   // no live line
   bool realtime_priority = true;        // real-time clock: SCHED_FIFO + mlockall if permitted
   double duration_s = 0.0;              // 0: until the scenario ends
+  // Not a command-line option: aarvis-replay --recording plays a recording
+  // with its configuration, whose [recorder] must not record the replay.
+  bool recorder_off = false;
 };
 
 // Parses argv. Returns 0 to go on, 1 for a usage error (message in error),
