@@ -22,6 +22,8 @@ aarvis_man_page(aarvis-replay COMPONENTS ground
 
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(replay_tests SOURCES test/replay_test.cpp test/integrity_report_test.cpp
+                  test/recording_test.cpp
                   LIBS aarvis_replay_core)
-  target_compile_definitions(replay_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
+  target_compile_definitions(replay_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
+                             AARVIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
