@@ -14,3 +14,11 @@ if(AARVIS_BUILD_TESTS)
   aarvis_add_test(recorder_tests SOURCES test/recorder_test.cpp LIBS aarvis::recorder)
   target_compile_definitions(recorder_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
+
+# The figures (README.md): bytes per second per mode, the writer's rate, the
+# longest writer stall absorbed. A benchmark that prints, not a test.
+if(AARVIS_HOST_TOOLS OR NOT CMAKE_CROSSCOMPILING)
+  add_executable(recorder_bench bench/recorder_bench.cpp)
+  target_link_libraries(recorder_bench PRIVATE aarvis::recorder)
+  aarvis_host_rules(recorder_bench)
+endif()

@@ -444,6 +444,41 @@ for i in range(1200): os.symlink(f"{d}/frames/{i % 12:06d}.pgm", f"{d}/long/{i:0
     expect="aarvis-sim: camera \(k1 = -0.4, 1280x1024\): distortion_coefficients: radial distortion folds over at r = 0.913"
     cmd=("$sim" x-400 --k1 -0.4 --size 1280x1024 --out "$dir/s") ;;
   # ---- end sim-designs
+  # ---- recorder (issue 20 item 3): [recorder], aarvis-replay --recording
+  recorder_dir_is_file)
+    : >"$dir/rec"
+    edit 's|^enabled = false .*|enabled = true|; s|^dir = "{scenario}/recordings"|dir = "{scenario}/rec"|'
+    expect="recorder.dir .*/rec: not a writable directory"
+    cmd=(run_fw) ;;
+  recorder_total_below_segment)
+    edit 's/^total_mb = 1024/total_mb = 16/'
+    expect="config.toml:[0-9]+: 'recorder.total_mb' = 16 is less than segment_mb = 64"
+    cmd=(run_fw) ;;
+  recording_empty)
+    mkdir -p "$dir/rec"
+    expect="rec: no recording segments \(run-\*-seg-\*.arec\)"
+    cmd=("$replay" --recording "$dir/rec" --quiet) ;;
+  recording_not_a_recording)
+    mkdir -p "$dir/rec"
+    head -c 4096 /dev/zero | tr '\0' x >"$dir/rec/run-000001-seg-000001.arec"
+    expect="run-000001-seg-000001.arec: record 0 at byte 0: (no record marker|length)"
+    cmd=("$replay" --recording "$dir/rec" --quiet) ;;
+  recording_truncated|recording_crc)
+    # A real recording of the base scenario, then cut (a power loss) or one
+    # byte flipped in the middle of it.
+    edit 's|^enabled = false .*|enabled = true|; s|^dir = "{scenario}/recordings"|dir = "{scenario}/rec"|'
+    run_fw >/dev/null 2>&1
+    seg=$dir/rec/run-000001-seg-000001.arec
+    size=$(stat -c %s "$seg")
+    if [ "$case_name" = recording_truncated ]; then
+      truncate -s $((size - 100000)) "$seg"
+      expect="run-000001-seg-000001.arec: truncated at record [0-9]+, byte [0-9]+ .*the [0-9]+ cycles before it were played"
+    else
+      printf '\377' | dd of="$seg" bs=1 seek=$((size / 2)) conv=notrunc status=none
+      expect="run-000001-seg-000001.arec: record [0-9]+ at byte [0-9]+: CRC error"
+    fi
+    cmd=("$replay" --recording "$dir/rec" --quiet) ;;
+  # ---- end recorder
   *)
     echo "bad_input.sh: unknown case '$case_name'" >&2
     exit 2 ;;

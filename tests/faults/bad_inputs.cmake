@@ -73,3 +73,12 @@ foreach(case sim_design_unknown sim_sky_unknown sim_k1_range sim_k1_folds)
                        TIMEOUT 120)
 endforeach()
 # ---- end sim-designs
+# ---- recorder (issue 20 item 3): [recorder], aarvis-replay --recording
+foreach(case recorder_dir_is_file recorder_total_below_segment recording_empty
+             recording_not_a_recording recording_truncated recording_crc)
+  add_test(NAME bad_input_${case}
+           COMMAND ${BAD_INPUT_SH} ${case} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${BAD_INPUT_WORK})
+  set_tests_properties(bad_input_${case} PROPERTIES FIXTURES_REQUIRED bad_input LABELS "unit"
+                       TIMEOUT 120)
+endforeach()
+# ---- end recorder

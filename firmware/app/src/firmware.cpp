@@ -195,7 +195,11 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   run_info.height = m.config.camera.height;
   recorder::RecorderConfig rec_config = config::to_recorder_config(m.config);
   if (options.recorder_off) rec_config.enabled = false;
-  if (!m.recorder.open(rec_config, run_info, error)) return false;
+  io::ErrorText why;
+  if (!m.recorder.open(rec_config, run_info, why)) {
+    error.set("%s ([recorder] in %s)", why.c_str(), m.config.file);
+    return false;
+  }
   // With the recorder on, the executive reads the board's devices through its taps.
   m.devices.emplace(m.recorder.tap(b.hal()));
   const config::DrogueModelFile* model =
