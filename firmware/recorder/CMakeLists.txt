@@ -18,7 +18,7 @@ endif()
 # The figures (README.md): bytes per second per mode, the writer's rate, the
 # longest writer stall absorbed. A benchmark that prints, not a test.
 if(AARVIS_HOST_TOOLS OR NOT CMAKE_CROSSCOMPILING)
-  add_executable(recorder_bench bench/recorder_bench.cpp)
+  add_executable(recorder_bench tools/recorder_bench.cpp)
   target_link_libraries(recorder_bench PRIVATE aarvis::recorder)
   aarvis_host_rules(recorder_bench)
 endif()

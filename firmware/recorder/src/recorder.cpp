@@ -316,6 +316,8 @@ void Recorder::begin_cycle() noexcept {
     return;
   }
   cur_ = slots_ + static_cast<std::size_t>(h % static_cast<std::uint64_t>(nslots_)) * slot_bytes_;
+  // Bytes, padding included, all zero: the record's CRC covers them (0.0 is all-zero bits).
+  // cppcheck-suppress memsetClassFloat
   std::memset(cur_, 0, sizeof(CycleEntry));
   reinterpret_cast<CycleEntry*>(cur_)->recorded = offered_;
   filling_ = true;
@@ -340,7 +342,7 @@ void Recorder::copy_pixels(const hal::Frame& f) noexcept {
     if (step == 1) {
       std::memcpy(px + n, s, static_cast<std::size_t>(len));
     } else {
-      for (int x = 0; x < len; ++x) px[n + static_cast<std::size_t>(x)] = s[2 * x];
+      for (int x = 0; x < len; ++x) px[n + static_cast<std::size_t>(x)] = s[static_cast<std::ptrdiff_t>(2) * x];
     }
     n += static_cast<std::size_t>(len);
   };
@@ -448,13 +450,13 @@ void Recorder::writer_main() noexcept {
   }
 }
 
-bool Recorder::write_record(std::uint32_t type, const void* a, std::size_t na, const void* b,
+bool Recorder::write_record(std::uint32_t type, void* a, std::size_t na, void* b,
                             std::size_t nb) noexcept {
   RecordFrame fr;
   fr.type = type;
   fr.length = static_cast<std::uint32_t>(na + nb);
   fr.crc = crc32(b, nb, crc32(a, na));
-  iovec v[3] = {{&fr, sizeof fr}, {const_cast<void*>(a), na}, {const_cast<void*>(b), nb}};
+  iovec v[3] = {{&fr, sizeof fr}, {a, na}, {b, nb}};
   const std::size_t want = sizeof fr + na + nb;
   std::size_t done = 0;
   int iov = 0;
@@ -542,7 +544,7 @@ void Recorder::write_slot(std::uint8_t* slot) noexcept {
     write_errors_.fetch_add(1);
     return;
   }
-  if (!write_record(kTypeCycle, e, sizeof(CycleEntry), slot + sizeof(CycleEntry),
+  if (!write_record(kTypeCycle, slot, sizeof(CycleEntry), slot + sizeof(CycleEntry),
                     e->pixel_bytes)) {
     write_errors_.fetch_add(1);
     close_segment();  // the next record starts a new segment after the torn one

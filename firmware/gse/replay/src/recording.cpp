@@ -111,6 +111,7 @@ class RecordStream {
   struct Seg {
     std::uint32_t run;
     std::uint32_t segment;
+    // cppcheck-suppress unusedStructMember -- read in the constructor (segs.push_back)
     std::string path;
   };
   bool open_segment(std::size_t i, std::string& error) {

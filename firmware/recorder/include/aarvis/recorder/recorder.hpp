@@ -108,7 +108,7 @@ class Recorder {
   bool open_segment() noexcept;
   void close_segment() noexcept;
   void enforce_total() noexcept;
-  bool write_record(std::uint32_t type, const void* a, std::size_t na, const void* b,
+  bool write_record(std::uint32_t type, void* a, std::size_t na, void* b,
                     std::size_t nb) noexcept;
   void copy_pixels(const hal::Frame& f) noexcept;
   CycleEntry* current() noexcept { return filling_ ? reinterpret_cast<CycleEntry*>(cur_) : nullptr; }

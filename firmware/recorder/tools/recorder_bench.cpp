@@ -115,6 +115,7 @@ struct Rig {
 
 std::uint64_t folder_bytes(const std::string& dir) {
   std::uint64_t n = 0;
+  // cppcheck-suppress useStlAlgorithm
   for (const auto& e : fs::directory_iterator(dir)) n += fs::file_size(e.path());
   return n;
 }
