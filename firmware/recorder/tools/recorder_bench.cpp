@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -74,7 +75,7 @@ struct Rig {
   BenchHealth health;
   tracker::RoiF roi{270, 190, 100, 100};
   recorder::Recorder rec;
-  hal::Board board{clock, camera, can, health};
+  std::optional<hal::Board> board;  // the taps, once open
 
   bool open(const std::string& dir, recorder::Mode mode, int slots) {
     fs::remove_all(dir);
@@ -95,18 +96,18 @@ struct Rig {
       return false;
     }
     rec.set_roi_source(&roi);
-    board = rec.tap(hal::Board{clock, camera, can, health});
+    board.emplace(rec.tap(hal::Board{clock, camera, can, health}));
     return true;
   }
   void cycle(std::uint64_t k) {
     rec.begin_cycle();
-    for (int i = 0; i < 8; ++i) (void)board.clock.now_ns();  // the executive reads ~8 times
+    for (int i = 0; i < 8; ++i) (void)board->clock.now_ns();  // the executive reads ~8 times
     hal::Frame f;
-    (void)board.camera.acquire_latest(f, 0);
-    board.camera.release(f);
+    (void)board->camera.acquire_latest(f, 0);
+    board->camera.release(f);
     hal::CanFrame cf;
     cf.dlc = 8;
-    for (int i = 0; i < 6; ++i) (void)board.can.send(cf);
+    for (int i = 0; i < 6; ++i) (void)board->can.send(cf);
     executive::CycleRecord r;
     r.index = k;
     rec.end_cycle(r, 0);
