@@ -22,7 +22,8 @@ scen=build/scenarios/light-$((duration + 1))s
 if [ ! -f "$scen/frames/000000.pgm" ] || ! grep -q '^frames: ' "$scen/scenario.txt" 2>/dev/null; then
   echo "recorder_figures: rendering $scen (light, 60 Hz, $((duration + 1)) s)"
   rm -rf "$scen"
-  "$sim" light --out "$scen" --rate 60 --duration $((duration + 1)) >/dev/null
+  "$sim" light --out "$scen" --rate 60 --duration $((duration + 1)) >/dev/null 2>&1 ||
+    { echo "recorder_figures: aarvis-sim failed" >&2; exit 1; }
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
