@@ -81,7 +81,7 @@ struct Rig {
     fs::remove_all(dir);
     recorder::RecorderConfig c;
     c.enabled = true;
-    std::snprintf(c.dir, sizeof c.dir, "%s", dir.c_str());
+    (void)std::snprintf(c.dir, sizeof c.dir, "%s", dir.c_str());
     c.mode = mode;
     c.ring_slots = slots;
     c.segment_mb = 256;
@@ -92,7 +92,7 @@ struct Rig {
     info.height = kH;
     io::ErrorText e;
     if (!rec.open(c, info, e)) {
-      std::fprintf(stderr, "recorder_bench: %s\n", e.c_str());
+      (void)std::fprintf(stderr, "recorder_bench: %s\n", e.c_str());
       return false;
     }
     rec.set_roi_source(&roi);
@@ -124,15 +124,17 @@ std::uint64_t folder_bytes(const std::string& dir) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: recorder_bench DIR [--slots N]\n");
+    (void)std::fprintf(stderr, "usage: recorder_bench DIR [--slots N]\n");
     return 2;
   }
   const std::string base = argv[1];
   int slots = 32;
-  if (argc == 4 && std::strcmp(argv[2], "--slots") == 0) slots = std::atoi(argv[3]);
+  if (argc == 4 && std::strcmp(argv[2], "--slots") == 0) {
+    slots = static_cast<int>(std::strtol(argv[3], nullptr, 10));
+  }
 
   // 1. Bytes per second in each mode (600 records, as fast as the ring allows).
-  std::printf("recorder_bench: 640x480 Y8, 60 Hz; ring %d slots\n", slots);
+  (void)std::printf("recorder_bench: 640x480 Y8, 60 Hz; ring %d slots\n", slots);
   for (const recorder::Mode mode : {recorder::Mode::Full, recorder::Mode::Roi}) {
     Rig rig;
     const std::string dir = base + "/bytes-" + recorder::to_string(mode);
@@ -140,7 +142,7 @@ int main(int argc, char** argv) {
     for (std::uint64_t k = 1; k <= 600; ++k) rig.cycle(k);
     rig.rec.close();
     const double per_cycle = static_cast<double>(folder_bytes(dir)) / 600.0;
-    std::printf("  %-4s: %8.0f bytes a cycle, %6.2f MB/s at 60 Hz (%.1f GB an hour); slot %zu bytes\n",
+    (void)std::printf("  %-4s: %8.0f bytes a cycle, %6.2f MB/s at 60 Hz (%.1f GB an hour); slot %zu bytes\n",
                 recorder::to_string(mode), per_cycle, per_cycle * 60.0 / 1e6,
                 per_cycle * 60.0 * 3600.0 / 1e9, rig.rec.slot_bytes());
   }
@@ -154,7 +156,7 @@ int main(int argc, char** argv) {
     for (std::uint64_t k = 1; k <= 1000; ++k) rig.cycle(k);
     rig.rec.close();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  writer: %u records (%.0f MiB) in %.2f s: %.0f MiB/s (%.0fx what 60 Hz full needs)\n",
+    (void)std::printf("  writer: %u records (%.0f MiB) in %.2f s: %.0f MiB/s (%.0fx what 60 Hz full needs)\n",
                 rig.rec.counters().written, static_cast<double>(folder_bytes(dir)) / 1048576.0, s,
                 static_cast<double>(folder_bytes(dir)) / 1048576.0 / s,
                 static_cast<double>(folder_bytes(dir)) / s / (60.0 * 309000.0));
@@ -184,7 +186,7 @@ int main(int argc, char** argv) {
     rig.rec.close();
     const std::uint32_t dropped = rig.rec.dropped();
     if (dropped > 0) {
-      std::printf("  stall: %lld ms dropped %u records; %lld ms was absorbed without a drop "
+      (void)std::printf("  stall: %lld ms dropped %u records; %lld ms was absorbed without a drop "
                   "(ring %d slots = %.0f ms of cycles)\n",
                   static_cast<long long>(stall_ms), dropped, static_cast<long long>(absorbed_ms),
                   slots, slots * 16.667);

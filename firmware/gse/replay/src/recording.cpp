@@ -25,7 +25,7 @@ std::string hex_bytes(const std::uint8_t* d, int n) {
   std::string s;
   char b[4];
   for (int i = 0; i < n; ++i) {
-    std::snprintf(b, sizeof b, i == 0 ? "%02X" : " %02X", d[i]);
+    (void)std::snprintf(b, sizeof b, i == 0 ? "%02X" : " %02X", d[i]);
     s += b;
   }
   return s;
@@ -220,7 +220,7 @@ class PlaybackBoard final : public app::BoardPort {
   }
   void describe(const app::Options&, const app::InitFacts&) const noexcept override {
     const SegmentHeader& h = stream_.header();
-    std::printf("  playback: run %u, %s mode, %dx%d, recorded by %s\n", h.run,
+    (void)std::printf("  playback: run %u, %s mode, %dx%d, recorded by %s\n", h.run,
                 recorder::to_string(static_cast<recorder::Mode>(h.mode)), h.width, h.height,
                 h.build_id);
   }
@@ -322,13 +322,13 @@ class PlaybackBoard final : public app::BoardPort {
     if (at >= 0) {
       const hal::CanFrame& f = can_.sent[static_cast<std::size_t>(at)];
       const recorder::CanEntry& r = cur_.tx[at];
-      std::snprintf(b, sizeof b,
+      (void)std::snprintf(b, sizeof b,
                     "cycle %" PRIu64 " (k = %" PRIu64 "), frame %d of the cycle: recorded 0x%03X [%u] %s, "
                     "replayed 0x%03X [%u] %s",
                     cur_.recorded, cur_.index, at + 1, r.id, r.dlc, hex_bytes(r.data, r.dlc).c_str(),
                     f.id, f.dlc, hex_bytes(f.data, f.dlc).c_str());
     } else {
-      std::snprintf(b, sizeof b, "cycle %" PRIu64 " (k = %" PRIu64 "): recorded %d CAN frames, replayed %zu",
+      (void)std::snprintf(b, sizeof b, "cycle %" PRIu64 " (k = %" PRIu64 "): recorded %d CAN frames, replayed %zu",
                     cur_.recorded, cur_.index, cur_.can_tx, can_.sent.size());
     }
     result_.first_difference = b;
@@ -433,6 +433,7 @@ RecordingResult replay_recording(const RecordingOptions& o) {
   result.run = stream.run();
   result.build_recorded = h.build_id;
   result.build_here = app::build_id();
+  result.roi = h.mode == static_cast<std::uint8_t>(recorder::Mode::Roi);
   if (stream.first_segment() != 1) {
     result.stopped = "the run's segments start at " + std::to_string(stream.first_segment()) +
                      " (the oldest were deleted for recorder.total_mb): no known state to play "
@@ -466,7 +467,7 @@ RecordingResult replay_recording(const RecordingOptions& o) {
 std::string format_recording_summary(const RecordingResult& r) {
   std::string s;
   char b[256];
-  std::snprintf(b, sizeof b, "run %u: %u cycle records played\n", r.run, r.cycles);
+  (void)std::snprintf(b, sizeof b, "run %u: %u cycle records played\n", r.run, r.cycles);
   s += b;
   const bool same_build = r.build_recorded == r.build_here;
   s += "build: recorded by " + r.build_recorded +
@@ -474,12 +475,16 @@ std::string format_recording_summary(const RecordingResult& r) {
   s += std::string("configuration: ") +
        (r.config_hash_differs ? "differs from the recording's (hash)\n"
                               : "the recording's (same hash)\n");
+  if (r.roi) {
+    s += "mode roi: the frames played are the ROI crop pasted into the decimated frame, not the "
+         "recorded ones: differences are expected (record with mode = \"full\" to reproduce)\n";
+  }
   if (!r.differs) {
-    std::snprintf(b, sizeof b, "reproduced %u of %u cycles: every CAN frame bit for bit\n",
+    (void)std::snprintf(b, sizeof b, "reproduced %u of %u cycles: every CAN frame bit for bit\n",
                   r.identical, r.cycles);
     s += b;
   } else {
-    std::snprintf(b, sizeof b, "%u of %u cycles identical; first differs at %s\n", r.identical,
+    (void)std::snprintf(b, sizeof b, "%u of %u cycles identical; first differs at %s\n", r.identical,
                   r.cycles, r.first_difference.c_str());
     s += b;
   }

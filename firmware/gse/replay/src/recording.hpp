@@ -28,6 +28,7 @@ struct RecordingResult {
   std::string build_recorded;
   std::string build_here;
   bool config_hash_differs = false;
+  bool roi = false;     // a roi recording: the frames are reconstructions, differences expected
   std::string stopped;  // why the comparison ended before the recording (a gap, a cap)
   std::string error;    // a bad or truncated recording: file, record, byte
 };
