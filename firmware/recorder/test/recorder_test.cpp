@@ -94,9 +94,11 @@ struct Rig {
   FakeHealth health;
   Recorder rec;
 
-  bool open(const std::string& dir, int slots, int segment_mb = 8, int total_mb = 64) {
+  bool open(const std::string& dir, int slots, int segment_mb = 8, int total_mb = 64,
+            Mode mode = Mode::Full) {
     RecorderConfig c;
     c.enabled = true;
+    c.mode = mode;
     (void)std::snprintf(c.dir, sizeof c.dir, "%s", dir.c_str());
     c.ring_slots = slots;
     c.segment_mb = segment_mb;
@@ -307,6 +309,38 @@ TEST(Recorder, AFlippedByteIsACrcErrorNamedWithItsOffset) {
   copy_file(seg, bad, -1, rec4 + 1);
   SegmentReader r2;
   LONGS_EQUAL(static_cast<int>(ReadStatus::BadMagic), static_cast<int>(read_all(bad, cycles, r2)));
+}
+
+TEST(Recorder, RoiModeKeepsTheCropAtTheRoiAndTheFrameDecimated) {
+  const std::string dir = fresh_dir("rec_roi");
+  Rig rig;
+  rig.open(dir, 8, 8, 64, Mode::Roi);
+  const tracker::RoiF roi{10.5F, 6.0F, 12.0F, 8.2F};  // x 10..23, y 6..15 after rounding out
+  rig.rec.set_roi_source(&roi);
+  rig.cycle(1);
+  rig.rec.close();
+  SegmentReader r;
+  io::ErrorText e;
+  CHECK_TRUE(r.open(segments(dir)[0].c_str(), e));
+  SegmentHeader h;
+  CHECK_TRUE(r.read_header(h, e));
+  LONGS_EQUAL(static_cast<int>(Mode::Roi), h.mode);
+  RecordFrame fr;
+  LONGS_EQUAL(static_cast<int>(ReadStatus::Ok), static_cast<int>(r.next(fr, g_buf, sizeof g_buf)));
+  CycleEntry ce;
+  std::memcpy(&ce, g_buf, sizeof ce);
+  LONGS_EQUAL(10, ce.roi_x);
+  LONGS_EQUAL(6, ce.roi_y);
+  LONGS_EQUAL(13, ce.roi_w);
+  LONGS_EQUAL(9, ce.roi_h);
+  LONGS_EQUAL(kW / 4, ce.dec_w);
+  LONGS_EQUAL(kH / 4, ce.dec_h);
+  LONGS_EQUAL(13 * 9 + (kW / 4) * (kH / 4), ce.pixel_bytes);
+  const std::uint8_t* px = g_buf + sizeof ce;
+  auto frame_px = [](int x, int y) { return static_cast<std::uint8_t>((y * kW + x) * 7 + 1); };
+  LONGS_EQUAL(frame_px(10, 6), px[0]);                 // the crop's first pixel
+  LONGS_EQUAL(frame_px(22, 14), px[13 * 9 - 1]);       // its last
+  LONGS_EQUAL(frame_px(4 * 3, 4 * 2), px[13 * 9 + 2 * (kW / 4) + 3]);  // decimated (3, 2)
 }
 
 TEST(Recorder, AFolderThatIsAFileIsRefusedNamed) {
