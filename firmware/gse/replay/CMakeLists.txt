@@ -17,7 +17,7 @@ aarvis_host_rules(aarvis-replay)
 install(TARGETS aarvis-replay RUNTIME DESTINATION bin COMPONENT ground)
 aarvis_man_page(aarvis-replay COMPONENTS ground
   SUMMARY "run the aarvis flight pipeline on recorded or simulated frames"
-  DESCRIPTION "aarvis-replay plays a scenario folder or a raw Y8 recording through the\nflight firmware itself, cycle by cycle, and reports what the sensor\nmeasured and sent."
+  DESCRIPTION "aarvis-replay plays a scenario folder or a raw Y8 recording through the\nflight firmware itself, cycle by cycle, and reports what the sensor\nmeasured and sent; with --recording it plays a flight recording of\naarvis-fw and compares the CAN frames it sends with the recorded ones\nbit for bit."
   DOCS "docs/ground-test.md")
 
 if(AARVIS_BUILD_TESTS)
