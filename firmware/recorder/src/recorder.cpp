@@ -19,6 +19,7 @@ namespace aarvis::recorder {
 namespace {
 constexpr std::int64_t kWriterPeriodNs = 2'000'000;  // the writer looks at the ring every 2 ms
 constexpr std::uint32_t kSyncEveryRecords = 60;      // fdatasync about once a second at 60 Hz
+// (and the records skipped after a write error before the next try)
 constexpr int kNameCap = 64;
 
 void sleep_ns(std::int64_t ns) noexcept {
@@ -524,6 +525,8 @@ bool Recorder::open_segment() noexcept {
   header_.segment = segment_no_;
   if (!write_record(kTypeHeader, &header_, sizeof header_, nullptr, 0)) {
     close_segment();
+    // A segment without its whole header holds nothing: not left behind.
+    if (::unlink(path) == 0) --files_n_;
     return false;
   }
   return true;
@@ -539,15 +542,24 @@ void Recorder::close_segment() noexcept {
 void Recorder::write_slot(std::uint8_t* slot) noexcept {
   const auto* e = reinterpret_cast<const CycleEntry*>(slot);
   const std::size_t record = sizeof(RecordFrame) + sizeof(CycleEntry) + e->pixel_bytes;
+  // After a failed write (a full or failing disk), wait a second's worth of
+  // records before the next try: no burst of new segments per record.
+  if (backoff_ > 0) {
+    --backoff_;
+    write_errors_.fetch_add(1);
+    return;
+  }
   if (fd_ >= 0 && segment_bytes_ + record > mib(config_.segment_mb)) close_segment();
   if (fd_ < 0 && !open_segment()) {
     write_errors_.fetch_add(1);
+    backoff_ = kSyncEveryRecords;
     return;
   }
   if (!write_record(kTypeCycle, slot, sizeof(CycleEntry), slot + sizeof(CycleEntry),
                     e->pixel_bytes)) {
     write_errors_.fetch_add(1);
     close_segment();  // the next record starts a new segment after the torn one
+    backoff_ = kSyncEveryRecords;
     return;
   }
   const std::uint32_t n = written_.fetch_add(1) + 1U;

@@ -3,9 +3,11 @@
 // segment cut mid-record or with a flipped byte is named, the records
 // before it intact.
 #include <dirent.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -341,6 +343,36 @@ TEST(Recorder, RoiModeKeepsTheCropAtTheRoiAndTheFrameDecimated) {
   LONGS_EQUAL(frame_px(10, 6), px[0]);                 // the crop's first pixel
   LONGS_EQUAL(frame_px(22, 14), px[13 * 9 - 1]);       // its last
   LONGS_EQUAL(frame_px(4 * 3, 4 * 2), px[13 * 9 + 2 * (kW / 4) + 3]);  // decimated (3, 2)
+}
+
+TEST(Recorder, AWriteErrorLosesCountedRecordsAndNoBurstOfSegments) {
+  const std::string dir = fresh_dir("rec_fsize");
+  Rig rig;
+  rig.open(dir, 64);
+  // A disk that fills after ~10 records: a file size limit (EFBIG, not SIGXFSZ).
+  rlimit old{};
+  getrlimit(RLIMIT_FSIZE, &old);
+  void (*old_handler)(int) = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit lim = old;
+  lim.rlim_cur = 50'000;
+  setrlimit(RLIMIT_FSIZE, &lim);
+  for (std::uint64_t k = 1; k <= 40; ++k) rig.cycle(k);
+  rig.rec.close();
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  const RecorderCounters c = rig.rec.counters();
+  LONGS_EQUAL(0, c.dropped);
+  CHECK_TRUE(c.written >= 5 && c.written <= 12);
+  LONGS_EQUAL(40, c.written + c.write_errors);  // every record written or counted lost
+  CHECK_TRUE(c.last_errno != 0);
+  // One segment, not one per failed record; what it holds reads back intact.
+  const std::vector<std::string> segs = segments(dir);
+  LONGS_EQUAL(1, segs.size());
+  SegmentReader r;
+  int cycles = 0;
+  const ReadStatus st = read_all(segs[0], cycles, r);
+  LONGS_EQUAL(c.written, cycles);
+  CHECK_TRUE(st == ReadStatus::Truncated || st == ReadStatus::End);
 }
 
 TEST(Recorder, AFolderThatIsAFileIsRefusedNamed) {

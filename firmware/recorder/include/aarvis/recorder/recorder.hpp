@@ -139,6 +139,7 @@ class Recorder {
   int fd_ = -1;
   std::uint64_t segment_bytes_ = 0;
   std::uint32_t segment_no_ = 0;
+  std::uint32_t backoff_ = 0;  // records to skip after a write error
   std::atomic<std::uint32_t> written_{0};
   std::atomic<std::uint32_t> write_errors_{0};
   std::atomic<std::uint32_t> segments_{0};
