@@ -47,10 +47,12 @@ function(fuzz_lib name)
   target_compile_definitions(${name} PUBLIC EIGEN_NO_MALLOC)
 endfunction()
 
-fuzz_lib(fz_imaging
-  ${ROOT}/algo/imaging/src/downsample.cpp ${ROOT}/algo/imaging/src/gradient.cpp
-  ${ROOT}/algo/imaging/src/image_ops.cpp ${ROOT}/algo/imaging/src/pyramid.cpp
-  ${ROOT}/algo/imaging/src/sampling.cpp ${ROOT}/algo/imaging/src/sobel.cpp)
+# Globbed as algo/imaging globs them (its SIMD kernels came as new files and
+# the list here did not have them: fuzz_short failed to link).
+file(GLOB fz_imaging_sources CONFIGURE_DEPENDS ${ROOT}/algo/imaging/src/*.cpp)
+fuzz_lib(fz_imaging ${fz_imaging_sources})
+set_source_files_properties(${ROOT}/algo/imaging/src/kernels_icia.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(fz_imaging PUBLIC ${ROOT}/algo/imaging/include)
 target_link_libraries(fz_imaging PUBLIC Eigen3::Eigen)
 
