@@ -8,13 +8,7 @@
 
 #include "aarvis/imaging/kernels.hpp"
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#define AARVIS_KERNELS_SSE2 1
-#elif defined(__aarch64__) && defined(__ARM_NEON)
-#include <arm_neon.h>
-#define AARVIS_KERNELS_NEON 1
-#endif
+#include "simd_isa.hpp"
 
 namespace aarvis::imaging::kernels {
 
