@@ -32,6 +32,18 @@ include(AarvisPackaging)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# One result on every machine: the same frames give the same CAN frames bit
+# for bit on the host build and on the aarch64 target (the VM ground test
+# plays the guest's flight recording on the host and compares). So no fused
+# multiply-add anywhere: GCC fuses a*b+c by default where the machine has
+# FMA (every aarch64; x86-64 only with -mfma), and Eigen's NEON packets call
+# vfma whenever __ARM_FEATURE_FMA is defined. The SIMD kernels equal their
+# scalar references bit for bit (algo/imaging), so SSE2 and NEON agree.
+add_compile_options(-ffp-contract=off)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  add_compile_options(-U__ARM_FEATURE_FMA)
+endif()
+
 if(AARVIS_SANITIZE)
   # vptr checking needs RTTI, which the flight targets do not have.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer

@@ -3,10 +3,8 @@
 # both can add files here without editing this list.
 file(GLOB imaging_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(aarvis_imaging STATIC ${imaging_sources})
-# The float kernels: no fused multiply-add (GCC fuses on aarch64 by default),
-# so the SIMD warp equals its reference bit for bit on both machines.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/kernels_icia.cpp
-                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# (the float kernels equal their references bit for bit on both machines
+# because nothing is built with fused multiply-add: the top CMakeLists.txt)
 add_library(aarvis::imaging ALIAS aarvis_imaging)
 target_include_directories(aarvis_imaging PUBLIC include)
 target_link_libraries(aarvis_imaging PUBLIC Eigen3::Eigen)
