@@ -136,12 +136,15 @@ sed -e 's/^camera_format = "GREY"/camera_format = "YUYV"/' \
     -e 's/^interface = "can0"/interface = "vcan0"/' \
     -e "s/^coast_time_ms = 500\$/coast_time_ms = $((500 * slowdown))/" \
     -e 's/^stale_frame_age_ms = 50$/stale_frame_age_ms = 250/' \
+    -e 's/^enabled = false /enabled = true /' \
     "$work/config.installed.toml" >"$cfg"
 # and the emulation's time scale: the world runs `slowdown` times slower, so
 # the filter's coast time (world time) scales with it; the emulated kernel
 # hands a frame to the loop ~50-150 ms after vivid stamped it (scheduling
-# in TCG), so the stale-frame age is 250 ms instead of 50.
-for k in 'camera_format = "YUYV"' 'camera_input = 3' 'interface = "vcan0"' "coast_time_ms = $((500 * slowdown))\$" 'stale_frame_age_ms = 250$'; do
+# in TCG), so the stale-frame age is 250 ms instead of 50. The flight
+# recorder is on (`full`, the package's default mode), so the host can play
+# the guest's run again from what the firmware itself saw (step 7).
+for k in 'camera_format = "YUYV"' 'camera_input = 3' 'interface = "vcan0"' "coast_time_ms = $((500 * slowdown))\$" 'stale_frame_age_ms = 250$' 'enabled = true ' 'mode = "full"$'; do
   grep -q "^$k" "$cfg" || fail "the packaged config.toml changed: could not set '$k' for the VM"
 done
 assets=$pkgroot/var/lib/aarvis
@@ -186,7 +189,9 @@ initrd=$work/ground.cpio.gz
 # 5. Boot: the frames as one virtio disk, the results as another.
 out=$work/results.img
 rm -f "$out"
-{ printf 'AARVIS-OUT'; head -c $((8 * 1048576 - 10)) /dev/zero; } >"$out"
+# (sparse: it holds the flight recording, ~300 KB a cycle in `full` mode)
+printf 'AARVIS-OUT' >"$out"
+truncate -s 512M "$out"
 log=$work/ground_console.log
 timeout_s=${AARVIS_VM_TIMEOUT:-420}
 echo "ground: booting $KVER (qemu-system-aarch64 virt cortex-a72, ${AARVIS_GROUND_SMP:-2} CPUs), firmware ${run_s} s, console in $log"
@@ -220,9 +225,34 @@ rm -rf "$work/replay"
   --config "$src/bsp/host-sim/config.toml" --out "$work/replay" --no-pictures --quiet \
   >"$work/replay.log" 2>&1 || { tail -5 "$work/replay.log"; fail "aarvis-replay failed"; }
 
+# 7b. The guest's flight recording, played on the host through this
+# source's host build: the guest's configuration with its [paths] pointed at
+# the host's copy of the same assets (so its hash differs, the summary says
+# so), the clock, camera and CAN answers as the guest's devices gave them.
+# Every CAN frame is compared with the recorded one (ground_check.py reads
+# the summary and judges it against the candump log too).
+[ -d "$res/recordings" ] && ls "$res/recordings"/*.arec >/dev/null 2>&1 \
+  || fail "the guest wrote no flight recording ($res/recordings)"
+rec_cfg=$work/config.recording-host.toml
+sed -e "s|^calibration = \"/var/lib/aarvis/[^\"]*\"|calibration = \"$scenario/calib.yaml\"|" \
+    -e "s|^probe_mask = \"/var/lib/aarvis/[^\"]*\"|probe_mask = \"$scenario/probe_mask.pgm\"|" \
+    -e "s|^templates = \"/var/lib/aarvis/[^\"]*\"|templates = \"$scenario/templates\"|" \
+    "$cfg" >"$rec_cfg"
+! grep -Eq '^(calibration|probe_mask|templates|drogue_model) = "/var/lib/aarvis/' "$rec_cfg" \
+  || fail "$rec_cfg: a [paths] key still names /var/lib/aarvis: $(grep -E '^(calibration|probe_mask|templates|drogue_model) = "/var/lib/aarvis/' "$rec_cfg" | head -1)"
+rec_rc=0
+"$replay" --recording "$res/recordings" --config "$rec_cfg" --quiet \
+  --can-log "$work/replay_recording.candump.log" >"$work/replay_recording.txt" 2>&1 || rec_rc=$?
+echo "ground: aarvis-replay --recording (exit $rec_rc):"
+cat "$work/replay_recording.txt"
+echo "$rec_rc" >"$work/replay_recording.rc"
+rm -f "$out"   # the results are extracted; the disk image is up to 512 MiB
+
 # 8. The verdict.
 python3 "$here/ground_check.py" --console "$log" --bus-csv "$work/bus.csv" \
   --canmon-summary "$work/canmon_summary.txt" --live "$res/canmon_live.txt" \
   --replay "$work/replay/frames.csv" --fw-rc "$res/fw_rc" --fps "$fps" --slowdown "$slowdown" \
   --fc-csv "$res/fc.csv" --fc-summary "$res/fc_summary.txt" --fc-clock-offset-us "$fc_clock_offset_us" \
-  --fc-timeout-ms "$fc_timeout_ms"
+  --fc-timeout-ms "$fc_timeout_ms" --bus-log "$res/bus.log" \
+  --recording-summary "$work/replay_recording.txt" --recording-rc "$work/replay_recording.rc" \
+  --recording-can-log "$work/replay_recording.candump.log"

@@ -32,6 +32,13 @@ monitor's output and the host replay's frames.csv, and checks:
                 bus within its timeout (from the candump log, not from the
                 library), goes invalid (NO_NEW_DATA) in the vcan0 outage and
                 fresh again after it
+  recording     the guest's flight recording (the installed config's
+                [recorder], full mode) held every cycle the firmware ran
+                (none dropped or lost), and the host's aarvis-replay
+                --recording reproduced every cycle's CAN frames bit for bit;
+                its --can-log (the replayed frames the recorded bus took)
+                equals the guest's candump log of aarvis's frames, frame for
+                frame (ID and bytes, in order)
 Each check prints "ground: PASS|FAIL <name>: <figures>"; exit 1 on any FAIL.
 """
 import argparse
@@ -123,6 +130,10 @@ def main():
     ap.add_argument("--fc-summary", required=True)
     ap.add_argument("--fc-clock-offset-us", type=int, required=True)
     ap.add_argument("--fc-timeout-ms", type=float, required=True)
+    ap.add_argument("--bus-log", required=True, help="the guest's candump -l log")
+    ap.add_argument("--recording-summary", required=True, help="aarvis-replay --recording's output")
+    ap.add_argument("--recording-rc", required=True)
+    ap.add_argument("--recording-can-log", required=True, help="aarvis-replay --recording --can-log")
     a = ap.parse_args()
     v = Verdict()
     lines, ev, feed0, gap = read_console(a.console)
@@ -353,6 +364,7 @@ def main():
             f"{len(bad_live)} E2E errors other than loss; {summary_live[0] if summary_live else 'no summary'}")
 
     check_flight_controller(v, a, lines, bus, by, t_down, t_up)
+    check_recording(v, a, lines)
 
     print(f"ground: {'FAIL' if v.failed else 'PASS'} ({len(v.failed)} failed: {' '.join(v.failed) or 'none'})")
     return 1 if v.failed else 0
@@ -455,6 +467,53 @@ def check_flight_controller(v, a, lines, bus, by, t_down, t_up):
             + (f" (first at {unbacked[0]})" if unbacked else "")
             + f"; vcan0 outage: {len(outage)} ticks, {len(outage_bad)} not invalid/NO_NEW_DATA; fresh again "
             + (f"{back:.2f} s after the link came up" if back is not None else "never"))
+
+
+def read_candump(path, ids):
+    """(ID, data) of every frame in a candump -l log whose ID is in ids, in order."""
+    out = []
+    for ln in open(path, errors="replace"):
+        m = re.match(r"\(\d+\.\d+\) \S+ ([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$", ln)
+        if m and int(m.group(1), 16) in ids:
+            out.append((int(m.group(1), 16), m.group(2).upper()))
+    return out
+
+
+def check_recording(v, a, lines):
+    """recording: the guest's flight recording replayed on the host."""
+    text = open(a.recording_summary, errors="replace").read()
+    rc = open(a.recording_rc).read().strip()
+    fw_cycles = next((int(m.group(1)) for ln in lines for m in [re.match(r"cycles (\d+) ", ln)] if m), None)
+    rec = next((m for ln in lines for m in [re.match(
+        r"recorder: run \d+, cycles (\d+), written (\d+), dropped (\d+) \(ring full\), lost (\d+)", ln)] if m),
+        None)
+    rep = re.search(r"reproduced (\d+) of (\d+) cycles: every CAN frame bit for bit", text)
+    differs = re.search(r"first differs at (.*)", text)
+    # aarvis's messages: base .. base + 11 except COMMAND (+7); TIME_SYNC (+12) is the FC's
+    base = 0x300
+    ids = {base + k for k in range(12) if k != 7}
+    bus = read_candump(a.bus_log, ids)
+    replayed = read_candump(a.recording_can_log, ids)
+    first_diff = next((i for i, (x, y) in enumerate(zip(bus, replayed)) if x != y), None)
+    same_log = bus == replayed and len(bus) > 0
+    ok = (rc == "0" and rep is not None and rec is not None and fw_cycles is not None
+          and int(rec.group(2)) == fw_cycles and rec.group(3) == "0" and rec.group(4) == "0"
+          and int(rep.group(1)) == int(rep.group(2)) == fw_cycles and same_log)
+    where = ""
+    if not same_log:
+        if first_diff is not None:
+            where = (f"; first difference at aarvis frame {first_diff + 1}: bus {bus[first_diff][0]:03X}#"
+                     f"{bus[first_diff][1]}, replayed {replayed[first_diff][0]:03X}#{replayed[first_diff][1]}")
+        else:
+            where = f"; the bus has {len(bus)} aarvis frames, the replay {len(replayed)}"
+    v.check("recording", ok,
+            f"firmware {fw_cycles} cycles; recorder "
+            + (f"wrote {rec.group(2)}, dropped {rec.group(3)}, lost {rec.group(4)}" if rec else "no summary line")
+            + f"; aarvis-replay --recording exit {rc}: "
+            + (f"reproduced {rep.group(1)} of {rep.group(2)} cycles bit for bit" if rep
+               else (f"differs at {differs.group(1)}" if differs else "no result line"))
+            + f"; its CAN log {len(replayed)} aarvis frames vs the candump log's {len(bus)}"
+            + (" (identical, in order)" if same_log else where))
 
 
 if __name__ == "__main__":

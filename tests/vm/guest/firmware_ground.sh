@@ -71,6 +71,13 @@ kill -INT "$candump_pid" "$canmon_pid" "$fc_pid" 2>/dev/null
 kill -TERM "$feeder" 2>/dev/null
 wait "$candump_pid" "$canmon_pid" "$fc_pid" "$feeder" 2>/dev/null
 cp /tmp/can/candump-*.log /tmp/out/bus.log 2>/dev/null || say "FAIL no candump log"
+# The flight recorder's run (the installed config's [recorder] dir), moved
+# a segment at a time (another file system: one segment's copy at a time in RAM).
+mkdir -p /tmp/out/recordings
+for f in /var/lib/aarvis/recordings/*.arec; do
+  [ -f "$f" ] && mv "$f" /tmp/out/recordings/
+done
+say "recording: $(ls /tmp/out/recordings | wc -l) segments, $(du -k /tmp/out/recordings | tail -n1 | cut -f1) KiB"
 echo "$fw_rc" >/tmp/out/fw_rc
 say "candump log: $(wc -l </tmp/out/bus.log) lines; canmon live: $(wc -l </tmp/out/canmon_live.txt) lines"
 echo "AARVIS-GROUND-CANMON-BEGIN"

@@ -17,7 +17,8 @@ namespace {
 void usage() {
   std::printf(
       "usage: aarvis-replay DIR [options]\n"
-      "       aarvis-replay --recording DIR [--run N] [--config FILE] [--scenario DIR] [--quiet]\n"
+      "       aarvis-replay --recording DIR [--run N] [--config FILE] [--scenario DIR]\n"
+      "                     [--can-log FILE] [--quiet]\n"
       "       aarvis-replay --raw FILE --width W --height H --rate HZ [options]\n"
       "  DIR           a scenario directory (frames/000000.pgm ..., calib.yaml, probe_mask.pgm,\n"
       "                templates/, truth.csv) or a directory of 8-bit PGM frames (sorted by name)\n"
@@ -39,7 +40,9 @@ void usage() {
       "                      recording (named: file, record, byte)\n"
       "  --run N             the run to play (default: the newest in DIR)\n"
       "  --scenario DIR      --recording: the {scenario} folder of its configuration\n"
-      "                      (default: the one the recording names)\n");
+      "                      (default: the one the recording names)\n"
+      "  --can-log FILE      --recording: write the replayed frames that the recorded bus took\n"
+      "                      (candump -l format, compare with the box's candump log)\n");
 }
 
 constexpr long long kMaxInt = 1000000;  // the limit of every integer option
@@ -116,6 +119,8 @@ int main(int argc, char** argv) {
       ro.run = static_cast<std::uint32_t>(run_number);
     } else if (a == "--scenario") {
       ro.scenario = value();
+    } else if (a == "--can-log") {
+      ro.can_log = value();
     } else if (a == "--raw") {
       o.raw_file = value();
     } else if (a == "--width") {
@@ -175,6 +180,11 @@ int main(int argc, char** argv) {
     (void)std::signal(SIGINT, replay_on_signal);
     (void)std::signal(SIGTERM, replay_on_signal);
     return run_recording(ro);
+  }
+  if (!ro.can_log.empty()) {
+    (void)std::fprintf(stderr, "aarvis-replay: --can-log is for --recording (the replay of frames "
+                               "writes frames.csv)\n");
+    return 2;
   }
   if (o.raw_file.empty() == o.input.empty()) {
     (void)std::fprintf(stderr,

@@ -1,6 +1,7 @@
 #include "recording.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "aarvis/app/firmware.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/recorder/format.hpp"
 #include "aarvis/recorder/reader.hpp"
 #include "replay.hpp"
@@ -175,6 +177,7 @@ class PlaybackCan final : public hal::CanBus {
   bool receive(hal::CanFrame& out) noexcept override;
   hal::CanStatus status() const noexcept override;
   std::vector<hal::CanFrame> sent;  // reserved: no allocation in the loop
+  std::vector<bool> taken;          // sent[i]'s answer was Sent (the frame went on the bus)
   int rx_next = 0;
   mutable int status_next = 0;
 
@@ -193,6 +196,7 @@ class PlaybackBoard final : public app::BoardPort {
   PlaybackBoard(RecordStream& s, std::string scenario, RecordingResult& result, bool progress)
       : stream_(s), scenario_(std::move(scenario)), result_(result), progress_(progress) {
     can_.sent.reserve(64);
+    can_.taken.reserve(64);
     frame_.resize(static_cast<std::size_t>(s.header().width) *
                   static_cast<std::size_t>(s.header().height));
   }
@@ -209,9 +213,13 @@ class PlaybackBoard final : public app::BoardPort {
                 c.camera.width, c.camera.height, h.width, h.height);
       return false;
     }
+    iface_ = c.can.interface;
     load_next();
     return true;
   }
+  // The replayed frames the recorded bus took go to `log` as candump -l lines
+  // stamped with the cycle's start (the recorded board clock).
+  void set_can_log(std::FILE* log) { log_ = log; }
   hal::Board hal() noexcept override { return hal::Board{clock_, camera_, can_, health_}; }
   void plan_run(const app::Options&, const config::Config&, std::int64_t& max_cycles,
                 std::int64_t& run_ns) const noexcept override {
@@ -230,6 +238,7 @@ class PlaybackBoard final : public app::BoardPort {
   }
   void after_cycle(const executive::CycleRecord&) noexcept override {
     compare();
+    write_log();
     ++result_.cycles;
     if (progress_ && result_.cycles % 600 == 0) {
       (void)std::fprintf(stderr, "\r  %u cycles played", result_.cycles);
@@ -271,6 +280,7 @@ class PlaybackBoard final : public app::BoardPort {
     have_ = false;
     clock_.next = 0;
     can_.sent.clear();
+    can_.taken.clear();
     can_.rx_next = 0;
     can_.status_next = 0;
     if (!stream_.next(e, pixels_, err)) {
@@ -334,6 +344,17 @@ class PlaybackBoard final : public app::BoardPort {
     result_.first_difference = b;
   }
 
+  void write_log() {
+    if (log_ == nullptr) return;
+    char line[128];
+    for (std::size_t i = 0; i < can_.sent.size(); ++i) {
+      if (!can_.taken[i]) continue;
+      const int n = hal::sim::format_candump_line(can_.sent[i], cur_.start_ns, iface_.c_str(),
+                                                  line, static_cast<int>(sizeof line));
+      if (n > 0) (void)std::fwrite(line, 1, static_cast<std::size_t>(n), log_);
+    }
+  }
+
   friend class PlaybackClock;
   friend class PlaybackCamera;
   friend class PlaybackCan;
@@ -346,6 +367,8 @@ class PlaybackBoard final : public app::BoardPort {
   std::vector<std::uint8_t> frame_;
   std::uint64_t last_recorded_ = 0;
   bool have_ = false;
+  std::FILE* log_ = nullptr;
+  std::string iface_;
   PlaybackClock clock_{*this};
   PlaybackCamera camera_{*this};
   PlaybackCan can_{*this};
@@ -388,9 +411,14 @@ hal::CameraStatus PlaybackCamera::acquire_latest(hal::Frame& out, std::int64_t) 
 hal::CanTxResult PlaybackCan::send(const hal::CanFrame& f) noexcept {
   const CycleEntry& e = b_.cur();
   const std::size_t i = sent.size();
-  if (sent.size() < sent.capacity()) sent.push_back(f);
-  return static_cast<int>(i) < e.can_tx ? static_cast<hal::CanTxResult>(e.tx[i].result)
-                                        : hal::CanTxResult::Sent;
+  const hal::CanTxResult r = static_cast<int>(i) < e.can_tx
+                                 ? static_cast<hal::CanTxResult>(e.tx[i].result)
+                                 : hal::CanTxResult::Sent;
+  if (sent.size() < sent.capacity()) {
+    sent.push_back(f);
+    taken.push_back(r == hal::CanTxResult::Sent);
+  }
+  return r;
 }
 
 bool PlaybackCan::receive(hal::CanFrame& out) noexcept {
@@ -448,6 +476,12 @@ RecordingResult replay_recording(const RecordingOptions& o) {
   }
   const std::string scenario = o.scenario.empty() ? std::string(h.scenario_dir) : o.scenario;
   PlaybackBoard board(stream, scenario, result, o.progress);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> log(nullptr, &std::fclose);
+  if (!o.can_log.empty()) {
+    log.reset(std::fopen(o.can_log.c_str(), "w"));
+    if (!log) throw InputError(o.can_log + ": cannot write the CAN log: " + std::strerror(errno));
+    board.set_can_log(log.get());
+  }
   app::Options fo;
   fo.config = config.c_str();
   fo.quiet = true;
@@ -461,6 +495,9 @@ RecordingResult replay_recording(const RecordingOptions& o) {
   fw.run_loop();
   if (o.progress) (void)std::fprintf(stderr, "\n");
   result.segments = stream.segments_read();
+  if (log && (std::fflush(log.get()) != 0 || std::ferror(log.get()) != 0)) {
+    throw InputError(o.can_log + ": writing the CAN log failed: " + std::strerror(errno));
+  }
   return result;
 }
 

@@ -15,6 +15,7 @@ struct RecordingOptions {
   std::uint32_t run = 0;  // 0: the newest run in dir
   std::string config;    // empty: the configuration path the recording names
   std::string scenario;  // empty: the {scenario} folder the recording names
+  std::string can_log;   // non-empty: the replayed frames the recorded bus took, candump -l
   bool progress = true;
 };
 

@@ -2,6 +2,7 @@
 // is reproduced cycle for cycle, CAN frame for CAN frame; a truncated copy
 // reports the truncation and reproduces the cycles before it; another
 // configuration is named and the first difference located.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -120,6 +121,51 @@ TEST(Recording, ALockStepRunWithTheRecorderOnIsReproducedEveryCycleBitForBit) {
   const std::string s = replay::format_recording_summary(r);
   CHECK_TRUE(s.find("reproduced " + std::to_string(run.cycles) + " of " +
                     std::to_string(run.cycles) + " cycles") != std::string::npos);
+}
+
+// The "ID#DATA" of every line of a candump -l log, in order (the stamps and
+// the interface name are the writer's own).
+std::string frames_of(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::string out;
+  while (std::getline(f, line)) {
+    const auto at = line.rfind(' ');
+    if (at != std::string::npos) out += line.substr(at + 1) + "\n";
+  }
+  return out;
+}
+
+TEST(Recording, TheReplaysCanLogEqualsTheFirmwaresOwnFrameForFrame) {
+  const Run run = recorded_run();
+  replay::RecordingOptions ro;
+  ro.dir = run.dir;
+  ro.progress = false;
+  ro.can_log = tmp("rec_replayed.candump.log");
+  fs::remove(ro.can_log);
+  const replay::RecordingResult r = replay::replay_recording(ro);
+  CHECK_FALSE(r.differs);
+  const std::string recorded = frames_of(tmp("rec_fw.candump.log"));
+  const std::string replayed = frames_of(ro.can_log);
+  // at least DROGUE_POS every cycle
+  CHECK_TRUE(std::count(recorded.begin(), recorded.end(), '\n') >= static_cast<long>(run.cycles));
+  STRCMP_EQUAL(recorded.c_str(), replayed.c_str());
+}
+
+TEST(Recording, ACanLogThatCannotBeWrittenIsANamedError) {
+  const Run run = recorded_run();
+  replay::RecordingOptions ro;
+  ro.dir = run.dir;
+  ro.progress = false;
+  ro.can_log = tmp("no-such-folder/replayed.candump.log");
+  try {
+    (void)replay::replay_recording(ro);
+    FAIL("no error for a CAN log in a missing folder");
+  } catch (const replay::InputError& e) {
+    const std::string what = e.what();
+    CHECK_TEXT(what.find(ro.can_log + ": cannot write the CAN log") != std::string::npos,
+               what.c_str());
+  }
 }
 
 TEST(Recording, ATruncatedCopyReportsTheTruncationAndReproducesTheCyclesBeforeIt) {
