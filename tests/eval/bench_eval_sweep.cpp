@@ -146,13 +146,17 @@ void print_tables(const std::vector<Case>& cases) {
     std::printf("\n");
   }
   // Integrity (docs/integrity.md): the issue asks 0 hazardously misleading
-  // frames in every run, availability >= 98 % (light) / 95 % (moderate).
+  // frames in every run, availability >= 98 % (light) / 95 % (moderate); the
+  // output (DROGUE_POS, what the FC steers on) first, the raw measurements
+  // (DROGUE_RAW) after.
   std::printf("\n### Integrity (per run: sum over the runs / worst run; availability "
               "median / min)\n\n");
   std::printf(
-      "| approach | variation | runs | hazardously misleading (> 25 cm, valid) | misleading "
-      "(> PL, valid) | availability %% | found but not valid | PL x median cm (median run) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+      "| approach | variation | runs | DROGUE_POS hazardously misleading (> 25 cm, valid) | "
+      "DROGUE_POS misleading (> PL, valid) | DROGUE_POS availability %% | raw hazardously "
+      "misleading | raw misleading | raw availability %% | raw found but not valid | raw PL x "
+      "median cm (median run) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& key : order) {
     const std::vector<const Case*>& g = groups[key];
     int hmi = 0;
@@ -162,7 +166,18 @@ void print_tables(const std::vector<Case>& cases) {
     int over = 0;
     std::vector<double> avail;
     std::vector<double> plx;
+    unsigned out_hmi = 0;
+    unsigned out_hmi_max = 0;
+    unsigned out_mis = 0;
+    unsigned out_mis_max = 0;
+    std::vector<double> out_avail;
     for (const Case* c : g) {
+      const replay::IntegrityCounts& o = c->run.summary.output;
+      out_hmi += o.hazardous;
+      out_hmi_max = std::max(out_hmi_max, o.hazardous);
+      out_mis += o.misleading;
+      out_mis_max = std::max(out_mis_max, o.misleading);
+      out_avail.push_back(100.0 * o.availability());
       hmi += c->run.wrong_valid;
       hmi_max = std::max(hmi_max, c->run.wrong_valid);
       mis += c->run.misleading;
@@ -171,10 +186,12 @@ void print_tables(const std::vector<Case>& cases) {
       avail.push_back(100.0 * c->run.availability());
       plx.push_back(100.0 * c->run.pl_x_median_m);
     }
-    std::printf("| %s | %s | %zu | %d / %d | %d / %d | %.1f / %.1f | %d | %.1f |\n",
-                g.front()->approach.c_str(), g.front()->variation.c_str(), g.size(), hmi,
-                hmi_max, mis, mis_max, quantile(avail, 0.5), quantile(avail, 0.0), over,
-                quantile(plx, 0.5));
+    std::printf(
+        "| %s | %s | %zu | %u / %u | %u / %u | %.1f / %.1f | %d / %d | %d / %d | %.1f / %.1f "
+        "| %d | %.1f |\n",
+        g.front()->approach.c_str(), g.front()->variation.c_str(), g.size(), out_hmi, out_hmi_max,
+        out_mis, out_mis_max, quantile(out_avail, 0.5), quantile(out_avail, 0.0), hmi, hmi_max,
+        mis, mis_max, quantile(avail, 0.5), quantile(avail, 0.0), over, quantile(plx, 0.5));
   }
 }
 

@@ -76,16 +76,33 @@ void approach_gates(const char* name, const double paper_cm[3], double min_avail
              fmt("%+.3f %%", 100.0 * r.range_bias) + " (" + std::to_string(r.range_bias_samples) +
                  " valid frames)",
              "mean(x_est / x_true) - 1 within 0.5 %");
-  const std::string availability = fmt("%.1f %%", 100.0 * r.availability()) + " (" +
-                                   std::to_string(r.available) + " of " +
-                                   std::to_string(r.in_view) + " in view; " +
-                                   std::to_string(r.over_alert) + " found but not valid)";
+  // The output the FC steers on (DROGUE_POS: the filtered estimate, its PL
+  // and Valid flag) against the truth at its instant: never valid outside
+  // its bound or the alert limit, and valid on the in-view frames.
+  const replay::IntegrityCounts& out = r.summary.output;
+  ok &= gate(id + ".output_no_hazardous", out.hazardous == 0 && out.valid > 0,
+             std::to_string(out.hazardous) + " of " + std::to_string(out.valid) + " valid cycles",
+             "0 valid DROGUE_POS > 25 cm off");
+  ok &= gate(id + ".output_no_misleading", out.misleading == 0,
+             std::to_string(out.misleading) + " cycles (PL x median " +
+                 fmt("%.1f cm", 100.0 * out.pl_median_m[0]) + ", p99 " +
+                 fmt("%.1f cm", 100.0 * out.pl_p99_m[0]) + ")",
+             "0 valid DROGUE_POS with error > PL");
+  const std::string availability = fmt("%.1f %%", 100.0 * out.availability()) + " (" +
+                                   std::to_string(out.available) + " of " +
+                                   std::to_string(out.in_view) + " in view)";
   if (min_availability > 0.0) {
-    ok &= gate(id + ".availability", r.availability() >= min_availability, availability,
-               fmt(">= %.0f %%", 100.0 * min_availability));
+    ok &= gate(id + ".availability", out.availability() >= min_availability, availability,
+               fmt(">= %.0f %% of in-view frames with DROGUE_POS valid", 100.0 * min_availability));
   } else {
     std::printf("GATE|%s.availability|%s|-|INFO\n", id.c_str(), availability.c_str());
   }
+  // The raw measurements' share (DROGUE_RAW valid): reported, not gated.
+  std::printf("GATE|%s.measurement_availability|%s|-|INFO\n", id.c_str(),
+              (fmt("%.1f %%", 100.0 * r.availability()) + " (" + std::to_string(r.available) +
+               " of " + std::to_string(r.in_view) + " in view; " +
+               std::to_string(r.over_alert) + " found but not valid)")
+                  .c_str());
   CHECK_TEXT(ok, "a gate failed: see the GATE lines (tests/eval, docs/evaluation.md)");
 }
 

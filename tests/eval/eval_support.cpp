@@ -256,20 +256,22 @@ EvalRun evaluate(const std::string& root, const std::string& source_dir, const s
 
 std::string format_run(const EvalRun& r) {
   const replay::Summary& s = r.summary;
-  char b[896];
+  char b[1024];
   (void)std::snprintf(
       b, sizeof b,
       "RUN|%s|%s|%llu|rmse_cm=%.2f,%.2f,%.2f|frames=%d|valid=%u|lost=%u|lost_in_view=%u|"
       "lost_unexcused=%d|first_unexcused=%d|track_losses=%d|max_recovery_frames=%d|"
       "recoveries=%d|wrong_valid=%d|max_err_cm=%.1f|max_occl_valid=%.2f|max_occl=%.2f|"
       "misleading=%d|in_view=%d|available=%d|availability=%.4f|over_alert=%d|"
-      "pl_x_cm=%.1f,%.1f|design=%s|range_bias_pct=%.3f",
+      "pl_x_cm=%.1f,%.1f|design=%s|range_bias_pct=%.3f|out_valid=%u|out_misleading=%u|"
+      "out_hazardous=%u|out_availability=%.4f",
       r.scenario.c_str(), r.estimator.c_str(), static_cast<unsigned long long>(r.seed),
       100 * s.rmse_m[0], 100 * s.rmse_m[1], 100 * s.rmse_m[2], r.frames, s.valid, s.lost,
       s.lost_in_view, r.lost_unexcused, r.first_unexcused, r.track_losses, r.max_recovery_frames,
       r.recoveries, r.wrong_valid, 100 * r.max_error_m, r.max_occlusion_valid, r.max_occlusion,
       r.misleading, r.in_view, r.available, r.availability(), r.over_alert,
-      100 * r.pl_x_median_m, 100 * r.pl_x_p99_m, r.design.c_str(), 100 * r.range_bias);
+      100 * r.pl_x_median_m, 100 * r.pl_x_p99_m, r.design.c_str(), 100 * r.range_bias,
+      s.output.valid, s.output.misleading, s.output.hazardous, s.output.availability());
   return b;
 }
 

@@ -154,11 +154,15 @@ void Executive::restart_track() noexcept {
 
 bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexcept {
   const integrity::IntegrityConfig& ic = config_.integrity;
-  // The measurement's bound, and the noise the filter fuses it with: PL / k,
-  // so the filter's sigma carries the error-model floor and the monitored
-  // bias (the filtered PL is then k times the filter's sigma).
+  // The measurement's bound. The gate judges the measurement by all of it
+  // (PL / k as its sigma); the filter fuses only the error model's sigma as
+  // noise and carries the bias apart, so that averaging frames shrinks the
+  // noise but not a scale error common to them (the filtered PL is k times
+  // the filter's sigma plus the estimate's bias: a moderate plain run was
+  // published valid 27 cm off under a filtered PL of 23 cm when the bias was
+  // fused as noise, while every raw PL said 39-47 cm).
   const Eigen::Vector3d pl = integrity::protection_level(m.sigma_m, m.bias_m, ic);
-  const Eigen::Vector3d fuse_sigma = pl / ic.k;
+  const Eigen::Vector3d gate_sigma = pl / ic.k;
   r.raw_pl_m = pl;
   if (!filter_.initialized()) confirmed_ = 0;  // a new track (start, reset, expiry)
   if (!filter_.initialized()) unconfirmed_in_filter_ = false;
@@ -166,7 +170,7 @@ bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexce
   // The gate's prediction uncertainty is that of one period after the last
   // fused measurement, however many frames were refused since.
   if (filter_.initialized() &&
-      filter_.innovation(m.exposure_ns, m.position_m, fuse_sigma, nu, config_.period_ns) &&
+      filter_.innovation(m.exposure_ns, m.position_m, gate_sigma, nu, config_.period_ns) &&
       !(nu.maxCoeff() <= ic.gate_sigma)) {
     r.integrity |= integrity::kFaultInnovation;
     ++counters_.gate_rejections;
@@ -176,7 +180,11 @@ bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexce
     confirmed_ = 0;
     return false;
   }
-  if (!filter_.update(m.exposure_ns, m.position_m, fuse_sigma)) return false;
+  // Fused as noise: the error model's sigma; the bias rides beside it (kalman.hpp).
+  if (!filter_.update(m.exposure_ns, m.position_m, integrity::effective_sigma(m.sigma_m, ic),
+                      m.bias_m)) {
+    return false;
+  }
   ++confirmed_;
   unconfirmed_in_filter_ = confirmed_ < ic.confirm_measurements;
   if (unconfirmed_in_filter_) {
@@ -253,7 +261,7 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
     r.filtered_v_sigma_mps = e.velocity_sigma;
     r.filtered_m = e.position;
     r.filtered_sigma_m = e.sigma;
-    r.filtered_pl_m = config_.integrity.k * e.sigma;
+    r.filtered_pl_m = config_.integrity.k * e.sigma + e.bias;
     // A refused measurement was not fused: the estimate coasts on the
     // confirmed track and stays valid; one fused since, not yet confirmed,
     // makes the estimate unconfirmed too.

@@ -8,6 +8,7 @@ DroguePositionFilter::DroguePositionFilter(const FilterConfig& config) noexcept 
   for (int a = 0; a < 3; ++a) {
     x_[a].setZero();
     p_[a].setZero();
+    b_[a].setZero();
   }
 }
 
@@ -25,9 +26,11 @@ DroguePositionFilter::Mat2 DroguePositionFilter::process_noise(double dt) const 
 }
 
 bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
-                                  const Eigen::Vector3d& sigma) noexcept {
+                                  const Eigen::Vector3d& sigma,
+                                  const Eigen::Vector3d& bias) noexcept {
   for (int a = 0; a < 3; ++a) {
-    if (!std::isfinite(z[a]) || !std::isfinite(sigma[a]) || !(sigma[a] > 0.0)) {
+    if (!std::isfinite(z[a]) || !std::isfinite(sigma[a]) || !(sigma[a] > 0.0) ||
+        !std::isfinite(bias[a]) || !(bias[a] >= 0.0)) {
       ++rejected_;
       return false;
     }
@@ -37,6 +40,7 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
     for (int a = 0; a < 3; ++a) {
       x_[a] << z[a], 0.0;
       p_[a] << sigma[a] * sigma[a], 0.0, 0.0, sv * sv;
+      b_[a] << bias[a], 0.0;
     }
     t_ns_ = t_ns;
     initialized_ = true;
@@ -56,6 +60,8 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
     const double s = pp(0, 0) + r;
     const Vec2 k = pp.col(0) / s;
     x_[a] = xp + k * (z[a] - xp[0]);
+    const Vec2 bp = f * b_[a];  // the bias runs through the same prediction and gain
+    b_[a] = bp + k * (bias[a] - bp[0]);
     // Joseph form: stays symmetric positive definite.
     Mat2 ikh = Mat2::Identity();
     ikh.col(0) -= k;
@@ -108,6 +114,7 @@ FilterEstimate DroguePositionFilter::evaluate(std::int64_t t_ns, bool measured_n
     e.velocity[a] = xp[1];
     e.sigma[a] = std::sqrt(pp(0, 0));
     e.velocity_sigma[a] = std::sqrt(pp(1, 1));
+    e.bias[a] = std::fabs((f * b_[a])[0]);
   }
   e.valid = true;
   e.coasting = !measured_now;

@@ -70,6 +70,32 @@ TEST(ExecutiveIntegrity, TheProtectionLevelIsKSigmaEffectivePlusBias) {
   DOUBLES_EQUAL(5.0 * 0.01 + 0.02, r.raw_pl_m[2], 1e-12);
 }
 
+// The filter averages noise, not a bias common to the frames: a measured
+// scale error of 30 cm keeps DROGUE_POS invalid however many frames are
+// fused (fused as noise it shrank under the limit: a moderate plain run was
+// published 27 cm off under a 23 cm PL).
+TEST(ExecutiveIntegrity, TheFilteredBoundCarriesTheMeasurementBiasUnaveraged) {
+  Rig rig;
+  rig.work.sigma_ << 0.01, 0.005, 0.005;
+  rig.work.bias_ << 0.30, 0.0, 0.0;  // raw PL_x = 5.33 * 0.018 + 0.30 = 40 cm
+  Executive& e = rig.make();
+  for (int k = 0; k < 60; ++k) e.step();
+  const PositionReport& r = e.last().report;
+  CHECK_TRUE(r.raw_fused);
+  CHECK_FALSE(r.raw_valid);
+  CHECK_TRUE(r.filter_running);
+  CHECK_TRUE(r.filtered_pl_m[0] >= 0.30);
+  CHECK_FALSE(r.filtered_valid);
+  // the noise part still averages: the bound is the bias plus less than k sigma_eff
+  CHECK_TRUE(r.filtered_pl_m[0] < r.raw_pl_m[0]);
+  // The same frames without the bias publish valid.
+  Rig clean;
+  Executive& c = clean.make();
+  for (int k = 0; k < 60; ++k) c.step();
+  CHECK_TRUE(c.last().report.filtered_valid);
+  CHECK_TRUE(c.last().report.filtered_pl_m[0] < 0.25);
+}
+
 TEST(ExecutiveIntegrity, APositionAboveTheAlertLimitIsFusedButNotValid) {
   Rig rig;
   rig.work.sigma_ << 0.06, 0.005, 0.005;  // PL_x = 5.33 * 0.0618 = 33 cm > 25 cm

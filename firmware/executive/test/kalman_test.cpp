@@ -126,3 +126,41 @@ TEST(Kalman, InnovationIsInSigmasAndItsCovarianceGrowthIsCapped) {
   DOUBLES_EQUAL(one_period, nu[0], 1e-6 * one_period);
   CHECK_FALSE(f.innovation(t0 + kPeriod, Eigen::Vector3d(std::nan(""), 0, 0), sigma, nu));
 }
+
+// A bias common to every measurement (a scale error) is not noise: the
+// filter's sigma shrinks with the frames fused, the bias it reports does not,
+// and it bounds the estimate's actual error from the biased measurements.
+TEST(Kalman, ACommonMeasurementBiasIsCarriedNotAveragedAway) {
+  DroguePositionFilter f(FilterConfig{0.5, 2.0, 500'000'000});
+  const Eigen::Vector3d sigma(0.03, 0.005, 0.005);
+  const double scale = 0.04;  // every measurement 4 % long
+  FilterEstimate e;
+  for (int k = 0; k < 120; ++k) {
+    const std::int64_t t = k * kPeriod;
+    const Eigen::Vector3d z = truth(t) * (1.0 + scale);
+    const Eigen::Vector3d bias = (truth(t) * scale).cwiseAbs();
+    CHECK_TRUE(f.update(t, z, sigma, bias));
+    e = f.evaluate(t + 20'000'000, true);
+    const Eigen::Vector3d error = (e.position - truth(t + 20'000'000)).cwiseAbs();
+    // once the velocity has converged (no noise here: the error is the
+    // bias's), the bias carried bounds the error, to a millimetre of lag
+    if (k >= 60) {
+      for (int a = 0; a < 3; ++a) CHECK_TRUE(error[a] <= e.bias[a] + 0.001);
+    }
+  }
+  CHECK_TRUE(e.sigma[0] < 0.6 * sigma[0]);                        // the noise averaged down
+  DOUBLES_EQUAL(scale * truth(119 * kPeriod)[2], e.bias[2], 0.01);  // the bias did not
+  // Without a bias the same run reports none.
+  DroguePositionFilter g(FilterConfig{2.0, 2.0, 500'000'000});
+  for (int k = 0; k < 10; ++k) CHECK_TRUE(g.update(k * kPeriod, truth(k * kPeriod), sigma));
+  CHECK_TRUE(g.evaluate(9 * kPeriod, true).bias.isZero());
+}
+
+TEST(Kalman, ANegativeOrNonFiniteBiasIsRejected) {
+  DroguePositionFilter f;
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.01);
+  CHECK_FALSE(f.update(0, kP0, sigma, Eigen::Vector3d(-0.01, 0.0, 0.0)));
+  CHECK_FALSE(f.update(0, kP0, sigma, Eigen::Vector3d(0.0, std::nan(""), 0.0)));
+  CHECK_FALSE(f.initialized());
+  CHECK_TRUE(f.update(0, kP0, sigma, Eigen::Vector3d(0.01, 0.0, 0.0)));
+}

@@ -18,6 +18,48 @@ double quantile(std::vector<double> v, double q) {
 
 bool has_truth(const FrameRow& r) { return r.measured && r.truth_valid; }
 
+// One frame into the regions: `valid` the flag, `have_pl` a bound computed,
+// err and pl per axis.
+void tally(IntegrityCounts& c, std::vector<double> (&pls)[3], bool valid, bool have_pl,
+           const double (&err)[3], const double (&pl)[3]) {
+  ++c.with_truth;
+  const double worst = std::max({err[0], err[1], err[2]});
+  if (!have_pl) {
+    ++c.refused;
+    if (worst > c.alert_limit_m) ++c.refused_over_alert;
+    return;
+  }
+  if (!valid) {
+    bool over = false;
+    for (double p : pl) over = over || p > c.alert_limit_m;
+    if (over) ++c.unavailable;
+    return;
+  }
+  ++c.valid;
+  bool mis = false;
+  for (int a = 0; a < 3; ++a) {
+    pls[a].push_back(pl[a]);
+    if (err[a] > pl[a]) {
+      ++c.misleading_axis[a];
+      mis = true;
+    }
+  }
+  if (mis) ++c.misleading;
+  if (worst > c.alert_limit_m) ++c.hazardous;
+  if (!mis) ++c.nominal;
+}
+
+bool in_view(const FrameRow& r) {
+  return r.truth_valid && r.frac_inside >= 0.5 && r.centre_visible != 0;
+}
+
+void finish(IntegrityCounts& c, std::vector<double> (&pls)[3]) {
+  for (int a = 0; a < 3; ++a) {
+    c.pl_median_m[a] = quantile(pls[a], 0.5);
+    c.pl_p99_m[a] = quantile(pls[a], 0.99);
+  }
+}
+
 }  // namespace
 
 IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
@@ -25,46 +67,35 @@ IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_
   c.alert_limit_m = alert_limit_m;
   std::vector<double> pl[3];
   for (const FrameRow& r : rows) {
-    if (r.truth_valid && r.frac_inside >= 0.5 && r.centre_visible != 0) {
+    if (in_view(r)) {
       ++c.in_view;
       if (r.raw_valid) ++c.available;
     }
     if (!has_truth(r)) continue;
-    ++c.with_truth;
     double err[3];
-    double worst = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
-      worst = std::max(worst, err[a]);
-    }
-    if (!r.pl_valid) {
-      ++c.refused;
-      if (worst > alert_limit_m) ++c.refused_over_alert;
-      continue;
-    }
-    if (!r.raw_valid) {
-      bool over = false;
-      for (double p : r.pl_m) over = over || p > alert_limit_m;
-      if (over) ++c.unavailable;
-      continue;
-    }
-    ++c.valid;
-    bool mis = false;
-    for (int a = 0; a < 3; ++a) {
-      pl[a].push_back(r.pl_m[a]);
-      if (err[a] > r.pl_m[a]) {
-        ++c.misleading_axis[a];
-        mis = true;
-      }
-    }
-    if (mis) ++c.misleading;
-    if (worst > alert_limit_m) ++c.hazardous;
-    if (!mis) ++c.nominal;
+    for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
+    tally(c, pl, r.raw_valid, r.pl_valid, err, r.pl_m);
   }
-  for (int a = 0; a < 3; ++a) {
-    c.pl_median_m[a] = quantile(pl[a], 0.5);
-    c.pl_p99_m[a] = quantile(pl[a], 0.99);
+  finish(c, pl);
+  return c;
+}
+
+IntegrityCounts count_output_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
+  IntegrityCounts c;
+  c.alert_limit_m = alert_limit_m;
+  std::vector<double> pl[3];
+  for (const FrameRow& r : rows) {
+    if (in_view(r)) {
+      ++c.in_view;
+      if (r.filtered_valid) ++c.available;
+    }
+    // an estimate (tracking or coasting) and the truth at its instant
+    if (!r.have_filt_pl || !r.truth_send_valid) continue;
+    double err[3];
+    for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.filt_m[a] - r.truth_send_m[a]);
+    tally(c, pl, r.filtered_valid, true, err, r.filt_pl_m);
   }
+  finish(c, pl);
   return c;
 }
 
@@ -82,11 +113,47 @@ std::string format_integrity(const IntegrityCounts& c) {
   return b;
 }
 
+std::string format_output_integrity(const IntegrityCounts& c) {
+  char b[400];
+  (void)std::snprintf(b, sizeof b,
+                      "output integrity (DROGUE_POS against truth at its instant): valid %u, "
+                      "misleading %u, hazardously misleading %u, not valid with PL > limit %u; "
+                      "availability %.1f %% of %u in view; PL x/y/z median %.1f/%.1f/%.1f cm, "
+                      "p99 %.1f/%.1f/%.1f cm",
+                      c.valid, c.misleading, c.hazardous, c.unavailable,
+                      100.0 * c.availability(), c.in_view, 100 * c.pl_median_m[0],
+                      100 * c.pl_median_m[1], 100 * c.pl_median_m[2], 100 * c.pl_p99_m[0],
+                      100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
+  return b;
+}
+
+std::string output_integrity_markdown(const IntegrityCounts& c) {
+  char b[1200];
+  (void)std::snprintf(
+      b, sizeof b,
+      "## Integrity of the output (DROGUE_POS)\n\n"
+      "What the flight controller steers on: the filtered estimate at its instant (the send "
+      "time), its protection level (DROGUE_INTEGRITY) and its Valid flag, against the truth "
+      "at that instant. Cycles with an estimate and truth: %u.\n\n"
+      "| region | cycles |\n|---|---|\n"
+      "| valid, error within PL (nominal) | %u |\n"
+      "| valid, error above PL (misleading) | %u (x %u, y %u, z %u) |\n"
+      "| valid, error above the alert limit (hazardously misleading) | %u |\n"
+      "| not valid, PL above the alert limit | %u |\n\n"
+      "Availability of the output: %.1f %% (%u valid of %u frames in view). PL of valid "
+      "cycles, median x/y/z %.1f / %.1f / %.1f cm, p99 %.1f / %.1f / %.1f cm.\n",
+      c.with_truth, c.nominal, c.misleading, c.misleading_axis[0], c.misleading_axis[1],
+      c.misleading_axis[2], c.hazardous, c.unavailable, 100.0 * c.availability(), c.available,
+      c.in_view, 100 * c.pl_median_m[0], 100 * c.pl_median_m[1], 100 * c.pl_median_m[2],
+      100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
+  return b;
+}
+
 std::string integrity_markdown(const IntegrityCounts& c) {
   char b[1600];
   (void)std::snprintf(
       b, sizeof b,
-      "## Integrity (docs/integrity.md)\n\n"
+      "## Integrity of the measurements (DROGUE_RAW; docs/integrity.md)\n\n"
       "Alert limit %.2f m. Measured frames with truth: %u.\n\n"
       "| region | frames |\n|---|---|\n"
       "| valid, error within PL (nominal) | %u |\n"

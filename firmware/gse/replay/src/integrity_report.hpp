@@ -21,6 +21,15 @@ namespace aarvis::replay {
 
 IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m);
 
+// The same regions for the published output (DROGUE_POS: the filtered
+// estimate at its send instant, its PL and Valid flag) against the truth at
+// that instant, over every cycle with an estimate (tracking or coasting);
+// availability: in-view frames whose DROGUE_POS is valid. This is what the
+// flight controller steers on.
+IntegrityCounts count_output_integrity(const std::vector<FrameRow>& rows, double alert_limit_m);
+std::string format_output_integrity(const IntegrityCounts& c);
+std::string output_integrity_markdown(const IntegrityCounts& c);
+
 // "integrity: valid N, misleading N, hazardously misleading N, ..." (one line).
 std::string format_integrity(const IntegrityCounts& c);
 

@@ -440,7 +440,7 @@ std::string format_summary(const Summary& s) {
     o << b;
     (void)std::snprintf(b, sizeof b, "worst error while valid: %.2f cm at frame %u\n",
                         100 * s.worst_error_m, s.worst_frame);
-    o << b << format_integrity(s.integrity) << "\n";
+    o << b << format_integrity(s.integrity) << "\n" << format_output_integrity(s.output) << "\n";
   } else {
     o << "RMSE: no truth.csv, or no valid output\n";
   }
@@ -699,7 +699,11 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
     }
     prev_valid = r.raw_valid;
     double tf[3];
-    if (r.filtered_valid && s.have_truth && truth.at_time(r.t_s + r.latency_s, tf)) {
+    if (s.have_truth && truth.at_time(r.t_s + r.latency_s, tf)) {
+      r.truth_send_valid = true;
+      for (int a = 0; a < 3; ++a) r.truth_send_m[a] = tf[a];
+    }
+    if (r.filtered_valid && r.truth_send_valid) {
       for (int a = 0; a < 3; ++a) {
         const double e = r.filt_m[a] - tf[a];
         sqf[a] += e * e;
@@ -734,7 +738,10 @@ Result run(const Options& opt) {
     s.interrupted = app::Firmware::stop_requested();
     res.rows = all_rows(seen, s.frames, s.interrupted, s.rate_hz);
     summarise(res.rows, truth, st.cfg.tracker.thr_c_percent / 100.0, s);
-    if (s.have_truth) s.integrity = count_integrity(res.rows, st.cfg.integrity.alert_limit_m);
+    if (s.have_truth) {
+      s.integrity = count_integrity(res.rows, st.cfg.integrity.alert_limit_m);
+      s.output = count_output_integrity(res.rows, st.cfg.integrity.alert_limit_m);
+    }
     write_csv(res.rows, out.temp_path("frames.csv"));
     out.commit("frames.csv");
     if (!opt.pictures) return res;

@@ -85,8 +85,9 @@ struct FrameRow {
   double filt_m[3] = {};
   double filt_sigma_m[3] = {};
   double latency_s = 0.0;
-  // Integrity (docs/integrity.md): raw_valid above is the published flag;
-  // `measured` says a position was computed (raw_m holds it, valid or not).
+  // Integrity (docs/integrity.md): raw_valid above is DROGUE_RAW's flag and
+  // filtered_valid DROGUE_POS's (what the FC steers on); `measured` says a
+  // position was computed (raw_m holds it, valid or not).
   bool measured = false;
   std::string integrity = "none";  // reason names, '+'-separated
   bool pl_valid = false;           // a protection level was computed
@@ -100,6 +101,9 @@ struct FrameRow {
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};
+  // Truth at the instant DROGUE_POS is true (the send time: exposure + latency)
+  bool truth_send_valid = false;
+  double truth_send_m[3] = {};
   double truth_uv[2] = {};
   double frac_inside = 0.0;
   int centre_visible = 0;
@@ -159,7 +163,8 @@ struct Summary {
   double rate_hz = 0.0;
   std::string scenario_dir;  // what the firmware played
   std::string config;
-  IntegrityCounts integrity;  // when have_truth
+  IntegrityCounts integrity;  // when have_truth: the measurements (DROGUE_RAW + its PL)
+  IntegrityCounts output;     // when have_truth: the published estimate (DROGUE_POS + DROGUE_INTEGRITY)
 };
 
 struct Result {

@@ -213,7 +213,9 @@ void write_report(const Options& opt, const Staged& st, const std::string& path,
          << (l.recovered ? fmt("%.3f", l.recovery_s) : std::string("not recovered")) << " |\n";
     }
   }
-  if (s.have_truth) md << "\n" << integrity_markdown(s.integrity);
+  if (s.have_truth) {
+    md << "\n" << output_integrity_markdown(s.output) << "\n" << integrity_markdown(s.integrity);
+  }
   md << "\n## Switching criteria and L (cf. paper figs. 16, 19)\n\n![criteria](criteria.png)\n\n"
      << "## Position, estimated vs true (cf. paper figs. 17, 20)\n\n![position](position.png)\n\n"
      << "## Overlays (cf. paper figs. 15, 18)\n\nGreen box: tracked ROI; yellow: detection; "

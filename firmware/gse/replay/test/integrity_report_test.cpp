@@ -54,3 +54,42 @@ TEST(IntegrityReport, EveryRegionIsCounted) {
   CHECK(integrity_markdown(c).find("| valid, error above PL (misleading) | 1 ") !=
         std::string::npos);
 }
+
+namespace {
+// A cycle's published estimate: DROGUE_POS at its instant against the truth
+// there; the raw measurement is valid and exact, so only the output can fail.
+FrameRow output_row(bool valid, double err_x, double pl_x) {
+  FrameRow r = row(true, 0.0, 0.10);
+  r.have_filt_pl = true;
+  r.filtered_valid = valid;
+  r.truth_send_valid = true;
+  r.truth_send_m[0] = 5.2;
+  r.filt_m[0] = 5.2 + err_x;
+  r.filt_pl_m[0] = pl_x;
+  r.filt_pl_m[1] = 0.02;
+  r.filt_pl_m[2] = 0.02;
+  return r;
+}
+}  // namespace
+
+TEST(IntegrityReport, TheOutputIsJudgedOnItsOwnEstimatePlAndFlag) {
+  std::vector<FrameRow> rows;
+  rows.push_back(output_row(true, 0.01, 0.10));   // nominal
+  rows.push_back(output_row(true, 0.27, 0.23));   // hazardous and misleading
+  rows.push_back(output_row(false, 0.01, 0.30));  // not valid, PL above the limit
+  FrameRow no_estimate = row(true, 0.0, 0.1);     // no filter yet: not an output cycle
+  rows.push_back(no_estimate);
+  const IntegrityCounts raw = count_integrity(rows, 0.25);
+  LONGS_EQUAL(0, raw.misleading);  // the measurements are exact
+  const IntegrityCounts out = count_output_integrity(rows, 0.25);
+  LONGS_EQUAL(3, out.with_truth);
+  LONGS_EQUAL(2, out.valid);
+  LONGS_EQUAL(1, out.nominal);
+  LONGS_EQUAL(1, out.misleading);
+  LONGS_EQUAL(1, out.hazardous);
+  LONGS_EQUAL(1, out.unavailable);
+  LONGS_EQUAL(4, out.in_view);
+  LONGS_EQUAL(2, out.available);
+  CHECK(format_output_integrity(out).find("hazardously misleading 1") != std::string::npos);
+  CHECK(output_integrity_markdown(out).find("(misleading) | 1 ") != std::string::npos);
+}

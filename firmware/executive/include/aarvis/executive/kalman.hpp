@@ -12,6 +12,16 @@
 //
 // Process model: white acceleration noise of spectral density q
 // (accel_noise^2, m^2/s^3) per axis.
+//
+// Measurement bias: a measurement may carry, besides its noise sigma, a
+// bias bound (the integrity bias: a scale or tilt error, docs/integrity.md).
+// A bias is not noise: the same scale error on every frame does not average
+// out, so it is not fused as variance. The filter carries it as a second,
+// deterministic state run through the same gains: the estimate's bias is the
+// filter's linear response to the measurements' biases, which bounds its
+// error from them if they keep their sign over the filter's memory (a scale
+// error does). evaluate() reports it; the protection level adds it to
+// k * sigma instead of letting the fusion shrink it.
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -31,6 +41,7 @@ struct FilterEstimate {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s
   Eigen::Vector3d sigma = Eigen::Vector3d::Zero();     // m, position 1-sigma
   Eigen::Vector3d velocity_sigma = Eigen::Vector3d::Zero();  // m/s, velocity 1-sigma
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();      // m, |position bias| from the measurements'
   std::int64_t age_ns = 0;  // evaluation time minus the newest measurement's exposure
 };
 
@@ -38,9 +49,11 @@ class DroguePositionFilter {
  public:
   explicit DroguePositionFilter(const FilterConfig& config = FilterConfig{}) noexcept;
 
-  // Fuses a measurement taken at exposure time t_ns. Returns false (state
+  // Fuses a measurement taken at exposure time t_ns, with noise 1-sigma
+  // `sigma` and bias bound `bias` (>= 0, same axes). Returns false (state
   // unchanged) if rejected.
-  bool update(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma) noexcept;
+  bool update(std::int64_t t_ns, const Eigen::Vector3d& z, const Eigen::Vector3d& sigma,
+              const Eigen::Vector3d& bias = Eigen::Vector3d::Zero()) noexcept;
 
   // Innovation of a measurement z (1-sigma `sigma`) at exposure t_ns against
   // the prediction, per axis in sigmas of the innovation: |z - x_pred| /
@@ -76,6 +89,7 @@ class DroguePositionFilter {
   std::int64_t t_ns_ = 0;  // time of the state (the newest measurement)
   Vec2 x_[3];
   Mat2 p_[3];
+  Vec2 b_[3];  // the estimate's bias (position, velocity) from the measurements' biases
   std::uint32_t rejected_ = 0;
   std::uint32_t expired_ = 0;
 };
