@@ -129,7 +129,7 @@ b[1] = 0x70;  // State 7
 expectSignal('DROGUE_POS State 7', decoded('DROGUE_POS', b), 'State', 'physValue', 'lost');
 b = zero();
 b[2] = 9;
-expectSignal('COMMAND 9', decoded('COMMAND', b), 'Command', 'physValue', 'reset');
+expectSignal('COMMAND 9', decoded('COMMAND', b), 'Command', 'physValue', 'record-stop');
 b[2] = 0;
 expectSignal('COMMAND 0', decoded('COMMAND', b), 'Command', 'physValue', 'standby');
 b = zero();

@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
     v.values.emplace_back("Uptime", ds.uptime_s);
     out.push_back(v);
 
-    const auto cmd = static_cast<Command>(1 + i % 3);
+    const auto cmd = static_cast<Command>(1 + i % 5);  // every code, 1..5
     encode(cmd, counter, ids, f);
     Command dcmd{};
     require_ok(decode(f, dcmd), "COMMAND");

@@ -21,7 +21,7 @@ icd::TrackState to_icd(executive::OutputState s) noexcept {
 }
 
 CanLink::CanLink(const CanLinkConfig& config, hal::CanBus& bus) noexcept
-    : config_(config), bus_(bus), ids_{config.base_id}, receiver_(icd::IdMap{config.base_id}) {}
+    : config_(config), bus_(bus), ids_{config.base_id}, receiver_(icd::IdMap{config.base_id}, config.has_recorder) {}
 
 bool CanLink::send(hal::CanFrame& f, std::int64_t t_ns) noexcept {
   f.timestamp_ns = t_ns;
@@ -248,6 +248,12 @@ bool CanLink::poll_command(executive::Command& out) noexcept {
         break;
       case icd::Command::Reset:
         out = executive::Command::Reset;
+        break;
+      case icd::Command::RecordStart:
+        out = executive::Command::RecordStart;
+        break;
+      case icd::Command::RecordStop:
+        out = executive::Command::RecordStop;
         break;
     }
     return true;

@@ -646,6 +646,46 @@ TEST(CanLinkCommand, InvalidCommandsAreRejectedAndCounted_CANLINK_006) {
   CHECK(out == executive::Command::Track);
 }
 
+// Record-start / record-stop (issue 20): handed to the executive when
+// accepted; a bad CRC or a repeated counter is never a command. Without a
+// recorder (has_recorder = false: [recorder] enabled = false) a record-start
+// is rejected as "no recorder", in STATUS_B and STATUS_A like every
+// rejection; a record-stop is still accepted (no effect).
+TEST(CanLinkCommand, RecordCommandsAreAcceptedOrRejectedWithoutARecorder) {
+  {
+    CanLink link(config, bus);
+    executive::Command out = executive::Command::Reset;
+    hal::CanFrame bad_crc = command(icd::Command::RecordStart, 1);
+    bad_crc.data[0] ^= 0x01U;
+    bus.inject(bad_crc);
+    CHECK_FALSE(link.poll_command(out));
+    bus.inject(command(icd::Command::RecordStart, 1));
+    CHECK_TRUE(link.poll_command(out));
+    CHECK(out == executive::Command::RecordStart);
+    bus.inject(command(icd::Command::RecordStop, 1));  // repeated counter
+    CHECK_FALSE(link.poll_command(out));
+    bus.inject(command(icd::Command::RecordStop, 2));
+    CHECK_TRUE(link.poll_command(out));
+    CHECK(out == executive::Command::RecordStop);
+    LONGS_EQUAL(2, link.counters().commands_accepted);
+    LONGS_EQUAL(2, link.counters().commands_rejected);
+  }
+  config.has_recorder = false;
+  CanLink link(config, bus);
+  executive::Command out = executive::Command::Reset;
+  bus.inject(command(icd::Command::RecordStart, 5));
+  CHECK_FALSE(link.poll_command(out));
+  CHECK(out == executive::Command::Reset);
+  LONGS_EQUAL(1, link.command_counters().no_recorder);
+  LONGS_EQUAL(1, link.counters().commands_rejected);
+  link.publish_status(executive::StatusReport{});
+  CHECK(status_a_sent(bus).health & icd::health::kCommandReject);
+  LONGS_EQUAL(1, status_b_sent(bus).commands_rejected);
+  bus.inject(command(icd::Command::RecordStop, 6));
+  CHECK_TRUE(link.poll_command(out));
+  CHECK(out == executive::Command::RecordStop);
+}
+
 // CANLINK-005: frames on other IDs (another node's traffic, our own
 // messages, an extended frame with the COMMAND ID) are not commands: not
 // acted on and not counted as rejected.

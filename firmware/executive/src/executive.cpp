@@ -78,6 +78,14 @@ void Executive::apply_commands() noexcept {
         last_tracking_ = false;
         had_track_ = false;
         break;
+      case Command::RecordStart:
+        record_.record_command = RecordCommand::Start;
+        ++counters_.record_commands;
+        break;
+      case Command::RecordStop:
+        record_.record_command = RecordCommand::Stop;
+        ++counters_.record_commands;
+        break;
     }
   }
 }
@@ -298,6 +306,7 @@ const CycleRecord& Executive::step() noexcept {
   record_.wake_ns = wake;
   record_.overran = false;
   record_.skipped = 0;
+  record_.record_command = RecordCommand::None;
   const std::int64_t late = wake - dl;
   counters_.wake_latency.add(late);
   if (late > config_.late_wakeup_ns) {

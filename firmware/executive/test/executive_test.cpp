@@ -286,6 +286,29 @@ TEST(Executive, StandbyAndTrackCommands) {
   LONGS_EQUAL(1, rig.work.resets_);
 }
 
+// Record-start / record-stop are handed on in the cycle's record (the app
+// starts and stops the recorder on them) for that cycle only; the mode, the
+// track and the vision work do not change.
+TEST(Executive, RecordCommandsAreHandedOnForTheirCycleOnlyAndChangeNothingElse) {
+  Rig rig;
+  Executive& e = rig.make();
+  CHECK_TRUE(e.step().record_command == RecordCommand::None);
+  rig.link.has_command_ = true;
+  rig.link.command_ = Command::RecordStart;
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.record_command == RecordCommand::Start);
+  CHECK_TRUE(r.report.state == OutputState::Tracking);
+  CHECK_TRUE(e.mode() == Mode::Track);
+  CHECK_TRUE(e.step().record_command == RecordCommand::None);  // not repeated
+  rig.link.has_command_ = true;
+  rig.link.command_ = Command::RecordStop;
+  CHECK_TRUE(e.step().record_command == RecordCommand::Stop);
+  LONGS_EQUAL(4, rig.work.calls_);
+  LONGS_EQUAL(0, rig.work.resets_);
+  LONGS_EQUAL(2, e.counters().record_commands);
+  LONGS_EQUAL(2, e.counters().commands);
+}
+
 // ICD v2: the report carries the filter's velocity and its sigma while a
 // filter runs, and a count of filter starts that changes when the estimate
 // restarts (a reset command), not while it keeps running.

@@ -192,6 +192,10 @@ const char* to_string(Command command) noexcept {
       return "track";
     case Command::Reset:
       return "reset";
+    case Command::RecordStart:
+      return "record-start";
+    case Command::RecordStop:
+      return "record-stop";
   }
   return "?";
 }
@@ -224,6 +228,8 @@ const char* to_string(CommandStatus status) noexcept {
       return "bad-counter";
     case CommandStatus::BadValue:
       return "bad-value";
+    case CommandStatus::NoRecorder:
+      return "no-recorder";
   }
   return "?";
 }
@@ -457,7 +463,7 @@ DecodeStatus decode(const CanFrame& frame, Command& out) noexcept {
   }
   const std::uint8_t code = frame.data[2];
   if (code < static_cast<std::uint8_t>(Command::Standby) ||
-      code > static_cast<std::uint8_t>(Command::Reset)) {
+      code > static_cast<std::uint8_t>(Command::RecordStop)) {
     return DecodeStatus::BadValue;
   }
   out = static_cast<Command>(code);
@@ -492,6 +498,9 @@ CommandStatus CommandReceiver::receive(const CanFrame& frame, Command& out) noex
     } else if (decode(frame, command) != DecodeStatus::Ok) {
       status = CommandStatus::BadValue;
       ++counters_.bad_value;
+    } else if (command == Command::RecordStart && !has_recorder_) {
+      status = CommandStatus::NoRecorder;  // like every rejection: the reference does not move
+      ++counters_.no_recorder;
     } else {
       synced_ = true;
       last_counter_ = counter;

@@ -398,7 +398,7 @@ TEST(CommandReceiver, RejectsAndCountsEveryBadFrameNeverActing) {
   v.data[2] = 0;
   e2e_protect(v, data_id(MessageType::Command), 1);
   CHECK(rx.receive(v, out) == CommandStatus::BadValue);
-  v.data[2] = 4;
+  v.data[2] = 6;  // the first code after record-stop
   e2e_protect(v, data_id(MessageType::Command), 1);
   CHECK(rx.receive(v, out) == CommandStatus::BadValue);
   // reserved byte set, correct CRC
@@ -431,6 +431,51 @@ TEST(CommandReceiver, RejectsAndCountsEveryBadFrameNeverActing) {
   CHECK(rx.receive(command_frame(Command::Track, 1), out) == CommandStatus::Accepted);
   CHECK(out == Command::Track);
   LONGS_EQUAL(0, guard.allocations());
+}
+
+// Codes 4 and 5 drive the flight recorder; 6..255 (and 0) stay bad values.
+TEST(CommandReceiver, AcceptsTheRecordCodesAndStillRejectsSixUpwards) {
+  CommandReceiver rx{IdMap{}};
+  Command out = Command::Standby;
+  CHECK(rx.receive(command_frame(Command::RecordStart, 1), out) == CommandStatus::Accepted);
+  CHECK(out == Command::RecordStart);
+  CHECK(rx.receive(command_frame(Command::RecordStop, 2), out) == CommandStatus::Accepted);
+  CHECK(out == Command::RecordStop);
+  STRCMP_EQUAL("record-start", to_string(Command::RecordStart));
+  STRCMP_EQUAL("record-stop", to_string(Command::RecordStop));
+  // The wire bytes: code 4 in byte 2, the CRC over bytes 1..7 and data ID 0xC1.
+  const CanFrame f = command_frame(Command::RecordStart, 3);
+  LONGS_EQUAL(4, f.data[2]);
+  LONGS_EQUAL(e2e_crc(f.data, 0xC1), f.data[0]);
+  for (int code = 6; code <= 255; ++code) {
+    CanFrame v = command_frame(Command::Track, 3);
+    v.data[2] = static_cast<std::uint8_t>(code);
+    e2e_protect(v, data_id(MessageType::Command), 3);  // a good CRC: only the value is wrong
+    Command d{};
+    CHECK(decode(v, d) == DecodeStatus::BadValue);
+    CHECK(rx.receive(v, out) == CommandStatus::BadValue);
+  }
+  CHECK(out == Command::RecordStop);  // none acted on
+  LONGS_EQUAL(250, rx.counters().bad_value);
+  LONGS_EQUAL(2, rx.counters().accepted);
+}
+
+// A sensor without a recorder ([recorder] enabled = false) rejects a valid
+// record-start, named, counted with the rejections, the reference unmoved;
+// a record-stop is accepted (nothing records: no effect).
+TEST(CommandReceiver, ARecordStartWithoutARecorderIsRejectedAsNoRecorder) {
+  CommandReceiver rx{IdMap{}, false};
+  Command out = Command::Standby;
+  CHECK(rx.receive(command_frame(Command::Track, 1), out) == CommandStatus::Accepted);
+  CHECK(rx.receive(command_frame(Command::RecordStart, 2), out) == CommandStatus::NoRecorder);
+  CHECK(out == Command::Track);  // not acted on
+  STRCMP_EQUAL("no-recorder", to_string(CommandStatus::NoRecorder));
+  LONGS_EQUAL(1, rx.counters().no_recorder);
+  LONGS_EQUAL(1, rx.counters().rejected());
+  // the reference stayed at 1: 2 again is new, and the stop is accepted
+  CHECK(rx.receive(command_frame(Command::RecordStop, 2), out) == CommandStatus::Accepted);
+  CHECK(out == Command::RecordStop);
+  LONGS_EQUAL(2, rx.counters().accepted);
 }
 
 TEST(CommandReceiver, TransmitCountersAdvancePerMessage) {

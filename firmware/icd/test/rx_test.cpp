@@ -72,6 +72,15 @@ TEST(RxLibrary, CrcCheckValueAndGoldenFrames) {
   const std::uint8_t want[8] = {0x60, 0x03, 0x02, 0, 0, 0, 0, 0};
   MEMCMP_EQUAL(want, cmd, 8);
   CHECK_FALSE(aarvis_rx_encode_command(9, 3, cmd));
+  CHECK_FALSE(aarvis_rx_encode_command(6, 3, cmd));
+  // record-start (4), as aarvis::icd encodes it.
+  CHECK(aarvis_rx_encode_command(4, 3, cmd));
+  CanFrame rs;
+  encode(Command::RecordStart, 3, IdMap{}, rs);
+  MEMCMP_EQUAL(rs.data, cmd, 8);
+  std::uint8_t code = 0;
+  LONGS_EQUAL(status(AARVIS_RX_OK), status(aarvis_rx_decode_command(cmd, &code)));
+  LONGS_EQUAL(4, code);
   CHECK_FALSE(aarvis_rx_init(&rx, 0x7F8));  // base + 8 beyond 0x7FF
 }
 

@@ -74,7 +74,7 @@ const aarvis_rx_signal_t aarvis_rx_signals[S_COUNT] = {
     [S_SC_PATCH] = {"VersionPatch", AARVIS_RX_STATUS_C, 32, 8, 0, 1, 1, 0, 255},
     [S_SC_UPTIME] = {"Uptime", AARVIS_RX_STATUS_C, 40, 24, 0, 1, 1, 0, 16777215},
     E2E(AARVIS_RX_COMMAND, S_CMD_CRC, S_CMD_COUNTER),
-    [S_CMD_CODE] = {"Command", AARVIS_RX_COMMAND, 16, 8, 0, 1, 1, 1, 3},
+    [S_CMD_CODE] = {"Command", AARVIS_RX_COMMAND, 16, 8, 0, 1, 1, 1, 5},
     E2E(AARVIS_RX_DROGUE_INTEGRITY, S_I_CRC, S_I_COUNTER),
     [S_I_PLX] = {"PlX", AARVIS_RX_DROGUE_INTEGRITY, 16, 12, 0, 1, 100, 0, 4095},
     [S_I_PLY] = {"PlY", AARVIS_RX_DROGUE_INTEGRITY, 28, 12, 0, 1, 100, 0, 4095},
@@ -315,7 +315,7 @@ void aarvis_rx_encode_time_sync(uint64_t previous_tx_us, uint8_t counter, uint8_
 }
 
 int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]) {
-  if (code < 1u || code > 3u) return 0;
+  if (code < 1u || code > 5u) return 0;
   for (int i = 0; i < 8; ++i) data[i] = 0;
   data[1] = (uint8_t)(counter & 0x0Fu);
   data[2] = code;

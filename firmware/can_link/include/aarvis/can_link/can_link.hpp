@@ -27,6 +27,9 @@ struct CanLinkConfig {
   // DROGUE_TIME says Synced while the last TIME_SYNC offset is at most this
   // old, Holdover after (docs/icd.md, "Time sync").
   std::int64_t sync_timeout_ns = 3'000'000'000;
+  // The sensor has a flight recorder ([recorder] enabled): false rejects a
+  // record-start COMMAND as "no recorder" (icd::CommandReceiver).
+  bool has_recorder = true;
 };
 
 // The FC's clock from TIME_SYNC (two-step, DroneCAN GlobalTimeSync style):

@@ -83,6 +83,7 @@ struct ExecutiveCounters {
   std::uint32_t coasting_cycles = 0;
   std::uint32_t lost_resets = 0;  // Lost entered: the vision work was sent back to detection
   std::uint32_t commands = 0;
+  std::uint32_t record_commands = 0;  // of them, record-start / record-stop (handed on)
   // Integrity (docs/integrity.md): measurements not fused, by the first reason.
   std::uint32_t integrity_faults = 0;    // the pipeline flagged the measurement
   std::uint32_t gate_rejections = 0;     // outside the innovation gate
@@ -95,6 +96,11 @@ struct ExecutiveCounters {
   DurationHistogram send_latency{20'000};  // exposure to send, 20 us bins
   std::int64_t max_stage_ns[kStageCount] = {};
 };
+
+// A record-start / record-stop COMMAND accepted this cycle (the last one if
+// several came): the executive does not record, firmware/app starts or
+// stops the flight recorder on it after the cycle.
+enum class RecordCommand : std::uint8_t { None, Start, Stop };
 
 // What one cycle did (for the live line, the summary and the tests).
 struct CycleRecord {
@@ -110,6 +116,7 @@ struct CycleRecord {
   std::uint32_t skipped = 0;  // period boundaries skipped after this cycle
   Measurement measurement;
   PositionReport report;
+  RecordCommand record_command = RecordCommand::None;
 };
 
 enum class Mode : std::uint8_t { Standby, Track };

@@ -96,7 +96,9 @@ struct StatusReport {
   std::int64_t uptime_ns = 0;
 };
 
-enum class Command : std::uint8_t { Standby, Track, Reset };
+// RecordStart / RecordStop are for the flight recorder, not the executive:
+// it hands them on in CycleRecord::record_command (firmware/app acts on them).
+enum class Command : std::uint8_t { Standby, Track, Reset, RecordStart, RecordStop };
 
 struct LinkCounters {
   std::uint32_t sent = 0;

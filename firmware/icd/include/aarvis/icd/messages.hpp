@@ -260,8 +260,15 @@ struct TimeSync {
   std::uint64_t previous_tx_time_us = 0;
 };
 
-// COMMAND codes (byte 2). 0 and 4..255 are invalid.
-enum class Command : std::uint8_t { Standby = 1, Track = 2, Reset = 3 };
+// COMMAND codes (byte 2). 0 and 6..255 are invalid. 4 and 5 (record start /
+// stop) drive the flight recorder (docs/icd.md, firmware/recorder).
+enum class Command : std::uint8_t {
+  Standby = 1,
+  Track = 2,
+  Reset = 3,
+  RecordStart = 4,
+  RecordStop = 5
+};
 const char* to_string(Command command) noexcept;
 
 // ---- encode / decode ---------------------------------------------------------
@@ -321,6 +328,9 @@ enum class CommandStatus : std::uint8_t {
   WrongDataId,  // CRC matches another ICD message's data ID
   BadCounter,   // repeated or old counter (see CommandReceiver)
   BadValue,     // unknown command code or reserved bits set
+  // A valid record-start to a sensor without a flight recorder
+  // ([recorder] enabled = false): it cannot be carried out.
+  NoRecorder,
 };
 const char* to_string(CommandStatus status) noexcept;
 
@@ -332,8 +342,10 @@ struct CommandCounters {
   std::uint32_t wrong_data_id = 0;
   std::uint32_t bad_counter = 0;
   std::uint32_t bad_value = 0;
+  std::uint32_t no_recorder = 0;
   std::uint32_t rejected() const noexcept {
-    return wrong_id + wrong_length + bad_crc + wrong_data_id + bad_counter + bad_value;
+    return wrong_id + wrong_length + bad_crc + wrong_data_id + bad_counter + bad_value +
+           no_recorder;
   }
 };
 
@@ -343,12 +355,17 @@ struct CommandCounters {
 // kMaxCommandCounterDelta (mod 16): 0 is a repeat, larger steps are taken
 // as old (reordered or replayed) frames. Only accepted frames move the
 // reference. A rejected frame is counted and `out` is not written: never acted on.
+// A receiver built with has_recorder = false (the firmware with [recorder]
+// enabled = false) rejects a valid record-start as NoRecorder, after every
+// other check: the FC sees it as a rejected command (STATUS_B, STATUS_A). A
+// record-stop is accepted either way (nothing records: no effect).
 inline constexpr std::uint8_t kMaxCommandCounterDelta = 7;
 
 class CommandReceiver {
  public:
   CommandReceiver() = default;
-  explicit CommandReceiver(const IdMap& ids) noexcept : ids_(ids) {}
+  explicit CommandReceiver(const IdMap& ids, bool has_recorder = true) noexcept
+      : ids_(ids), has_recorder_(has_recorder) {}
 
   CommandStatus receive(const CanFrame& frame, Command& out) noexcept;
   const CommandCounters& counters() const noexcept { return counters_; }
@@ -356,6 +373,7 @@ class CommandReceiver {
 
  private:
   IdMap ids_{};
+  bool has_recorder_ = true;
   bool synced_ = false;
   std::uint8_t last_counter_ = 0;
   CommandCounters counters_{};

@@ -182,7 +182,7 @@ aarvis_rx_status_t aarvis_rx_decode_integrity(const uint8_t data[8], aarvis_rx_i
 aarvis_rx_status_t aarvis_rx_decode_status_a(const uint8_t data[8], aarvis_rx_status_a_t* out);
 aarvis_rx_status_t aarvis_rx_decode_status_b(const uint8_t data[8], aarvis_rx_status_b_t* out);
 aarvis_rx_status_t aarvis_rx_decode_status_c(const uint8_t data[8], aarvis_rx_status_c_t* out);
-/* COMMAND code 1 standby, 2 track, 3 reset. */
+/* COMMAND code 1 standby, 2 track, 3 reset, 4 record-start, 5 record-stop. */
 aarvis_rx_status_t aarvis_rx_decode_command(const uint8_t data[8], uint8_t* code);
 aarvis_rx_status_t aarvis_rx_decode_vel(const uint8_t data[8], aarvis_rx_vel_t* out);
 aarvis_rx_status_t aarvis_rx_decode_time(const uint8_t data[8], aarvis_rx_time_t* out);
@@ -197,7 +197,7 @@ int64_t aarvis_rx_signal_raw(const uint8_t data[8], uint8_t index);
 uint8_t aarvis_rx_crc8h2f(const uint8_t* bytes, uint8_t size);
 uint8_t aarvis_rx_e2e_crc(const uint8_t data[8], uint8_t data_id);
 
-/* The FC's COMMAND frame (ID base + 7, 8 bytes): code 1..3, counter 0..15
+/* The FC's COMMAND frame (ID base + 7, 8 bytes): code 1..5, counter 0..15
  * (+1 per command sent). Returns 0 for an invalid code (data untouched). */
 int aarvis_rx_encode_command(uint8_t code, uint8_t counter, uint8_t data[8]);
 
