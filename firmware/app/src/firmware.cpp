@@ -73,6 +73,7 @@ struct Firmware::Impl {
   recorder::Recorder recorder;    // [recorder]; inactive when disabled
 
   bool load_config(io::ErrorText& error) noexcept;
+  void apply_record_command(executive::RecordCommand c) noexcept;
   bool load_assets(io::ErrorText& error) noexcept;
   void live_line(const executive::CycleRecord& r, std::uint32_t fresh_last_s) const noexcept;
 };
@@ -83,6 +84,9 @@ Firmware::~Firmware() = default;
 const char* build_id() noexcept { return kBuildId; }
 std::uint64_t Firmware::config_hash() const noexcept { return impl_->config_hash; }
 const recorder::Recorder& Firmware::recorder() const noexcept { return impl_->recorder; }
+const icd::CommandCounters& Firmware::command_counters() const noexcept {
+  return impl_->topo.link().command_counters();
+}
 
 void Firmware::request_stop() noexcept { g_stop = 1; }
 bool Firmware::stop_requested() noexcept { return g_stop != 0; }
@@ -225,14 +229,34 @@ bool Firmware::init(const Options& options, io::ErrorText& error) noexcept {
   b.describe_tail(options, facts);
   if (m.recorder.active()) {
     const config::RecorderSettings& rs = c.recorder;
-    std::printf("  recorder: %s mode, run %u in %s (segments of %d MiB, %d MiB in all, ring %d)\n",
-                config::to_string(rs.mode), m.recorder.counters().run, rs.dir, rs.segment_mb,
-                rs.total_mb, rs.ring_slots);
+    std::printf(
+        "  recorder: %s mode, run %u in %s (segments of %d MiB, %d MiB in all, ring %d), %s\n",
+        config::to_string(rs.mode), m.recorder.counters().run, rs.dir, rs.segment_mb, rs.total_mb,
+        rs.ring_slots,
+        rs.record_at_start ? "recording from the first cycle"
+                           : "stopped until a record-start COMMAND");
     b.recorder_ready(m.recorder);
   }
   (void)std::fflush(stdout);
   b.ready();
   return true;
+}
+
+// A record-start / record-stop the executive accepted this cycle. With
+// [recorder] enabled = false the link has already rejected a record-start
+// ("no recorder"); a record-stop, or a command replayed with the recorder
+// off (aarvis-replay), finds no ring: no effect.
+void Firmware::Impl::apply_record_command(executive::RecordCommand c) noexcept {
+  switch (c) {
+    case executive::RecordCommand::None:
+      break;
+    case executive::RecordCommand::Start:
+      (void)recorder.start();
+      break;
+    case executive::RecordCommand::Stop:
+      recorder.stop();
+      break;
+  }
 }
 
 void Firmware::Impl::live_line(const executive::CycleRecord& r,
@@ -268,6 +292,7 @@ void Firmware::run_loop() noexcept {
   for (std::int64_t i = 0; i < m.max_cycles && g_stop == 0; ++i) {
     m.recorder.begin_cycle();
     const executive::CycleRecord& r = exec.step();
+    m.apply_record_command(r.record_command);
     m.recorder.end_cycle(r, exec.start_ns());
     if (r.report.state == executive::OutputState::Lost) ++m.summary.lost_cycles;
     m.board.after_cycle(r);
@@ -347,14 +372,20 @@ void Firmware::print_summary() const noexcept {
     std::printf("time sync: no FC clock (TIME_SYNC accepted %u, refused %u)\n", ts.accepted,
                 ts.rejected);
   }
+  const icd::CommandCounters& cc = m.topo.link().command_counters();
   if (m.recorder.active()) {
     const recorder::RecorderCounters rc = m.recorder.counters();
     std::printf(
         "recorder: run %u, cycles %u, written %u, dropped %u (ring full), lost %u (write errors%s%s), "
-        "segments %u, deleted %u (total cap)\n",
+        "segments %u, deleted %u (total cap); %s at the end, record-start %u, record-stop %u\n",
         rc.run, rc.offered, rc.written, rc.dropped, rc.write_errors,
         rc.last_errno != 0 ? ": " : "", rc.last_errno != 0 ? std::strerror(rc.last_errno) : "",
-        rc.segments, rc.segments_deleted);
+        rc.segments, rc.segments_deleted, recorder::to_string(m.recorder.state()), rc.starts,
+        rc.stops);
+  } else {
+    // The FC saw these as rejected commands (STATUS_B CommandsRejected).
+    std::printf("recorder: disabled; record-start commands rejected %u (no recorder)\n",
+                cc.no_recorder);
   }
   if (s.truth_samples > 0) {
     std::printf("RMSE filtered (at send time, %u samples): x %.2f  y %.2f  z %.2f cm\n",

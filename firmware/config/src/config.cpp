@@ -419,10 +419,11 @@ bool read_recorder(Reader& r, const toml::table& root, const char* name, const c
                    const char* scenario_dir, RecorderSettings& rec, io::ErrorText& error) noexcept {
   const toml::table* t = r.table(root, "recorder");
   if (t == nullptr) return true;
-  static const char* const k[] = {"enabled",    "dir",      "mode",      "decimation",
-                                  "segment_mb", "total_mb", "ring_slots"};
-  r.only(*t, "recorder", k, 7);
+  static const char* const k[] = {"enabled",    "record_at_start", "dir",       "mode",
+                                  "decimation", "segment_mb",      "total_mb", "ring_slots"};
+  r.only(*t, "recorder", k, 8);
   (void)r.boolean(*t, "recorder", "enabled", rec.enabled);
+  (void)r.boolean(*t, "recorder", "record_at_start", rec.record_at_start);
   char raw[kPathCapacity];
   int line = 0;
   if (r.string(*t, "recorder", "dir", raw, kPathCapacity, &line) &&

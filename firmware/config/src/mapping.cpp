@@ -110,12 +110,14 @@ can_link::CanLinkConfig to_can_link_config(const Config& c) noexcept {
   lc.thr_b_xy_px = c.tracker.thr_b_xy_px;
   lc.thr_b_width_px = c.tracker.thr_b_width_px;
   lc.thr_c_percent = c.tracker.thr_c_percent;
+  lc.has_recorder = c.recorder.enabled;  // without one, a record-start is rejected
   return lc;
 }
 
 recorder::RecorderConfig to_recorder_config(const Config& c) noexcept {
   recorder::RecorderConfig rc;
   rc.enabled = c.recorder.enabled;
+  rc.record_at_start = c.recorder.record_at_start;
   (void)std::snprintf(rc.dir, sizeof rc.dir, "%s", c.recorder.dir);
   rc.mode = c.recorder.mode == RecorderMode::Roi ? recorder::Mode::Roi : recorder::Mode::Full;
   rc.decimation = c.recorder.decimation;

@@ -347,6 +347,7 @@ TEST(Config, TheRecorderTableIsReadStrictly) {
   ErrorText e;
   CHECK_TEXT(parse(board_text(), c, e), e.c_str());
   CHECK_FALSE(c.recorder.enabled);
+  CHECK_TRUE(c.recorder.record_at_start);  // the board file keeps today's behaviour
   STRCMP_EQUAL("/scn/recordings", c.recorder.dir);
   CHECK_TRUE(c.recorder.mode == aarvis::config::RecorderMode::Full);
   LONGS_EQUAL(32, c.recorder.ring_slots);
@@ -362,6 +363,11 @@ TEST(Config, TheRecorderTableIsReadStrictly) {
   expect_error(edit("enabled = false", "enabled = 1"), "'recorder.enabled' must be a boolean", ":");
   expect_error(edit("total_mb = 1024", "total_mb = 10"), "'recorder.total_mb' = 10",
                "less than segment_mb = 64");
+  CHECK_TEXT(parse(edit("record_at_start = true", "record_at_start = false"), c, e), e.c_str());
+  CHECK_FALSE(c.recorder.record_at_start);
+  expect_error(edit("record_at_start = true", ""), "missing key 'record_at_start'", "[recorder]");
+  expect_error(edit("record_at_start = true", "record_at_start = \"no\""),
+               "'recorder.record_at_start' must be a boolean", ":");
   expect_error(edit("segment_mb = 64", "segment_mb = 64\nsegmnt = 1"),
                "unknown key 'recorder.segmnt'", ":");
 }

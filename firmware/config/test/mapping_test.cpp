@@ -121,3 +121,18 @@ TEST(Mapping, CanLinkBaseIdAndCriteriaThresholds) {
   DOUBLES_EQUAL(3.5, lc.thr_b_width_px, 0.0);
   DOUBLES_EQUAL(25.0, lc.thr_c_percent, 0.0);
 }
+
+// [recorder]: enabled is also whether the link takes a record-start COMMAND;
+// record_at_start whether the recorder records from the first cycle.
+TEST(Mapping, RecorderEnabledAndRecordAtStart) {
+  config::Config c = board();
+  c.recorder.enabled = false;
+  c.recorder.record_at_start = true;
+  CHECK_FALSE(config::to_can_link_config(c).has_recorder);
+  CHECK_FALSE(config::to_recorder_config(c).enabled);
+  c.recorder.enabled = true;
+  c.recorder.record_at_start = false;
+  CHECK_TRUE(config::to_can_link_config(c).has_recorder);
+  CHECK_TRUE(config::to_recorder_config(c).enabled);
+  CHECK_FALSE(config::to_recorder_config(c).record_at_start);
+}

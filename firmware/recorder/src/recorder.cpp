@@ -293,7 +293,50 @@ bool Recorder::open(const RecorderConfig& config, const RunInfo& info,
     return false;
   }
   writer_running_ = true;
+  recording_ = config.record_at_start;
   return true;
+}
+
+const char* to_string(RecorderState s) noexcept {
+  switch (s) {
+    case RecorderState::Disabled:
+      return "disabled";
+    case RecorderState::Stopped:
+      return "stopped";
+    case RecorderState::Recording:
+      return "recording";
+  }
+  return "?";
+}
+
+RecorderState Recorder::state() const noexcept {
+  if (slots_ == nullptr) return RecorderState::Disabled;
+  return recording_ && !stop_pending_ ? RecorderState::Recording : RecorderState::Stopped;
+}
+
+bool Recorder::start() noexcept {
+  if (slots_ == nullptr) return false;  // no ring: none is allocated at run time
+  if (stop_pending_) {
+    stop_pending_ = false;  // stop then start in one cycle: the segment goes on
+    --stops_;
+    return true;
+  }
+  if (recording_) return true;
+  recording_ = true;
+  start_flag_ = true;
+  ++starts_;
+  return true;
+}
+
+void Recorder::stop() noexcept {
+  if (slots_ == nullptr || !recording_ || stop_pending_) return;
+  ++stops_;
+  if (filling_) {
+    stop_pending_ = true;  // this cycle is the last record: end_cycle() publishes it first
+    return;
+  }
+  recording_ = false;
+  close_at_.store(head_.load(std::memory_order_relaxed), std::memory_order_release);
 }
 
 hal::Board Recorder::tap(const hal::Board& b) noexcept {
@@ -309,18 +352,25 @@ hal::Board Recorder::tap(const hal::Board& b) noexcept {
 
 void Recorder::begin_cycle() noexcept {
   if (slots_ == nullptr) return;
+  ++cycle_;
+  filling_ = false;
+  if (!recording_) return;  // stopped: the taps pass every call on, keep nothing
   ++offered_;
   const std::uint64_t h = head_.load(std::memory_order_relaxed);
   if (h - tail_.load(std::memory_order_acquire) >= static_cast<std::uint64_t>(nslots_)) {
     ++dropped_;  // the writer is behind by a whole ring: this cycle is not kept
-    filling_ = false;
     return;
   }
   cur_ = slots_ + static_cast<std::size_t>(h % static_cast<std::uint64_t>(nslots_)) * slot_bytes_;
   // Bytes, padding included, all zero: the record's CRC covers them (0.0 is all-zero bits).
   // cppcheck-suppress memsetClassFloat
   std::memset(cur_, 0, sizeof(CycleEntry));
-  reinterpret_cast<CycleEntry*>(cur_)->recorded = offered_;
+  auto* e = reinterpret_cast<CycleEntry*>(cur_);
+  e->recorded = cycle_;
+  if (start_flag_) {
+    e->flags |= kFlagRecordStart;  // a new segment: the writer closes the one before
+    start_flag_ = false;
+  }
   filling_ = true;
 }
 
@@ -385,7 +435,15 @@ void Recorder::copy_pixels(const hal::Frame& f) noexcept {
 }
 
 void Recorder::end_cycle(const executive::CycleRecord& r, std::int64_t start_ns) noexcept {
-  if (!filling_) return;
+  if (filling_) publish(r, start_ns);
+  if (stop_pending_) {
+    stop_pending_ = false;
+    recording_ = false;
+    close_at_.store(head_.load(std::memory_order_relaxed), std::memory_order_release);
+  }
+}
+
+void Recorder::publish(const executive::CycleRecord& r, std::int64_t start_ns) noexcept {
   auto* e = reinterpret_cast<CycleEntry*>(cur_);
   e->index = r.index;
   e->start_ns = start_ns;
@@ -436,6 +494,11 @@ void Recorder::writer_main() noexcept {
   (void)::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &sp);
   for (;;) {
     const bool stop = stop_.load(std::memory_order_acquire);
+    // A record-stop took effect after the last slot written: the segment
+    // ends now (its records complete and synced), not at the next start.
+    if (tail_.load(std::memory_order_relaxed) == close_at_.load(std::memory_order_acquire)) {
+      close_segment();
+    }
     // Bounded per pass: at most one ring's worth, then look at stop again.
     for (int i = 0; i < nslots_ && !(paused_.load() && !stop); ++i) {
       const std::uint64_t t = tail_.load(std::memory_order_relaxed);
@@ -445,6 +508,7 @@ void Recorder::writer_main() noexcept {
       write_slot(slots_ + static_cast<std::size_t>(t % static_cast<std::uint64_t>(nslots_)) *
                               slot_bytes_);
       tail_.store(t + 1U, std::memory_order_release);
+      if (t + 1U == close_at_.load(std::memory_order_acquire)) close_segment();  // the stop's last
     }
     if (stop && tail_.load() == head_.load()) return;
     sleep_ns(kWriterPeriodNs);
@@ -542,6 +606,9 @@ void Recorder::close_segment() noexcept {
 void Recorder::write_slot(std::uint8_t* slot) noexcept {
   const auto* e = reinterpret_cast<const CycleEntry*>(slot);
   const std::size_t record = sizeof(RecordFrame) + sizeof(CycleEntry) + e->pixel_bytes;
+  // The first record after a record-start opens a new segment (the stop
+  // closed the last one already, unless the writer had not got there).
+  if ((e->flags & kFlagRecordStart) != 0) close_segment();
   // After a failed write (a full or failing disk), wait a second's worth of
   // records before the next try: no burst of new segments per record.
   if (backoff_ > 0) {
@@ -586,6 +653,8 @@ RecorderCounters Recorder::counters() const noexcept {
   c.segments = segments_.load();
   c.segments_deleted = deleted_.load();
   c.run = header_.run;
+  c.starts = starts_;
+  c.stops = stops_;
   c.last_errno = errno_.load();
   return c;
 }

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -97,9 +98,10 @@ struct Rig {
   Recorder rec;
 
   bool open(const std::string& dir, int slots, int segment_mb = 8, int total_mb = 64,
-            Mode mode = Mode::Full) {
+            Mode mode = Mode::Full, bool record_at_start = true) {
     RecorderConfig c;
     c.enabled = true;
+    c.record_at_start = record_at_start;
     c.mode = mode;
     (void)std::snprintf(c.dir, sizeof c.dir, "%s", dir.c_str());
     c.ring_slots = slots;
@@ -116,8 +118,10 @@ struct Rig {
     if (!ok) FAIL(e.c_str());
     return ok;
   }
-  // One cycle as the executive does it: clock, acquire, release, sends.
-  void cycle(std::uint64_t k) {
+  // One cycle as the executive does it: clock, acquire, release, sends;
+  // then, as the firmware's loop does after exec.step(), the record command
+  // accepted in it (Start / Stop), before end_cycle().
+  void cycle(std::uint64_t k, executive::RecordCommand cmd = executive::RecordCommand::None) {
     hal::Board b = rec.tap(hal::Board{clock, camera, can, health});  // the same taps each time
     rec.begin_cycle();
     (void)b.clock.now_ns();
@@ -134,9 +138,33 @@ struct Rig {
     executive::CycleRecord r;
     r.index = k;
     r.frame_sequence = camera.seq;
+    if (cmd == executive::RecordCommand::Start) (void)rec.start();
+    if (cmd == executive::RecordCommand::Stop) rec.stop();
     rec.end_cycle(r, 0);
   }
 };
+
+// Whether this process holds `path` open (the writer's segment file).
+bool held_open(const std::string& path) {
+  char want[PATH_MAX];
+  if (realpath(path.c_str(), want) == nullptr) return false;
+  DIR* d = opendir("/proc/self/fd");
+  bool found = false;
+  while (const dirent* e = d != nullptr ? readdir(d) : nullptr) {
+    char link[PATH_MAX] = {};
+    const std::string fd = std::string("/proc/self/fd/") + e->d_name;
+    const ssize_t n = readlink(fd.c_str(), link, sizeof link - 1);
+    if (n > 0 && std::strcmp(link, want) == 0) found = true;
+  }
+  if (d != nullptr) closedir(d);
+  return found;
+}
+
+// The writer has written n records (it polls every 2 ms; bounded wait).
+bool wait_written(const Recorder& rec, std::uint32_t n) {
+  for (int i = 0; i < 5000 && rec.counters().written < n; ++i) usleep(1000);
+  return rec.counters().written >= n;
+}
 
 alignas(8) std::uint8_t g_buf[kMaxPayload];
 
@@ -390,4 +418,94 @@ TEST(Recorder, AFolderThatIsAFileIsRefusedNamed) {
   CHECK_FALSE(rec.open(c, info, e));
   STRCMP_CONTAINS("recorder.dir", e.c_str());
   STRCMP_CONTAINS("not a writable directory", e.c_str());
+}
+
+using executive::RecordCommand;
+
+// record_at_start = false: nothing until a record-start; a record-stop keeps
+// its cycle as the last record and the writer closes the segment then (not
+// at close()): complete and synced, it reads back intact; the next start
+// opens a new segment of the same run, its first record flagged; a start
+// while recording and a stop while stopped change nothing.
+TEST(Recorder, StartAndStopByCommandMakeOneIntactSegmentPerRecordingSpell) {
+  const std::string dir = fresh_dir("rec_cmd");
+  Rig rig;
+  rig.open(dir, 32, 8, 64, Mode::Full, false);
+  CHECK_TRUE(rig.rec.state() == RecorderState::Stopped);
+  for (std::uint64_t k = 1; k <= 4; ++k) rig.cycle(k);
+  rig.cycle(5, RecordCommand::Start);  // accepted in cycle 5: records from 6
+  CHECK_TRUE(rig.rec.state() == RecorderState::Recording);
+  {
+    test::AllocGuard guard;  // starting and stopping allocate nothing
+    for (std::uint64_t k = 6; k <= 9; ++k) {
+      rig.cycle(k, k == 7 ? RecordCommand::Start : RecordCommand::None);  // again: no effect
+    }
+    rig.cycle(10, RecordCommand::Stop);  // cycle 10 is the last record
+    LONGS_EQUAL(0, guard.allocations());
+  }
+  CHECK_TRUE(rig.rec.state() == RecorderState::Stopped);
+  CHECK_TRUE(wait_written(rig.rec, 5));
+  std::vector<std::string> segs = segments(dir);
+  LONGS_EQUAL(1, segs.size());
+  for (int i = 0; i < 5000 && held_open(segs[0]); ++i) usleep(1000);
+  CHECK_FALSE_TEXT(held_open(segs[0]), "the stopped segment is still open");
+  for (std::uint64_t k = 11; k <= 14; ++k) {
+    rig.cycle(k, k == 12 ? RecordCommand::Stop : RecordCommand::None);  // stopped: no effect
+  }
+  rig.cycle(15, RecordCommand::Start);
+  for (std::uint64_t k = 16; k <= 18; ++k) rig.cycle(k);
+  rig.rec.close();
+  const RecorderCounters c = rig.rec.counters();
+  LONGS_EQUAL(2, c.starts);
+  LONGS_EQUAL(1, c.stops);
+  LONGS_EQUAL(8, c.offered);
+  LONGS_EQUAL(8, c.written);
+  LONGS_EQUAL(2, c.segments);
+  segs = segments(dir);
+  LONGS_EQUAL(2, segs.size());
+  const std::uint64_t first[2] = {6, 16};
+  const std::uint64_t last[2] = {10, 18};
+  for (int s = 0; s < 2; ++s) {
+    SegmentReader r;
+    io::ErrorText e;
+    CHECK_TRUE(r.open(segs[static_cast<std::size_t>(s)].c_str(), e));
+    SegmentHeader h;
+    CHECK_TRUE(r.read_header(h, e));
+    LONGS_EQUAL(1, h.run);  // one run, a segment per spell
+    LONGS_EQUAL(s + 1, h.segment);
+    for (std::uint64_t k = first[s]; k <= last[s]; ++k) {
+      RecordFrame fr;
+      LONGS_EQUAL(static_cast<int>(ReadStatus::Ok), static_cast<int>(r.next(fr, g_buf, sizeof g_buf)));
+      CycleEntry ce;
+      std::memcpy(&ce, g_buf, sizeof ce);
+      LONGS_EQUAL(k, ce.index);
+      LONGS_EQUAL(k, ce.recorded);  // the firmware's cycle number: the gap shows
+      LONGS_EQUAL(k == first[s] ? 1 : 0, (ce.flags & kFlagRecordStart) != 0 ? 1 : 0);
+      LONGS_EQUAL(kW * kH, ce.pixel_bytes);
+    }
+    RecordFrame fr;
+    LONGS_EQUAL(static_cast<int>(ReadStatus::End), static_cast<int>(r.next(fr, g_buf, sizeof g_buf)));
+  }
+}
+
+// [recorder] enabled = false: no ring, so a record-start is refused (the
+// link rejects the COMMAND as "no recorder"); a stop does nothing.
+TEST(Recorder, ADisabledRecorderRefusesAStartAndAllocatesNothing) {
+  Recorder rec;
+  RecorderConfig c;  // enabled = false
+  RunInfo info;
+  info.width = kW;
+  info.height = kH;
+  io::ErrorText e;
+  CHECK_TRUE(rec.open(c, info, e));
+  CHECK_TRUE(rec.state() == RecorderState::Disabled);
+  test::AllocGuard guard;
+  CHECK_FALSE(rec.start());
+  rec.stop();
+  rec.begin_cycle();
+  rec.end_cycle(executive::CycleRecord{}, 0);
+  LONGS_EQUAL(0, guard.allocations());
+  CHECK_TRUE(rec.state() == RecorderState::Disabled);
+  LONGS_EQUAL(0, rec.counters().starts);
+  STRCMP_EQUAL("disabled", to_string(rec.state()));
 }

@@ -11,6 +11,7 @@
 #include "aarvis/app/board_port.hpp"
 #include "aarvis/app/options.hpp"
 #include "aarvis/executive/executive.hpp"
+#include "aarvis/icd/messages.hpp"
 #include "aarvis/io/error_text.hpp"
 #include "aarvis/pipeline/drogue_pipeline.hpp"
 #include "aarvis/recorder/recorder.hpp"
@@ -64,6 +65,9 @@ class Firmware {
   std::uint64_t config_hash() const noexcept;
   // The flight recorder ([recorder]; active() only when enabled).
   const recorder::Recorder& recorder() const noexcept;
+  // The COMMAND frames the link validated (accepted, and each rejection
+  // reason: no_recorder is a record-start with [recorder] enabled = false).
+  const icd::CommandCounters& command_counters() const noexcept;
 
  private:
   struct Impl;

@@ -141,11 +141,13 @@ struct BoardConfig {
   int rt_prefault_stack_kib = 0;  // <= 1024
 };
 
-// [recorder] (firmware/recorder): the flight recorder, started and stopped
-// by this table only (a COMMAND for it would change the ICD).
+// [recorder] (firmware/recorder): the flight recorder. `enabled` allocates
+// it at init (or not at all); it then records from the first cycle
+// (record_at_start) or from a record-start COMMAND, until a record-stop.
 enum class RecorderMode : std::uint8_t { Full, Roi };
 struct RecorderSettings {
   bool enabled = false;
+  bool record_at_start = true;  // false: wait for a record-start COMMAND
   char dir[kPathCapacity] = {};  // the recording folder, resolved like [paths]
   RecorderMode mode = RecorderMode::Full;
   int decimation = 4;   // roi: the full frame kept every Nth pixel and row

@@ -68,6 +68,10 @@ enum EntryFlag : std::uint32_t {
   kFlagPixels = 1U << 1,      // the acquired frame's pixels follow (full or roi layout)
   kFlagAcquired = 1U << 2,    // acquire_latest was called this cycle
   kFlagLumaNull = 1U << 3,    // the driver's frame had no luma plane
+  // The first record after a record-start COMMAND (or of a run that waited
+  // for one: record_at_start = false): the cycles before it were not
+  // recorded, so the replay has no known state to play it from.
+  kFlagRecordStart = 1U << 4,
 };
 
 struct CanEntry {
@@ -100,7 +104,9 @@ struct CycleEntry {
   std::uint32_t flags = 0;
   std::uint32_t skipped = 0;
   std::uint64_t index = 0;  // period boundary k
-  std::uint64_t recorded = 0;  // 1, 2, ... cycles offered to the recorder (a gap: dropped)
+  // The firmware's cycle number, 1, 2, ... from its first cycle, recording or
+  // not: a gap is cycles dropped (ring full) or not recorded (stopped).
+  std::uint64_t recorded = 0;
   std::int64_t start_ns = 0;   // the executive's grid anchor
   std::int64_t deadline_ns = 0;
   std::int64_t wake_ns = 0;

@@ -10,6 +10,14 @@
 // end_cycle(); a writer thread (SCHED_OTHER) drains the ring into segment
 // files. A full ring drops that cycle's record, counted (dropped()). Memory
 // is allocated in open() only; the writer allocates nothing per record.
+//
+// Recording starts at the first cycle (record_at_start) or on start(), and
+// ends on stop(): the record-start / record-stop COMMANDs, which the
+// firmware's loop hands on between exec.step() and end_cycle(). A stop keeps
+// that cycle as the segment's last record and the writer then closes the
+// segment (fdatasync); the next start opens a new segment of the same run,
+// its first record flagged kFlagRecordStart. A disabled recorder has no
+// ring: start() refuses (nothing is allocated at run time).
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -33,7 +41,12 @@ struct RecorderConfig {
   int segment_mb = 64;      // a segment file holds at most this many MiB
   int total_mb = 1024;      // the folder's segments together; the oldest go first
   int ring_slots = 32;      // cycles the ring holds (2..1024)
+  bool record_at_start = true;  // false: open() allocates, records nothing until start()
 };
+
+// Disabled: no ring ([recorder] enabled = false, or the replay's own run).
+enum class RecorderState : std::uint8_t { Disabled, Stopped, Recording };
+const char* to_string(RecorderState s) noexcept;  // "disabled", "stopped", "recording"
 
 // What the header of every segment says about the run.
 struct RunInfo {
@@ -47,13 +60,15 @@ struct RunInfo {
 };
 
 struct RecorderCounters {
-  std::uint32_t offered = 0;    // cycles the loop handed over
+  std::uint32_t offered = 0;    // cycles the loop handed over while recording
   std::uint32_t dropped = 0;    // of them, dropped for a full ring
   std::uint32_t written = 0;    // records on disk
   std::uint32_t write_errors = 0;  // records lost to a write error (the disk)
   std::uint32_t segments = 0;      // segments opened by this run
   std::uint32_t segments_deleted = 0;  // oldest segments removed for total_mb
   std::uint32_t run = 0;
+  std::uint32_t starts = 0;  // start() that began recording (not a repeated one)
+  std::uint32_t stops = 0;   // stop() that ended it
   int last_errno = 0;
 };
 
@@ -80,6 +95,15 @@ class Recorder {
   // The flight thread, around exec.step(): never blocks.
   void begin_cycle() noexcept;
   void end_cycle(const executive::CycleRecord& r, std::int64_t start_ns) noexcept;
+
+  // The flight thread, between exec.step() and end_cycle() (a COMMAND
+  // accepted in that cycle); never blocks. start(): records from the next
+  // cycle; false if there is no ring (Disabled); while recording, no effect.
+  // stop(): this cycle is the last record, then the segment is closed;
+  // while stopped, no effect.
+  bool start() noexcept;
+  void stop() noexcept;
+  RecorderState state() const noexcept;
 
   // Drains the ring, stops the writer and syncs the last segment.
   void close() noexcept;
@@ -111,6 +135,7 @@ class Recorder {
   bool write_record(std::uint32_t type, void* a, std::size_t na, void* b,
                     std::size_t nb) noexcept;
   void copy_pixels(const hal::Frame& f) noexcept;
+  void publish(const executive::CycleRecord& r, std::int64_t start_ns) noexcept;
   CycleEntry* current() noexcept { return filling_ ? reinterpret_cast<CycleEntry*>(cur_) : nullptr; }
 
   RecorderConfig config_;
@@ -123,6 +148,15 @@ class Recorder {
   std::atomic<std::uint64_t> tail_{0};  // slots written by the writer
   std::uint8_t* cur_ = nullptr;
   bool filling_ = false;
+  bool recording_ = false;
+  bool start_flag_ = false;    // the next record kept is the first after a start
+  bool stop_pending_ = false;  // stop() in this cycle: applied by end_cycle()
+  std::uint64_t cycle_ = 0;    // the loop's cycles since open (CycleEntry::recorded)
+  std::uint32_t starts_ = 0;
+  std::uint32_t stops_ = 0;
+  // Slots published when the last stop took effect: the writer closes the
+  // segment once it has written exactly that many (the flight thread stores).
+  std::atomic<std::uint64_t> close_at_{0};
   std::uint32_t offered_ = 0;
   std::uint32_t dropped_ = 0;
   const tracker::RoiF* roi_ = nullptr;
