@@ -205,7 +205,9 @@ void Arm64McBoard::after_cycle(const executive::CycleRecord& record) noexcept {
   if (!health_.enabled()) return;  // not under systemd: nothing to format
   const char* line = status_.after_cycle(
       record, can_->status().state,
-      recorder_ != nullptr ? static_cast<std::int64_t>(recorder_->dropped()) : -1);
+      recorder_ != nullptr ? static_cast<std::int64_t>(recorder_->dropped()) : -1,
+      recorder::to_string(recorder_ != nullptr ? recorder_->state()
+                                               : recorder::RecorderState::Disabled));
   if (line != nullptr) (void)health_.notify_status(line);
 }
 

@@ -7,7 +7,8 @@
 namespace aarvis::bsp {
 
 const char* ServiceStatus::after_cycle(const executive::CycleRecord& r, hal::CanControllerState can,
-                                       std::int64_t recorder_dropped) noexcept {
+                                       std::int64_t recorder_dropped,
+                                       const char* recorder_state) noexcept {
   if (!started_) {
     // The window opens at the first cycle: its first line one second later.
     started_ = true;
@@ -33,7 +34,11 @@ const char* ServiceStatus::after_cycle(const executive::CycleRecord& r, hal::Can
   const int m = std::snprintf(text_ + used, sizeof text_ - used,
                               " fps=%u/%u overruns=%u camera-faults=%u can=%s", fresh_, cycles_,
                               overruns_, camera_faults_, hal::to_string(can));
-  const std::size_t at = used + (m > 0 ? static_cast<std::size_t>(m) : 0U);
+  std::size_t at = used + (m > 0 ? static_cast<std::size_t>(m) : 0U);
+  if (recorder_state != nullptr && at < sizeof text_) {
+    const int k = std::snprintf(text_ + at, sizeof text_ - at, " rec=%s", recorder_state);
+    at += k > 0 ? static_cast<std::size_t>(k) : 0U;
+  }
   if (recorder_dropped >= 0 && at < sizeof text_) {
     (void)std::snprintf(text_ + at, sizeof text_ - at, " rec-dropped=%lld",
                         static_cast<long long>(recorder_dropped));

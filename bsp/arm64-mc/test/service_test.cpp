@@ -265,3 +265,22 @@ TEST(ArmService, TheStatusLineCountsTheRecordersDroppedRecordsWhenItIsOn) {
   CHECK_TRUE(std::strstr(off.after_cycle(r, CanControllerState::ErrorActive), "rec-dropped") ==
              nullptr);
 }
+
+// The recorder's state (record-start / record-stop COMMANDs) is on the line:
+// rec=recording, rec=stopped, rec=disabled (the board passes "disabled" when
+// [recorder] enabled = false).
+TEST(ArmService, TheStatusLineShowsTheRecordersState) {
+  ServiceStatus s;
+  CycleRecord r;
+  r.deadline_ns = 0;
+  CHECK_TRUE(s.after_cycle(r, CanControllerState::ErrorActive, 0, "recording") == nullptr);
+  r.deadline_ns = ServiceStatus::kPeriodNs;
+  STRCMP_CONTAINS(" rec=recording rec-dropped=0",
+                  s.after_cycle(r, CanControllerState::ErrorActive, 0, "recording"));
+  r.deadline_ns = 2 * ServiceStatus::kPeriodNs;
+  STRCMP_CONTAINS(" rec=stopped", s.after_cycle(r, CanControllerState::ErrorActive, 0, "stopped"));
+  r.deadline_ns = 3 * ServiceStatus::kPeriodNs;
+  const char* line = s.after_cycle(r, CanControllerState::ErrorActive, -1, "disabled");
+  STRCMP_CONTAINS(" rec=disabled", line);
+  CHECK_TRUE(std::strstr(line, "rec-dropped") == nullptr);
+}

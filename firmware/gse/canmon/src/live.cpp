@@ -279,7 +279,12 @@ int live_command(const std::string& iface, icd::Command command, int counter, co
     if (after.commands_rejected != before.commands_rejected) {
       out << "firmware: REJECTED (STATUS_B commands rejected " << before.commands_rejected << " -> "
           << after.commands_rejected << "): a repeated or old alive counter? retry "
-          << "with --counter " << (counter + 8) % 16 << "\n";
+          << "with --counter " << (counter + 8) % 16;
+      if (command == icd::Command::RecordStart) {
+        out << "; or the sensor has no recorder ([recorder] enabled = false: its summary "
+            << "counts the record-start as \"no recorder\")";
+      }
+      out << "\n";
       verdict = true;
       break;
     }

@@ -557,8 +557,9 @@ const char* const kUsage =
     "                      went backwards\n"
     "  --live IFACE        read from a SocketCAN interface (e.g. can0, vcan0)\n"
     "  --view              refreshing terminal view (live or stdin)\n"
-    "  --command CMD       write a COMMAND frame (standby|track|reset) as a candump -l line\n"
-    "                      on stdout and exit (no LOG); with --live: send it on IFACE and confirm\n"
+    "  --command CMD       write a COMMAND frame (standby|track|reset|record-start|\n"
+    "                      record-stop) as a candump -l line on stdout and exit (no\n"
+    "                      LOG); with --live: send it on IFACE and confirm\n"
     "                      it from the firmware's STATUS_B within 6 s (exit 4: rejected or\n"
     "                      not confirmed)\n"
     "  --counter N         alive counter of --command (0..15; default: 0 for a log line,\n"
@@ -702,8 +703,13 @@ int canmon_main(int argc, const char* const* argv, std::istream& in, std::ostrea
       c = icd::Command::Track;
     } else if (command_name == "reset") {
       c = icd::Command::Reset;
+    } else if (command_name == "record-start") {
+      c = icd::Command::RecordStart;
+    } else if (command_name == "record-stop") {
+      c = icd::Command::RecordStop;
     } else {
-      err << "aarvis-canmon: unknown command '" << command_name << "' (standby|track|reset)\n";
+      err << "aarvis-canmon: unknown command '" << command_name
+          << "' (standby|track|reset|record-start|record-stop)\n";
       return 1;
     }
     if (!live_iface.empty()) {

@@ -7,6 +7,7 @@
 
 #include "CppUTest/TestHarness.h"
 #include "aarvis/hal/sim/candump_can.hpp"
+#include "aarvis/icd/e2e.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "candump.hpp"
 #include "monitor.hpp"
@@ -344,6 +345,32 @@ TEST(CanmonCli, CommandLineForTheHostSimBoard) {
   LONGS_EQUAL(0, run_canmon({"--lines"}, log, out, err));
   CHECK_TEXT(contains(out, "COMMAND ctr=0 e2e=ok command=reset command_status=accepted"),
              out.c_str());
+}
+
+// The flight recorder's two codes (issue 20): written, and decoded back as
+// accepted commands with their names; a code beyond them is a bad value.
+TEST(CanmonCli, RecordStartAndStopCommandsAreWrittenAndDecoded) {
+  std::string start, stop, out, err;
+  LONGS_EQUAL(0, run_canmon({"--command", "record-start", "--counter", "1"}, "", start, err));
+  CHECK_TEXT(contains(start, " vcan0 307#"), start.c_str());
+  CHECK_TEXT(contains(start, "01040000000000"), start.c_str());  // counter 1, code 4
+  LONGS_EQUAL(0, run_canmon({"--command", "record-stop", "--counter", "2"}, "", stop, err));
+  CHECK_TEXT(contains(stop, "02050000000000"), stop.c_str());
+  LONGS_EQUAL(0, run_canmon({"--lines"}, start + stop, out, err));
+  CHECK_TEXT(contains(out, "command=record-start command_status=accepted"), out.c_str());
+  CHECK_TEXT(contains(out, "command=record-stop command_status=accepted"), out.c_str());
+  LONGS_EQUAL(1, run_canmon({"--command", "record"}, "", out, err));
+  CHECK_TEXT(contains(err, "record-start|record-stop"), err.c_str());
+  // code 6 with a good CRC: refused as a value, never a command
+  namespace icd = aarvis::icd;
+  CanFrame f;
+  icd::encode(icd::Command::RecordStop, 3, icd::IdMap{}, f);
+  f.data[2] = 6;
+  icd::e2e_protect(f, icd::data_id(icd::MessageType::Command), 3);
+  char line[96];
+  CHECK(aarvis::hal::sim::format_candump_line(f, 1'000'000'000, "vcan0", line, sizeof line) > 0);
+  LONGS_EQUAL(0, run_canmon({"--lines"}, line, out, err));
+  CHECK_TEXT(contains(out, "command_status=bad-value"), out.c_str());
 }
 
 TEST(CanmonCli, LiveOnAMissingInterfaceFailsClearly) {

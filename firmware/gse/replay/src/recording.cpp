@@ -277,6 +277,23 @@ class PlaybackBoard final : public app::BoardPort {
       result_.error = err;
       return;
     }
+    // Started by a record-start COMMAND (record_at_start = false, or again
+    // after a record-stop): the cycles before it were never recorded, so the
+    // executive's state there (filter, track, counters) is unknown.
+    if ((e.flags & recorder::kFlagRecordStart) != 0) {
+      result_.stopped =
+          last_recorded_ == 0
+              ? "the recording was started by a record-start COMMAND at cycle " +
+                    std::to_string(e.recorded) +
+                    " of its run (recorder.record_at_start = false): the cycles before it were "
+                    "not recorded, no known state to play from"
+              : "cycles " + std::to_string(last_recorded_ + 1U) + " .. " +
+                    std::to_string(e.recorded - 1U) +
+                    " were not recorded (a record-stop COMMAND, then a record-start): compared "
+                    "up to cycle " +
+                    std::to_string(last_recorded_);
+      return;
+    }
     if (e.recorded != last_recorded_ + 1U) {
       result_.stopped =
           last_recorded_ == 0
@@ -479,7 +496,9 @@ std::string format_recording_summary(const RecordingResult& r) {
     s += "mode roi: the frames played are the ROI crop pasted into the decimated frame, not the "
          "recorded ones: differences are expected (record with mode = \"full\" to reproduce)\n";
   }
-  if (!r.differs) {
+  if (r.cycles == 0) {
+    s += "reproduced nothing: no cycle was played\n";  // the reason is on the stopped line
+  } else if (!r.differs) {
     (void)std::snprintf(b, sizeof b, "reproduced %u of %u cycles: every CAN frame bit for bit\n",
                   r.identical, r.cycles);
     s += b;

@@ -7,8 +7,11 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "aarvis/bsp/host_sim_board.hpp"
+#include "aarvis/hal/sim/candump_can.hpp"
+#include "aarvis/icd/messages.hpp"
 #include "aarvis/recorder/format.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
@@ -183,4 +186,142 @@ TEST(Recording, AFolderWithoutSegmentsIsANamedError) {
     what = e.what();
   }
   CHECK_TEXT(what.find(empty + ": no recording segments") != std::string::npos, what.c_str());
+}
+
+// ---- issue 20: the recorder started and stopped by COMMAND (--can-in) ----------
+
+namespace {
+
+// A COMMAND frame at t_ms of the run, as a candump line for --can-in.
+std::string command_line(icd::Command c, int counter, int t_ms, bool bad_crc = false) {
+  hal::CanFrame f;
+  icd::encode(c, static_cast<std::uint8_t>(counter), icd::IdMap{0x300}, f);
+  if (bad_crc) f.data[0] ^= 0x01U;
+  char text[96];
+  CHECK(hal::sim::format_candump_line(f, static_cast<std::int64_t>(t_ms) * 1'000'000, "vcan0",
+                                      text, sizeof text) > 0);
+  return text;  // ends in its newline
+}
+
+struct CommandRun {
+  std::string dir;
+  std::uint32_t cycles = 0;
+  recorder::RecorderCounters rec{};
+  recorder::RecorderState state = recorder::RecorderState::Disabled;
+  icd::CommandCounters commands{};
+};
+
+// The scenario of recorded_run(), flown with [recorder] edited by `edits`
+// (from, to pairs) and the FC's COMMAND frames in `can_in`.
+CommandRun command_run(const std::string& name, const std::vector<std::string>& edits,
+                       const std::string& can_in) {
+  const Run base = recorded_run();  // renders the scenario once
+  CommandRun out;
+  out.dir = tmp(name + "_recording");
+  const std::string config = tmp(name + "_config.toml");
+  const std::string in_path = tmp(name + ".can_in.log");
+  std::string cfg = text_of(base.config);
+  cfg = replaced(cfg, "\"" + base.dir + "\"", "\"" + out.dir + "\"");
+  for (std::size_t i = 0; i + 1 < edits.size(); i += 2) cfg = replaced(cfg, edits[i], edits[i + 1]);
+  std::ofstream(config, std::ios::binary) << cfg;
+  std::ofstream(in_path, std::ios::binary) << can_in;
+  fs::remove_all(out.dir);
+  const auto host = std::make_unique<bsp::HostSimFirmware>();
+  app::Firmware& fw = host->firmware;
+  app::Options o;
+  o.scenario = base.scenario.c_str();
+  o.config = config.c_str();
+  const std::string log = tmp(name + "_fw.candump.log");
+  o.can_log = log.c_str();
+  o.can_in = in_path.c_str();
+  o.lockstep = true;
+  o.lockstep_counts_compute = false;
+  o.quiet = true;
+  io::ErrorText err;
+  CHECK_TEXT(fw.init(o, err), err.c_str());
+  fw.run_loop();
+  out.cycles = fw.summary().cycles;
+  out.rec = fw.recorder().counters();
+  out.state = fw.recorder().state();
+  out.commands = fw.command_counters();
+  return out;
+}
+
+}  // namespace
+
+// record_at_start = false: nothing is recorded until the record-start; a
+// record-start with a bad CRC does nothing; record-stop ends the segment and
+// a second record-start opens another of the same run. The replay says it
+// cannot reproduce such a recording from a known state, and claims nothing.
+TEST(Recording, ARecordingStartedByCommandIsNotClaimedReproducible) {
+  const std::string in = command_line(icd::Command::RecordStart, 1, 100, true) +
+                         command_line(icd::Command::RecordStart, 1, 200) +
+                         command_line(icd::Command::RecordStop, 2, 500) +
+                         command_line(icd::Command::RecordStart, 3, 700);
+  const CommandRun run =
+      command_run("rec_cmd", {"record_at_start = true", "record_at_start = false"}, in);
+  LONGS_EQUAL(1, run.commands.bad_crc);  // rejected: did nothing
+  LONGS_EQUAL(3, run.commands.accepted);
+  LONGS_EQUAL(2, run.rec.starts);
+  LONGS_EQUAL(1, run.rec.stops);
+  LONGS_EQUAL(2, run.rec.segments);
+  CHECK_TRUE(run.state == recorder::RecorderState::Recording);
+  // 200 .. 500 ms and 700 ms .. the end: about 18 + 18 of the ~60 cycles
+  CHECK_TEXT(run.rec.written >= 30 && run.rec.written <= 42, std::to_string(run.rec.written).c_str());
+  LONGS_EQUAL(run.rec.offered, run.rec.written);
+  LONGS_EQUAL(0, run.rec.dropped);
+  replay::RecordingOptions ro;
+  ro.dir = run.dir;
+  ro.progress = false;
+  const replay::RecordingResult r = replay::replay_recording(ro);
+  STRCMP_EQUAL("", r.error.c_str());
+  CHECK_TEXT(r.stopped.find("started by a record-start COMMAND at cycle ") != std::string::npos,
+             r.stopped.c_str());
+  CHECK_TEXT(r.stopped.find("no known state to play from") != std::string::npos, r.stopped.c_str());
+  LONGS_EQUAL(0, r.cycles);
+  LONGS_EQUAL(0, r.identical);
+  const std::string s = replay::format_recording_summary(r);
+  CHECK_TEXT(s.find("reproduced nothing") != std::string::npos, s.c_str());
+  CHECK_TEXT(s.find("every CAN frame bit for bit") == std::string::npos, s.c_str());
+}
+
+// Recorded from the first cycle, then a stop / start gap: the replay
+// reproduces the cycles up to the stop bit for bit and names the gap.
+TEST(Recording, AStopStartGapIsNamedAndTheCyclesBeforeItReproduced) {
+  const std::string in = command_line(icd::Command::RecordStop, 1, 300) +
+                         command_line(icd::Command::RecordStart, 2, 600);
+  const CommandRun run = command_run("rec_gap", {}, in);
+  LONGS_EQUAL(1, run.rec.starts);
+  LONGS_EQUAL(1, run.rec.stops);
+  LONGS_EQUAL(2, run.rec.segments);
+  replay::RecordingOptions ro;
+  ro.dir = run.dir;
+  ro.progress = false;
+  const replay::RecordingResult r = replay::replay_recording(ro);
+  STRCMP_EQUAL("", r.error.c_str());
+  CHECK_TEXT(r.stopped.find("were not recorded (a record-stop COMMAND, then a record-start)") !=
+                 std::string::npos,
+             r.stopped.c_str());
+  // 0 .. 300 ms: the stop's cycle is the last before the gap, all identical
+  CHECK_TEXT(r.cycles >= 15 && r.cycles <= 21, std::to_string(r.cycles).c_str());
+  LONGS_EQUAL(r.cycles, r.identical);
+  CHECK_FALSE(r.differs);
+  CHECK_TEXT(r.stopped.find("compared up to cycle " + std::to_string(r.cycles)) !=
+                 std::string::npos,
+             r.stopped.c_str());
+}
+
+// [recorder] enabled = false: no ring; a record-start is rejected as "no
+// recorder" (counted with the rejections the FC sees in STATUS_B), a
+// record-stop accepted without effect.
+TEST(Recording, ARecordStartWithTheRecorderDisabledIsRejectedAsNoRecorder) {
+  const std::string in = command_line(icd::Command::RecordStart, 1, 100) +
+                         command_line(icd::Command::RecordStop, 2, 200);
+  const CommandRun run =
+      command_run("rec_off", {"enabled = true  # start", "enabled = false  # start"}, in);
+  CHECK_TRUE(run.state == recorder::RecorderState::Disabled);
+  LONGS_EQUAL(1, run.commands.no_recorder);
+  LONGS_EQUAL(1, run.commands.rejected());
+  LONGS_EQUAL(1, run.commands.accepted);
+  CHECK_FALSE(fs::exists(run.dir));
 }

@@ -23,9 +23,12 @@ class ServiceStatus {
   // second of the grid has passed since the last one), else null. The text
   // stays valid until the next call. recorder_dropped >= 0: the flight
   // recorder is on and dropped that many records since the start (a ring
-  // full: the disk is too slow), shown as rec-dropped=N.
+  // full: the disk is too slow), shown as rec-dropped=N. recorder_state
+  // (recorder::to_string: recording, stopped, disabled), if given, is shown
+  // as rec=STATE: whether a record-start / record-stop COMMAND took effect.
   const char* after_cycle(const executive::CycleRecord& record, hal::CanControllerState can,
-                          std::int64_t recorder_dropped = -1) noexcept;
+                          std::int64_t recorder_dropped = -1,
+                          const char* recorder_state = nullptr) noexcept;
   // Lines formatted so far.
   std::uint32_t lines() const noexcept { return lines_; }
 
