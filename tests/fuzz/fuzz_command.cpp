@@ -10,8 +10,19 @@
 
 namespace icd = aarvis::icd;
 
+namespace {
+// Codes 1..5 (standby, track, reset, record-start, record-stop).
+bool known(icd::Command c) {
+  return c == icd::Command::Standby || c == icd::Command::Track || c == icd::Command::Reset ||
+         c == icd::Command::RecordStart || c == icd::Command::RecordStop;
+}
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  icd::CommandReceiver rx;
+  // The first byte's low bit: a sensor with or without a recorder (which
+  // rejects a record-start as NoRecorder).
+  const bool has_recorder = size == 0 || (data[0] & 1U) != 0U;
+  icd::CommandReceiver rx{icd::IdMap{}, has_recorder};
   std::uint32_t fed = 0;
   for (std::size_t at = 0; at + 13 <= size; at += 13) {
     const std::uint8_t* b = data + at;
@@ -24,15 +35,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int i = 0; i < 8; ++i) f.data[i] = b[3 + i];
     if ((b[11] & 1U) != 0U) {  // make the CRC right, so the later checks run
       icd::Command c = icd::Command::Track;
-      switch (b[12] % 3U) {
+      switch (b[12] % 5U) {
         case 0:
           c = icd::Command::Standby;
           break;
         case 1:
           c = icd::Command::Track;
           break;
-        default:
+        case 2:
           c = icd::Command::Reset;
+          break;
+        case 3:
+          c = icd::Command::RecordStart;
+          break;
+        default:
+          c = icd::Command::RecordStop;
           break;
       }
       aarvis::hal::CanFrame good;
@@ -43,9 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     icd::Command cmd = icd::Command::Standby;
     const icd::CommandStatus s = rx.receive(f, cmd);
     ++fed;
-    if (s == icd::CommandStatus::Accepted && cmd != icd::Command::Standby &&
-        cmd != icd::Command::Track && cmd != icd::Command::Reset) {
-      std::abort();
+    if (s == icd::CommandStatus::Accepted && !known(cmd)) std::abort();
+    if (s == icd::CommandStatus::Accepted && cmd == icd::Command::RecordStart && !has_recorder) {
+      std::abort();  // without a recorder a record-start is never accepted
     }
     // Every decoder on the same frame: must not read past dlc or data[8].
     icd::DroguePos pos;
@@ -63,10 +80,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)icd::decode(f, sa);
     (void)icd::decode(f, sb);
     (void)icd::decode(f, sc);
-    if (icd::decode(f, c2) == icd::DecodeStatus::Ok && c2 != icd::Command::Standby &&
-        c2 != icd::Command::Track && c2 != icd::Command::Reset) {
-      std::abort();
-    }
+    if (icd::decode(f, c2) == icd::DecodeStatus::Ok && !known(c2)) std::abort();
   }
   const icd::CommandCounters& n = rx.counters();
   if (n.accepted + n.rejected() != fed) std::abort();
