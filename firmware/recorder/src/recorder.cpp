@@ -493,14 +493,14 @@ void Recorder::writer_main() noexcept {
   sp.sched_priority = 0;
   (void)::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &sp);
   for (;;) {
-    const bool stop = stop_.load(std::memory_order_acquire);
+    const bool stopping = stop_.load(std::memory_order_acquire);  // close(): drain, then end
     // A record-stop took effect after the last slot written: the segment
     // ends now (its records complete and synced), not at the next start.
     if (tail_.load(std::memory_order_relaxed) == close_at_.load(std::memory_order_acquire)) {
       close_segment();
     }
     // Bounded per pass: at most one ring's worth, then look at stop again.
-    for (int i = 0; i < nslots_ && !(paused_.load() && !stop); ++i) {
+    for (int i = 0; i < nslots_ && !(paused_.load() && !stopping); ++i) {
       const std::uint64_t t = tail_.load(std::memory_order_relaxed);
       if (t == head_.load(std::memory_order_acquire)) break;
       const std::int64_t stall = stall_ns_.load(std::memory_order_relaxed);
@@ -510,7 +510,7 @@ void Recorder::writer_main() noexcept {
       tail_.store(t + 1U, std::memory_order_release);
       if (t + 1U == close_at_.load(std::memory_order_acquire)) close_segment();  // the stop's last
     }
-    if (stop && tail_.load() == head_.load()) return;
+    if (stopping && tail_.load() == head_.load()) return;
     sleep_ns(kWriterPeriodNs);
   }
 }
