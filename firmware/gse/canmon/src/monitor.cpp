@@ -108,7 +108,11 @@ const char* const kCsvFields[] = {"x_m",
                                   "node_health",
                                   "node_id",
                                   "fc_previous_tx_us",
-                                  "rx"};
+                                  "rx",
+                                  "pl_x_m",
+                                  "pl_y_m",
+                                  "pl_z_m",
+                                  "reasons"};
 constexpr std::size_t kCsvFieldCount = sizeof kCsvFields / sizeof kCsvFields[0];
 
 struct Fields {

@@ -493,3 +493,26 @@ TEST(Candump, TheMonitorAndTheBoardAgreeOnLogLines) {
     LONGS_EQUAL_TEXT(board, mon, text);
   }
 }
+
+// DROGUE_INTEGRITY in the CSV: the protection levels and the reason names
+// have their own columns (they were only in --lines).
+TEST(Monitor, TheCsvCarriesTheProtectionLevelsAndReasons) {
+  icd::DrogueIntegrity m;
+  m.pl_x_m = 0.31;
+  m.pl_y_m = 0.04;
+  m.pl_z_m = 0.05;
+  m.reasons = 1U << 5;  // protection
+  CanFrame f;
+  icd::encode(m, 1, icd::IdMap{}, f);
+  LogBuilder log;
+  log.add(at(f, kT0));
+  std::string out, err;
+  const std::string csv_path = std::string(AARVIS_TEST_TMP) + "/canmon_integrity.csv";
+  LONGS_EQUAL(0, run_canmon({"--csv", csv_path, "-"}, log.text, out, err));
+  std::ifstream csv(csv_path);
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  CHECK_TEXT(contains(header, ",pl_x_m,pl_y_m,pl_z_m,reasons"), header.c_str());
+  CHECK_TEXT(contains(row, ",0.31,0.04,0.05,protection"), row.c_str());
+}
