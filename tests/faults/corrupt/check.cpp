@@ -50,8 +50,38 @@ bool in_windows(const std::vector<Window>& windows, std::uint32_t frame) {
   return false;
 }
 
+namespace {
+// Which estimate a check judges: its valid flag, position, truth and PL columns.
+struct View {
+  const char* valid;
+  const char* valid_alt;  // an older or hand-made file's name for it (nullptr: none)
+  const char* estimate;   // prefix of <x|y|z>_m
+  const char* truth;
+  const char* pl;
+  // The output's instant can lie past the truth's last sample (the run's
+  // last frames): such a row is not judged, instead of an error.
+  bool truth_may_end;
+};
+constexpr View kRaw{"raw_valid", "valid", "probe_", "true_", "pl_", false};
+constexpr View kOutput{"filt_valid", nullptr, "filt_", "true_send_", "filt_pl_", true};
+
+CheckResult check_view(const std::string& path, const std::vector<Window>& windows,
+                       double alert_limit_m, const View& view);
+}  // namespace
+
 CheckResult check_frames_csv(const std::string& path, const std::vector<Window>& windows,
                              double alert_limit_m) {
+  return check_view(path, windows, alert_limit_m, kRaw);
+}
+
+CheckResult check_output_csv(const std::string& path, const std::vector<Window>& windows,
+                             double alert_limit_m) {
+  return check_view(path, windows, alert_limit_m, kOutput);
+}
+
+namespace {
+CheckResult check_view(const std::string& path, const std::vector<Window>& windows,
+                       double alert_limit_m, const View& view) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::string line;
@@ -63,9 +93,13 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
     return c;
   };
   const int frame_col = need("frame");
-  int valid_col = column(header, "raw_valid");
-  if (valid_col < 0) valid_col = column(header, "valid");
-  if (valid_col < 0) throw std::runtime_error(path + ":1: no column 'raw_valid' or 'valid'");
+  int valid_col = column(header, view.valid);
+  if (valid_col < 0 && view.valid_alt != nullptr) valid_col = column(header, view.valid_alt);
+  if (valid_col < 0) {
+    throw std::runtime_error(path + ":1: no column '" + view.valid + "'" +
+                             (view.valid_alt != nullptr ? std::string(" or '") + view.valid_alt + "'"
+                                                        : std::string()));
+  }
   const char* axes[3] = {"x", "y", "z"};
   int raw[3];
   int truth[3];
@@ -73,13 +107,14 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
   CheckResult res;
   int pl_found = 0;
   for (int a = 0; a < 3; ++a) {
-    raw[a] = need(std::string("probe_") + axes[a] + "_m");
-    truth[a] = need(std::string("true_") + axes[a] + "_m");
-    pl[a] = column(header, std::string("pl_") + axes[a] + "_m");
+    raw[a] = need(std::string(view.estimate) + axes[a] + "_m");
+    truth[a] = need(std::string(view.truth) + axes[a] + "_m");
+    pl[a] = column(header, std::string(view.pl) + axes[a] + "_m");
     pl_found += pl[a] >= 0 ? 1 : 0;
   }
   if (pl_found != 0 && pl_found != 3) {
-    throw std::runtime_error(path + ":1: some of pl_x_m, pl_y_m, pl_z_m but not all three");
+    throw std::runtime_error(path + ":1: some of " + view.pl + "x_m, " + view.pl + "y_m, " +
+                             view.pl + "z_m but not all three");
   }
   res.have_pl = pl_found == 3;
 
@@ -112,7 +147,12 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
       throw std::runtime_error(where + ": column 'frame': not a frame number");
     }
     const auto frame = static_cast<std::uint32_t>(frame_v);
-    const bool valid = number(valid_col, present) != 0.0 && present;
+    bool valid = number(valid_col, present) != 0.0 && present;
+    if (valid && view.truth_may_end) {
+      bool have_truth = false;
+      (void)number(truth[0], have_truth);
+      if (!have_truth) valid = false;  // past the truth's end: not judged
+    }
     double error = 0;
     bool misleading = false;
     if (valid) {
@@ -150,5 +190,6 @@ CheckResult check_frames_csv(const std::string& path, const std::vector<Window>&
   }
   return res;
 }
+}  // namespace
 
 }  // namespace aarvis::corrupt

@@ -7,6 +7,7 @@
 // a valid frame without a PL counts as misleading: it gives no bound).
 // Columns: frame; raw_valid (or valid); probe_x_m..probe_z_m (the raw
 // position, probe frame); true_x_m..true_z_m (replay --truth).
+// check_output_csv judges DROGUE_POS the same way (filt_* columns).
 // A malformed file is a std::runtime_error naming file:line and column.
 #include <cstdint>
 #include <string>
@@ -39,6 +40,12 @@ struct CheckResult {
 };
 
 CheckResult check_frames_csv(const std::string& path, const std::vector<Window>& windows,
+                             double alert_limit_m);
+
+// The same for the published output (DROGUE_POS, what the FC steers on):
+// filt_valid, filt_x_m..filt_z_m against the truth at its instant
+// (true_send_x_m..z), filt_pl_x_m..z as its PL.
+CheckResult check_output_csv(const std::string& path, const std::vector<Window>& windows,
                              double alert_limit_m);
 
 }  // namespace aarvis::corrupt

@@ -204,3 +204,37 @@ TEST(CorruptCheck, MalformedFilesAreNamedWithTheirPlace) {
                                  "true_y_m,true_z_m,pl_x_m\n"))
                       .c_str());
 }
+
+TEST(CorruptCheck, TheOutputIsJudgedOnItsFilteredColumnsAndTheTruthAtItsInstant) {
+  const std::string p = write(
+      "frames_out.csv",
+      "frame,raw_valid,probe_x_m,probe_y_m,probe_z_m,true_x_m,true_y_m,true_z_m,pl_x_m,pl_y_m,"
+      "pl_z_m,filt_valid,filt_x_m,filt_y_m,filt_z_m,true_send_x_m,true_send_y_m,true_send_z_m,"
+      "filt_pl_x_m,filt_pl_y_m,filt_pl_z_m\n"
+      "0,1,5,0,0,5,0,0,0.2,0.2,0.2,1,5.01,0,0,5,0,0,0.2,0.2,0.2\n"
+      // the raw refused, the estimate coasting valid 30 cm off under a 20 cm PL
+      "1,0,,,,5,0,0,,,,1,5.3,0,0,5,0,0,0.2,0.2,0.2\n"
+      "2,1,5,0,0,5,0,0,0.2,0.2,0.2,0,5.2,0,0,5,0,0,0.3,0.2,0.2\n"
+      // the estimate's instant past the truth's end: not judged
+      "3,1,5,0,0,5,0,0,0.2,0.2,0.2,1,9,0,0,,,,0.2,0.2,0.2\n");
+  const CheckResult raw = check_frames_csv(p, {{1, 2}}, 0.25);
+  LONGS_EQUAL(0, raw.run.hmi);
+  LONGS_EQUAL(0, raw.run.misleading);
+  const CheckResult out = check_output_csv(p, {{1, 2}}, 0.25);
+  CHECK_TRUE(out.have_pl);
+  LONGS_EQUAL(2, out.run.valid);
+  LONGS_EQUAL(1, out.run.hmi);
+  LONGS_EQUAL(1, out.corrupted.hmi);
+  LONGS_EQUAL(1, out.run.misleading);
+  LONGS_EQUAL(1, out.hmi_frames.at(0));
+  STRCMP_CONTAINS("no column 'filt_valid'",
+                  [&] {
+                    try {
+                      (void)check_output_csv(write("f7.csv", "frame,raw_valid\n"), {{1, 2}}, 0.25);
+                    } catch (const std::runtime_error& e) {
+                      return std::string(e.what());
+                    }
+                    return std::string("no error");
+                  }()
+                      .c_str());
+}

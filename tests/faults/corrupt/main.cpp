@@ -237,7 +237,18 @@ int check(const std::string& csv, const Frames& frames, const std::string& kind,
     std::printf("%s: %.1f %% of the frames valid, under the %.1f %% required\n", kind.c_str(),
                 available, opt.min_valid_percent);
   }
-  const bool pass = run.hmi == 0 && run.misleading == 0 && avail_ok;
+  // The output the FC steers on (DROGUE_POS), judged the same way.
+  const aarvis::corrupt::CheckResult o =
+      aarvis::corrupt::check_output_csv(csv, frames.windows, opt.alert_limit_m);
+  std::printf(
+      "%s: output (DROGUE_POS at its instant): %u of %u cycles valid, HMI %u (%u on corrupted "
+      "frames), misleading %u, max error %.3f m (frame %u)\n",
+      kind.c_str(), o.run.valid, o.run.frames, o.run.hmi, o.corrupted.hmi, o.run.misleading,
+      o.run.max_error_m, o.run.max_error_frame);
+  list_frames(kind, "output HMI", o.hmi_frames);
+  list_frames(kind, "output misleading", o.misleading_frames);
+  const bool pass = run.hmi == 0 && run.misleading == 0 && avail_ok && o.run.hmi == 0 &&
+                    o.run.misleading == 0;
   const char* env = std::getenv("AARVIS_CORRUPT_STRICT");
   const bool strict = env != nullptr && *env != '\0' && *env != '0';
   const bool known = opt.known_failing && !strict;
@@ -245,9 +256,11 @@ int check(const std::string& csv, const Frames& frames, const std::string& kind,
   // One line per case for before/after tables (grep CORRUPT|).
   std::printf(
       "CORRUPT|%s|corrupted %u|valid %u|HMI %u (%u on corrupted frames)|misleading %s (%s on "
-      "corrupted frames)|max error %.1f cm|available %.1f %%|%s\n",
+      "corrupted frames)|max error %.1f cm|available %.1f %%|output HMI %u misleading %u max "
+      "error %.1f cm|%s\n",
       kind.c_str(), c.frames, c.valid, run.hmi, c.hmi, mis.c_str(), mis_c.c_str(),
-      100 * run.max_error_m, available, verdict);
+      100 * run.max_error_m, available, o.run.hmi, o.run.misleading, 100 * o.run.max_error_m,
+      verdict);
   if (pass && opt.known_failing) {
     std::printf("%s passes: take it off AARVIS_CORRUPT_KNOWN_FAILING (tests/faults/corrupt)\n",
                 kind.c_str());

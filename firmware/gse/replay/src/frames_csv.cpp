@@ -77,6 +77,11 @@ std::vector<CsvColumn> make_columns() {
   c.push_back(axis<&FrameRow::truth_m>("true_x_m", 0, truth));
   c.push_back(axis<&FrameRow::truth_m>("true_y_m", 1, truth));
   c.push_back(axis<&FrameRow::truth_m>("true_z_m", 2, truth));
+  // the truth at the instant DROGUE_POS (filt_*) is for: exposure + latency
+  auto truth_send = [](const FrameRow& r) { return r.truth_send_valid; };
+  c.push_back(axis<&FrameRow::truth_send_m>("true_send_x_m", 0, truth_send));
+  c.push_back(axis<&FrameRow::truth_send_m>("true_send_y_m", 1, truth_send));
+  c.push_back(axis<&FrameRow::truth_send_m>("true_send_z_m", 2, truth_send));
   c.push_back({"frac_inside", [](const FrameRow& r) { return num(r.truth_valid, r.frac_inside); }});
   c.push_back({"centre_visible", [](const FrameRow& r) {
                  return r.truth_valid ? std::to_string(r.centre_visible) : "";
