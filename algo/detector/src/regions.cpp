@@ -13,11 +13,59 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 // Visits the free and occluded contour points of region `label`: for each
 // region pixel and each 4-neighbour outside the region, calls
 // f(mx, my, occluded) with the midpoint of the two pixels.
+//
+// Two loops with the same calls in the same order (the fits sum in double, so
+// the order is part of the result). When the region's box grown by one pixel
+// lies inside the labelled area (hence inside the image), no neighbour is off
+// the image or the area and the general loop's bounds tests are all false:
+// visit_inner() drops them and skips a pixel whose four neighbours are
+// region pixels and not probe pixels (most of a large region) with one test.
+template <typename F>
+void visit_inner(const Region& r, int label, LabelImage labels, imaging::ConstImageU8 mask,
+                 F&& f) noexcept {
+  const bool use_mask = !mask.empty();
+  const auto lab = static_cast<std::uint16_t>(label);
+  for (int y = r.min_y; y <= r.max_y; ++y) {
+    const std::uint16_t* up = labels.row(y - 1);
+    const std::uint16_t* row = labels.row(y);
+    const std::uint16_t* dn = labels.row(y + 1);
+    const std::uint8_t* mup = use_mask ? mask.row(y - 1) : nullptr;
+    const std::uint8_t* mrow = use_mask ? mask.row(y) : nullptr;
+    const std::uint8_t* mdn = use_mask ? mask.row(y + 1) : nullptr;
+    for (int x = r.min_x; x <= r.max_x; ++x) {
+      if (row[x] != lab) continue;
+      const bool same = row[x + 1] == lab && row[x - 1] == lab && dn[x] == lab && up[x] == lab;
+      if (same && (!use_mask || (mrow[x + 1] | mrow[x - 1] | mdn[x] | mup[x]) == 0)) continue;
+      // Neighbours in kDx/kDy order: right, left, below, above.
+      const std::uint16_t nl[4] = {row[x + 1], row[x - 1], dn[x], up[x]};
+      const std::uint8_t nm[4] = {use_mask ? mrow[x + 1] : std::uint8_t{0},
+                                  use_mask ? mrow[x - 1] : std::uint8_t{0},
+                                  use_mask ? mdn[x] : std::uint8_t{0},
+                                  use_mask ? mup[x] : std::uint8_t{0}};
+      for (int d = 0; d < 4; ++d) {
+        const float mx = static_cast<float>(x) + 0.5F * static_cast<float>(kDx[d]);
+        const float my = static_cast<float>(y) + 0.5F * static_cast<float>(kDy[d]);
+        if (nm[d] != 0) {
+          f(mx, my, true);
+        } else if (nl[d] != lab) {
+          f(mx, my, false);
+        }
+      }
+    }
+  }
+}
+
 template <typename F>
 std::int64_t visit_contour(const Region& r, int label, LabelImage labels,
                            imaging::ConstImageU8 mask, const imaging::Rect& area, int image_w,
                            int image_h, F&& f) noexcept {
   const bool use_mask = !mask.empty();
+  if (r.max_x < r.min_x || r.max_y < r.min_y) return 0;
+  if (r.min_x > area.x && r.min_y > area.y && r.max_x + 1 < area.right() &&
+      r.max_y + 1 < area.bottom()) {
+    visit_inner(r, label, labels, mask, f);
+    return static_cast<std::int64_t>(r.box_width()) * r.box_height();
+  }
   std::int64_t scanned = 0;
   for (int y = r.min_y; y <= r.max_y; ++y) {
     const std::uint16_t* row = labels.row(y);
@@ -85,26 +133,32 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
         l[x] = 0;
         continue;
       }
+      // Neighbours already labelled: left, up-left, up, up-right. Two of
+      // them that are 8-adjacent to each other were joined when the later
+      // one was labelled, so one find per group is enough: if `up` is set,
+      // all are in its set; else left and up-left are one group and
+      // up-right may be another (the only union). Same sets, same roots
+      // (the smallest label), so the same final labels as a union of all.
       std::uint16_t best = 0;
-      std::uint16_t nb[4] = {0, 0, 0, 0};
-      if (x > x0) nb[0] = l[x - 1];
-      if (up != nullptr) {
-        if (x > x0) nb[1] = up[x - 1];
-        nb[2] = up[x];
-        if (x + 1 < x1) nb[3] = up[x + 1];
-      }
-      for (const std::uint16_t n : nb) {
-        if (n == 0) continue;
-        const std::uint16_t rn = find(n);
-        if (best == 0) {
-          best = rn;
-        } else if (rn != best) {
-          // Union: the smaller label is the root, so roots precede members.
-          if (rn < best) {
-            parent_[best] = rn;
-            best = rn;
-          } else {
-            parent_[rn] = best;
+      if (up != nullptr && up[x] != 0) {
+        best = find(up[x]);
+      } else {
+        std::uint16_t a = x > x0 ? l[x - 1] : std::uint16_t{0};
+        if (a == 0 && up != nullptr && x > x0) a = up[x - 1];
+        const std::uint16_t b = up != nullptr && x + 1 < x1 ? up[x + 1] : std::uint16_t{0};
+        if (a != 0) best = find(a);
+        if (b != 0) {
+          const std::uint16_t rb = find(b);
+          if (best == 0) {
+            best = rb;
+          } else if (rb != best) {
+            // Union: the smaller label is the root, so roots precede members.
+            if (rb < best) {
+              parent_[best] = rb;
+              best = rb;
+            } else {
+              parent_[rb] = best;
+            }
           }
         }
       }
