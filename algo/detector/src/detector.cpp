@@ -233,6 +233,14 @@ void Detector::blur_edges(imaging::ImageU8 e) noexcept {
   const imaging::ImageView<std::uint16_t> t = blur_tmp_.view();
   // Horizontal box sums (clamped at the ends), then vertical sums of 2r + 1
   // rows (clamped row indices), then the rounded mean.
+  if (r == 1) {  // the configured blur: SIMD kernels (kernels.hpp, bit-exact)
+    for (int y = 0; y < h; ++y) imaging::kernels::box3_row_u8(e.row(y), t.row(y), w);
+    for (int y = 0; y < h; ++y) {
+      imaging::kernels::box3_mean_rows(t.row(clampi(y - 1, 0, h - 1)), t.row(y),
+                                       t.row(clampi(y + 1, 0, h - 1)), e.row(y), w);
+    }
+    return;
+  }
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = e.row(y);
     std::uint16_t* dst = t.row(y);
@@ -253,16 +261,9 @@ void Detector::blur_edges(imaging::ImageU8 e) noexcept {
     const std::uint16_t* rows[5] = {};
     for (int d = -r; d <= r; ++d) rows[d + r] = t.row(clampi(y + d, 0, h - 1));
     std::uint8_t* dst = e.row(y);
-    if (r == 1) {
-      for (int x = 0; x < w; ++x) {
-        const int s = rows[0][x] + rows[1][x] + rows[2][x];
-        dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
-      }
-    } else {
-      for (int x = 0; x < w; ++x) {
-        const int s = rows[0][x] + rows[1][x] + rows[2][x] + rows[3][x] + rows[4][x];
-        dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
-      }
+    for (int x = 0; x < w; ++x) {  // r == 2 (the constructor clamps r to 0..2)
+      const int s = rows[0][x] + rows[1][x] + rows[2][x] + rows[3][x] + rows[4][x];
+      dst[x] = static_cast<std::uint8_t>((s + n / 2) / n);
     }
   }
 }
@@ -310,14 +311,9 @@ float Detector::ncc_at(const Template& t, int level, int x, int y) noexcept {
   const int th = tl.height;
   const imaging::ConstImageU8 e = edge_[level];
   const std::uint8_t* tp = t.pixels + tl.offset;
-  std::int64_t dot = 0;
-  for (int r = 0; r < th; ++r) {
-    const std::uint8_t* er = e.row(y + r) + x;
-    const std::uint8_t* trow = tp + static_cast<std::ptrdiff_t>(r) * tw;
-    std::int32_t acc = 0;  // <= 256 * 255 * 255 per row: fits
-    for (int c = 0; c < tw; ++c) acc += static_cast<std::int32_t>(trow[c]) * er[c];
-    dot += acc;
-  }
+  // kernels.hpp: SIMD, exact (the template is <= 256 x 256, so the sum < 2^32).
+  const auto dot = static_cast<std::int64_t>(
+      imaging::kernels::ncc_dot(e.row(y) + x, e.stride_bytes(), tp, tw, th));
   work_.ncc_macs += static_cast<std::int64_t>(tw) * th;
   ++work_.ncc_positions;
   const std::int64_t n = static_cast<std::int64_t>(tw) * th;

@@ -2,6 +2,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
+
+#include "aarvis/imaging/kernels.hpp"
 
 namespace aarvis::detector {
 
@@ -18,37 +21,42 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 // the order is part of the result). When the region's box grown by one pixel
 // lies inside the labelled area (hence inside the image), no neighbour is off
 // the image or the area and the general loop's bounds tests are all false:
-// visit_inner() drops them and skips a pixel whose four neighbours are
-// region pixels and not probe pixels (most of a large region) with one test.
+// visit_inner() drops them and takes each row's per-pixel answer from a SIMD
+// kernel (kernels::contour_flags_row), so that interior and outside pixels
+// cost one byte test.
 template <typename F>
 void visit_inner(const Region& r, int label, LabelImage labels, imaging::ConstImageU8 mask,
                  F&& f) noexcept {
   const bool use_mask = !mask.empty();
   const auto lab = static_cast<std::uint16_t>(label);
+  constexpr int kChunk = 64;  // flags of up to 64 pixels at a time (stack: 64 bytes)
+  std::uint8_t flags[kChunk];
   for (int y = r.min_y; y <= r.max_y; ++y) {
-    const std::uint16_t* up = labels.row(y - 1);
-    const std::uint16_t* row = labels.row(y);
-    const std::uint16_t* dn = labels.row(y + 1);
-    const std::uint8_t* mup = use_mask ? mask.row(y - 1) : nullptr;
-    const std::uint8_t* mrow = use_mask ? mask.row(y) : nullptr;
-    const std::uint8_t* mdn = use_mask ? mask.row(y + 1) : nullptr;
-    for (int x = r.min_x; x <= r.max_x; ++x) {
-      if (row[x] != lab) continue;
-      const bool same = row[x + 1] == lab && row[x - 1] == lab && dn[x] == lab && up[x] == lab;
-      if (same && (!use_mask || (mrow[x + 1] | mrow[x - 1] | mdn[x] | mup[x]) == 0)) continue;
-      // Neighbours in kDx/kDy order: right, left, below, above.
-      const std::uint16_t nl[4] = {row[x + 1], row[x - 1], dn[x], up[x]};
-      const std::uint8_t nm[4] = {use_mask ? mrow[x + 1] : std::uint8_t{0},
-                                  use_mask ? mrow[x - 1] : std::uint8_t{0},
-                                  use_mask ? mdn[x] : std::uint8_t{0},
-                                  use_mask ? mup[x] : std::uint8_t{0}};
-      for (int d = 0; d < 4; ++d) {
-        const float mx = static_cast<float>(x) + 0.5F * static_cast<float>(kDx[d]);
-        const float my = static_cast<float>(y) + 0.5F * static_cast<float>(kDy[d]);
-        if (nm[d] != 0) {
-          f(mx, my, true);
-        } else if (nl[d] != lab) {
-          f(mx, my, false);
+    for (int x0 = r.min_x; x0 <= r.max_x; x0 += kChunk) {
+      const int n = r.max_x + 1 - x0 < kChunk ? r.max_x + 1 - x0 : kChunk;
+      // Per pixel: 0 outside the region, else which neighbours give a free
+      // (bit d) or an occluded (bit 4 + d) point (kernels.hpp, SIMD).
+      imaging::kernels::contour_flags_row(
+          labels.row(y - 1) + x0, labels.row(y) + x0, labels.row(y + 1) + x0,
+          use_mask ? mask.row(y - 1) + x0 : nullptr, use_mask ? mask.row(y) + x0 : nullptr,
+          use_mask ? mask.row(y + 1) + x0 : nullptr, lab, flags, n);
+      for (int i = 0; i < n; ++i) {
+        if ((i & 7) == 0 && i + 8 <= n) {  // eight pixels without a point: one test
+          std::uint64_t eight = 0;
+          std::memcpy(&eight, flags + i, sizeof eight);
+          if (eight == 0) {
+            i += 7;
+            continue;
+          }
+        }
+        const unsigned fl = flags[i];
+        if (fl == 0) continue;
+        const int x = x0 + i;
+        for (int d = 0; d < 4; ++d) {
+          if ((fl & (0x11U << d)) == 0) continue;
+          const float mx = static_cast<float>(x) + 0.5F * static_cast<float>(kDx[d]);
+          const float my = static_cast<float>(y) + 0.5F * static_cast<float>(kDy[d]);
+          f(mx, my, (fl & (16U << d)) != 0);
         }
       }
     }
@@ -195,18 +203,31 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
   }
 
   // Pass 2: final labels and region statistics.
+  // Runs of one final label in a row update the statistics once (the same
+  // integer sums as pixel by pixel).
   for (int y = area_.y; y < area_.bottom(); ++y) {
     std::uint16_t* l = labels.row(y);
-    for (int x = x0; x < x1; ++x) {
-      if (l[x] == 0) continue;
+    int x = x0;
+    while (x < x1) {
+      if (l[x] == 0) {
+        ++x;
+        continue;
+      }
       const std::uint16_t f = final_[l[x]];
+      const int start = x;
       l[x] = f;
+      ++x;
+      while (x < x1 && l[x] != 0 && final_[l[x]] == f) {
+        l[x] = f;
+        ++x;
+      }
+      const int len = x - start;  // pixels start .. x - 1
       Region& r = regions_[f];
-      ++r.area;
-      r.sum_x += x;
-      r.sum_y += y;
-      if (x < r.min_x) r.min_x = x;
-      if (x > r.max_x) r.max_x = x;
+      r.area += len;
+      r.sum_x += static_cast<std::int64_t>(start + x - 1) * len / 2;
+      r.sum_y += static_cast<std::int64_t>(y) * len;
+      if (start < r.min_x) r.min_x = start;
+      if (x - 1 > r.max_x) r.max_x = x - 1;
       if (y < r.min_y) r.min_y = y;
       if (y > r.max_y) r.max_y = y;
     }
@@ -214,7 +235,7 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
   return count_;
 }
 
-Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mask) const noexcept {
+Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mask) noexcept {
   Shape s;
   if (label < 1 || label > count_) return s;
   const Region& r = regions_[label];
@@ -234,11 +255,17 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   int free_points = 0;
   int occluded = 0;
-  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+  const std::int64_t box_pixels = visit_contour(r, label, labels, m, area_, image_w_, image_h_,
                              [&](float mx, float my, bool occ) {
                                if (occ) {
                                  ++occluded;
                                  return;
+                               }
+                               // Kept for the residual below (the same
+                               // points in the same order as a second visit).
+                               if (free_points < kPointCache) {
+                                 cache_x_[free_points] = mx;
+                                 cache_y_[free_points] = my;
                                }
                                ++free_points;
                                const double x = static_cast<double>(mx) - ox;
@@ -248,6 +275,7 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
                                a += v * v.transpose();
                                b -= z * v;
                              });
+  s.scanned += box_pixels;
   s.free_points = free_points;
   s.occluded_points = occluded;
   if (free_points < 8) return s;
@@ -264,14 +292,23 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
     return s;
   }
   double sq = 0.0;
-  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
-                             [&](float mx, float my, bool occ) {
-                               if (occ) return;
-                               const double dx = static_cast<double>(mx) - ox - ccx;
-                               const double dy = static_cast<double>(my) - oy - ccy;
-                               const double e = std::sqrt(dx * dx + dy * dy) - rad;
-                               sq += e * e;
-                             });
+  const auto residual = [&](float mx, float my) {
+    const double dx = static_cast<double>(mx) - ox - ccx;
+    const double dy = static_cast<double>(my) - oy - ccy;
+    const double e = std::sqrt(dx * dx + dy * dy) - rad;
+    sq += e * e;
+  };
+  // s.scanned counts the second visit either way: the work bound's figure,
+  // whether the points come from the cache or from the label image.
+  s.scanned += box_pixels;
+  if (free_points <= kPointCache) {
+    for (int i = 0; i < free_points; ++i) residual(cache_x_[i], cache_y_[i]);
+  } else {
+    (void)visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                        [&](float mx, float my, bool occ) {
+                          if (!occ) residual(mx, my);
+                        });
+  }
   s.fit_ok = true;
   s.cx = static_cast<float>(ox + ccx);
   s.cy = static_cast<float>(oy + ccy);

@@ -199,6 +199,181 @@ TEST(Kernels, NccDotRowIsExactUpToTheLargestTemplate) {
   check_ncc(kTpl, kTpl, 11, false);
 }
 
+// ---------------------------------------------------------------- detector kernels
+namespace {
+// One NCC window: a tw x th template against th rows of tw pixels, the last
+// row ending at the end of g_e (a read past c < tw is an ASan error).
+std::uint32_t check_ncc_dot(int tw, int th, bool all_max) {
+  for (int i = 0; i < tw * th; ++i) g_t[i] = all_max ? 255 : next_pixel();
+  std::uint8_t* e = g_e + (kTpl * kEStride - (static_cast<std::ptrdiff_t>(th - 1) * kEStride + tw));
+  for (int r = 0; r < th; ++r)
+    for (int x = 0; x < tw; ++x) e[r * kEStride + x] = all_max ? 255 : next_pixel();
+  const std::uint32_t ref = k::scalar::ncc_dot(e, kEStride, g_t, tw, th);
+  const std::uint32_t got = k::ncc_dot(e, kEStride, g_t, tw, th);
+  if (got != ref) {
+    std::printf("ncc_dot tw=%d th=%d: %u != %u\n", tw, th, got, ref);
+    FAIL("ncc_dot differs from the scalar reference");
+  }
+  return got;
+}
+
+std::uint16_t g_h1[kRow + 16];
+std::uint16_t g_h2[kRow + 16];
+void check_box3_row(int w) {
+  const std::uint8_t* a = tail_row(g_a, w);
+  for (int i = 0; i < w + 16; ++i) g_h1[i] = g_h2[i] = 0xA5A5;
+  k::scalar::box3_row_u8(a, g_h1, w);
+  k::box3_row_u8(a, g_h2, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_h1[x] != g_h2[x]) {
+      std::printf("box3_row_u8 w=%d x=%d: %d != %d\n", w, x, g_h2[x], g_h1[x]);
+      FAIL("box3_row_u8 differs from the scalar reference");
+    }
+  }
+}
+
+// Three sum rows (each <= 765) at the ends of their buffers.
+std::uint16_t g_sa[kRow], g_sb[kRow], g_sc[kRow];
+std::uint16_t* tail_sums(std::uint16_t* buf, int n) {
+  std::uint16_t* p = buf + kRow - n;
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t sel = next_byte();
+    p[i] = sel < 40 ? 0 : (sel > 215 ? 765 : static_cast<std::uint16_t>(next_byte() * 3));
+  }
+  return p;
+}
+void check_box3_mean(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
+                     int w) {
+  for (int i = 0; i < w + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::box3_mean_rows(a, b, c, g_ref, w);
+  k::box3_mean_rows(a, b, c, g_out, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("box3_mean_rows w=%d x=%d: %d != %d\n", w, x, g_out[x], g_ref[x]);
+      FAIL("box3_mean_rows differs from the scalar reference");
+    }
+  }
+}
+
+// Label rows y - 1, y, y + 1 of n pixels (row also at -1 and n) drawn from
+// {0, L, L + 1} with runs of L, and mask rows with a few probe pixels; row
+// and mask rows end at the ends of their buffers.
+constexpr std::uint16_t kLab = 300;
+std::uint16_t g_lu[kRow], g_lr[kRow], g_ld[kRow];
+std::uint8_t g_mu[kRow], g_mr[kRow], g_md[kRow];
+std::uint16_t next_label() {
+  const std::uint8_t sel = next_byte();
+  return sel < 150 ? kLab : (sel < 200 ? 0 : kLab + 1);
+}
+void check_contour_flags(int n, bool with_mask) {
+  std::uint16_t* up = g_lu + kRow - n;
+  std::uint16_t* row = g_lr + kRow - n - 1;  // row[-1 .. n]
+  std::uint16_t* dn = g_ld + kRow - n;
+  std::uint8_t* mu = g_mu + kRow - n;
+  std::uint8_t* mr = g_mr + kRow - n - 1;
+  std::uint8_t* md = g_md + kRow - n;
+  for (int i = -1; i <= n; ++i) {
+    row[i] = next_label();
+    mr[i] = next_byte() < 24 ? 255 : 0;
+  }
+  for (int i = 0; i < n; ++i) {
+    up[i] = next_label();
+    dn[i] = next_label();
+    mu[i] = next_byte() < 24 ? 1 : 0;
+    md[i] = next_byte() < 24 ? 255 : 0;
+  }
+  const std::uint8_t* pu = with_mask ? mu : nullptr;
+  const std::uint8_t* pr = with_mask ? mr : nullptr;
+  const std::uint8_t* pd = with_mask ? md : nullptr;
+  for (int i = 0; i < n + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::contour_flags_row(up, row, dn, pu, pr, pd, kLab, g_ref, n);
+  k::contour_flags_row(up, row, dn, pu, pr, pd, kLab, g_out, n);
+  for (int x = 0; x < n + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("contour_flags_row n=%d mask=%d x=%d: %d != %d\n", n, with_mask ? 1 : 0, x,
+                  g_out[x], g_ref[x]);
+      FAIL("contour_flags_row differs from the scalar reference");
+    }
+  }
+}
+}  // namespace
+
+TEST(Kernels, NccDotIsBitExactForEveryTemplateShape) {
+  g_seed = 29;
+  for (int tw = 1; tw <= 67; ++tw)
+    for (const int th : {1, 2, 5, 17}) (void)check_ncc_dot(tw, th, false);
+  (void)check_ncc_dot(64, 64, false);  // the largest final level (final_max_side)
+  (void)check_ncc_dot(kTpl - 1, 7, false);
+}
+
+TEST(Kernels, NccDotIsExactUpToTheLargestTemplate) {
+  // 256 x 256 pixels of 255 against 255: 4 261 478 400, above 2^31.
+  CHECK_EQUAL(4261478400U, check_ncc_dot(kTpl, kTpl, true));
+  g_seed = 31;
+  (void)check_ncc_dot(kTpl, kTpl, false);
+}
+
+TEST(Kernels, Box3RowIsBitExactForEveryWidth) {
+  g_seed = 37;
+  for (int w = 1; w <= 67; ++w)
+    for (int rep = 0; rep < 4; ++rep) check_box3_row(w);
+  check_box3_row(320);
+  check_box3_row(kMaxFrameWidth);
+}
+
+TEST(Kernels, Box3MeanRowsIsBitExactForEveryWidth) {
+  g_seed = 41;
+  for (int w = 1; w <= 67; ++w) {
+    for (int rep = 0; rep < 4; ++rep)
+      check_box3_mean(tail_sums(g_sa, w), tail_sums(g_sb, w), tail_sums(g_sc, w), w);
+  }
+  check_box3_mean(tail_sums(g_sa, 320), tail_sums(g_sb, 320), tail_sums(g_sc, 320), 320);
+}
+
+TEST(Kernels, Box3MeanRowsIsBitExactForEverySum) {
+  // Every sum 0 .. 3 x 765 (the division by 9 is a multiply-high on the
+  // SIMD paths): a = b = c = v / 3 plus the remainder on a.
+  constexpr int kSums = 3 * 765 + 1;
+  std::uint16_t* a = g_sa + kRow - kSums;
+  std::uint16_t* b = g_sb + kRow - kSums;
+  std::uint16_t* c = g_sc + kRow - kSums;
+  for (int v = 0; v < kSums; ++v) {
+    b[v] = c[v] = static_cast<std::uint16_t>(v / 3);
+    a[v] = static_cast<std::uint16_t>(v - 2 * (v / 3));
+  }
+  check_box3_mean(a, b, c, kSums);
+  LONGS_EQUAL(255, g_out[kSums - 1]);  // (2295 + 4) / 9
+  LONGS_EQUAL(0, g_out[4]);             // (4 + 4) / 9
+  LONGS_EQUAL(1, g_out[5]);             // (5 + 4) / 9
+}
+
+TEST(Kernels, ContourFlagsRowIsBitExactWithAndWithoutAMask) {
+  g_seed = 43;
+  for (int n = 1; n <= 67; ++n) {
+    for (int rep = 0; rep < 4; ++rep) {
+      check_contour_flags(n, false);
+      check_contour_flags(n, true);
+    }
+  }
+  check_contour_flags(320, true);
+}
+
+TEST(Kernels, ContourFlagsRowMarksFreeAndOccludedNeighbours) {
+  // One region pixel at x = 1: right neighbour another label (free), left a
+  // probe pixel (occluded), below and above the same label (no point).
+  const std::uint16_t up[3] = {0, kLab, 0};
+  const std::uint16_t row[5] = {0, 0, kLab, kLab + 1, 0};  // row[-1 .. 3]
+  const std::uint16_t dn[3] = {0, kLab, 0};
+  const std::uint8_t mu[3] = {0, 0, 0};
+  const std::uint8_t mr[5] = {0, 9, 0, 0, 0};
+  const std::uint8_t md[3] = {0, 0, 0};
+  std::uint8_t f[3] = {0xA5, 0xA5, 0xA5};
+  k::contour_flags_row(up, row + 1, dn, mu, mr + 1, md, kLab, f, 3);
+  LONGS_EQUAL(0, f[0]);
+  LONGS_EQUAL(0x01 | 0x20, f[1]);
+  LONGS_EQUAL(0, f[2]);
+}
+
 // ---------------------------------------------------------------- float (ICIA)
 namespace {
 constexpr int kMaxN = 20077;  // the tracker's template cap at level 0

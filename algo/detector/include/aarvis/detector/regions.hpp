@@ -69,8 +69,10 @@ class RegionTable {
   const Region& region(int label) const noexcept { return regions_[label]; }
   const imaging::Rect& area() const noexcept { return area_; }
 
-  // Shape of region `label` from the last label() call.
-  Shape shape(int label, LabelImage labels, imaging::ConstImageU8 mask) const noexcept;
+  // Shape of region `label` from the last label() call. Not const: it keeps
+  // the free contour points of its first pass (up to kPointCache) for the
+  // circle fit's residual instead of visiting the region twice.
+  Shape shape(int label, LabelImage labels, imaging::ConstImageU8 mask) noexcept;
 
   // Free contour points of region `label`, scaled: p_out = scale * p + offset.
   // Writes at most capacity points, evenly subsampled; returns the count.
@@ -80,6 +82,9 @@ class RegionTable {
  private:
   std::uint16_t find(std::uint16_t a) noexcept;
 
+  static constexpr int kPointCache = 4096;  // 32 KB: a 1000-pixel-wide region's contour
+  float cache_x_[kPointCache] = {};
+  float cache_y_[kPointCache] = {};
   std::uint16_t parent_[kMaxLabels] = {};
   std::uint16_t final_[kMaxLabels] = {};
   Region regions_[kMaxLabels] = {};

@@ -1,7 +1,7 @@
 #pragma once
 // Pixel kernels with a SIMD path: the inner loops of Sobel, the 8-bit
-// half-resolution downsample, the detector's NCC dot products and the
-// tracker's ICIA warp and Gauss-Newton sums.
+// half-resolution downsample, the detector's NCC dot products, edge blur and
+// region contour test, and the tracker's ICIA warp and Gauss-Newton sums.
 //
 // Every kernel has two entry points with the same contract:
 //   kernels::scalar::f  the reference: plain loops, the definition;
@@ -55,6 +55,36 @@ void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
 
+// NCC dot product of a tw x th template t (rows packed, tw apart) with one
+// window of an 8-bit image (the detector's refinement, one position):
+//   sum_{r < th, c < tw} t[r tw + c] * e[r e_stride + c]   (mod 2^32)
+// Reads e[r e_stride + c] for c < tw only. Exact below 2^32 (templates of
+// <= 256 x 256 pixels).
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                      int tw, int th) noexcept;
+
+// Horizontal 3-tap box sum of one 8-bit row, columns clamped at 0 and w - 1:
+// d[x] = s[max(x - 1, 0)] + s[x] + s[min(x + 1, w - 1)] for x in [0, w).
+// 1 <= w.
+void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
+
+// Vertical 3-tap box mean of three such sum rows (a, b, c: above, at, below,
+// already clamped), rounded: d[x] = (a[x] + b[x] + c[x] + 4) / 9 for x in
+// [0, w); every input <= 765 (three 8-bit pixels).
+void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
+                    std::uint8_t* d, int w) noexcept;
+
+// Contour flags of one row of a label image (the detector's region shape
+// test): for x in [0, n), f[x] = 0 if row[x] != label; else bit k (k = 0..3:
+// the neighbour at x + 1, x - 1, below, above) is set if that neighbour is
+// not a probe pixel and its label differs, and bit 4 + k if it is a probe
+// pixel (mask byte != 0). up, row, dn: rows y - 1, y, y + 1 from column x = 0,
+// read at [-1, n] (row) and [0, n) (up, dn); mup, mrow, mdn: the mask's same
+// rows, read over the same ranges, or all null (no probe pixels).
+void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
+                       const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
+                       std::uint16_t label, std::uint8_t* f, int n) noexcept;
+
 // ICIA warp (the tracker's inner loop, paper 4.2): for i in [0, n), the point
 // (s xs[i] + rx, s ys[i] + ry) sampled bilinearly in the float image (pixel
 // centres; w, h >= 2). used[i] = 1 and out[i] = the sample if the point is in
@@ -107,6 +137,14 @@ void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_
                        int dw) noexcept;
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                      int tw, int th) noexcept;
+void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
+void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
+                    std::uint8_t* d, int w) noexcept;
+void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
+                       const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
+                       std::uint16_t label, std::uint8_t* f, int n) noexcept;
 int warp_bilinear(const float* base, std::ptrdiff_t stride_px, int w, int h, const float* xs,
                   const float* ys, int n, float s, float rx, float ry, float* out,
                   std::uint8_t* used) noexcept;
