@@ -136,50 +136,69 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
     const std::uint8_t* m = use_mask ? mask.row(y) : nullptr;
     std::uint16_t* l = labels.row(y);
     const std::uint16_t* up = y > area_.y ? labels.row(y - 1) : nullptr;
-    for (int x = x0; x < x1; ++x) {
-      if (g[x] >= threshold || (m != nullptr && m[x] != 0)) {
-        l[x] = 0;
-        continue;
-      }
-      // Neighbours already labelled: left, up-left, up, up-right. Two of
-      // them that are 8-adjacent to each other were joined when the later
-      // one was labelled, so one find per group is enough: if `up` is set,
-      // all are in its set; else left and up-left are one group and
-      // up-right may be another (the only union). Same sets, same roots
-      // (the smallest label), so the same final labels as a union of all.
-      std::uint16_t best = 0;
-      if (up != nullptr && up[x] != 0) {
-        best = find(up[x]);
-      } else {
-        std::uint16_t a = x > x0 ? l[x - 1] : std::uint16_t{0};
-        if (a == 0 && up != nullptr && x > x0) a = up[x - 1];
-        const std::uint16_t b = up != nullptr && x + 1 < x1 ? up[x + 1] : std::uint16_t{0};
-        if (a != 0) best = find(a);
-        if (b != 0) {
-          const std::uint16_t rb = find(b);
-          if (best == 0) {
-            best = rb;
-          } else if (rb != best) {
-            // Union: the smaller label is the root, so roots precede members.
-            if (rb < best) {
-              parent_[best] = rb;
+    // Dark pixels of the row (kernels.hpp, SIMD), 64 at a time; eight
+    // background pixels in a row cost one test.
+    constexpr int kChunk = 64;
+    std::uint8_t dark[kChunk];
+    for (int c0 = x0; c0 < x1; c0 += kChunk) {
+      const int cn = x1 - c0 < kChunk ? x1 - c0 : kChunk;
+      imaging::kernels::dark_flags_row(g + c0, m != nullptr ? m + c0 : nullptr, threshold, dark,
+                                       cn);
+      for (int i = 0; i < cn; ++i) {
+        const int x = c0 + i;
+        if ((i & 7) == 0 && i + 8 <= cn) {
+          std::uint64_t eight = 0;
+          std::memcpy(&eight, dark + i, sizeof eight);
+          if (eight == 0) {
+            for (int k = 0; k < 8; ++k) l[x + k] = 0;
+            i += 7;
+            continue;
+          }
+        }
+        if (dark[i] == 0) {
+          l[x] = 0;
+          continue;
+        }
+        // Neighbours already labelled: left, up-left, up, up-right. Two of
+        // them that are 8-adjacent to each other were joined when the later
+        // one was labelled, so one find per group is enough: if `up` is set,
+        // all are in its set; else left and up-left are one group and
+        // up-right may be another (the only union). Same sets, same roots
+        // (the smallest label), so the same final labels as a union of all.
+        std::uint16_t best = 0;
+        if (up != nullptr && up[x] != 0) {
+          best = find(up[x]);
+        } else {
+          std::uint16_t a = x > x0 ? l[x - 1] : std::uint16_t{0};
+          if (a == 0 && up != nullptr && x > x0) a = up[x - 1];
+          const std::uint16_t b = up != nullptr && x + 1 < x1 ? up[x + 1] : std::uint16_t{0};
+          if (a != 0) best = find(a);
+          if (b != 0) {
+            const std::uint16_t rb = find(b);
+            if (best == 0) {
               best = rb;
-            } else {
-              parent_[rb] = best;
+            } else if (rb != best) {
+              // Union: the smaller label is the root, so roots precede members.
+              if (rb < best) {
+                parent_[best] = rb;
+                best = rb;
+              } else {
+                parent_[rb] = best;
+              }
             }
           }
         }
-      }
-      if (best == 0) {
-        if (next < kMaxLabels) {
-          best = static_cast<std::uint16_t>(next);
-          parent_[next] = best;
-          ++next;
-        } else {
-          overflow_ = true;
+        if (best == 0) {
+          if (next < kMaxLabels) {
+            best = static_cast<std::uint16_t>(next);
+            parent_[next] = best;
+            ++next;
+          } else {
+            overflow_ = true;
+          }
         }
+        l[x] = best;
       }
-      l[x] = best;
     }
   }
 
@@ -210,7 +229,9 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
     int x = x0;
     while (x < x1) {
       if (l[x] == 0) {
-        ++x;
+        std::uint64_t four = 0;  // four background pixels: one test
+        if (x + 4 <= x1) std::memcpy(&four, l + x, sizeof four);
+        x += x + 4 <= x1 && four == 0 ? 4 : 1;
         continue;
       }
       const std::uint16_t f = final_[l[x]];
@@ -255,7 +276,7 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   int free_points = 0;
   int occluded = 0;
-  const std::int64_t box_pixels = visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
                              [&](float mx, float my, bool occ) {
                                if (occ) {
                                  ++occluded;
@@ -275,7 +296,6 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
                                a += v * v.transpose();
                                b -= z * v;
                              });
-  s.scanned += box_pixels;
   s.free_points = free_points;
   s.occluded_points = occluded;
   if (free_points < 8) return s;
@@ -298,16 +318,13 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
     const double e = std::sqrt(dx * dx + dy * dy) - rad;
     sq += e * e;
   };
-  // s.scanned counts the second visit either way: the work bound's figure,
-  // whether the points come from the cache or from the label image.
-  s.scanned += box_pixels;
   if (free_points <= kPointCache) {
     for (int i = 0; i < free_points; ++i) residual(cache_x_[i], cache_y_[i]);
-  } else {
-    (void)visit_contour(r, label, labels, m, area_, image_w_, image_h_,
-                        [&](float mx, float my, bool occ) {
-                          if (!occ) residual(mx, my);
-                        });
+  } else {  // more points than the cache: visit the box again
+    s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                               [&](float mx, float my, bool occ) {
+                                 if (!occ) residual(mx, my);
+                               });
   }
   s.fit_ok = true;
   s.cx = static_cast<float>(ox + ccx);
@@ -316,6 +333,9 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   s.residual = static_cast<float>(std::sqrt(sq / free_points) / rad);
 
   // Fill of the fitted disc: region pixels / pixels that could be seen.
+  // Only a contour cut by the probe or the border uses it (the occluded
+  // test): a free contour skips this scan.
+  if (occluded == 0) return s;
   const imaging::Rect disc{
       static_cast<int>(std::floor(s.cx - s.radius)), static_cast<int>(std::floor(s.cy - s.radius)),
       static_cast<int>(2.0F * s.radius) + 2, static_cast<int>(2.0F * s.radius) + 2};

@@ -1,5 +1,6 @@
 // The detector's kernels of kernels.hpp: the one-window NCC dot product of
-// the refinement, the 3 x 3 edge blur and the region contour flags. All are
+// the refinement, the 3 x 3 edge blur, the segmentation's dark pixels and the
+// region contour flags. All are
 // integer kernels, bit-exact with their scalar references on every path.
 #include "aarvis/imaging/kernels.hpp"
 #include "simd_isa.hpp"
@@ -17,8 +18,8 @@ constexpr std::uint8_t kTailMask[16] = {0,    0,    0,    0,    0,    0,    0,  
 // ---------------------------------------------------------------- scalar
 namespace scalar {
 
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept {
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept {
   std::uint32_t dot = 0;  // unsigned: wraps, never UB
   for (int r = 0; r < th; ++r) {
     const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride;
@@ -39,6 +40,13 @@ void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
 void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
                     std::uint8_t* d, int w) noexcept {
   for (int x = 0; x < w; ++x) d[x] = static_cast<std::uint8_t>((a[x] + b[x] + c[x] + 4) / 9);
+}
+
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept {
+  for (int x = 0; x < n; ++x) {
+    d[x] = static_cast<std::uint8_t>(g[x] < threshold && (m == nullptr || m[x] == 0) ? 1 : 0);
+  }
 }
 
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
@@ -84,8 +92,8 @@ inline std::uint32_t hsum32(__m128i v) noexcept {
 }
 }  // namespace
 
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept {
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept {
   // pmaddwd of 16-bit pixels: a pair sum <= 2 x 65025, added mod 2^32.
   const __m128i z = _mm_setzero_si128();
   __m128i s = z;
@@ -100,7 +108,8 @@ std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std:
       s = _mm_add_epi32(s, _mm_madd_epi16(_mm_unpacklo_epi8(ev, z), _mm_unpacklo_epi8(tv, z)));
       s = _mm_add_epi32(s, _mm_madd_epi16(_mm_unpackhi_epi8(ev, z), _mm_unpackhi_epi8(tv, z)));
     }
-    for (; c + 8 <= tw; c += 8) s = _mm_add_epi32(s, _mm_madd_epi16(load8_u16(er + c), load8_u16(tr + c)));
+    for (; c + 8 <= tw; c += 8)
+      s = _mm_add_epi32(s, _mm_madd_epi16(load8_u16(er + c), load8_u16(tr + c)));
     if (c < tw && tw >= 8) {
       // The last tw - c < 8 pixels: the 8 ending at tw, the template's
       // already counted lanes zeroed.
@@ -122,8 +131,8 @@ void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
   d[0] = static_cast<std::uint16_t>(s[0] + s[0] + s[1]);
   int x = 1;
   for (; x + 8 <= w - 1; x += 8) {  // reads s[x - 1 .. x + 8] < w
-    const __m128i v = _mm_add_epi16(_mm_add_epi16(load8_u16(s + x - 1), load8_u16(s + x)),
-                                    load8_u16(s + x + 1));
+    const __m128i v =
+        _mm_add_epi16(_mm_add_epi16(load8_u16(s + x - 1), load8_u16(s + x)), load8_u16(s + x + 1));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(d + x), v);
   }
   for (; x < w; ++x) {
@@ -146,6 +155,29 @@ void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::u
     _mm_storel_epi64(reinterpret_cast<__m128i*>(d + x), _mm_packus_epi16(q, q));
   }
   scalar::box3_mean_rows(a + x, b + x, c + x, d + x, w - x);
+}
+
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept {
+  if (threshold <= 0 || threshold > 255) {
+    scalar::dark_flags_row(g, m, threshold, d, n);
+    return;
+  }
+  // g < t  <=>  min(g, t - 1) == g (unsigned bytes, 1 <= t <= 255).
+  const __m128i tm1 = _mm_set1_epi8(static_cast<char>(threshold - 1));
+  const __m128i one = _mm_set1_epi8(1);
+  const __m128i z = _mm_setzero_si128();
+  int x = 0;
+  for (; x + 16 <= n; x += 16) {
+    const __m128i gv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x));
+    __m128i dk = _mm_cmpeq_epi8(_mm_min_epu8(gv, tm1), gv);
+    if (m != nullptr) {
+      const __m128i mv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x));
+      dk = _mm_and_si128(dk, _mm_cmpeq_epi8(mv, z));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(d + x), _mm_and_si128(dk, one));
+  }
+  scalar::dark_flags_row(g + x, m != nullptr ? m + x : nullptr, threshold, d + x, n - x);
 }
 
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
@@ -193,8 +225,8 @@ void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const 
 
 // ---------------------------------------------------------------- NEON
 #elif defined(AARVIS_KERNELS_NEON)
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept {
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept {
   // u8 x u8 -> u16 products (<= 65025), pairwise added into u32 lanes.
   uint32x4_t s = vdupq_n_u32(0);
   std::uint32_t tail = 0;
@@ -243,14 +275,30 @@ void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::u
   const uint16x4_t inv9 = vdup_n_u16(7282);
   int x = 0;
   for (; x + 8 <= w; x += 8) {
-    const uint16x8_t v = vaddq_u16(vaddq_u16(vaddq_u16(vld1q_u16(a + x), vld1q_u16(b + x)),
-                                             vld1q_u16(c + x)),
-                                   vdupq_n_u16(4));
+    const uint16x8_t v = vaddq_u16(
+        vaddq_u16(vaddq_u16(vld1q_u16(a + x), vld1q_u16(b + x)), vld1q_u16(c + x)), vdupq_n_u16(4));
     const uint16x4_t lo = vshrn_n_u32(vmull_u16(vget_low_u16(v), inv9), 16);
     const uint16x4_t hi = vshrn_n_u32(vmull_u16(vget_high_u16(v), inv9), 16);
     vst1_u8(d + x, vmovn_u16(vcombine_u16(lo, hi)));
   }
   scalar::box3_mean_rows(a + x, b + x, c + x, d + x, w - x);
+}
+
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept {
+  if (threshold <= 0 || threshold > 255) {
+    scalar::dark_flags_row(g, m, threshold, d, n);
+    return;
+  }
+  const uint8x16_t t = vdupq_n_u8(static_cast<std::uint8_t>(threshold));
+  const uint8x16_t one = vdupq_n_u8(1);
+  int x = 0;
+  for (; x + 16 <= n; x += 16) {
+    uint8x16_t dk = vcltq_u8(vld1q_u8(g + x), t);
+    if (m != nullptr) dk = vandq_u8(dk, vceqq_u8(vld1q_u8(m + x), vdupq_n_u8(0)));
+    vst1q_u8(d + x, vandq_u8(dk, one));
+  }
+  scalar::dark_flags_row(g + x, m != nullptr ? m + x : nullptr, threshold, d + x, n - x);
 }
 
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
@@ -259,8 +307,7 @@ void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const 
   const uint16x8_t lab = vdupq_n_u16(label);
   const bool use_mask = mrow != nullptr;
   // Neighbour k differs (or is a probe pixel): bit k (bit 4 + k) of the flag.
-  const auto bit = [&](uint16x8_t centre, uint16x8_t nb_label, uint16x8_t probe,
-                       int k) noexcept {
+  const auto bit = [&](uint16x8_t centre, uint16x8_t nb_label, uint16x8_t probe, int k) noexcept {
     const uint16x8_t free = vbicq_u16(vbicq_u16(centre, vceqq_u16(nb_label, lab)), probe);
     const uint16x8_t occ = vandq_u16(centre, probe);
     return vorrq_u16(vandq_u16(free, vdupq_n_u16(static_cast<std::uint16_t>(1U << k))),
@@ -287,18 +334,18 @@ void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const 
     const uint16x8_t pl = use_mask ? probe(mrow + x - 1) : z;
     const uint16x8_t pd = use_mask ? probe(mdn + x) : z;
     const uint16x8_t pu = use_mask ? probe(mup + x) : z;
-    const uint16x8_t v =
-        vorrq_u16(vorrq_u16(bit(centre, vld1q_u16(row + x + 1), pr, 0),
-                            bit(centre, vld1q_u16(row + x - 1), pl, 1)),
-                  vorrq_u16(bit(centre, vld1q_u16(dn + x), pd, 2), bit(centre, vld1q_u16(up + x), pu, 3)));
+    const uint16x8_t v = vorrq_u16(
+        vorrq_u16(bit(centre, vld1q_u16(row + x + 1), pr, 0),
+                  bit(centre, vld1q_u16(row + x - 1), pl, 1)),
+        vorrq_u16(bit(centre, vld1q_u16(dn + x), pd, 2), bit(centre, vld1q_u16(up + x), pu, 3)));
     vst1_u8(f + x, vmovn_u16(v));
   }
 }
 
 // ---------------------------------------------------------------- other
 #else
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept {
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept {
   return scalar::ncc_dot(e, e_stride, t, tw, th);
 }
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
@@ -307,6 +354,10 @@ void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
 void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
                     std::uint8_t* d, int w) noexcept {
   scalar::box3_mean_rows(a, b, c, d, w);
+}
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept {
+  scalar::dark_flags_row(g, m, threshold, d, n);
 }
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,

@@ -296,7 +296,45 @@ void check_contour_flags(int n, bool with_mask) {
     }
   }
 }
+
+void check_dark_flags(int n, int threshold, bool with_mask) {
+  const std::uint8_t* g = tail_row(g_a, n);
+  const std::uint8_t* m = with_mask ? tail_row(g_b, n) : nullptr;
+  for (int i = 0; i < n + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::dark_flags_row(g, m, threshold, g_ref, n);
+  k::dark_flags_row(g, m, threshold, g_out, n);
+  for (int x = 0; x < n + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("dark_flags_row n=%d t=%d mask=%d x=%d: %d != %d\n", n, threshold,
+                  with_mask ? 1 : 0, x, g_out[x], g_ref[x]);
+      FAIL("dark_flags_row differs from the scalar reference");
+    }
+  }
+}
 }  // namespace
+
+TEST(Kernels, DarkFlagsRowIsBitExactForEveryWidthAndThreshold) {
+  g_seed = 47;
+  for (int n = 1; n <= 67; ++n) {
+    for (const int t : {60, 38, 1, 255}) {
+      check_dark_flags(n, t, false);
+      check_dark_flags(n, t, true);
+    }
+  }
+  for (int t = -1; t <= 257; ++t) check_dark_flags(320, t, true);
+}
+
+TEST(Kernels, DarkFlagsRowComparesUnsignedAndHonoursTheMask) {
+  const std::uint8_t g[16] = {0, 59, 60, 61, 128, 200, 255, 10, 0, 59, 60, 61, 128, 200, 255, 10};
+  const std::uint8_t m[16] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 255};
+  std::uint8_t d[16] = {};
+  k::dark_flags_row(g, m, 60, d, 16);
+  const std::uint8_t want[16] = {1, 1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 16; ++i) LONGS_EQUAL(want[i], d[i]);
+  k::dark_flags_row(g, nullptr, 256, d, 16);
+  for (int i = 0; i < 16; ++i) LONGS_EQUAL(1, d[i]);
+}
+
 
 TEST(Kernels, NccDotIsBitExactForEveryTemplateShape) {
   g_seed = 29;

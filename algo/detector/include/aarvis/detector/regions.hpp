@@ -52,7 +52,8 @@ struct Shape {
   float cy = 0.0F;
   float radius = 0.0F;
   float residual = 0.0F;     // RMS radial residual / radius
-  float disc_fill = 0.0F;    // region pixels / non-probe pixels inside the fitted disc
+  float disc_fill = 0.0F;    // region pixels / non-probe pixels inside the fitted disc;
+                             // computed only if occluded_points > 0 (else 0)
   std::int64_t scanned = 0;  // pixels visited
 };
 

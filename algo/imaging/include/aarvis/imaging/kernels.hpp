@@ -74,6 +74,12 @@ void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
 void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
                     std::uint8_t* d, int w) noexcept;
 
+// Dark pixels of one 8-bit row (the detector's segmentation): for x in
+// [0, n), d[x] = 1 if g[x] < threshold and (m is null or m[x] == 0), else 0.
+// Any int threshold (<= 0: none dark, > 255: every pixel not masked).
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept;
+
 // Contour flags of one row of a label image (the detector's region shape
 // test): for x in [0, n), f[x] = 0 if row[x] != label; else bit k (k = 0..3:
 // the neighbour at x + 1, x - 1, below, above) is set if that neighbour is
@@ -142,6 +148,8 @@ std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std:
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
 void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
                     std::uint8_t* d, int w) noexcept;
+void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
+                    int n) noexcept;
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
                        std::uint16_t label, std::uint8_t* f, int n) noexcept;
