@@ -582,6 +582,21 @@ Detector::RegionVerdict Detector::verify_area(const imaging::Rect& area, bool tm
       config_.dark_threshold_low >= config_.dark_threshold) {
     return first;
   }
+  // The low threshold segments differently only if a pixel of the area (not
+  // a probe pixel) lies in [low, high): else it finds the same dark pixels,
+  // labels and regions, so the same verdict, and the result is `first`.
+  // The band test is one SIMD pass (kernels.hpp), labelling and shape tests
+  // are many.
+  const imaging::ConstImageU8 g = grey_half_.view();
+  const imaging::ConstImageU8 m = use_mask_ ? mask_half_.view() : imaging::ConstImageU8{};
+  const imaging::Rect a = imaging::intersect(area, g.bounds());
+  bool band = false;
+  for (int y = a.y; y < a.bottom() && !band; ++y) {
+    band = imaging::kernels::band_count_row(g.row(y) + a.x, m.empty() ? nullptr : m.row(y) + a.x,
+                                            config_.dark_threshold_low, config_.dark_threshold,
+                                            a.width) > 0;
+  }
+  if (!band) return first;
   const RegionVerdict second = verify_area_at(area, tm, config_.dark_threshold_low);
   return second.ok ? second : first;
 }

@@ -272,8 +272,11 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   // centroid for conditioning.
   const double ox = static_cast<double>(r.sum_x) / r.area;
   const double oy = static_cast<double>(r.sum_y) / r.area;
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  // The normal equations sum v v^T and -z v over v = (x, y, 1): their six
+  // distinct entries and three terms, each added point by point as the
+  // matrix sum would (v_i v_j; a product with 1 is exact).
+  double sxx = 0.0, sxy = 0.0, sx = 0.0, syy = 0.0, sy = 0.0, s1 = 0.0;
+  double bx = 0.0, by = 0.0, b1 = 0.0;
   int free_points = 0;
   int occluded = 0;
   s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
@@ -292,13 +295,22 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
                                const double x = static_cast<double>(mx) - ox;
                                const double y = static_cast<double>(my) - oy;
                                const double z = x * x + y * y;
-                               const Eigen::Vector3d v(x, y, 1.0);
-                               a += v * v.transpose();
-                               b -= z * v;
+                               sxx += x * x;
+                               sxy += x * y;
+                               sx += x;
+                               syy += y * y;
+                               sy += y;
+                               s1 += 1.0;
+                               bx -= z * x;
+                               by -= z * y;
+                               b1 -= z;
                              });
   s.free_points = free_points;
   s.occluded_points = occluded;
   if (free_points < 8) return s;
+  Eigen::Matrix3d a;
+  a << sxx, sxy, sx, sxy, syy, sy, sx, sy, s1;
+  const Eigen::Vector3d b(bx, by, b1);
   const Eigen::Vector3d sol = a.ldlt().solve(b);
   const double ccx = -sol(0) / 2.0;
   const double ccy = -sol(1) / 2.0;

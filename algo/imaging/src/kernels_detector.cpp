@@ -1,6 +1,6 @@
 // The detector's kernels of kernels.hpp: the one-window NCC dot product of
-// the refinement, the 3 x 3 edge blur, the segmentation's dark pixels and the
-// region contour flags. All are
+// the refinement, the 3 x 3 edge blur, the segmentation's dark pixels, the
+// threshold ladder's band test and the region contour flags. All are
 // integer kernels, bit-exact with their scalar references on every path.
 #include "aarvis/imaging/kernels.hpp"
 #include "simd_isa.hpp"
@@ -47,6 +47,14 @@ void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold,
   for (int x = 0; x < n; ++x) {
     d[x] = static_cast<std::uint8_t>(g[x] < threshold && (m == nullptr || m[x] == 0) ? 1 : 0);
   }
+}
+
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept {
+  int count = 0;
+  for (int x = 0; x < n; ++x) {
+    if (g[x] >= lo && g[x] < hi && (m == nullptr || m[x] == 0)) ++count;
+  }
+  return count;
 }
 
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
@@ -180,6 +188,31 @@ void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold,
   scalar::dark_flags_row(g + x, m != nullptr ? m + x : nullptr, threshold, d + x, n - x);
 }
 
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept {
+  if (lo < 0 || hi > 256 || hi - lo < 1 || hi - lo > 255) {
+    return scalar::band_count_row(g, m, lo, hi, n);
+  }
+  // lo <= g < hi  <=>  (g - lo) mod 256 <= hi - lo - 1 (a g below lo wraps
+  // to >= 256 - lo >= hi - lo), tested as min(v, d) == v.
+  const __m128i vlo = _mm_set1_epi8(static_cast<char>(lo));
+  const __m128i d = _mm_set1_epi8(static_cast<char>(hi - lo - 1));
+  const __m128i one = _mm_set1_epi8(1);
+  const __m128i z = _mm_setzero_si128();
+  __m128i sum = z;  // two 64-bit lanes of byte sums
+  int x = 0;
+  for (; x + 16 <= n; x += 16) {
+    const __m128i v = _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x)), vlo);
+    __m128i in = _mm_cmpeq_epi8(_mm_min_epu8(v, d), v);
+    if (m != nullptr) {
+      in = _mm_and_si128(
+          in, _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(m + x)), z));
+    }
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_and_si128(in, one), z));
+  }
+  const int vec = _mm_cvtsi128_si32(sum) + _mm_cvtsi128_si32(_mm_unpackhi_epi64(sum, sum));
+  return vec + scalar::band_count_row(g + x, m != nullptr ? m + x : nullptr, lo, hi, n - x);
+}
+
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
                        std::uint16_t label, std::uint8_t* f, int n) noexcept {
@@ -301,6 +334,24 @@ void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold,
   scalar::dark_flags_row(g + x, m != nullptr ? m + x : nullptr, threshold, d + x, n - x);
 }
 
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept {
+  if (lo < 0 || hi > 256 || hi - lo < 1 || hi - lo > 255) {
+    return scalar::band_count_row(g, m, lo, hi, n);
+  }
+  // lo <= g < hi  <=>  (g - lo) mod 256 < hi - lo (see the SSE2 path).
+  const uint8x16_t vlo = vdupq_n_u8(static_cast<std::uint8_t>(lo));
+  const uint8x16_t width = vdupq_n_u8(static_cast<std::uint8_t>(hi - lo));
+  const uint8x16_t one = vdupq_n_u8(1);
+  int count = 0;
+  int x = 0;
+  for (; x + 16 <= n; x += 16) {
+    uint8x16_t in = vcltq_u8(vsubq_u8(vld1q_u8(g + x), vlo), width);
+    if (m != nullptr) in = vandq_u8(in, vceqq_u8(vld1q_u8(m + x), vdupq_n_u8(0)));
+    count += vaddlvq_u8(vandq_u8(in, one));
+  }
+  return count + scalar::band_count_row(g + x, m != nullptr ? m + x : nullptr, lo, hi, n - x);
+}
+
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
                        std::uint16_t label, std::uint8_t* f, int n) noexcept {
@@ -358,6 +409,9 @@ void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::u
 void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
                     int n) noexcept {
   scalar::dark_flags_row(g, m, threshold, d, n);
+}
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept {
+  return scalar::band_count_row(g, m, lo, hi, n);
 }
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,

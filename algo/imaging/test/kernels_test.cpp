@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "aarvis/imaging/downsample.hpp"
 #include "aarvis/imaging/image.hpp"
@@ -311,7 +312,42 @@ void check_dark_flags(int n, int threshold, bool with_mask) {
     }
   }
 }
+
+void check_band_count(int n, int lo, int hi, bool with_mask) {
+  const std::uint8_t* g = tail_row(g_a, n);
+  const std::uint8_t* m = with_mask ? tail_row(g_b, n) : nullptr;
+  const int ref = k::scalar::band_count_row(g, m, lo, hi, n);
+  const int got = k::band_count_row(g, m, lo, hi, n);
+  if (got != ref) {
+    std::printf("band_count_row n=%d [%d, %d) mask=%d: %d != %d\n", n, lo, hi, with_mask ? 1 : 0,
+                got, ref);
+    FAIL("band_count_row differs from the scalar reference");
+  }
+}
 }  // namespace
+
+TEST(Kernels, BandCountRowIsExactForEveryWidthAndBand) {
+  g_seed = 53;
+  for (int n = 1; n <= 67; ++n) {
+    for (const auto& b : {std::pair<int, int>{38, 60}, {0, 1}, {0, 255}, {1, 256}, {254, 256}}) {
+      check_band_count(n, b.first, b.second, false);
+      check_band_count(n, b.first, b.second, true);
+    }
+  }
+  for (int lo = -2; lo <= 258; lo += 13)
+    for (int hi = lo - 1; hi <= 260; hi += 17) check_band_count(320, lo, hi, true);
+  check_band_count(kMaxFrameWidth, 0, 256, false);
+}
+
+TEST(Kernels, BandCountRowCountsTheBandOnly) {
+  std::uint8_t g[32];
+  std::uint8_t m[32] = {};
+  for (int i = 0; i < 32; ++i) g[i] = static_cast<std::uint8_t>(30 + i);  // 30 .. 61
+  LONGS_EQUAL(22, k::band_count_row(g, nullptr, 38, 60, 32));               // 38 .. 59
+  m[10] = 1;                                                                // 40: a probe pixel
+  LONGS_EQUAL(21, k::band_count_row(g, m, 38, 60, 32));
+  LONGS_EQUAL(0, k::band_count_row(g, nullptr, 62, 255, 32));
+}
 
 TEST(Kernels, DarkFlagsRowIsBitExactForEveryWidthAndThreshold) {
   g_seed = 47;

@@ -80,6 +80,11 @@ void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::u
 void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
                     int n) noexcept;
 
+// Pixels of one 8-bit row in a grey band (the detector's threshold ladder):
+// the number of x in [0, n) with lo <= g[x] < hi and (m null or m[x] == 0).
+// Any ints lo, hi.
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept;
+
 // Contour flags of one row of a label image (the detector's region shape
 // test): for x in [0, n), f[x] = 0 if row[x] != label; else bit k (k = 0..3:
 // the neighbour at x + 1, x - 1, below, above) is set if that neighbour is
@@ -150,6 +155,7 @@ void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::u
                     std::uint8_t* d, int w) noexcept;
 void dark_flags_row(const std::uint8_t* g, const std::uint8_t* m, int threshold, std::uint8_t* d,
                     int n) noexcept;
+int band_count_row(const std::uint8_t* g, const std::uint8_t* m, int lo, int hi, int n) noexcept;
 void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const std::uint16_t* dn,
                        const std::uint8_t* mup, const std::uint8_t* mrow, const std::uint8_t* mdn,
                        std::uint16_t label, std::uint8_t* f, int n) noexcept;
