@@ -46,17 +46,9 @@ void integrate(imaging::ConstImageU8 e, imaging::ImageView<S> isum,
     const Q* qp = isq.row(y);
     S* sr = isum.row(y + 1);
     Q* qr = isq.row(y + 1);
-    S run = 0;
-    Q runq = 0;
     sr[0] = 0;
     qr[0] = 0;
-    for (int x = 0; x < w; ++x) {
-      const S v = er[x];
-      run += v;
-      runq += static_cast<Q>(v) * static_cast<Q>(v);
-      sr[x + 1] = sp[x + 1] + run;
-      qr[x + 1] = qp[x + 1] + runq;
-    }
+    imaging::kernels::integral_row(er, sp, qp, sr, qr, w);  // SIMD, bit-exact (kernels.hpp)
   }
 }
 

@@ -1,7 +1,7 @@
 // The detector's kernels of kernels.hpp: the one-window NCC dot product of
-// the refinement, the 3 x 3 edge blur, the segmentation's dark pixels, the
-// threshold ladder's band test and the region contour flags. All are
-// integer kernels, bit-exact with their scalar references on every path.
+// the refinement, the integral images' rows, the 3 x 3 edge blur, the segmentation's dark pixels,
+// the threshold ladder's band test and the region contour flags. All are integer kernels, bit-exact
+// with their scalar references on every path.
 #include "aarvis/imaging/kernels.hpp"
 #include "simd_isa.hpp"
 
@@ -27,6 +27,19 @@ std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std:
     for (int c = 0; c < tw; ++c) dot += static_cast<std::uint32_t>(tr[c]) * er[c];
   }
   return dot;
+}
+
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept {
+  std::uint32_t run = 0;  // unsigned: wraps, never UB
+  std::uint32_t runq = 0;
+  for (int x = 0; x < w; ++x) {
+    const std::uint32_t v = e[x];
+    run += v;
+    runq += v * v;
+    s[x + 1] = sp[x + 1] + run;
+    q[x + 1] = qp[x + 1] + runq;
+  }
 }
 
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
@@ -129,6 +142,59 @@ std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std:
     }
   }
   return hsum32(s) + tail;
+}
+
+namespace {
+// Inclusive prefix sum of 4 u32 lanes plus carry (every lane), mod 2^32.
+inline __m128i prefix4(__m128i v, __m128i carry) noexcept {
+  v = _mm_add_epi32(v, _mm_slli_si128(v, 4));
+  v = _mm_add_epi32(v, _mm_slli_si128(v, 8));
+  return _mm_add_epi32(v, carry);
+}
+inline __m128i last_lane(__m128i v) noexcept {
+  return _mm_shuffle_epi32(v, _MM_SHUFFLE(3, 3, 3, 3));
+}
+}  // namespace
+
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept {
+  const __m128i z = _mm_setzero_si128();
+  __m128i cs = z;  // running sums so far, in every lane
+  __m128i cq = z;
+  const auto ld = [](const std::uint32_t* p) noexcept {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  };
+  const auto st = [](std::uint32_t* p, __m128i v) noexcept {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v);
+  };
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    const __m128i v16 = load8_u16(e + x);
+    const __m128i sq16 = _mm_mullo_epi16(v16, v16);  // <= 65025: exact in 16 bits
+    const __m128i v0 = _mm_unpacklo_epi16(v16, z);
+    const __m128i v1 = _mm_unpackhi_epi16(v16, z);
+    const __m128i q0 = _mm_unpacklo_epi16(sq16, z);
+    const __m128i q1 = _mm_unpackhi_epi16(sq16, z);
+    const __m128i ps0 = prefix4(v0, cs);
+    const __m128i ps1 = prefix4(v1, last_lane(ps0));
+    const __m128i pq0 = prefix4(q0, cq);
+    const __m128i pq1 = prefix4(q1, last_lane(pq0));
+    cs = last_lane(ps1);
+    cq = last_lane(pq1);
+    st(s + x + 1, _mm_add_epi32(ld(sp + x + 1), ps0));
+    st(s + x + 5, _mm_add_epi32(ld(sp + x + 5), ps1));
+    st(q + x + 1, _mm_add_epi32(ld(qp + x + 1), pq0));
+    st(q + x + 5, _mm_add_epi32(ld(qp + x + 5), pq1));
+  }
+  auto run = static_cast<std::uint32_t>(_mm_cvtsi128_si32(cs));
+  auto runq = static_cast<std::uint32_t>(_mm_cvtsi128_si32(cq));
+  for (; x < w; ++x) {
+    const std::uint32_t v = e[x];
+    run += v;
+    runq += v * v;
+    s[x + 1] = sp[x + 1] + run;
+    q[x + 1] = qp[x + 1] + runq;
+  }
 }
 
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
@@ -286,6 +352,47 @@ std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std:
   return vaddvq_u32(s) + tail;
 }
 
+namespace {
+// Inclusive prefix sum of 4 u32 lanes plus carry (every lane), mod 2^32.
+inline uint32x4_t prefix4(uint32x4_t v, uint32x4_t carry) noexcept {
+  const uint32x4_t z = vdupq_n_u32(0);
+  v = vaddq_u32(v, vextq_u32(z, v, 3));
+  v = vaddq_u32(v, vextq_u32(z, v, 2));
+  return vaddq_u32(v, carry);
+}
+}  // namespace
+
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept {
+  uint32x4_t cs = vdupq_n_u32(0);  // running sums so far, in every lane
+  uint32x4_t cq = vdupq_n_u32(0);
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    const uint8x8_t v8 = vld1_u8(e + x);
+    const uint16x8_t v16 = vmovl_u8(v8);
+    const uint16x8_t sq16 = vmull_u8(v8, v8);  // <= 65025
+    const uint32x4_t ps0 = prefix4(vmovl_u16(vget_low_u16(v16)), cs);
+    const uint32x4_t ps1 = prefix4(vmovl_high_u16(v16), vdupq_laneq_u32(ps0, 3));
+    const uint32x4_t pq0 = prefix4(vmovl_u16(vget_low_u16(sq16)), cq);
+    const uint32x4_t pq1 = prefix4(vmovl_high_u16(sq16), vdupq_laneq_u32(pq0, 3));
+    cs = vdupq_laneq_u32(ps1, 3);
+    cq = vdupq_laneq_u32(pq1, 3);
+    vst1q_u32(s + x + 1, vaddq_u32(vld1q_u32(sp + x + 1), ps0));
+    vst1q_u32(s + x + 5, vaddq_u32(vld1q_u32(sp + x + 5), ps1));
+    vst1q_u32(q + x + 1, vaddq_u32(vld1q_u32(qp + x + 1), pq0));
+    vst1q_u32(q + x + 5, vaddq_u32(vld1q_u32(qp + x + 5), pq1));
+  }
+  std::uint32_t run = vgetq_lane_u32(cs, 0);
+  std::uint32_t runq = vgetq_lane_u32(cq, 0);
+  for (; x < w; ++x) {
+    const std::uint32_t v = e[x];
+    run += v;
+    runq += v * v;
+    s[x + 1] = sp[x + 1] + run;
+    q[x + 1] = qp[x + 1] + runq;
+  }
+}
+
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
   if (w < 10) {
     scalar::box3_row_u8(s, d, w);
@@ -398,6 +505,10 @@ void contour_flags_row(const std::uint16_t* up, const std::uint16_t* row, const 
 std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
                       int th) noexcept {
   return scalar::ncc_dot(e, e_stride, t, tw, th);
+}
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept {
+  scalar::integral_row(e, sp, qp, s, q, w);
 }
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept {
   scalar::box3_row_u8(s, d, w);

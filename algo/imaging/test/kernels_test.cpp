@@ -313,6 +313,33 @@ void check_dark_flags(int n, int threshold, bool with_mask) {
   }
 }
 
+// The integral rows: e at the end of its buffer, the row above (sp, qp)
+// random 32-bit values (the sums wrap), outputs with sentinels past w.
+std::uint32_t g_sp[kRow + 1], g_qp[kRow + 1];
+std::uint32_t g_i1[kRow + 16], g_q1[kRow + 16], g_i2[kRow + 16], g_q2[kRow + 16];
+std::uint32_t next_u32() {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v = (v << 8) | next_byte();
+  return v;
+}
+void check_integral_row(int w, bool all_max) {
+  const std::uint8_t* e = tail_row(g_a, w);
+  if (all_max) std::memset(g_a + kRow - w, 255, static_cast<std::size_t>(w));
+  const std::uint32_t* sp = g_sp + kRow - w;  // sp[0 .. w]
+  const std::uint32_t* qp = g_qp + kRow - w;
+  for (int i = 0; i <= kRow; ++i) g_sp[i] = g_qp[i] = next_u32();
+  for (int i = 0; i < w + 16; ++i) g_i1[i] = g_q1[i] = g_i2[i] = g_q2[i] = 0xDEADBEEFU;
+  k::scalar::integral_row(e, sp, qp, g_i1, g_q1, w);
+  k::integral_row(e, sp, qp, g_i2, g_q2, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_i1[x] != g_i2[x] || g_q1[x] != g_q2[x]) {
+      std::printf("integral_row w=%d x=%d: %u %u != %u %u\n", w, x, g_i2[x], g_q2[x], g_i1[x],
+                  g_q1[x]);
+      FAIL("integral_row differs from the scalar reference");
+    }
+  }
+}
+
 void check_band_count(int n, int lo, int hi, bool with_mask) {
   const std::uint8_t* g = tail_row(g_a, n);
   const std::uint8_t* m = with_mask ? tail_row(g_b, n) : nullptr;
@@ -325,6 +352,27 @@ void check_band_count(int n, int lo, int hi, bool with_mask) {
   }
 }
 }  // namespace
+
+TEST(Kernels, IntegralRowIsBitExactForEveryWidth) {
+  g_seed = 59;
+  for (int w = 1; w <= 67; ++w)
+    for (int rep = 0; rep < 4; ++rep) check_integral_row(w, false);
+  check_integral_row(320, true);  // 320 x 255^2 per row: the square sums wrap with the row above
+  check_integral_row(kMaxFrameWidth, false);
+}
+
+TEST(Kernels, IntegralRowAddsTheRowPrefixToTheRowAbove) {
+  const std::uint8_t e[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  const std::uint32_t sp[10] = {0, 10, 10, 10, 10, 10, 10, 10, 10, 0xFFFFFFFFU};
+  const std::uint32_t qp[10] = {};
+  std::uint32_t s[10] = {};
+  std::uint32_t q[10] = {};
+  k::integral_row(e, sp, qp, s, q, 9);
+  CHECK_EQUAL(11U, s[1]);
+  CHECK_EQUAL(46U, s[8]);   // 10 + 36
+  CHECK_EQUAL(44U, s[9]);   // 0xFFFFFFFF + 45, wrapped
+  CHECK_EQUAL(285U, q[9]);  // 1 + 4 + ... + 81
+}
 
 TEST(Kernels, BandCountRowIsExactForEveryWidthAndBand) {
   g_seed = 53;

@@ -63,6 +63,13 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
 std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
                       int tw, int th) noexcept;
 
+// One row of the integral images of E and E^2 (the detector's window sums),
+// wrapping mod 2^32: for x in [0, w),
+//   s[x + 1] = sp[x + 1] + sum_{i <= x} e[i],  q[x + 1] = qp[x + 1] + sum_{i <= x} e[i]^2;
+// sp, qp: the row above (s[0], q[0] are not written). 1 <= w.
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept;
+
 // Horizontal 3-tap box sum of one 8-bit row, columns clamped at 0 and w - 1:
 // d[x] = s[max(x - 1, 0)] + s[x] + s[min(x + 1, w - 1)] for x in [0, w).
 // 1 <= w.
@@ -150,6 +157,8 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
 std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
                       int tw, int th) noexcept;
+void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
+                  std::uint32_t* s, std::uint32_t* q, int w) noexcept;
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
 void box3_mean_rows(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
                     std::uint8_t* d, int w) noexcept;
