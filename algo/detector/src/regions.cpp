@@ -2,6 +2,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
+
+#include "aarvis/imaging/kernels.hpp"
 
 namespace aarvis::detector {
 
@@ -13,11 +16,64 @@ constexpr int kDy[4] = {0, 0, 1, -1};
 // Visits the free and occluded contour points of region `label`: for each
 // region pixel and each 4-neighbour outside the region, calls
 // f(mx, my, occluded) with the midpoint of the two pixels.
+//
+// Two loops with the same calls in the same order (the fits sum in double, so
+// the order is part of the result). When the region's box grown by one pixel
+// lies inside the labelled area (hence inside the image), no neighbour is off
+// the image or the area and the general loop's bounds tests are all false:
+// visit_inner() drops them and takes each row's per-pixel answer from a SIMD
+// kernel (kernels::contour_flags_row), so that interior and outside pixels
+// cost one byte test.
+template <typename F>
+void visit_inner(const Region& r, int label, LabelImage labels, imaging::ConstImageU8 mask,
+                 F&& f) noexcept {
+  const bool use_mask = !mask.empty();
+  const auto lab = static_cast<std::uint16_t>(label);
+  constexpr int kChunk = 64;  // flags of up to 64 pixels at a time (stack: 64 bytes)
+  std::uint8_t flags[kChunk];
+  for (int y = r.min_y; y <= r.max_y; ++y) {
+    for (int x0 = r.min_x; x0 <= r.max_x; x0 += kChunk) {
+      const int n = r.max_x + 1 - x0 < kChunk ? r.max_x + 1 - x0 : kChunk;
+      // Per pixel: 0 outside the region, else which neighbours give a free
+      // (bit d) or an occluded (bit 4 + d) point (kernels.hpp, SIMD).
+      imaging::kernels::contour_flags_row(
+          labels.row(y - 1) + x0, labels.row(y) + x0, labels.row(y + 1) + x0,
+          use_mask ? mask.row(y - 1) + x0 : nullptr, use_mask ? mask.row(y) + x0 : nullptr,
+          use_mask ? mask.row(y + 1) + x0 : nullptr, lab, flags, n);
+      for (int i = 0; i < n; ++i) {
+        if ((i & 7) == 0 && i + 8 <= n) {  // eight pixels without a point: one test
+          std::uint64_t eight = 0;
+          std::memcpy(&eight, flags + i, sizeof eight);
+          if (eight == 0) {
+            i += 7;
+            continue;
+          }
+        }
+        const unsigned fl = flags[i];
+        if (fl == 0) continue;
+        const int x = x0 + i;
+        for (int d = 0; d < 4; ++d) {
+          if ((fl & (0x11U << d)) == 0) continue;
+          const float mx = static_cast<float>(x) + 0.5F * static_cast<float>(kDx[d]);
+          const float my = static_cast<float>(y) + 0.5F * static_cast<float>(kDy[d]);
+          f(mx, my, (fl & (16U << d)) != 0);
+        }
+      }
+    }
+  }
+}
+
 template <typename F>
 std::int64_t visit_contour(const Region& r, int label, LabelImage labels,
                            imaging::ConstImageU8 mask, const imaging::Rect& area, int image_w,
                            int image_h, F&& f) noexcept {
   const bool use_mask = !mask.empty();
+  if (r.max_x < r.min_x || r.max_y < r.min_y) return 0;
+  if (r.min_x > area.x && r.min_y > area.y && r.max_x + 1 < area.right() &&
+      r.max_y + 1 < area.bottom()) {
+    visit_inner(r, label, labels, mask, f);
+    return static_cast<std::int64_t>(r.box_width()) * r.box_height();
+  }
   std::int64_t scanned = 0;
   for (int y = r.min_y; y <= r.max_y; ++y) {
     const std::uint16_t* row = labels.row(y);
@@ -80,44 +136,69 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
     const std::uint8_t* m = use_mask ? mask.row(y) : nullptr;
     std::uint16_t* l = labels.row(y);
     const std::uint16_t* up = y > area_.y ? labels.row(y - 1) : nullptr;
-    for (int x = x0; x < x1; ++x) {
-      if (g[x] >= threshold || (m != nullptr && m[x] != 0)) {
-        l[x] = 0;
-        continue;
-      }
-      std::uint16_t best = 0;
-      std::uint16_t nb[4] = {0, 0, 0, 0};
-      if (x > x0) nb[0] = l[x - 1];
-      if (up != nullptr) {
-        if (x > x0) nb[1] = up[x - 1];
-        nb[2] = up[x];
-        if (x + 1 < x1) nb[3] = up[x + 1];
-      }
-      for (const std::uint16_t n : nb) {
-        if (n == 0) continue;
-        const std::uint16_t rn = find(n);
-        if (best == 0) {
-          best = rn;
-        } else if (rn != best) {
-          // Union: the smaller label is the root, so roots precede members.
-          if (rn < best) {
-            parent_[best] = rn;
-            best = rn;
-          } else {
-            parent_[rn] = best;
+    // Dark pixels of the row (kernels.hpp, SIMD), 64 at a time; eight
+    // background pixels in a row cost one test.
+    constexpr int kChunk = 64;
+    std::uint8_t dark[kChunk];
+    for (int c0 = x0; c0 < x1; c0 += kChunk) {
+      const int cn = x1 - c0 < kChunk ? x1 - c0 : kChunk;
+      imaging::kernels::dark_flags_row(g + c0, m != nullptr ? m + c0 : nullptr, threshold, dark,
+                                       cn);
+      for (int i = 0; i < cn; ++i) {
+        const int x = c0 + i;
+        if ((i & 7) == 0 && i + 8 <= cn) {
+          std::uint64_t eight = 0;
+          std::memcpy(&eight, dark + i, sizeof eight);
+          if (eight == 0) {
+            for (int k = 0; k < 8; ++k) l[x + k] = 0;
+            i += 7;
+            continue;
           }
         }
-      }
-      if (best == 0) {
-        if (next < kMaxLabels) {
-          best = static_cast<std::uint16_t>(next);
-          parent_[next] = best;
-          ++next;
-        } else {
-          overflow_ = true;
+        if (dark[i] == 0) {
+          l[x] = 0;
+          continue;
         }
+        // Neighbours already labelled: left, up-left, up, up-right. Two of
+        // them that are 8-adjacent to each other were joined when the later
+        // one was labelled, so one find per group is enough: if `up` is set,
+        // all are in its set; else left and up-left are one group and
+        // up-right may be another (the only union). Same sets, same roots
+        // (the smallest label), so the same final labels as a union of all.
+        std::uint16_t best = 0;
+        if (up != nullptr && up[x] != 0) {
+          best = find(up[x]);
+        } else {
+          std::uint16_t a = x > x0 ? l[x - 1] : std::uint16_t{0};
+          if (a == 0 && up != nullptr && x > x0) a = up[x - 1];
+          const std::uint16_t b = up != nullptr && x + 1 < x1 ? up[x + 1] : std::uint16_t{0};
+          if (a != 0) best = find(a);
+          if (b != 0) {
+            const std::uint16_t rb = find(b);
+            if (best == 0) {
+              best = rb;
+            } else if (rb != best) {
+              // Union: the smaller label is the root, so roots precede members.
+              if (rb < best) {
+                parent_[best] = rb;
+                best = rb;
+              } else {
+                parent_[rb] = best;
+              }
+            }
+          }
+        }
+        if (best == 0) {
+          if (next < kMaxLabels) {
+            best = static_cast<std::uint16_t>(next);
+            parent_[next] = best;
+            ++next;
+          } else {
+            overflow_ = true;
+          }
+        }
+        l[x] = best;
       }
-      l[x] = best;
     }
   }
 
@@ -141,18 +222,33 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
   }
 
   // Pass 2: final labels and region statistics.
+  // Runs of one final label in a row update the statistics once (the same
+  // integer sums as pixel by pixel).
   for (int y = area_.y; y < area_.bottom(); ++y) {
     std::uint16_t* l = labels.row(y);
-    for (int x = x0; x < x1; ++x) {
-      if (l[x] == 0) continue;
+    int x = x0;
+    while (x < x1) {
+      if (l[x] == 0) {
+        std::uint64_t four = 0;  // four background pixels: one test
+        if (x + 4 <= x1) std::memcpy(&four, l + x, sizeof four);
+        x += x + 4 <= x1 && four == 0 ? 4 : 1;
+        continue;
+      }
       const std::uint16_t f = final_[l[x]];
+      const int start = x;
       l[x] = f;
+      ++x;
+      while (x < x1 && l[x] != 0 && final_[l[x]] == f) {
+        l[x] = f;
+        ++x;
+      }
+      const int len = x - start;  // pixels start .. x - 1
       Region& r = regions_[f];
-      ++r.area;
-      r.sum_x += x;
-      r.sum_y += y;
-      if (x < r.min_x) r.min_x = x;
-      if (x > r.max_x) r.max_x = x;
+      r.area += len;
+      r.sum_x += static_cast<std::int64_t>(start + x - 1) * len / 2;
+      r.sum_y += static_cast<std::int64_t>(y) * len;
+      if (start < r.min_x) r.min_x = start;
+      if (x - 1 > r.max_x) r.max_x = x - 1;
       if (y < r.min_y) r.min_y = y;
       if (y > r.max_y) r.max_y = y;
     }
@@ -160,7 +256,7 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
   return count_;
 }
 
-Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mask) const noexcept {
+Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mask) noexcept {
   Shape s;
   if (label < 1 || label > count_) return s;
   const Region& r = regions_[label];
@@ -176,8 +272,11 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   // centroid for conditioning.
   const double ox = static_cast<double>(r.sum_x) / r.area;
   const double oy = static_cast<double>(r.sum_y) / r.area;
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  // The normal equations sum v v^T and -z v over v = (x, y, 1): their six
+  // distinct entries and three terms, each added point by point as the
+  // matrix sum would (v_i v_j; a product with 1 is exact).
+  double sxx = 0.0, sxy = 0.0, sx = 0.0, syy = 0.0, sy = 0.0, s1 = 0.0;
+  double bx = 0.0, by = 0.0, b1 = 0.0;
   int free_points = 0;
   int occluded = 0;
   s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
@@ -186,17 +285,32 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
                                  ++occluded;
                                  return;
                                }
+                               // Kept for the residual below (the same
+                               // points in the same order as a second visit).
+                               if (free_points < kPointCache) {
+                                 cache_x_[free_points] = mx;
+                                 cache_y_[free_points] = my;
+                               }
                                ++free_points;
                                const double x = static_cast<double>(mx) - ox;
                                const double y = static_cast<double>(my) - oy;
                                const double z = x * x + y * y;
-                               const Eigen::Vector3d v(x, y, 1.0);
-                               a += v * v.transpose();
-                               b -= z * v;
+                               sxx += x * x;
+                               sxy += x * y;
+                               sx += x;
+                               syy += y * y;
+                               sy += y;
+                               s1 += 1.0;
+                               bx -= z * x;
+                               by -= z * y;
+                               b1 -= z;
                              });
   s.free_points = free_points;
   s.occluded_points = occluded;
   if (free_points < 8) return s;
+  Eigen::Matrix3d a;
+  a << sxx, sxy, sx, sxy, syy, sy, sx, sy, s1;
+  const Eigen::Vector3d b(bx, by, b1);
   const Eigen::Vector3d sol = a.ldlt().solve(b);
   const double ccx = -sol(0) / 2.0;
   const double ccy = -sol(1) / 2.0;
@@ -210,14 +324,20 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
     return s;
   }
   double sq = 0.0;
-  s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
-                             [&](float mx, float my, bool occ) {
-                               if (occ) return;
-                               const double dx = static_cast<double>(mx) - ox - ccx;
-                               const double dy = static_cast<double>(my) - oy - ccy;
-                               const double e = std::sqrt(dx * dx + dy * dy) - rad;
-                               sq += e * e;
-                             });
+  const auto residual = [&](float mx, float my) {
+    const double dx = static_cast<double>(mx) - ox - ccx;
+    const double dy = static_cast<double>(my) - oy - ccy;
+    const double e = std::sqrt(dx * dx + dy * dy) - rad;
+    sq += e * e;
+  };
+  if (free_points <= kPointCache) {
+    for (int i = 0; i < free_points; ++i) residual(cache_x_[i], cache_y_[i]);
+  } else {  // more points than the cache: visit the box again
+    s.scanned += visit_contour(r, label, labels, m, area_, image_w_, image_h_,
+                               [&](float mx, float my, bool occ) {
+                                 if (!occ) residual(mx, my);
+                               });
+  }
   s.fit_ok = true;
   s.cx = static_cast<float>(ox + ccx);
   s.cy = static_cast<float>(oy + ccy);
@@ -225,6 +345,9 @@ Shape RegionTable::shape(int label, LabelImage labels, imaging::ConstImageU8 mas
   s.residual = static_cast<float>(std::sqrt(sq / free_points) / rad);
 
   // Fill of the fitted disc: region pixels / pixels that could be seen.
+  // Only a contour cut by the probe or the border uses it (the occluded
+  // test): a free contour skips this scan.
+  if (occluded == 0) return s;
   const imaging::Rect disc{
       static_cast<int>(std::floor(s.cx - s.radius)), static_cast<int>(std::floor(s.cy - s.radius)),
       static_cast<int>(2.0F * s.radius) + 2, static_cast<int>(2.0F * s.radius) + 2};

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "aarvis/imaging/downsample.hpp"
 #include "aarvis/imaging/image.hpp"
@@ -197,6 +198,302 @@ TEST(Kernels, NccDotRowIsExactUpToTheLargestTemplate) {
   CHECK_EQUAL(4261478400U, g_acc[8]);
   g_seed = 23;
   check_ncc(kTpl, kTpl, 11, false);
+}
+
+// ---------------------------------------------------------------- detector kernels
+namespace {
+// One NCC window: a tw x th template against th rows of tw pixels, the last
+// row ending at the end of g_e (a read past c < tw is an ASan error).
+std::uint32_t check_ncc_dot(int tw, int th, bool all_max) {
+  for (int i = 0; i < tw * th; ++i) g_t[i] = all_max ? 255 : next_pixel();
+  std::uint8_t* e = g_e + (kTpl * kEStride - (static_cast<std::ptrdiff_t>(th - 1) * kEStride + tw));
+  for (int r = 0; r < th; ++r)
+    for (int x = 0; x < tw; ++x) e[r * kEStride + x] = all_max ? 255 : next_pixel();
+  const std::uint32_t ref = k::scalar::ncc_dot(e, kEStride, g_t, tw, th);
+  const std::uint32_t got = k::ncc_dot(e, kEStride, g_t, tw, th);
+  if (got != ref) {
+    std::printf("ncc_dot tw=%d th=%d: %u != %u\n", tw, th, got, ref);
+    FAIL("ncc_dot differs from the scalar reference");
+  }
+  return got;
+}
+
+std::uint16_t g_h1[kRow + 16];
+std::uint16_t g_h2[kRow + 16];
+void check_box3_row(int w) {
+  const std::uint8_t* a = tail_row(g_a, w);
+  for (int i = 0; i < w + 16; ++i) g_h1[i] = g_h2[i] = 0xA5A5;
+  k::scalar::box3_row_u8(a, g_h1, w);
+  k::box3_row_u8(a, g_h2, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_h1[x] != g_h2[x]) {
+      std::printf("box3_row_u8 w=%d x=%d: %d != %d\n", w, x, g_h2[x], g_h1[x]);
+      FAIL("box3_row_u8 differs from the scalar reference");
+    }
+  }
+}
+
+// Three sum rows (each <= 765) at the ends of their buffers.
+std::uint16_t g_sa[kRow], g_sb[kRow], g_sc[kRow];
+std::uint16_t* tail_sums(std::uint16_t* buf, int n) {
+  std::uint16_t* p = buf + kRow - n;
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t sel = next_byte();
+    p[i] = sel < 40 ? 0 : (sel > 215 ? 765 : static_cast<std::uint16_t>(next_byte() * 3));
+  }
+  return p;
+}
+void check_box3_mean(const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c,
+                     int w) {
+  for (int i = 0; i < w + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::box3_mean_rows(a, b, c, g_ref, w);
+  k::box3_mean_rows(a, b, c, g_out, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("box3_mean_rows w=%d x=%d: %d != %d\n", w, x, g_out[x], g_ref[x]);
+      FAIL("box3_mean_rows differs from the scalar reference");
+    }
+  }
+}
+
+// Label rows y - 1, y, y + 1 of n pixels (row also at -1 and n) drawn from
+// {0, L, L + 1} with runs of L, and mask rows with a few probe pixels; row
+// and mask rows end at the ends of their buffers.
+constexpr std::uint16_t kLab = 300;
+std::uint16_t g_lu[kRow], g_lr[kRow], g_ld[kRow];
+std::uint8_t g_mu[kRow], g_mr[kRow], g_md[kRow];
+std::uint16_t next_label() {
+  const std::uint8_t sel = next_byte();
+  return sel < 150 ? kLab : (sel < 200 ? 0 : kLab + 1);
+}
+void check_contour_flags(int n, bool with_mask) {
+  std::uint16_t* up = g_lu + kRow - n;
+  std::uint16_t* row = g_lr + kRow - n - 1;  // row[-1 .. n]
+  std::uint16_t* dn = g_ld + kRow - n;
+  std::uint8_t* mu = g_mu + kRow - n;
+  std::uint8_t* mr = g_mr + kRow - n - 1;
+  std::uint8_t* md = g_md + kRow - n;
+  for (int i = -1; i <= n; ++i) {
+    row[i] = next_label();
+    mr[i] = next_byte() < 24 ? 255 : 0;
+  }
+  for (int i = 0; i < n; ++i) {
+    up[i] = next_label();
+    dn[i] = next_label();
+    mu[i] = next_byte() < 24 ? 1 : 0;
+    md[i] = next_byte() < 24 ? 255 : 0;
+  }
+  const std::uint8_t* pu = with_mask ? mu : nullptr;
+  const std::uint8_t* pr = with_mask ? mr : nullptr;
+  const std::uint8_t* pd = with_mask ? md : nullptr;
+  for (int i = 0; i < n + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::contour_flags_row(up, row, dn, pu, pr, pd, kLab, g_ref, n);
+  k::contour_flags_row(up, row, dn, pu, pr, pd, kLab, g_out, n);
+  for (int x = 0; x < n + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("contour_flags_row n=%d mask=%d x=%d: %d != %d\n", n, with_mask ? 1 : 0, x,
+                  g_out[x], g_ref[x]);
+      FAIL("contour_flags_row differs from the scalar reference");
+    }
+  }
+}
+
+void check_dark_flags(int n, int threshold, bool with_mask) {
+  const std::uint8_t* g = tail_row(g_a, n);
+  const std::uint8_t* m = with_mask ? tail_row(g_b, n) : nullptr;
+  for (int i = 0; i < n + 16; ++i) g_out[i] = g_ref[i] = 0xA5;
+  k::scalar::dark_flags_row(g, m, threshold, g_ref, n);
+  k::dark_flags_row(g, m, threshold, g_out, n);
+  for (int x = 0; x < n + 16; ++x) {
+    if (g_out[x] != g_ref[x]) {
+      std::printf("dark_flags_row n=%d t=%d mask=%d x=%d: %d != %d\n", n, threshold,
+                  with_mask ? 1 : 0, x, g_out[x], g_ref[x]);
+      FAIL("dark_flags_row differs from the scalar reference");
+    }
+  }
+}
+
+// The integral rows: e at the end of its buffer, the row above (sp, qp)
+// random 32-bit values (the sums wrap), outputs with sentinels past w.
+std::uint32_t g_sp[kRow + 1], g_qp[kRow + 1];
+std::uint32_t g_i1[kRow + 16], g_q1[kRow + 16], g_i2[kRow + 16], g_q2[kRow + 16];
+std::uint32_t next_u32() {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v = (v << 8) | next_byte();
+  return v;
+}
+void check_integral_row(int w, bool all_max) {
+  const std::uint8_t* e = tail_row(g_a, w);
+  if (all_max) std::memset(g_a + kRow - w, 255, static_cast<std::size_t>(w));
+  const std::uint32_t* sp = g_sp + kRow - w;  // sp[0 .. w]
+  const std::uint32_t* qp = g_qp + kRow - w;
+  for (int i = 0; i <= kRow; ++i) g_sp[i] = g_qp[i] = next_u32();
+  for (int i = 0; i < w + 16; ++i) g_i1[i] = g_q1[i] = g_i2[i] = g_q2[i] = 0xDEADBEEFU;
+  k::scalar::integral_row(e, sp, qp, g_i1, g_q1, w);
+  k::integral_row(e, sp, qp, g_i2, g_q2, w);
+  for (int x = 0; x < w + 16; ++x) {
+    if (g_i1[x] != g_i2[x] || g_q1[x] != g_q2[x]) {
+      std::printf("integral_row w=%d x=%d: %u %u != %u %u\n", w, x, g_i2[x], g_q2[x], g_i1[x],
+                  g_q1[x]);
+      FAIL("integral_row differs from the scalar reference");
+    }
+  }
+}
+
+void check_band_count(int n, int lo, int hi, bool with_mask) {
+  const std::uint8_t* g = tail_row(g_a, n);
+  const std::uint8_t* m = with_mask ? tail_row(g_b, n) : nullptr;
+  const int ref = k::scalar::band_count_row(g, m, lo, hi, n);
+  const int got = k::band_count_row(g, m, lo, hi, n);
+  if (got != ref) {
+    std::printf("band_count_row n=%d [%d, %d) mask=%d: %d != %d\n", n, lo, hi, with_mask ? 1 : 0,
+                got, ref);
+    FAIL("band_count_row differs from the scalar reference");
+  }
+}
+}  // namespace
+
+TEST(Kernels, IntegralRowIsBitExactForEveryWidth) {
+  g_seed = 59;
+  for (int w = 1; w <= 67; ++w)
+    for (int rep = 0; rep < 4; ++rep) check_integral_row(w, false);
+  check_integral_row(320, true);  // 320 x 255^2 per row: the square sums wrap with the row above
+  check_integral_row(kMaxFrameWidth, false);
+}
+
+TEST(Kernels, IntegralRowAddsTheRowPrefixToTheRowAbove) {
+  const std::uint8_t e[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  const std::uint32_t sp[10] = {0, 10, 10, 10, 10, 10, 10, 10, 10, 0xFFFFFFFFU};
+  const std::uint32_t qp[10] = {};
+  std::uint32_t s[10] = {};
+  std::uint32_t q[10] = {};
+  k::integral_row(e, sp, qp, s, q, 9);
+  CHECK_EQUAL(11U, s[1]);
+  CHECK_EQUAL(46U, s[8]);   // 10 + 36
+  CHECK_EQUAL(44U, s[9]);   // 0xFFFFFFFF + 45, wrapped
+  CHECK_EQUAL(285U, q[9]);  // 1 + 4 + ... + 81
+}
+
+TEST(Kernels, BandCountRowIsExactForEveryWidthAndBand) {
+  g_seed = 53;
+  for (int n = 1; n <= 67; ++n) {
+    for (const auto& b : {std::pair<int, int>{38, 60}, {0, 1}, {0, 255}, {1, 256}, {254, 256}}) {
+      check_band_count(n, b.first, b.second, false);
+      check_band_count(n, b.first, b.second, true);
+    }
+  }
+  for (int lo = -2; lo <= 258; lo += 13)
+    for (int hi = lo - 1; hi <= 260; hi += 17) check_band_count(320, lo, hi, true);
+  check_band_count(kMaxFrameWidth, 0, 256, false);
+}
+
+TEST(Kernels, BandCountRowCountsTheBandOnly) {
+  std::uint8_t g[32];
+  std::uint8_t m[32] = {};
+  for (int i = 0; i < 32; ++i) g[i] = static_cast<std::uint8_t>(30 + i);  // 30 .. 61
+  LONGS_EQUAL(22, k::band_count_row(g, nullptr, 38, 60, 32));               // 38 .. 59
+  m[10] = 1;                                                                // 40: a probe pixel
+  LONGS_EQUAL(21, k::band_count_row(g, m, 38, 60, 32));
+  LONGS_EQUAL(0, k::band_count_row(g, nullptr, 62, 255, 32));
+}
+
+TEST(Kernels, DarkFlagsRowIsBitExactForEveryWidthAndThreshold) {
+  g_seed = 47;
+  for (int n = 1; n <= 67; ++n) {
+    for (const int t : {60, 38, 1, 255}) {
+      check_dark_flags(n, t, false);
+      check_dark_flags(n, t, true);
+    }
+  }
+  for (int t = -1; t <= 257; ++t) check_dark_flags(320, t, true);
+}
+
+TEST(Kernels, DarkFlagsRowComparesUnsignedAndHonoursTheMask) {
+  const std::uint8_t g[16] = {0, 59, 60, 61, 128, 200, 255, 10, 0, 59, 60, 61, 128, 200, 255, 10};
+  const std::uint8_t m[16] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 0, 255};
+  std::uint8_t d[16] = {};
+  k::dark_flags_row(g, m, 60, d, 16);
+  const std::uint8_t want[16] = {1, 1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 16; ++i) LONGS_EQUAL(want[i], d[i]);
+  k::dark_flags_row(g, nullptr, 256, d, 16);
+  for (int i = 0; i < 16; ++i) LONGS_EQUAL(1, d[i]);
+}
+
+
+TEST(Kernels, NccDotIsBitExactForEveryTemplateShape) {
+  g_seed = 29;
+  for (int tw = 1; tw <= 67; ++tw)
+    for (const int th : {1, 2, 5, 17}) (void)check_ncc_dot(tw, th, false);
+  (void)check_ncc_dot(64, 64, false);  // the largest final level (final_max_side)
+  (void)check_ncc_dot(kTpl - 1, 7, false);
+}
+
+TEST(Kernels, NccDotIsExactUpToTheLargestTemplate) {
+  // 256 x 256 pixels of 255 against 255: 4 261 478 400, above 2^31.
+  CHECK_EQUAL(4261478400U, check_ncc_dot(kTpl, kTpl, true));
+  g_seed = 31;
+  (void)check_ncc_dot(kTpl, kTpl, false);
+}
+
+TEST(Kernels, Box3RowIsBitExactForEveryWidth) {
+  g_seed = 37;
+  for (int w = 1; w <= 67; ++w)
+    for (int rep = 0; rep < 4; ++rep) check_box3_row(w);
+  check_box3_row(320);
+  check_box3_row(kMaxFrameWidth);
+}
+
+TEST(Kernels, Box3MeanRowsIsBitExactForEveryWidth) {
+  g_seed = 41;
+  for (int w = 1; w <= 67; ++w) {
+    for (int rep = 0; rep < 4; ++rep)
+      check_box3_mean(tail_sums(g_sa, w), tail_sums(g_sb, w), tail_sums(g_sc, w), w);
+  }
+  check_box3_mean(tail_sums(g_sa, 320), tail_sums(g_sb, 320), tail_sums(g_sc, 320), 320);
+}
+
+TEST(Kernels, Box3MeanRowsIsBitExactForEverySum) {
+  // Every sum 0 .. 3 x 765 (the division by 9 is a multiply-high on the
+  // SIMD paths): a = b = c = v / 3 plus the remainder on a.
+  constexpr int kSums = 3 * 765 + 1;
+  std::uint16_t* a = g_sa + kRow - kSums;
+  std::uint16_t* b = g_sb + kRow - kSums;
+  std::uint16_t* c = g_sc + kRow - kSums;
+  for (int v = 0; v < kSums; ++v) {
+    b[v] = c[v] = static_cast<std::uint16_t>(v / 3);
+    a[v] = static_cast<std::uint16_t>(v - 2 * (v / 3));
+  }
+  check_box3_mean(a, b, c, kSums);
+  LONGS_EQUAL(255, g_out[kSums - 1]);  // (2295 + 4) / 9
+  LONGS_EQUAL(0, g_out[4]);             // (4 + 4) / 9
+  LONGS_EQUAL(1, g_out[5]);             // (5 + 4) / 9
+}
+
+TEST(Kernels, ContourFlagsRowIsBitExactWithAndWithoutAMask) {
+  g_seed = 43;
+  for (int n = 1; n <= 67; ++n) {
+    for (int rep = 0; rep < 4; ++rep) {
+      check_contour_flags(n, false);
+      check_contour_flags(n, true);
+    }
+  }
+  check_contour_flags(320, true);
+}
+
+TEST(Kernels, ContourFlagsRowMarksFreeAndOccludedNeighbours) {
+  // One region pixel at x = 1: right neighbour another label (free), left a
+  // probe pixel (occluded), below and above the same label (no point).
+  const std::uint16_t up[3] = {0, kLab, 0};
+  const std::uint16_t row[5] = {0, 0, kLab, kLab + 1, 0};  // row[-1 .. 3]
+  const std::uint16_t dn[3] = {0, kLab, 0};
+  const std::uint8_t mu[3] = {0, 0, 0};
+  const std::uint8_t mr[5] = {0, 9, 0, 0, 0};
+  const std::uint8_t md[3] = {0, 0, 0};
+  std::uint8_t f[3] = {0xA5, 0xA5, 0xA5};
+  k::contour_flags_row(up, row + 1, dn, mu, mr + 1, md, kLab, f, 3);
+  LONGS_EQUAL(0, f[0]);
+  LONGS_EQUAL(0x01 | 0x20, f[1]);
+  LONGS_EQUAL(0, f[2]);
 }
 
 // ---------------------------------------------------------------- float (ICIA)
