@@ -491,9 +491,12 @@ echo "-- exit code $rc"
 fail=0
 if [ "$rc" -eq 0 ]; then echo "FAIL: exit code 0"; fail=1; fi
 if [ "$rc" -gt 125 ]; then echo "FAIL: killed by a signal / crash (exit $rc)"; fail=1; fi
-if echo "$out" | grep -qE 'Sanitizer|runtime error|Assertion'; then echo "FAIL: sanitizer or assertion"; fail=1; fi
-if ! echo "$out" | grep -qE "$expect"; then echo "FAIL: expected message /$expect/"; fail=1; fi
-if echo "$out" | grep -qE '== aarvis-fw summary|CAN log: |^frames: |summary'; then
+# Here-strings, not `echo | grep -q`: under pipefail, grep -q exiting at its
+# first match while echo still writes a long output (a usage text) kills echo
+# with SIGPIPE and the pipeline "fails" (seen once in CI: sim_k1_range).
+if grep -qE 'Sanitizer|runtime error|Assertion' <<<"$out"; then echo "FAIL: sanitizer or assertion"; fail=1; fi
+if ! grep -qE "$expect" <<<"$out"; then echo "FAIL: expected message /$expect/"; fail=1; fi
+if grep -qE '== aarvis-fw summary|CAN log: |^frames: |summary' <<<"$out"; then
   echo "FAIL: a loop started"
   fail=1
 fi
