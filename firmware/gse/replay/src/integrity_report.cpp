@@ -127,53 +127,72 @@ std::string format_output_integrity(const IntegrityCounts& c) {
   return b;
 }
 
+namespace {
+// The regions' table and the PL figures, shared by both sections; `what` is
+// "frames" (measurements) or "cycles" (the output).
+std::string regions_table(const IntegrityCounts& c, const char* what, const char* refused_row) {
+  char b[900];
+  (void)std::snprintf(
+      b, sizeof b,
+      "| region | %s |\n|---|---|\n"
+      "| valid, error within PL (nominal) | %u |\n"
+      "| valid, error above PL (misleading) | %u (x %u, y %u, z %u) |\n"
+      "| valid, error above the alert limit (hazardously misleading) | %u |\n"
+      "| not valid, PL above the alert limit (unavailable) | %u |\n%s\n",
+      what, c.nominal, c.misleading, c.misleading_axis[0], c.misleading_axis[1],
+      c.misleading_axis[2], c.hazardous, c.unavailable, refused_row);
+  return b;
+}
+
+std::string pl_figures(const IntegrityCounts& c, const char* what) {
+  char b[200];
+  (void)std::snprintf(b, sizeof b,
+                      "PL of valid %s, median x/y/z %.1f / %.1f / %.1f cm, p99 %.1f / %.1f / "
+                      "%.1f cm.\n",
+                      what, 100 * c.pl_median_m[0], 100 * c.pl_median_m[1],
+                      100 * c.pl_median_m[2], 100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1],
+                      100 * c.pl_p99_m[2]);
+  return b;
+}
+}  // namespace
+
 std::string output_integrity_markdown(const IntegrityCounts& c) {
-  char b[1200];
+  char b[600];
   (void)std::snprintf(
       b, sizeof b,
       "## Integrity of the output (DROGUE_POS)\n\n"
       "What the flight controller steers on: the filtered estimate at its instant (the send "
       "time), its protection level (DROGUE_INTEGRITY) and its Valid flag, against the truth "
-      "at that instant. Cycles with an estimate and truth: %u.\n\n"
-      "| region | cycles |\n|---|---|\n"
-      "| valid, error within PL (nominal) | %u |\n"
-      "| valid, error above PL (misleading) | %u (x %u, y %u, z %u) |\n"
-      "| valid, error above the alert limit (hazardously misleading) | %u |\n"
-      "| not valid, PL above the alert limit | %u |\n\n"
-      "Availability of the output: %.1f %% (%u valid of %u frames in view). PL of valid "
-      "cycles, median x/y/z %.1f / %.1f / %.1f cm, p99 %.1f / %.1f / %.1f cm.\n",
-      c.with_truth, c.nominal, c.misleading, c.misleading_axis[0], c.misleading_axis[1],
-      c.misleading_axis[2], c.hazardous, c.unavailable, 100.0 * c.availability(), c.available,
-      c.in_view, 100 * c.pl_median_m[0], 100 * c.pl_median_m[1], 100 * c.pl_median_m[2],
-      100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
-  return b;
+      "at that instant. Cycles with an estimate and truth: %u.\n\n",
+      c.with_truth);
+  char a[200];
+  (void)std::snprintf(a, sizeof a,
+                      "Availability of the output: %.1f %% (%u valid of %u frames in view). ",
+                      100.0 * c.availability(), c.available, c.in_view);
+  return std::string(b) + regions_table(c, "cycles", "") + a + pl_figures(c, "cycles");
 }
 
 std::string integrity_markdown(const IntegrityCounts& c) {
-  char b[1600];
-  (void)std::snprintf(
-      b, sizeof b,
-      "## Integrity of the measurements (DROGUE_RAW; docs/integrity.md)\n\n"
-      "Alert limit %.2f m. Measured frames with truth: %u.\n\n"
-      "| region | frames |\n|---|---|\n"
-      "| valid, error within PL (nominal) | %u |\n"
-      "| valid, error above PL (misleading) | %u (x %u, y %u, z %u) |\n"
-      "| valid, error above the alert limit (hazardously misleading) | %u |\n"
-      "| not valid, PL above the alert limit (unavailable) | %u |\n"
-      "| refused by a check (no PL) | %u, %u of them off by more than the alert limit |\n\n"
-      "Availability: %.1f %% (%u valid of %u frames with the centre in view and at least "
-      "half the drogue inside). PL of valid frames, median x/y/z %.1f / %.1f / %.1f cm, "
-      "p99 %.1f / %.1f / %.1f cm.\n\n"
-      "![Stanford plot](stanford.png)\n\n"
-      "`stanford.png`: |error| against the protection level per axis; left of the vertical "
-      "line and under the diagonal is nominal, above the diagonal misleading, above the "
-      "horizontal line hazardously misleading, right of the vertical line unavailable.\n",
-      c.alert_limit_m, c.with_truth, c.nominal, c.misleading, c.misleading_axis[0],
-      c.misleading_axis[1], c.misleading_axis[2], c.hazardous, c.unavailable, c.refused,
-      c.refused_over_alert, 100.0 * c.availability(), c.available, c.in_view,
-      100 * c.pl_median_m[0], 100 * c.pl_median_m[1], 100 * c.pl_median_m[2],
-      100 * c.pl_p99_m[0], 100 * c.pl_p99_m[1], 100 * c.pl_p99_m[2]);
-  return b;
+  char b[200];
+  (void)std::snprintf(b, sizeof b,
+                      "## Integrity of the measurements (DROGUE_RAW; docs/integrity.md)\n\n"
+                      "Alert limit %.2f m. Measured frames with truth: %u.\n\n",
+                      c.alert_limit_m, c.with_truth);
+  char refused[160];
+  (void)std::snprintf(refused, sizeof refused,
+                      "| refused by a check (no PL) | %u, %u of them off by more than the alert "
+                      "limit |\n",
+                      c.refused, c.refused_over_alert);
+  char a[200];
+  (void)std::snprintf(a, sizeof a,
+                      "Availability: %.1f %% (%u valid of %u frames with the centre in view and "
+                      "at least half the drogue inside). ",
+                      100.0 * c.availability(), c.available, c.in_view);
+  return std::string(b) + regions_table(c, "frames", refused) + a + pl_figures(c, "frames") +
+         "\n![Stanford plot](stanford.png)\n\n"
+         "`stanford.png`: |error| against the protection level per axis; left of the vertical "
+         "line and under the diagonal is nominal, above the diagonal misleading, above the "
+         "horizontal line hazardously misleading, right of the vertical line unavailable.\n";
 }
 
 std::string write_stanford(const std::vector<FrameRow>& rows, const IntegrityCounts& c,
