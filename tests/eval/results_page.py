@@ -186,21 +186,30 @@ def main():
 
     # ---- integrity (issue 18)
     p.append("## Integrity (docs/integrity.md), every replayed run above and below\n")
-    p.append("Hazardously misleading: valid with an error above the 25 cm alert limit; "
-             "misleading: valid with an error above its protection level; availability: valid "
-             "frames among the in-view frames; found but not valid: a check fired or the PL "
-             "passed the alert limit.\n")
+    p.append("DROGUE_POS is the output the flight controller steers on (the filtered "
+             "estimate at its instant, its PL and Valid flag, judged against the truth at that "
+             "instant); raw is the single frame's measurement (DROGUE_RAW). Hazardously "
+             "misleading: valid with an error above the 25 cm alert limit; misleading: valid "
+             "with an error above its protection level; availability: in-view frames whose "
+             "output is valid (the gate is on DROGUE_POS); found but not valid: a check fired "
+             "or the raw PL passed the alert limit.\n")
     rows = []
     for r in runs:
         kv = parse_kv(r[4:])
         if "misleading" not in kv:
             continue
+        out = (kv["out_hazardous"], kv["out_misleading"],
+               f"{100 * float(kv['out_availability']):.1f} %") if "out_hazardous" in kv \
+            else ("-", "-", "-")
         rows.append((r[1] + ("" if kv.get("design", "standard") == "standard"
-                             else f" ({kv['design']})"), r[2], kv["wrong_valid"], kv["misleading"],
+                             else f" ({kv['design']})"), r[2]) + out +
+                    (kv["wrong_valid"], kv["misleading"],
                      f"{100 * float(kv['availability']):.1f} % of {kv['in_view']}",
                      kv["over_alert"], kv["pl_x_cm"].replace(",", " / ")))
-    p.append(md_table(("scenario", "pose", "hazardously misleading", "misleading", "availability",
-                       "found but not valid", "PL x median / p99 cm"), rows) + "\n")
+    p.append(md_table(("scenario", "pose", "DROGUE_POS hazardously misleading",
+                       "DROGUE_POS misleading", "DROGUE_POS availability",
+                       "raw hazardously misleading", "raw misleading", "raw availability",
+                       "found but not valid", "raw PL x median / p99 cm"), rows) + "\n")
     for s_ in ("light", "moderate"):
         pic = f"eval-{s_}-stanford.png"
         if os.path.exists(os.path.join(a.src, "docs", "results", "img", pic)):
