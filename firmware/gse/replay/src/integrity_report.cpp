@@ -21,7 +21,7 @@ bool has_truth(const FrameRow& r) { return r.measured && r.truth_valid; }
 // One frame into the regions: `valid` the flag, `have_pl` a bound computed,
 // err and pl per axis.
 void tally(IntegrityCounts& c, std::vector<double> (&pls)[3], bool valid, bool have_pl,
-           const double (&err)[3], const double (&pl)[3]) {
+           const double (&err)[3], const double* pl) {  // pl: 3 axes
   ++c.with_truth;
   const double worst = std::max({err[0], err[1], err[2]});
   if (!have_pl) {
@@ -31,7 +31,7 @@ void tally(IntegrityCounts& c, std::vector<double> (&pls)[3], bool valid, bool h
   }
   if (!valid) {
     bool over = false;
-    for (double p : pl) over = over || p > c.alert_limit_m;
+    for (int a = 0; a < 3; ++a) over = over || pl[a] > c.alert_limit_m;
     if (over) ++c.unavailable;
     return;
   }
@@ -62,41 +62,61 @@ void finish(IntegrityCounts& c, std::vector<double> (&pls)[3]) {
 
 }  // namespace
 
-IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
+namespace {
+// One pass of the regions over the rows for one view of them: `view(r, err,
+// valid, have_pl, pl)` says whether r is judged (an estimate with truth),
+// fills its |error| per axis, its flag and its PL; `available(r)` is its
+// valid flag for the availability over in-view frames.
+template <typename View, typename Available>
+IntegrityCounts count_view(const std::vector<FrameRow>& rows, double alert_limit_m, View view,
+                           Available available) {
   IntegrityCounts c;
   c.alert_limit_m = alert_limit_m;
-  std::vector<double> pl[3];
+  std::vector<double> pls[3];
   for (const FrameRow& r : rows) {
     if (in_view(r)) {
       ++c.in_view;
-      if (r.raw_valid) ++c.available;
+      if (available(r)) ++c.available;
     }
-    if (!has_truth(r)) continue;
     double err[3];
-    for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
-    tally(c, pl, r.raw_valid, r.pl_valid, err, r.pl_m);
+    bool valid = false;
+    bool have_pl = false;
+    const double* pl = nullptr;
+    if (!view(r, err, valid, have_pl, pl)) continue;
+    tally(c, pls, valid, have_pl, err, pl);
   }
-  finish(c, pl);
+  finish(c, pls);
   return c;
+}
+}  // namespace
+
+IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
+  return count_view(
+      rows, alert_limit_m,
+      [](const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl, const double*& pl) {
+        if (!has_truth(r)) return false;
+        for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
+        valid = r.raw_valid;
+        have_pl = r.pl_valid;
+        pl = r.pl_m;
+        return true;
+      },
+      [](const FrameRow& r) { return r.raw_valid; });
 }
 
 IntegrityCounts count_output_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
-  IntegrityCounts c;
-  c.alert_limit_m = alert_limit_m;
-  std::vector<double> pl[3];
-  for (const FrameRow& r : rows) {
-    if (in_view(r)) {
-      ++c.in_view;
-      if (r.filtered_valid) ++c.available;
-    }
-    // an estimate (tracking or coasting) and the truth at its instant
-    if (!r.have_filt_pl || !r.truth_send_valid) continue;
-    double err[3];
-    for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.filt_m[a] - r.truth_send_m[a]);
-    tally(c, pl, r.filtered_valid, true, err, r.filt_pl_m);
-  }
-  finish(c, pl);
-  return c;
+  return count_view(
+      rows, alert_limit_m,
+      [](const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl, const double*& pl) {
+        // an estimate (tracking or coasting) and the truth at its instant
+        if (!r.have_filt_pl || !r.truth_send_valid) return false;
+        for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.filt_m[a] - r.truth_send_m[a]);
+        valid = r.filtered_valid;
+        have_pl = true;
+        pl = r.filt_pl_m;
+        return true;
+      },
+      [](const FrameRow& r) { return r.filtered_valid; });
 }
 
 std::string format_integrity(const IntegrityCounts& c) {
