@@ -92,14 +92,19 @@ grep -q "AARVIS-VM: FW-EXIT 0" "$log" || die "aarvis-fw-libcamera did not exit 0
 cycles=$(sed -n 's/^cycles \([0-9]*\) .*/\1/p' "$log" | tail -1)
 fresh=$(sed -n 's/.*frames fresh \([0-9]*\),.*/\1/p' "$log" | tail -1)
 wrong=$(sed -n 's/^camera faults [0-9]* (wrong format \([0-9]*\),.*/\1/p' "$log" | tail -1)
-unusable=$(sed -n 's/.*unusable images \([0-9]*\)).*/\1/p' "$log" | tail -1)
+unusable=$(sed -n 's/.*unusable images \([0-9]*\),.*/\1/p' "$log" | tail -1)
+# vimc's test pattern is the same image on every frame: the executive's
+# frozen-image check refuses all but the first (FrameCondition::Frozen), so
+# frames delivered = fresh + frozen.
+frozen=$(sed -n 's/.*frozen images \([0-9]*\)).*/\1/p' "$log" | tail -1)
 errors=$(sed -n 's/^camera: frames .* errors \([0-9]*\),.*/\1/p' "$log" | tail -1)
 sent=$(sed -n 's/^CAN frames sent \([0-9]*\), send failures \([0-9]*\).*/\1 \2/p' "$log" | tail -1)
 [ "${cycles:-0}" -gt 0 ] || die "no summary (cycles)"
-[ "${fresh:-0}" -ge $((cycles / 10)) ] && [ "${fresh:-0}" -gt 0 ] \
-  || die "frames fresh ${fresh:-?} of $cycles cycles (< 10 %)"
+delivered=$(( ${fresh:-0} + ${frozen:-0} ))
+[ "$delivered" -ge $((cycles / 10)) ] && [ "${fresh:-0}" -gt 0 ] \
+  || die "frames fresh ${fresh:-?} + frozen ${frozen:-?} of $cycles cycles (< 10 %)"
 [ "${wrong:-1}" -eq 0 ] && [ "${unusable:-1}" -eq 0 ] || die "wrong format ${wrong:-?}, unusable ${unusable:-?}"
 [ "${errors:-1}" -eq 0 ] || die "camera errors ${errors:-?}"
 read -r n_sent n_fail <<<"${sent:-0 1}"
 [ "$n_sent" -gt 0 ] && [ "$n_fail" -eq 0 ] || die "CAN frames sent $n_sent, send failures $n_fail"
-echo "fw-libcamera-vm: PASS ($cycles cycles, frames fresh $fresh, camera errors 0, CAN frames sent $n_sent)"
+echo "fw-libcamera-vm: PASS ($cycles cycles, frames fresh $fresh, frozen ${frozen:-0}, camera errors 0, CAN frames sent $n_sent)"

@@ -329,8 +329,10 @@ void Firmware::print_summary() const noexcept {
   std::printf("cycles %u   frames fresh %u, stale %u, repeated %u, missing %u; camera skipped %u\n",
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
               m.devices->camera.counters().stale_skipped);
-  std::printf("camera faults %u (wrong format %u, unusable images %u); sequence gaps %u\n",
-              c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.sequence_gaps);
+  std::printf(
+      "camera faults %u (wrong format %u, unusable images %u, frozen images %u); "
+      "sequence gaps %u\n",
+      c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.frozen_frames, c.sequence_gaps);
   std::printf(
       "measurements %u   detections %u   track losses %u   coasting cycles %u   "
       "lost cycles %u\n",

@@ -99,26 +99,41 @@ bool Executive::frame_format_ok(const hal::Frame& f) const noexcept {
   return f.stride_bytes >= static_cast<std::ptrdiff_t>(f.width) * pixel_step;
 }
 
-bool Executive::frame_image_usable(const hal::Frame& f) const noexcept {
-  if (!config_.image_check) return true;
-  constexpr int kCols = 32;
-  constexpr int kRows = 24;
+FrameCondition Executive::check_image(const hal::Frame& f) noexcept {
+  if (!config_.image_check) return FrameCondition::Fresh;
   int dark = 0;
   int bright = 0;
-  int n = 0;
-  for (int r = 0; r < kRows; ++r) {
-    const int y = (2 * r + 1) * f.height / (2 * kRows);
+  int live = 0;          // samples between the clipping levels
+  int live_changed = 0;  // of them, different from the last checked frame's
+  for (int r = 0; r < kImageSampleRows; ++r) {
+    const int y = (2 * r + 1) * f.height / (2 * kImageSampleRows);
     const std::uint8_t* row = f.luma + static_cast<std::ptrdiff_t>(y) * f.stride_bytes;
-    for (int c = 0; c < kCols; ++c) {
-      const int x = (2 * c + 1) * f.width / (2 * kCols);
-      const int v = row[static_cast<std::ptrdiff_t>(x) * f.pixel_step];
-      if (v <= config_.dark_level) ++dark;
-      if (v >= config_.bright_level) ++bright;
-      ++n;
+    for (int c = 0; c < kImageSampleCols; ++c) {
+      const int x = (2 * c + 1) * f.width / (2 * kImageSampleCols);
+      const std::uint8_t v = row[static_cast<std::ptrdiff_t>(x) * f.pixel_step];
+      std::uint8_t& previous = last_samples_[r * kImageSampleCols + c];
+      if (v <= config_.dark_level) {
+        ++dark;
+      } else if (v >= config_.bright_level) {
+        ++bright;
+      } else {
+        ++live;
+        if (v != previous) ++live_changed;
+      }
+      previous = v;
     }
   }
-  const double limit = config_.unusable_fraction * static_cast<double>(n);
-  return static_cast<double>(dark) < limit && static_cast<double>(bright) < limit;
+  const bool had_reference = have_last_samples_;
+  have_last_samples_ = true;
+  const double limit = config_.unusable_fraction * static_cast<double>(kImageSamples);
+  if (static_cast<double>(dark) >= limit || static_cast<double>(bright) >= limit) {
+    return FrameCondition::Unusable;
+  }
+  if (config_.frozen_check && had_reference && live >= config_.frozen_min_samples &&
+      live_changed == 0) {
+    return FrameCondition::Frozen;
+  }
+  return FrameCondition::Fresh;
 }
 
 FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
@@ -145,11 +160,10 @@ FrameCondition Executive::acquire(hal::Frame& frame, hal::CameraStatus& status,
   }
   const std::int64_t age = clock_.now_ns() - frame.exposure_ns;
   if (age > config_.stale_frame_age_ns) return FrameCondition::Stale;
-  if (!frame_image_usable(frame)) {
-    ++counters_.unusable_frames;
-    return FrameCondition::Unusable;
-  }
-  return FrameCondition::Fresh;
+  const FrameCondition image = check_image(frame);
+  if (image == FrameCondition::Unusable) ++counters_.unusable_frames;
+  if (image == FrameCondition::Frozen) ++counters_.frozen_frames;
+  return image;
 }
 
 void Executive::restart_track() noexcept {
@@ -219,6 +233,11 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
 
   bool measured = false;
   r.integrity = m.integrity;
+  // A frame the image check refused (black, saturated, frozen) says so in
+  // the reason word: the FC sees why this cycle has no measurement.
+  if (in.condition == FrameCondition::Unusable || in.condition == FrameCondition::Frozen) {
+    r.integrity |= integrity::kFaultImage;
+  }
   const bool attempted = m.valid || integrity::has_fault(m.integrity);
   if (mode_ == Mode::Track && integrity::has_fault(m.integrity)) ++counters_.integrity_faults;
   if (mode_ == Mode::Track && m.valid && !integrity::has_fault(m.integrity)) {
@@ -346,6 +365,7 @@ const CycleRecord& Executive::step() noexcept {
       ++counters_.missing_frames;
       break;
     case FrameCondition::Unusable:
+    case FrameCondition::Frozen:  // the camera's image stopped: a camera fault
       camera_fault_since_status_ = true;
       break;
   }
@@ -447,8 +467,8 @@ StatusReport Executive::status() const noexcept {
   s.missing_frames = counters_.missing_frames;
   // Frames that existed but were never processed. The executive counts them
   // from the sequence numbers itself rather than trusting the driver's count.
-  s.dropped_frames =
-      counters_.sequence_gaps + counters_.wrong_format_frames + counters_.unusable_frames;
+  s.dropped_frames = counters_.sequence_gaps + counters_.wrong_format_frames +
+                     counters_.unusable_frames + counters_.frozen_frames;
   const LinkCounters lc = link_.counters();
   s.can_errors = lc.send_failures;
   s.commands_rejected = lc.commands_rejected;

@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "aarvis/integrity/faults.hpp"
 #include "alloc_guard.hpp"
 #include "fakes.hpp"
 
@@ -239,6 +240,7 @@ TEST(Executive, WrongFormatAndUnusableFramesAreRefusedCountedAndLatchedForOneSta
   LONGS_EQUAL(0, rig.camera.held_);
   for (auto& p : rig.camera.pixels_) p = 0;  // black
   CHECK_TRUE(e.step().frame == FrameCondition::Unusable);
+  CHECK_TRUE((e.last().report.integrity & aarvis::integrity::kFaultImage) != 0);
   for (auto& p : rig.camera.pixels_) p = 255;  // saturated
   CHECK_TRUE(e.step().frame == FrameCondition::Unusable);
   CHECK_TRUE(e.last().report.state == OutputState::Coasting);
@@ -253,6 +255,53 @@ TEST(Executive, WrongFormatAndUnusableFramesAreRefusedCountedAndLatchedForOneSta
   for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
   LONGS_EQUAL(3, rig.link.statuses_);
   CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);  // cleared: recovered
+}
+
+TEST(Executive, FrozenImagesAreRefusedCountedAndLatchedUntilTheImageMovesAgain) {
+  Rig rig;
+  rig.config.status_period_cycles = 4;
+  Executive& e = rig.make();
+  for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);
+  rig.camera.frozen_ = true;  // new sequence numbers, the last frame's image
+  const CycleRecord& r = e.step();
+  CHECK_TRUE(r.frame == FrameCondition::Frozen);
+  CHECK_FALSE(r.measurement.valid);  // never processed
+  CHECK_TRUE((r.report.integrity & aarvis::integrity::kFaultImage) != 0);  // and says why
+  CHECK_TRUE(r.report.state == OutputState::Coasting);
+  CHECK_TRUE(e.step().frame == FrameCondition::Frozen);
+  CHECK_TRUE(e.step().frame == FrameCondition::Frozen);
+  (void)e.step();  // cycle 8: STATUS
+  LONGS_EQUAL(4, e.counters().frozen_frames);
+  LONGS_EQUAL(0, e.counters().unusable_frames);
+  CHECK_EQUAL(kHealthCameraFault, rig.link.status_.health & kHealthCameraFault);
+  LONGS_EQUAL(4, rig.link.status_.dropped_frames);
+  LONGS_EQUAL(0, e.counters().camera_faults);  // the driver said Ok every time
+  rig.camera.frozen_ = false;  // the image moves again
+  for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().frame == FrameCondition::Fresh);
+  CHECK_TRUE(e.last().report.state == OutputState::Tracking);
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);  // cleared: recovered
+}
+
+TEST(Executive, FrozenNeedsEnoughUnclippedSamplesAndCanBeSwitchedOff) {
+  Rig rig;
+  Executive& e = rig.make();
+  CHECK_TRUE(e.step().frame == FrameCondition::Fresh);
+  // A frame clipped but for one of its 64 pixels (12 of the 768 samples
+  // live) proves nothing about a freeze: below frozen_min_samples.
+  for (auto& p : rig.camera.pixels_) p = 255;
+  rig.camera.pixels_[0] = 0;  // 1 after the fake's noise: dark, not bright
+  rig.camera.pixels_[9] = 100;
+  rig.camera.pixels_[18] = 100;
+  CHECK_TRUE(e.step().frame == FrameCondition::Fresh);
+  rig.camera.frozen_ = true;
+  CHECK_TRUE(e.step().frame == FrameCondition::Fresh);
+  Rig off;
+  off.config.frozen_check = false;
+  Executive& e2 = off.make();
+  off.camera.frozen_ = true;
+  for (int i = 0; i < 3; ++i) CHECK_TRUE(e2.step().frame == FrameCondition::Fresh);
+  LONGS_EQUAL(0, e2.counters().frozen_frames);
 }
 
 TEST(Executive, SequenceGapsAreDroppedFramesAndARepeatIsStale) {

@@ -44,7 +44,14 @@ class FakeCamera final : public hal::Camera {
     out.height = 8;
     out.stride_bytes = 8;
     out.exposure_ns = clock_.now_ns() - exposure_age_ns_;
-    if (!repeat_next_) sequence_ += 1U + skip_next_;
+    if (!repeat_next_) {
+      sequence_ += 1U + skip_next_;
+      // A live sensor's temporal noise: every new frame differs in the
+      // last bit (0/1 and 254/255 stay clipped), unless frozen.
+      if (!frozen_) {
+        for (std::uint8_t& p : pixels_) p ^= 1U;
+      }
+    }
     skip_next_ = 0;
     repeat_next_ = false;
     out.sequence = sequence_;
@@ -60,6 +67,7 @@ class FakeCamera final : public hal::Camera {
   std::uint32_t sequence_ = 0;
   std::int64_t exposure_age_ns_ = 5'000'000;
   bool repeat_next_ = false;
+  bool frozen_ = false;          // new sequence numbers, the same image (a stuck sensor)
   std::uint32_t skip_next_ = 0;  // the next frame's sequence jumps by 1 + skip_next_
   int width_next_ = 0;           // > 0: the next frame claims this width
   int fail_next_ = 0;

@@ -146,6 +146,8 @@ const char* unprocessed_status(const executive::CycleRecord& r) {
       return r.report.state == executive::OutputState::Standby ? kStatusStandby : nullptr;
     case executive::FrameCondition::Unusable:
       return kStatusUnusable;
+    case executive::FrameCondition::Frozen:
+      return kStatusFrozen;
     case executive::FrameCondition::Stale:
       return kStatusStale;
     case executive::FrameCondition::Repeated:
@@ -409,6 +411,7 @@ std::string not_processed_text(const Summary& s) {
     if (n > 0) t += (t.empty() ? "" : ", ") + std::to_string(n) + " " + what;
   };
   part(s.unusable, "unusable (nearly all black or saturated)");
+  part(s.frozen, "frozen (the last frame's image again)");
   part(s.stale, "stale");
   part(s.standby, "in standby");
   part(s.not_delivered, "not delivered by the camera");
@@ -655,6 +658,7 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
     if (r.status != kStatusProcessed) {
       // No measurement: counted by why; loss spells are over processed frames.
       if (r.status == kStatusUnusable) ++s.unusable;
+      if (r.status == kStatusFrozen) ++s.frozen;
       if (r.status == kStatusStale) ++s.stale;
       if (r.status == kStatusStandby) ++s.standby;
       if (r.status == kStatusNotDelivered) ++s.not_delivered;

@@ -54,6 +54,7 @@ struct Options {
 // and if not, why (kStatus*). Only processed rows have measurements.
 constexpr const char* kStatusProcessed = "processed";
 constexpr const char* kStatusUnusable = "unusable";          // nearly all black or saturated
+constexpr const char* kStatusFrozen = "frozen";              // the last frame's image again
 constexpr const char* kStatusStale = "stale";                // older than the stale-frame age
 constexpr const char* kStatusStandby = "standby";            // tracker commanded to standby
 constexpr const char* kStatusNotDelivered = "not_delivered";  // the camera never handed it out
@@ -142,6 +143,7 @@ struct Summary {
   std::uint32_t frames = 0;        // frames in the sequence
   std::uint32_t processed = 0;     // frames the pipeline processed
   std::uint32_t unusable = 0;      // rows by status, when not processed
+  std::uint32_t frozen = 0;
   std::uint32_t stale = 0;
   std::uint32_t standby = 0;
   std::uint32_t not_delivered = 0;

@@ -247,8 +247,11 @@ TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
   const std::string raw = tmp("stream.y8");
   {
     std::ofstream f(raw, std::ios::binary);
-    const std::string frame(static_cast<std::size_t>(640 * 480), '\x40');
-    f << frame << frame << frame;
+    // Three flat frames of different greys (three equal ones would be
+    // refused as frozen after the first: the executive's image check).
+    for (const char grey : {'\x40', '\x41', '\x42'}) {
+      f << std::string(static_cast<std::size_t>(640 * 480), grey);
+    }
   }
   const std::string out = tmp("raw_frames");
   fs::remove_all(out);
@@ -279,7 +282,7 @@ TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
   const std::string m2 = error_of(o);
   CHECK_TEXT(contains(m2, "no calibration given"), m2.c_str());
   // With the assets, the raw stream plays through the firmware: 3 flat
-  // frames, one row each, no drogue found.
+  // frames, one row each, each processed, no drogue found.
   const std::string dir = scenario_dir();
   o.calib = dir + "/calib.yaml";
   o.mask = dir + "/probe_mask.pgm";
@@ -290,6 +293,7 @@ TEST(Replay, RawStreamIsConvertedAndAWrongSizeIsNamed) {
   LONGS_EQUAL(3, res.rows.size());
   LONGS_EQUAL(0, res.summary.valid);
   LONGS_EQUAL(3, res.summary.lost);
+  LONGS_EQUAL(0, res.summary.frozen);
 }
 
 TEST(Replay, TruncatedAndWrongSizeFramesAndABadCsvAreNamed) {
@@ -480,6 +484,33 @@ TEST(Replay, EveryInputFrameHasARowThatSaysWhetherItWasProcessed) {
   CHECK(contains(csv, "frame,status,t_s,"));
   CHECK(contains(csv, "\n2,unusable,"));
   LONGS_EQUAL(7, csv_lines(o.out_dir + "/frames.csv"));
+}
+
+TEST(Replay, AFrameThatRepeatsTheLastImageIsFrozenAndNotProcessed) {
+  // Frames 0..5 with frames 3 and 4 byte copies of frame 2 (a stuck sensor
+  // handing out old content under new sequence numbers): their rows say
+  // frozen, the summary counts them, frame 5 is processed again.
+  const std::string dir = copy_scenario("frozen_scenario");
+  for (int k = 6; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  for (const int k : {3, 4}) {
+    fs::copy_file(dir + "/frames/" + frame_file(2), dir + "/frames/" + frame_file(k),
+                  fs::copy_options::overwrite_existing);
+  }
+  replay::Options o;
+  o.input = dir;
+  o.out_dir = tmp("frozen_out");
+  fs::remove_all(o.out_dir);
+  o.progress = false;
+  o.pictures = false;
+  const replay::Result res = replay::run(o);
+  LONGS_EQUAL(6, res.rows.size());
+  STRCMP_EQUAL(replay::kStatusProcessed, res.rows[2].status.c_str());
+  STRCMP_EQUAL(replay::kStatusFrozen, res.rows[3].status.c_str());
+  STRCMP_EQUAL(replay::kStatusFrozen, res.rows[4].status.c_str());
+  STRCMP_EQUAL(replay::kStatusProcessed, res.rows[5].status.c_str());
+  LONGS_EQUAL(2, res.summary.frozen);
+  LONGS_EQUAL(4, res.summary.processed);
+  CHECK(contains(replay::format_summary(res.summary), "2 frozen"));
 }
 
 TEST(Replay, FramesCsvColumnsAreNamedOnceInOrder) {

@@ -18,6 +18,8 @@ enum class FrameCondition : std::uint8_t {
   Repeated,  // the camera handed out the frame already processed (same sequence)
   Missing,   // no usable frame: camera status says why (Timeout, WrongFormat, ...)
   Unusable,  // a fresh frame whose pixels are nearly all black or all saturated
+  Frozen,    // a fresh frame (new sequence) whose image is the last frame's: a stuck
+             // sensor, ISP or DMA buffer handing out old content; not processed
 };
 
 struct CycleInput {

@@ -54,6 +54,16 @@ struct ExecutiveConfig {
   int dark_level = 8;
   int bright_level = 247;
   double unusable_fraction = 0.98;
+  // Frozen-image check on the same samples: a frame with a new sequence
+  // number whose every sample between dark_level and bright_level equals the
+  // last checked frame's is Frozen (old content: a live sensor's temporal
+  // noise makes hundreds of equal samples impossible; a 1 s freeze was
+  // published valid 42 cm off before this check). At least
+  // frozen_min_samples such samples are needed for a verdict: a nearly
+  // clipped frame proves nothing. Off only for a camera that repeats its
+  // image on purpose (the instruction-count program's fixed test frame).
+  bool frozen_check = true;
+  int frozen_min_samples = 64;
   FilterConfig filter;
   // Innovation gate, track confirmation, protection levels, alert limit.
   integrity::IntegrityConfig integrity;
@@ -76,6 +86,7 @@ struct ExecutiveCounters {
   std::uint32_t camera_faults = 0;        // cycles whose camera status was not Ok
   std::uint32_t wrong_format_frames = 0;  // frames refused by the executive's format check
   std::uint32_t unusable_frames = 0;      // black or saturated frames (image check)
+  std::uint32_t frozen_frames = 0;        // new sequence, the last frame's image (image check)
   std::uint32_t sequence_gaps = 0;        // frames never handed out: sum of sequence gaps
   std::uint32_t measurements = 0;         // valid pose measurements
   std::uint32_t detections = 0;           // Detecting -> Tracking transitions
@@ -150,7 +161,9 @@ class Executive {
   void apply_commands() noexcept;
   FrameCondition acquire(hal::Frame& frame, hal::CameraStatus& status, bool& held) noexcept;
   bool frame_format_ok(const hal::Frame& f) const noexcept;
-  bool frame_image_usable(const hal::Frame& f) const noexcept;
+  // The image check of a fresh frame: Fresh, Unusable or Frozen. Keeps the
+  // frame's samples as the next frame's reference.
+  FrameCondition check_image(const hal::Frame& f) noexcept;
   void build_report(const Measurement& m, const CycleInput& in, std::int64_t send_ns) noexcept;
   // Gate, fuse and bound this cycle's measurement; returns whether it was fused.
   bool fuse_measurement(const Measurement& m, PositionReport& r) noexcept;
@@ -168,6 +181,11 @@ class Executive {
   std::uint64_t next_k_ = 1;
   bool have_last_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
+  static constexpr int kImageSampleCols = 32;
+  static constexpr int kImageSampleRows = 24;
+  static constexpr int kImageSamples = kImageSampleCols * kImageSampleRows;
+  std::uint8_t last_samples_[kImageSamples] = {};  // the last checked frame's samples
+  bool have_last_samples_ = false;
   bool overrun_pending_ = false;       // for the next DROGUE_POS
   bool overrun_since_status_ = false;  // for the next STATUS: a cycle overrun
   bool slip_since_status_ = false;     // for the next STATUS: late wake-up / budget overrun

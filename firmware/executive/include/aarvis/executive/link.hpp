@@ -89,7 +89,7 @@ struct StatusReport {
   }
   std::uint32_t stale_frames = 0;
   std::uint32_t missing_frames = 0;
-  std::uint32_t dropped_frames = 0;  // frames never processed: sequence gaps + wrong format + unusable
+  std::uint32_t dropped_frames = 0;  // never processed: sequence gaps + wrong format + unusable + frozen
   std::uint32_t can_errors = 0;      // TX drops + error frames
   std::uint32_t commands_rejected = 0;
   std::int64_t max_cycle_ns = 0;  // max cycle time since the previous STATUS
