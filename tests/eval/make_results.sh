@@ -86,7 +86,8 @@ for s in light moderate; do
   run "$build/firmware/gse/replay/aarvis-replay" "$scen/$s" --out "$out/replay-$s" \
     >"$out/replay_$s.log" 2>/dev/null
   rm -f "$img/eval-$s-"*.png
-  for p in "$out/replay-$s"/criteria.png "$out/replay-$s"/position.png "$out/replay-$s"/stanford.png; do
+  for p in "$out/replay-$s"/criteria.png "$out/replay-$s"/position.png "$out/replay-$s"/stanford.png \
+           "$out/replay-$s"/stanford_output.png; do
     if [ -f "$p" ]; then cp "$p" "$img/eval-$s-$(basename "$p")"; fi
   done
   # Two overlays like the paper's figs. 15 / 18: the first frame and the first re-detection.

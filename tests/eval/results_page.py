@@ -211,10 +211,12 @@ def main():
                        "raw hazardously misleading", "raw misleading", "raw availability",
                        "found but not valid", "raw PL x median / p99 cm"), rows) + "\n")
     for s_ in ("light", "moderate"):
-        pic = f"eval-{s_}-stanford.png"
-        if os.path.exists(os.path.join(a.src, "docs", "results", "img", pic)):
-            p.append(f"Stanford plot, {s_} approach (|error| against the protection level per "
-                     f"axis, dashed: the alert limit):\n\n![{s_} Stanford plot](results/img/{pic})\n")
+        for pic, what in ((f"eval-{s_}-stanford.png", "the measurements (DROGUE_RAW)"),
+                          (f"eval-{s_}-stanford_output.png", "the output (DROGUE_POS)")):
+            if os.path.exists(os.path.join(a.src, "docs", "results", "img", pic)):
+                p.append(f"Stanford plot of {what}, {s_} approach (|error| against the protection "
+                         f"level per axis, dashed: the alert limit):\n\n"
+                         f"![{s_} Stanford plot of {what}](results/img/{pic})\n")
 
     # ---- test 2
     p.append("## Test 2: limits (paper sec. 5.1.2), both pose estimators\n")

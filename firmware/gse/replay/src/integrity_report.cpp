@@ -90,33 +90,38 @@ IntegrityCounts count_view(const std::vector<FrameRow>& rows, double alert_limit
 }
 }  // namespace
 
+namespace {
+// The two views of a row (count_view's `view`): the measurement
+// (DROGUE_RAW: raw estimate, its PL and flag, truth at the exposure) and the
+// output (DROGUE_POS: the filtered estimate at its send instant, its PL and
+// flag, truth at that instant: every cycle with an estimate and truth).
+bool raw_view(const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl, const double*& pl) {
+  if (!has_truth(r)) return false;
+  for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
+  valid = r.raw_valid;
+  have_pl = r.pl_valid;
+  pl = r.pl_m;
+  return true;
+}
+
+bool output_view(const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl,
+                 const double*& pl) {
+  if (!r.have_filt_pl || !r.truth_send_valid) return false;
+  for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.filt_m[a] - r.truth_send_m[a]);
+  valid = r.filtered_valid;
+  have_pl = true;
+  pl = r.filt_pl_m;
+  return true;
+}
+}  // namespace
+
 IntegrityCounts count_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
-  return count_view(
-      rows, alert_limit_m,
-      [](const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl, const double*& pl) {
-        if (!has_truth(r)) return false;
-        for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.raw_m[a] - r.truth_m[a]);
-        valid = r.raw_valid;
-        have_pl = r.pl_valid;
-        pl = r.pl_m;
-        return true;
-      },
-      [](const FrameRow& r) { return r.raw_valid; });
+  return count_view(rows, alert_limit_m, raw_view, [](const FrameRow& r) { return r.raw_valid; });
 }
 
 IntegrityCounts count_output_integrity(const std::vector<FrameRow>& rows, double alert_limit_m) {
-  return count_view(
-      rows, alert_limit_m,
-      [](const FrameRow& r, double (&err)[3], bool& valid, bool& have_pl, const double*& pl) {
-        // an estimate (tracking or coasting) and the truth at its instant
-        if (!r.have_filt_pl || !r.truth_send_valid) return false;
-        for (int a = 0; a < 3; ++a) err[a] = std::fabs(r.filt_m[a] - r.truth_send_m[a]);
-        valid = r.filtered_valid;
-        have_pl = true;
-        pl = r.filt_pl_m;
-        return true;
-      },
-      [](const FrameRow& r) { return r.filtered_valid; });
+  return count_view(rows, alert_limit_m, output_view,
+                    [](const FrameRow& r) { return r.filtered_valid; });
 }
 
 std::string format_integrity(const IntegrityCounts& c) {
@@ -189,7 +194,10 @@ std::string output_integrity_markdown(const IntegrityCounts& c) {
   (void)std::snprintf(a, sizeof a,
                       "Availability of the output: %.1f %% (%u valid of %u frames in view). ",
                       100.0 * c.availability(), c.available, c.in_view);
-  return std::string(b) + regions_table(c, "cycles", "") + a + pl_figures(c, "cycles");
+  return std::string(b) + regions_table(c, "cycles", "") + a + pl_figures(c, "cycles") +
+         "\n![Stanford plot of the output](stanford_output.png)\n\n"
+         "`stanford_output.png`: the same plot for DROGUE_POS, one point per axis and cycle "
+         "with a PL (valid or not).\n";
 }
 
 std::string integrity_markdown(const IntegrityCounts& c) {
@@ -216,33 +224,43 @@ std::string integrity_markdown(const IntegrityCounts& c) {
 }
 
 std::string write_stanford(const std::vector<FrameRow>& rows, const IntegrityCounts& c,
-                           const std::string& out_dir) {
-  const std::string dat = out_dir + "/stanford.dat";
+                           const std::string& out_dir, StanfordOf of) {
+  const bool output = of == StanfordOf::Output;
+  const std::string base = output ? "stanford_output" : "stanford";
+  const std::string dat = out_dir + "/" + base + ".dat";
   std::ofstream d(dat);
   if (!d) throw InputError(dat + ": cannot write");
   d << "# frame valid pl_x err_x pl_y err_y pl_z err_z (m)\n";
   for (const FrameRow& r : rows) {
-    if (!has_truth(r) || !r.pl_valid) continue;
-    d << r.frame << ' ' << (r.raw_valid ? 1 : 0);
-    for (int a = 0; a < 3; ++a) d << ' ' << r.pl_m[a] << ' ' << std::fabs(r.raw_m[a] - r.truth_m[a]);
+    double err[3];
+    bool valid = false;
+    bool have_pl = false;
+    const double* pl = nullptr;
+    const bool judged = output ? output_view(r, err, valid, have_pl, pl)
+                               : raw_view(r, err, valid, have_pl, pl);
+    if (!judged || !have_pl) continue;
+    d << r.frame << ' ' << (valid ? 1 : 0);
+    for (int a = 0; a < 3; ++a) d << ' ' << pl[a] << ' ' << err[a];
     d << '\n';
   }
   if (!d) throw InputError(dat + ": write failed");
-  std::string gp = out_dir + "/stanford.gp";
+  std::string gp = out_dir + "/" + base + ".gp";
   std::ofstream g(gp);
   if (!g) throw InputError(gp + ": cannot write");
   const double al = c.alert_limit_m;
   // gnuplot runs elsewhere: absolute paths, as the other plots.
   const std::string abs = std::filesystem::absolute(out_dir).string();
-  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << abs << "/stanford.png'\n"
-    << "set title 'Stanford plot: |error| vs protection level (AL " << al << " m)'\n"
+  g << "set terminal pngcairo size 900,700 noenhanced\nset output '" << abs << "/" << base
+    << ".png'\n"
+    << "set title 'Stanford plot" << (output ? " of the output (DROGUE_POS)" : "")
+    << ": |error| vs protection level (AL " << al << " m)'\n"
     << "set xlabel 'protection level [m]'\nset ylabel '|error| [m]'\n"
     << "set logscale xy\nset xrange [0.001:" << 4 * al << "]\nset yrange [0.0001:" << 4 * al
     << "]\nset key top left\n"
     << "set arrow from " << al << ",0.0001 to " << al << "," << 4 * al << " nohead dt 2\n"
     << "set arrow from 0.001," << al << " to " << 4 * al << "," << al << " nohead dt 2\n"
     << "plot x title 'error = PL' lw 1 lc rgb 'black', "
-    << "'" << abs << "/stanford.dat' using 3:4 title 'x' pt 7 ps 0.3, "
+    << "'" << abs << "/" << base << ".dat' using 3:4 title 'x' pt 7 ps 0.3, "
     << "'' using 5:6 title 'y' pt 7 ps 0.3, '' using 7:8 title 'z' pt 7 ps 0.3\n";
   if (!g) throw InputError(gp + ": write failed");
   return gp;

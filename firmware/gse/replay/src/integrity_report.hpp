@@ -37,9 +37,12 @@ std::string format_integrity(const IntegrityCounts& c);
 std::string integrity_markdown(const IntegrityCounts& c);
 
 // Writes out/stanford.dat (pl and |error| per axis per measured frame with
-// truth) and out/stanford.gp (gnuplot: stanford.png); returns the script's
-// path for the caller to run.
+// truth and a PL) and out/stanford.gp (gnuplot: stanford.png), or for the
+// output out/stanford_output.{dat,gp} (DROGUE_POS per cycle with a PL and
+// truth at its instant: stanford_output.png); returns the script's path for
+// the caller to run.
+enum class StanfordOf { Measurements, Output };
 std::string write_stanford(const std::vector<FrameRow>& rows, const IntegrityCounts& c,
-                           const std::string& out_dir);
+                           const std::string& out_dir, StanfordOf of);
 
 }  // namespace aarvis::replay

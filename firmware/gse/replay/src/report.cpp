@@ -90,7 +90,10 @@ void write_plots(OutDir& out, const config::Config& cfg, Result& res,
     (void)out.add(f);  // listed before gnuplot writes the pictures
   }
   if (s.have_truth) {
-    for (const char* f : {"stanford.dat", "stanford.gp", "stanford.png"}) (void)out.add(f);
+    for (const char* f : {"stanford.dat", "stanford.gp", "stanford.png", "stanford_output.dat",
+                          "stanford_output.gp", "stanford_output.png"}) {
+      (void)out.add(f);
+    }
   }
   {
     std::ofstream d(out.path("plot.dat"));
@@ -158,8 +161,11 @@ void write_plots(OutDir& out, const config::Config& cfg, Result& res,
   }
   run_gnuplot(out.path("criteria.gp"), notes);
   run_gnuplot(out.path("position.gp"), notes);
-  if (s.have_truth) run_gnuplot(write_stanford(res.rows, s.integrity, out.dir()), notes);
-  for (const char* p : {"criteria.png", "position.png", "stanford.png"}) {
+  if (s.have_truth) {
+    run_gnuplot(write_stanford(res.rows, s.integrity, out.dir(), StanfordOf::Measurements), notes);
+    run_gnuplot(write_stanford(res.rows, s.output, out.dir(), StanfordOf::Output), notes);
+  }
+  for (const char* p : {"criteria.png", "position.png", "stanford.png", "stanford_output.png"}) {
     if (is_file(out.path(p))) res.pictures.emplace_back(p);
   }
 }
