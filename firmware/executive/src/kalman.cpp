@@ -8,7 +8,8 @@ DroguePositionFilter::DroguePositionFilter(const FilterConfig& config) noexcept 
   for (int a = 0; a < 3; ++a) {
     x_[a].setZero();
     p_[a].setZero();
-    b_[a].setZero();
+    tail_[a].setZero();
+    for (int j = 0; j < kBiasWindow; ++j) response_[a][j].setZero();
   }
 }
 
@@ -40,8 +41,12 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
     for (int a = 0; a < 3; ++a) {
       x_[a] << z[a], 0.0;
       p_[a] << sigma[a] * sigma[a], 0.0, 0.0, sv * sv;
-      b_[a] << bias[a], 0.0;
+      tail_[a].setZero();
+      response_[a][0] << 1.0, 0.0;  // the state is this measurement
+      bound_[a][0] = bias[a];
     }
+    bias_count_ = 1;
+    bias_head_ = 1;
     t_ns_ = t_ns;
     initialized_ = true;
     return true;
@@ -53,6 +58,10 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
   const double dt = static_cast<double>(t_ns - t_ns_) * 1e-9;
   const Mat2 f = transition(dt);
   const Mat2 q = process_noise(dt);
+  // The slot the new measurement takes; a full window hands its oldest
+  // response to the tail first.
+  const int slot = bias_head_;
+  const bool full = bias_count_ == kBiasWindow;
   for (int a = 0; a < 3; ++a) {
     const Vec2 xp = f * x_[a];
     const Mat2 pp = f * p_[a] * f.transpose() + q;
@@ -60,15 +69,40 @@ bool DroguePositionFilter::update(std::int64_t t_ns, const Eigen::Vector3d& z,
     const double s = pp(0, 0) + r;
     const Vec2 k = pp.col(0) / s;
     x_[a] = xp + k * (z[a] - xp[0]);
-    const Vec2 bp = f * b_[a];  // the bias runs through the same prediction and gain
-    b_[a] = bp + k * (bias[a] - bp[0]);
     // Joseph form: stays symmetric positive definite.
     Mat2 ikh = Mat2::Identity();
     ikh.col(0) -= k;
+    // Every earlier measurement's weight goes through the prediction and
+    // this gain: the state is (I - k H) F x + k z.
+    const Mat2 m = ikh * f;
+    if (full) tail_[a] += response_[a][slot] * bound_[a][slot];
+    tail_[a] = m * tail_[a];
+    for (int j = 0; j < bias_count_; ++j) {
+      if (j != slot || !full) response_[a][j] = m * response_[a][j];
+    }
+    response_[a][slot] = k;
+    bound_[a][slot] = bias[a];
     p_[a] = ikh * pp * ikh.transpose() + (k * k.transpose()) * r;
   }
+  if (!full) ++bias_count_;
+  bias_head_ = (slot + 1) % kBiasWindow;
   t_ns_ = t_ns;
   return true;
+}
+
+double DroguePositionFilter::bias_bound(int a, const Mat2& f) const noexcept {
+  double long_side = 0.0;   // the measurements with a positive weight, all biased one way
+  double short_side = 0.0;  // those with a negative weight
+  for (int j = 0; j < bias_count_; ++j) {
+    const double w = (f * response_[a][j])[0];
+    if (w > 0.0) {
+      long_side += w * bound_[a][j];
+    } else {
+      short_side -= w * bound_[a][j];
+    }
+  }
+  const double window = long_side > short_side ? long_side : short_side;
+  return window + std::fabs((f * tail_[a])[0]);
 }
 
 bool DroguePositionFilter::innovation(std::int64_t t_ns, const Eigen::Vector3d& z,
@@ -114,7 +148,7 @@ FilterEstimate DroguePositionFilter::evaluate(std::int64_t t_ns, bool measured_n
     e.velocity[a] = xp[1];
     e.sigma[a] = std::sqrt(pp(0, 0));
     e.velocity_sigma[a] = std::sqrt(pp(1, 1));
-    e.bias[a] = std::fabs((f * b_[a])[0]);
+    e.bias[a] = bias_bound(a, f);
   }
   e.valid = true;
   e.coasting = !measured_now;

@@ -86,8 +86,13 @@ TEST(ExecutiveIntegrity, TheFilteredBoundCarriesTheMeasurementBiasUnaveraged) {
   CHECK_TRUE(r.filter_running);
   CHECK_TRUE(r.filtered_pl_m[0] >= 0.30);
   CHECK_FALSE(r.filtered_valid);
-  // the noise part still averages: the bound is the bias plus less than k sigma_eff
-  CHECK_TRUE(r.filtered_pl_m[0] < r.raw_pl_m[0]);
+  // the noise part still averages (k sigma_filter under k sigma_eff), while
+  // the bias part is the worst case of the one-signed biases (kalman.hpp:
+  // up to ~1.2 of it, the overshoot of a bias that switches on)
+  const double ks = rig.config.integrity.k * r.filtered_sigma_m[0];
+  CHECK_TRUE(ks < r.raw_pl_m[0] - 0.30);
+  CHECK_TRUE(r.filtered_pl_m[0] - ks >= 0.30);
+  CHECK_TRUE(r.filtered_pl_m[0] - ks <= 1.25 * 0.30);
   // The same frames without the bias publish valid.
   Rig clean;
   Executive& c = clean.make();

@@ -149,11 +149,59 @@ TEST(Kalman, ACommonMeasurementBiasIsCarriedNotAveragedAway) {
     }
   }
   CHECK_TRUE(e.sigma[0] < 0.6 * sigma[0]);                        // the noise averaged down
-  DOUBLES_EQUAL(scale * truth(119 * kPeriod)[2], e.bias[2], 0.01);  // the bias did not
+  // the bias did not: at least the measurements' own, at most the worst
+  // case's overshoot of it (the weights' positive part, ~1.2-1.35 here)
+  const double common = scale * truth(119 * kPeriod + 20'000'000)[2];
+  CHECK_TRUE(e.bias[2] >= common - 0.001);
+  CHECK_TRUE(e.bias[2] <= 1.4 * common);
   // Without a bias the same run reports none.
   DroguePositionFilter g(FilterConfig{2.0, 2.0, 500'000'000});
   for (int k = 0; k < 10; ++k) CHECK_TRUE(g.update(k * kPeriod, truth(k * kPeriod), sigma));
   CHECK_TRUE(g.evaluate(9 * kPeriod, true).bias.isZero());
+}
+
+// The bound holds for every realisation of one-signed biases within their
+// bounds, however the bounds vary: a stationary drogue measured without
+// noise, each frame's bias a random share (0 or all) of a random bound, so
+// the estimate's whole error is the biases' (docs/integrity.md).
+TEST(Kalman, TheBiasBoundHoldsForEveryOneSignedRealisation) {
+  DroguePositionFilter f(FilterConfig{2.0, 2.0, 500'000'000});
+  const Eigen::Vector3d sigma(0.02, 0.005, 0.05);
+  std::uint32_t rng = 12345U;
+  auto uniform = [&rng]() {
+    rng = rng * 1664525U + 1013904223U;
+    return static_cast<double>(rng >> 8) / 16777216.0;
+  };
+  for (int k = 0; k < 400; ++k) {
+    const std::int64_t t = k * kPeriod;
+    Eigen::Vector3d bound;
+    Eigen::Vector3d z;
+    for (int a = 0; a < 3; ++a) {
+      bound[a] = 0.2 * uniform();
+      z[a] = uniform() < 0.5 ? bound[a] : 0.0;  // all of the bound, or none, one way
+    }
+    CHECK_TRUE(f.update(t, z, sigma, bound));
+    const FilterEstimate e = f.evaluate(t + 20'000'000, true);
+    // (1e-5 m: the measurements older than the window enter by their signed sum)
+    for (int a = 0; a < 3; ++a) CHECK_TRUE(std::fabs(e.position[a]) <= e.bias[a] + 1e-5);
+  }
+}
+
+// When the bounds fall fast, the estimate still holds measurements from
+// before the fall: its bias stays at or above every newer bound (the sum of
+// the positive weights is at least one). Run through the gains as one signed
+// state, the bias bound dipped to a few centimetres after a fall from 2.2 m
+// to 18 cm.
+TEST(Kalman, AFastFallOfTheBoundsDoesNotTakeTheBiasBelowThem) {
+  DroguePositionFilter f(FilterConfig{2.0, 2.0, 500'000'000});
+  const Eigen::Vector3d sigma(0.02, 0.02, 0.02);
+  for (int k = 0; k < 120; ++k) {
+    const std::int64_t t = k * kPeriod;
+    const double b = k < 48 ? 2.23 : 0.18;
+    CHECK_TRUE(f.update(t, Eigen::Vector3d::Zero(), sigma, Eigen::Vector3d::Constant(b)));
+    const FilterEstimate e = f.evaluate(t + 20'000'000, true);
+    for (int a = 0; a < 3; ++a) CHECK_TRUE(e.bias[a] >= b);
+  }
 }
 
 TEST(Kalman, ANegativeOrNonFiniteBiasIsRejected) {

@@ -16,12 +16,21 @@
 // Measurement bias: a measurement may carry, besides its noise sigma, a
 // bias bound (the integrity bias: a scale or tilt error, docs/integrity.md).
 // A bias is not noise: the same scale error on every frame does not average
-// out, so it is not fused as variance. The filter carries it as a second,
-// deterministic state run through the same gains: the estimate's bias is the
-// filter's linear response to the measurements' biases, which bounds its
-// error from them if they keep their sign over the filter's memory (a scale
-// error does). evaluate() reports it; the protection level adds it to
-// k * sigma instead of letting the fusion shrink it.
+// out, so it is not fused as variance. The estimate is a weighted sum of the
+// measurements, sum_i w_i z_i (the weights sum to one; older ones can be
+// negative through the velocity). With each measurement's bias between 0
+// and its bound b_i, of one sign over the filter's memory (a scale error:
+// the range long or short on every frame), the estimate's bias is at most
+// max(sum of w_i b_i over w_i > 0, sum of |w_i| b_i over w_i < 0). The filter
+// keeps each of the newest kBiasWindow measurements' response (its weight
+// in position and velocity, updated with every gain) and bias bound, so
+// evaluate() computes that maximum exactly for them; older measurements
+// enter through their summed signed response (their weights, 64 frames
+// back at 60 Hz, sum to under 2e-6 of the estimate at a 5 cm sigma and
+// 0.2 % at 20 cm). A linear response to the bounds alone, run through
+// the same gains, dipped below every recent bound when the bounds fell fast
+// (a skewed run: published 47 cm off under a PL of 9-24 cm while each raw PL
+// said 28-33 cm). The protection level adds this bias to k * sigma.
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -83,13 +92,24 @@ class DroguePositionFilter {
   using Mat2 = Eigen::Matrix<double, 2, 2>;
   Mat2 transition(double dt) const noexcept;
   Mat2 process_noise(double dt) const noexcept;
+  // The estimate's bias bound on axis a, predicted by f from the state's time.
+  double bias_bound(int a, const Mat2& f) const noexcept;
 
   FilterConfig config_;
   bool initialized_ = false;
   std::int64_t t_ns_ = 0;  // time of the state (the newest measurement)
   Vec2 x_[3];
   Mat2 p_[3];
-  Vec2 b_[3];  // the estimate's bias (position, velocity) from the measurements' biases
+  // The newest measurements' responses (position, velocity weight of
+  // measurement j in the state) and bias bounds, per axis; a ring of
+  // kBiasWindow, bias_count_ filled, bias_head_ the next slot. tail_[a]: the
+  // summed signed response of the measurements that left the window.
+  static constexpr int kBiasWindow = 64;
+  Vec2 response_[3][kBiasWindow];
+  double bound_[3][kBiasWindow] = {};
+  int bias_count_ = 0;
+  int bias_head_ = 0;
+  Vec2 tail_[3];
   std::uint32_t rejected_ = 0;
   std::uint32_t expired_ = 0;
 };
