@@ -24,6 +24,25 @@ enum class Kind : std::uint8_t {
   DuplicateDrogue,  // a copy of the drogue's box pasted `amount` diameters to its right
   HalfNoise,        // random bytes over the right half of the drogue's box
   WrongStride,      // rows read with a stride `amount` bytes too long
+  // Camera and link failures (the second block of the catalogue):
+  Freeze,       // a byte copy of the frame just before the window (the caller reads it)
+  Tear,         // the rows from `amount` x height down from the previous frame
+  Blur,         // box defocus of radius `amount` px
+  MotionBlur,   // horizontal box blur of radius `amount` px
+  Gamma,        // v -> 255 (v / 255)^amount
+  Exposure,     // v -> v * amount, clipped to 255
+  SaltPepper,   // a share `amount` of the pixels set to 0 or 255
+  DeadRows,     // every `amount`-th row stuck at 0
+  DeadCols,     // every `amount`-th column stuck at 255
+  DeadBand,     // a band `amount` drogue diameters high on the drogue's centre row stuck at 0
+  Translate,    // the image moved `amount` px right (a lens or mount slip)
+  Rotate,       // rotated by `amount` degrees about the image centre
+  VFlip,        // mirrored top-bottom
+  Ghost,        // blended 50/50 with the frame `amount` frames earlier
+  LowContrast,  // v -> 128 + (v - 128) amount
+  Drift,        // moved right by `amount` px per frame into the window (a slipping mount)
+  Interlace,    // the odd rows from the frame `amount` frames earlier (a field mix-up)
+  Truncate,     // the rows from `amount` x height down are 0 (a short DMA transfer)
 };
 
 struct KindInfo {
@@ -34,7 +53,7 @@ struct KindInfo {
 };
 
 // Every kind, in catalogue order (a static table: no allocation).
-const std::array<KindInfo, 11>& kinds();
+const std::array<KindInfo, 29>& kinds();
 // The kind named `name`; throws std::invalid_argument naming the choices.
 const KindInfo& find_kind(const std::string& name);
 
@@ -52,8 +71,24 @@ struct Box {
   double diameter = 0;
 };
 
-// Applies `kind` to `f` (frame number `frame` of the run). Splice is not
-// handled here: it replaces the frame by another one (the caller reads it).
+// What a kind may need besides the frame and its amount.
+struct Context {
+  Box box;                       // the drogue (box-noise, half-noise, duplicate, row-shift, dead-band)
+  std::uint64_t seed = 1;        // the noise kinds' seed
+  std::uint32_t frame = 0;       // the frame's number in the run (seeds the noise per frame)
+  std::uint32_t index = 0;       // its place in its window, 0 for the first (drift)
+  const Frame* other = nullptr;  // tear, ghost, interlace: the earlier frame (same size)
+};
+
+// The frame `kind` needs besides the one it alters, as an offset back in the
+// run (tear: 1, ghost and interlace: `amount`); 0 if none.
+long other_frame_offset(Kind kind, double amount);
+
+// Applies `kind` to `f`. Splice and freeze are not handled here: they replace
+// the frame by another one (the caller reads it). An amount out of the kind's
+// range, or a missing or mismatched `other` frame, is std::invalid_argument.
+void apply(Kind kind, double amount, const Context& ctx, Frame& f);
+// The same for the kinds that need only the box, seed and frame number.
 void apply(Kind kind, double amount, const Box& box, std::uint64_t seed, std::uint32_t frame,
            Frame& f);
 

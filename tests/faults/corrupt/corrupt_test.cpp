@@ -2,6 +2,8 @@
 // small synthetic frame (deterministic with its seed), and the checker counts
 // hazardously misleading and misleading frames by column name and names a
 // malformed frames.csv's place.
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -120,6 +122,156 @@ TEST(CorruptKinds, DuplicatePastesTheBoxBesideItAndNamesUnknownKinds) {
   } catch (const std::invalid_argument& e) {
     STRCMP_CONTAINS("unknown kind 'mirror' (one of none, box-noise,", e.what());
   }
+}
+
+TEST_GROUP(CorruptCameraKinds){};
+
+namespace {
+Frame flat(int v) {
+  Frame f = ramp();
+  for (std::uint8_t& p : f.px) p = static_cast<std::uint8_t>(v);
+  return f;
+}
+Frame with(Kind k, double amount, Frame f, const Frame* other = nullptr, std::uint32_t index = 0) {
+  Context ctx;
+  ctx.box = kBox;
+  ctx.frame = 7;
+  ctx.index = index;
+  ctx.other = other;
+  apply(k, amount, ctx, f);
+  return f;
+}
+std::string refusal(Kind k, double amount, const Frame* other = nullptr) {
+  try {
+    (void)with(k, amount, ramp(), other);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST(CorruptCameraKinds, PhotometricKindsMapEachPixel) {
+  const Frame in = ramp();
+  const Frame gamma = with(Kind::Gamma, 2, in);
+  const Frame gain = with(Kind::Exposure, 2, in);
+  const Frame dim = with(Kind::Exposure, 0.5, in);
+  const Frame low = with(Kind::LowContrast, 0.5, in);
+  for (std::size_t i = 0; i < in.px.size(); ++i) {
+    const double v = in.px[i];
+    LONGS_EQUAL(std::lround(255 * (v / 255) * (v / 255)), gamma.px[i]);
+    LONGS_EQUAL(std::min(255L, std::lround(2 * v)), gain.px[i]);  // clipped
+    LONGS_EQUAL(std::lround(v / 2), dim.px[i]);
+    LONGS_EQUAL(std::lround(128 + (v - 128) / 2), low.px[i]);
+  }
+  LONGS_EQUAL(255, gain.px.back());  // 191 x 2 clipped
+}
+
+TEST(CorruptCameraKinds, StuckRowsColumnsAndBandsAndTheShortTransfer) {
+  const Frame in = ramp();
+  const Frame rows = with(Kind::DeadRows, 4, in);
+  const Frame cols = with(Kind::DeadCols, 4, in);
+  const Frame band = with(Kind::DeadBand, 0.5, in);  // 3 px on v = 6: rows 5-7
+  const Frame cut = with(Kind::Truncate, 0.5, in);   // rows 6-11
+  const Frame vflip = with(Kind::VFlip, 0, in);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      LONGS_EQUAL(y % 4 == 0 ? 0 : px(in, x, y), px(rows, x, y));
+      LONGS_EQUAL(x % 4 == 0 ? 255 : px(in, x, y), px(cols, x, y));
+      LONGS_EQUAL(y >= 5 && y < 8 ? 0 : px(in, x, y), px(band, x, y));
+      LONGS_EQUAL(y >= 6 ? 0 : px(in, x, y), px(cut, x, y));
+      LONGS_EQUAL(px(in, x, kH - 1 - y), px(vflip, x, y));
+    }
+  }
+}
+
+TEST(CorruptCameraKinds, TemporalKindsTakeRowsOrHalfOfTheEarlierFrame) {
+  const Frame in = ramp();
+  const Frame old = with(Kind::Invert, 0, in);  // 255 - v: every pixel differs from in
+  const Frame tear = with(Kind::Tear, 0.5, in, &old);
+  const Frame ghost = with(Kind::Ghost, 6, in, &old);
+  const Frame field = with(Kind::Interlace, 1, in, &old);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      LONGS_EQUAL(y >= 6 ? px(old, x, y) : px(in, x, y), px(tear, x, y));
+      LONGS_EQUAL(128, px(ghost, x, y));  // (v + 255 - v + 1) / 2
+      LONGS_EQUAL(y % 2 == 1 ? px(old, x, y) : px(in, x, y), px(field, x, y));
+    }
+  }
+  // Freeze, like splice, is the caller's: the frame before the window.
+  CHECK_TRUE(with(Kind::Freeze, 0, in).px == in.px);
+  LONGS_EQUAL(1, other_frame_offset(Kind::Tear, 0.5));
+  LONGS_EQUAL(6, other_frame_offset(Kind::Ghost, 6));
+  LONGS_EQUAL(3, other_frame_offset(Kind::Interlace, 3));
+  LONGS_EQUAL(0, other_frame_offset(Kind::Freeze, 0));
+  STRCMP_CONTAINS("ghost: needs the earlier frame", refusal(Kind::Ghost, 6).c_str());
+  Frame small;
+  small.width = 2;
+  small.height = 2;
+  small.px.assign(4, 0);
+  STRCMP_CONTAINS("tear: needs the earlier frame, of the same size",
+                  refusal(Kind::Tear, 0.5, &small).c_str());
+}
+
+TEST(CorruptCameraKinds, GeometricKindsShiftAndTurnTheImage) {
+  const Frame in = ramp();
+  const Frame right = with(Kind::Translate, 3, in);
+  const Frame drift = with(Kind::Drift, 2, in, nullptr, 2);  // third frame of its window: 6 px
+  const Frame half = with(Kind::Rotate, 180, in);
+  CHECK_TRUE(with(Kind::Rotate, 0, in).px == in.px);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      LONGS_EQUAL(px(in, std::max(x - 3, 0), y), px(right, x, y));  // left edge replicated
+      LONGS_EQUAL(px(in, std::max(x - 6, 0), y), px(drift, x, y));
+      LONGS_EQUAL(px(in, kW - 1 - x, kH - 1 - y), px(half, x, y));
+    }
+  }
+  // 90 degrees about (7.5, 5.5), clockwise on screen (y down): (x, y) shows
+  // (7.5 + (y - 5.5), 5.5 - (x - 7.5)); at (8, 6) that is (8, 5).
+  LONGS_EQUAL(px(in, 8, 5), px(with(Kind::Rotate, 90, in), 8, 6));
+}
+
+TEST(CorruptCameraKinds, BlursSpreadOnePixelOverTheirBox) {
+  Frame dot = flat(0);
+  dot.px[6 * kW + 8] = 252;
+  const Frame blur = with(Kind::Blur, 1, dot);
+  const Frame motion = with(Kind::MotionBlur, 1, dot);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const bool near_x = x >= 7 && x <= 9;
+      LONGS_EQUAL(near_x && y >= 5 && y <= 7 ? 28 : 0, px(blur, x, y));  // 252 / 9
+      LONGS_EQUAL(near_x && y == 6 ? 84 : 0, px(motion, x, y));           // 252 / 3
+    }
+  }
+  CHECK_TRUE(with(Kind::Blur, 0, ramp()).px == ramp().px);
+}
+
+TEST(CorruptCameraKinds, SaltAndPepperSetsItsShareToBlackOrWhite) {
+  const Frame grey = flat(100);
+  const Frame a = with(Kind::SaltPepper, 0.25, grey);
+  const Frame b = with(Kind::SaltPepper, 0.25, grey);
+  CHECK_TRUE(a.px == b.px);
+  int hit = 0;
+  int black = 0;
+  for (std::uint8_t p : a.px) {
+    CHECK_TRUE(p == 100 || p == 0 || p == 255);
+    hit += p != 100 ? 1 : 0;
+    black += p == 0 ? 1 : 0;
+  }
+  CHECK_TRUE(hit > 24 && hit < 72);  // 48 of 192 expected
+  CHECK_TRUE(black > 0 && black < hit);
+  CHECK_TRUE(with(Kind::SaltPepper, 0, grey).px == grey.px);
+  for (std::uint8_t p : with(Kind::SaltPepper, 1, grey).px) CHECK_TRUE(p == 0 || p == 255);
+}
+
+TEST(CorruptCameraKinds, AmountsOutOfRangeAreNamed) {
+  STRCMP_CONTAINS("tear: --amount 1.500000 out of [0.000000, 1.000000]",
+                  refusal(Kind::Tear, 1.5, nullptr).c_str());
+  STRCMP_CONTAINS("dead-rows: --amount 0.000000 out of", refusal(Kind::DeadRows, 0).c_str());
+  STRCMP_CONTAINS("salt-pepper: --amount", refusal(Kind::SaltPepper, -0.1).c_str());
+  STRCMP_CONTAINS("blur: --amount 51", refusal(Kind::Blur, 51).c_str());
+  STRCMP_EQUAL("motion-blur", find_kind("motion-blur").name);
+  DOUBLES_EQUAL(0.05, find_kind("salt-pepper").default_amount, 0);
 }
 
 TEST_GROUP(CorruptCheck){};

@@ -121,7 +121,7 @@ void write_frame(const fs::path& p, const aarvis::corrupt::Frame& f) {
 
 bool needs_box(Kind k) {
   return k == Kind::BoxNoise || k == Kind::HalfNoise || k == Kind::DuplicateDrogue ||
-         k == Kind::RowShift;
+         k == Kind::RowShift || k == Kind::DeadBand;
 }
 
 int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs::path& out,
@@ -147,8 +147,22 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
   // bad input leaves no DIR.
   struct Job {
     std::uint32_t frame;
-    fs::path source;  // the frame itself; for splice, the frame from another time
+    std::uint32_t index;  // its place in its window (drift)
+    fs::path source;      // the frame itself; splice, freeze: a frame from another time
+    fs::path other;       // tear, ghost, interlace: the earlier frame blended in; else empty
   };
+  // Frame f - d of the run (f + d if that is before 0), which must exist.
+  auto offset_frame = [&](std::uint32_t f, long d, const char* what) {
+    const long s = static_cast<long>(f) >= d ? static_cast<long>(f) - d : static_cast<long>(f) + d;
+    fs::path p;
+    if (s >= 0) p = in / frame_name(static_cast<std::uint32_t>(s));
+    if (s < 0 || !fs::is_regular_file(p)) {
+      throw std::runtime_error((in / frame_name(f)).string() + ": no frame " + std::to_string(d) +
+                               " frames before or after it to " + what);
+    }
+    return p;
+  };
+  const long other_offset = aarvis::corrupt::other_frame_offset(kind.kind, amount);
   std::vector<Job> jobs;
   for (const aarvis::corrupt::Window& w : frames.windows) {
     for (std::uint32_t f = w.first; f <= w.last; ++f) {
@@ -157,17 +171,17 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
         throw std::runtime_error((in / frame_name(f)).string() +
                                  ": no such frame (or no truth.csv row for it)");
       }
-      Job job{f, in / frame_name(f)};
-      if (kind.kind == Kind::Splice) {
-        const long d = std::lround(amount);
-        const long s =
-            static_cast<long>(f) >= d ? static_cast<long>(f) - d : static_cast<long>(f) + d;
-        if (s >= 0) job.source = in / frame_name(static_cast<std::uint32_t>(s));
-        if (s < 0 || !fs::is_regular_file(job.source)) {
-          throw std::runtime_error((in / frame_name(f)).string() + ": no frame " +
-                                   std::to_string(d) + " frames before or after it to splice in");
+      Job job{f, f - w.first, in / frame_name(f), {}};
+      if (kind.kind == Kind::Splice) job.source = offset_frame(f, std::lround(amount), "splice in");
+      if (kind.kind == Kind::Freeze) {
+        // The buffer stuck on the last good frame: the one before the window.
+        if (w.first == 0 || !fs::is_regular_file(in / frame_name(w.first - 1))) {
+          throw std::runtime_error((in / frame_name(w.first)).string() +
+                                   ": no frame before the window to freeze on");
         }
+        job.source = in / frame_name(w.first - 1);
       }
+      if (other_offset != 0) job.other = offset_frame(f, other_offset, "blend in");
       jobs.push_back(job);
     }
   }
@@ -177,10 +191,18 @@ int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs:
     for (const Job& job : jobs) {
       std::uint32_t k = 0;
       (void)truth.find_frame(job.frame, k);
-      const aarvis::corrupt::Box box{truth.value(k, "u_px"), truth.value(k, "v_px"),
-                                     truth.value(k, "diameter_px")};
+      aarvis::corrupt::Context ctx;
+      ctx.box = {truth.value(k, "u_px"), truth.value(k, "v_px"), truth.value(k, "diameter_px")};
+      ctx.seed = seed;
+      ctx.frame = job.frame;
+      ctx.index = job.index;
+      aarvis::corrupt::Frame other;
+      if (!job.other.empty()) {
+        other = read_frame(job.other);  // the original: earlier frames of the copy may be altered
+        ctx.other = &other;
+      }
       aarvis::corrupt::Frame frame = read_frame(job.source);
-      aarvis::corrupt::apply(kind.kind, amount, box, seed, job.frame, frame);
+      aarvis::corrupt::apply(kind.kind, amount, ctx, frame);
       write_frame(out / frame_name(job.frame), frame);
     }
     std::ofstream note(out / "corrupt.txt");
