@@ -35,6 +35,22 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # eval scenarios), so no single frame tells the two apart: acquisition
   # would need evidence over time. docs/faults.md has every case's figures.
   set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-half)
+  # Camera and link failures (probe, 2026-12-17; figures raw / output,
+  # docs/faults.md). Slow or stuck geometry passes the innovation gate:
+  #   freeze (misleading 8 / 8, 3.4 cm: the drogue moves on, the image not),
+  #   freeze-long (31-90: HMI 23 / 26, 42.1 cm; the lead's frozen-frame check),
+  #   drift (misleading 8 / 10, 6.9 cm), drift-long (30-89: HMI 27 / 28,
+  #   45.7 cm: 2 px a frame is a drogue speed the filter believes),
+  #   rotate (2 deg: misleading 2 / 1, 2.4 cm).
+  # Any plausible-looking fault held 10 frames or more: 6 gate refusals end
+  # the track, the new one has nothing to be checked against and is valid 3
+  # frames later:
+  #   raster-shift-held, flip-held, splice-held (30-41: HMI 3 / 5, 104, 48,
+  #   40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
+  #   (8 %: HMI 51 / 54, 29.5 cm), blur-heavy (radius 12 px: the new track's
+  #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3).
+  list(APPEND AARVIS_CORRUPT_KNOWN_FAILING freeze freeze-long drift drift-long rotate
+       raster-shift-held flip-held splice-held translate-long scale-long blur-heavy)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -86,3 +102,22 @@ endforeach()
 corrupt_case(duplicate-drogue duplicate-drogue 0-9,50-54,80-84)
 corrupt_case(duplicate-drogue-near duplicate-drogue 0-9,50-54,80-84 --amount 0.6)
 corrupt_case(duplicate-drogue-half duplicate-drogue 0-9,50-54,80-84 --amount 0.5)
+
+# Camera and link failures (probe): a stuck buffer, a torn one, defocus,
+# exposure, dead pixels, a mount slip, a field mix-up, a short transfer; each
+# kind at its default amount on the tracked windows.
+foreach(kind freeze tear blur motion-blur gamma exposure salt-pepper dead-rows dead-cols dead-band
+             translate rotate vflip ghost low-contrast drift interlace truncate)
+  corrupt_case(${kind} ${kind} ${_tracked})
+endforeach()
+# Held long: the 5-frame windows end before the track is reset, these not.
+set(_long 30-89)
+corrupt_case(freeze-long freeze 31-90)
+corrupt_case(drift-long drift ${_long})
+corrupt_case(translate-long translate ${_long} --amount 80)
+corrupt_case(scale-long scale ${_long} --amount 8)
+corrupt_case(blur-heavy blur ${_long} --amount 12)
+# 12 frames: 9 or fewer pass today (6 refusals, then 3 to confirm).
+foreach(kind raster-shift flip splice)
+  corrupt_case(${kind}-held ${kind} 30-41)
+endforeach()
