@@ -218,8 +218,7 @@ const char* find_kind_name(Kind kind) {
 void need_range(const char* kind, double amount, double lo, double hi) {
   if (!(amount >= lo && amount <= hi)) {
     throw std::invalid_argument(std::string(kind) + ": --amount " + std::to_string(amount) +
-                                " out of [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                "]");
+                                " out of [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
 }
 

@@ -73,10 +73,10 @@ struct Box {
 
 // What a kind may need besides the frame and its amount.
 struct Context {
-  Box box;                       // the drogue (box-noise, half-noise, duplicate, row-shift, dead-band)
-  std::uint64_t seed = 1;        // the noise kinds' seed
-  std::uint32_t frame = 0;       // the frame's number in the run (seeds the noise per frame)
-  std::uint32_t index = 0;       // its place in its window, 0 for the first (drift)
+  Box box;                  // the drogue (box-noise, half-noise, duplicate, row-shift, dead-band)
+  std::uint64_t seed = 1;   // the noise kinds' seed
+  std::uint32_t frame = 0;  // the frame's number in the run (seeds the noise per frame)
+  std::uint32_t index = 0;  // its place in its window, 0 for the first (drift)
   const Frame* other = nullptr;  // tear, ghost, interlace: the earlier frame (same size)
 };
 

@@ -240,7 +240,7 @@ TEST(CorruptCameraKinds, BlursSpreadOnePixelOverTheirBox) {
     for (int x = 0; x < kW; ++x) {
       const bool near_x = x >= 7 && x <= 9;
       LONGS_EQUAL(near_x && y >= 5 && y <= 7 ? 28 : 0, px(blur, x, y));  // 252 / 9
-      LONGS_EQUAL(near_x && y == 6 ? 84 : 0, px(motion, x, y));           // 252 / 3
+      LONGS_EQUAL(near_x && y == 6 ? 84 : 0, px(motion, x, y));          // 252 / 3
     }
   }
   CHECK_TRUE(with(Kind::Blur, 0, ramp()).px == ramp().px);
