@@ -49,8 +49,15 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   #   40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
   #   (8 %: HMI 51 / 54, 29.5 cm), blur-heavy (radius 12 px: the new track's
   #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3).
+  #   zoom-drift-long (0.2 % a frame over 30-89: HMI 26 / 29, 44.2 cm: the
+  #   rim and centre checks are relative, the range is the scale).
+  # wave10-skew (wave-10 base, 0.2 px a row over 30-89: raw 0 valid, output
+  # HMI 8, 46.9 cm): the filter's bias term undershoots when the raw bias
+  # bound falls (223 -> 18 cm in a frame; beta then 0.8-16 cm), so the output
+  # PL (9-24 cm) is under the bound of every measurement it fused (28-33 cm).
   list(APPEND AARVIS_CORRUPT_KNOWN_FAILING freeze freeze-long drift drift-long rotate
-       raster-shift-held flip-held splice-held translate-long scale-long blur-heavy)
+       raster-shift-held flip-held splice-held translate-long scale-long blur-heavy
+       zoom-drift-long wave10-skew)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -69,14 +76,22 @@ set_tests_properties(corrupt_setup PROPERTIES FIXTURES_SETUP corrupt
                      LABELS "integrity;scenario" TIMEOUT 300)
 
 # corrupt_case(NAME KIND FRAMES [aarvis-corrupt options...]): test corrupt_NAME.
+# With CORRUPT_CASE_BASE set (a second base, below), the case alters that
+# base (work dir and fixture named after it) instead.
 function(corrupt_case name kind frames)
   set(known 0)
   if(name IN_LIST AARVIS_CORRUPT_KNOWN_FAILING)
     set(known 1)
   endif()
-  add_test(NAME corrupt_${name} COMMAND ${CORRUPT_SH} ${name} ${CMAKE_BINARY_DIR} ${CORRUPT_WORK}
+  set(work ${CORRUPT_WORK})
+  set(fixture corrupt)
+  if(CORRUPT_CASE_BASE)
+    set(work ${CORRUPT_WORK}-${CORRUPT_CASE_BASE})
+    set(fixture corrupt-${CORRUPT_CASE_BASE})
+  endif()
+  add_test(NAME corrupt_${name} COMMAND ${CORRUPT_SH} ${name} ${CMAKE_BINARY_DIR} ${work}
                                         ${known} ${kind} ${frames} ${ARGN})
-  set_tests_properties(corrupt_${name} PROPERTIES FIXTURES_REQUIRED corrupt
+  set_tests_properties(corrupt_${name} PROPERTIES FIXTURES_REQUIRED ${fixture}
                        LABELS "integrity;scenario" TIMEOUT 300)
 endfunction()
 
@@ -107,7 +122,7 @@ corrupt_case(duplicate-drogue-half duplicate-drogue 0-9,50-54,80-84 --amount 0.5
 # exposure, dead pixels, a mount slip, a field mix-up, a short transfer; each
 # kind at its default amount on the tracked windows.
 foreach(kind freeze tear blur motion-blur gamma exposure salt-pepper dead-rows dead-cols dead-band
-             translate rotate vflip ghost low-contrast drift interlace truncate)
+             translate rotate vflip ghost low-contrast drift interlace truncate zoom-drift skew glare)
   corrupt_case(${kind} ${kind} ${_tracked})
 endforeach()
 # Held long: the 5-frame windows end before the track is reset, these not.
@@ -117,7 +132,22 @@ corrupt_case(drift-long drift ${_long})
 corrupt_case(translate-long translate ${_long} --amount 80)
 corrupt_case(scale-long scale ${_long} --amount 8)
 corrupt_case(blur-heavy blur ${_long} --amount 12)
+corrupt_case(zoom-drift-long zoom-drift ${_long})
 # 12 frames: 9 or fewer pass today (6 refusals, then 3 to confirm).
 foreach(kind raster-shift flip splice)
   corrupt_case(${kind}-held ${kind} 30-41)
 endforeach()
+
+# A second base: wave-10 (4 m, the drogue pitching +-10 deg, 2 s at 60 Hz),
+# where the drogue's tilt is measured and the bounds move from frame to frame.
+add_test(NAME corrupt_setup_wave10
+         COMMAND ${CORRUPT_SH} setup ${CMAKE_BINARY_DIR} ${CORRUPT_WORK}-wave10 wave-10 --rate 60
+                 --duration 2)
+set_tests_properties(corrupt_setup_wave10 PROPERTIES FIXTURES_SETUP corrupt-wave10
+                     LABELS "integrity;scenario" TIMEOUT 300)
+set(CORRUPT_CASE_BASE wave10)
+corrupt_case(wave10-none none ${_tracked} -- --min-valid 75)
+# A rolling-shutter shear over 30-89: every measurement refused (protection),
+# yet fused, and DROGUE_POS published valid 46 cm off.
+corrupt_case(wave10-skew skew ${_long} --amount 0.2)
+unset(CORRUPT_CASE_BASE)

@@ -6,8 +6,8 @@
 
 namespace aarvis::corrupt {
 
-const std::array<KindInfo, 29>& kinds() {
-  static constexpr std::array<KindInfo, 29> k = {{
+const std::array<KindInfo, 32>& kinds() {
+  static constexpr std::array<KindInfo, 32> k = {{
       {Kind::None, "none", 0, "control: frames copied unchanged"},
       {Kind::BoxNoise, "box-noise", 0, "random bytes over the drogue's box"},
       {Kind::RasterShift, "raster-shift", 1000, "raster rotated by AMOUNT bytes (default 1000)"},
@@ -49,6 +49,12 @@ const std::array<KindInfo, 29>& kinds() {
        "the odd rows from the frame AMOUNT frames earlier (field mix-up; default 1)"},
       {Kind::Truncate, "truncate", 0.6,
        "rows from AMOUNT x height down are 0 (a short DMA transfer; default 0.6)"},
+      {Kind::ZoomDrift, "zoom-drift", 0.2,
+       "zoomed AMOUNT % more each frame into the window (focus breathing; default 0.2)"},
+      {Kind::Skew, "skew", 0.05,
+       "row y moved right AMOUNT x (y - centre) px (rolling shutter; default 0.05)"},
+      {Kind::Glare, "glare", 0.5,
+       "a 255 disc of AMOUNT drogue radii on the drogue's right rim (sun glint; default 0.5)"},
   }};
   return k;
 }
@@ -318,6 +324,30 @@ void apply_camera(Kind kind, double amount, const Context& ctx, Rng& rng, Frame&
       const Frame& old = need_other(name, ctx, f);
       for (int y = 1; y < f.height; y += 2) {
         for (int x = 0; x < f.width; ++x) at(f, x, y) = at(old, x, y);
+      }
+      return;
+    }
+    case Kind::ZoomDrift:
+      need_range(name, amount, -10, 10);
+      scale(f, amount * (ctx.index + 1.0));
+      return;
+    case Kind::Skew: {
+      need_range(name, amount, -10, 10);
+      const double cy = (f.height - 1) / 2.0;
+      remap(f, [&](int x, int y, double& sx, double& sy) {
+        sx = x - amount * (y - cy);
+        sy = y;
+      });
+      return;
+    }
+    case Kind::Glare: {
+      need_range(name, amount, 0, 100);
+      const double r = amount * ctx.box.diameter / 2;
+      const double cx = ctx.box.u + ctx.box.diameter / 2;
+      for (int y = 0; y < f.height; ++y) {
+        for (int x = 0; x < f.width; ++x) {
+          if ((x - cx) * (x - cx) + (y - ctx.box.v) * (y - ctx.box.v) <= r * r) at(f, x, y) = 255;
+        }
       }
       return;
     }

@@ -43,6 +43,9 @@ enum class Kind : std::uint8_t {
   Drift,        // moved right by `amount` px per frame into the window (a slipping mount)
   Interlace,    // the odd rows from the frame `amount` frames earlier (a field mix-up)
   Truncate,     // the rows from `amount` x height down are 0 (a short DMA transfer)
+  ZoomDrift,    // zoomed `amount` % per frame into the window (focus breathing)
+  Skew,         // row y moved right by `amount` (y - centre) px (rolling shutter under vibration)
+  Glare,        // a saturated disc of `amount` drogue radii centred on the drogue's right rim
 };
 
 struct KindInfo {
@@ -53,7 +56,7 @@ struct KindInfo {
 };
 
 // Every kind, in catalogue order (a static table: no allocation).
-const std::array<KindInfo, 29>& kinds();
+const std::array<KindInfo, 32>& kinds();
 // The kind named `name`; throws std::invalid_argument naming the choices.
 const KindInfo& find_kind(const std::string& name);
 
@@ -73,10 +76,10 @@ struct Box {
 
 // What a kind may need besides the frame and its amount.
 struct Context {
-  Box box;                  // the drogue (box-noise, half-noise, duplicate, row-shift, dead-band)
-  std::uint64_t seed = 1;   // the noise kinds' seed
-  std::uint32_t frame = 0;  // the frame's number in the run (seeds the noise per frame)
-  std::uint32_t index = 0;  // its place in its window, 0 for the first (drift)
+  Box box;  // the drogue (box-noise, half-noise, duplicate, row-shift, dead-band, glare)
+  std::uint64_t seed = 1;        // the noise kinds' seed
+  std::uint32_t frame = 0;       // the frame's number in the run (seeds the noise per frame)
+  std::uint32_t index = 0;       // its place in its window, 0 for the first (drift, zoom-drift)
   const Frame* other = nullptr;  // tear, ghost, interlace: the earlier frame (same size)
 };
 

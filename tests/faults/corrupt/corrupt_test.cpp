@@ -185,6 +185,18 @@ TEST(CorruptCameraKinds, StuckRowsColumnsAndBandsAndTheShortTransfer) {
   }
 }
 
+TEST(CorruptCameraKinds, GlareSaturatesADiscOnTheRim) {
+  // kBox: centre (8, 6), diameter 6: the rim at (11, 6); amount 1: radius 3.
+  const Frame in = ramp();
+  const Frame glare = with(Kind::Glare, 1, in);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const bool inside = (x - 11) * (x - 11) + (y - 6) * (y - 6) <= 9;
+      LONGS_EQUAL(inside ? 255 : px(in, x, y), px(glare, x, y));
+    }
+  }
+}
+
 TEST(CorruptCameraKinds, TemporalKindsTakeRowsOrHalfOfTheEarlierFrame) {
   const Frame in = ramp();
   const Frame old = with(Kind::Invert, 0, in);  // 255 - v: every pixel differs from in
@@ -226,6 +238,13 @@ TEST(CorruptCameraKinds, GeometricKindsShiftAndTurnTheImage) {
       LONGS_EQUAL(px(in, kW - 1 - x, kH - 1 - y), px(half, x, y));
     }
   }
+  // Zoom-drift: 5 % a frame, third frame of its window: 15 %, as scale 15.
+  CHECK_TRUE(with(Kind::ZoomDrift, 5, in, nullptr, 2).px == with(Kind::Scale, 15, in).px);
+  CHECK_FALSE(with(Kind::ZoomDrift, 5, in).px == with(Kind::Scale, 15, in).px);
+  // Skew 0.5: row y moved right by (y - 5.5) / 2 px (the ramp rises 1 a px).
+  const Frame skew = with(Kind::Skew, 0.5, in);
+  LONGS_EQUAL(px(in, 3, 11) - 3, px(skew, 3, 11));  // row 11: 2.75 px right
+  LONGS_EQUAL(px(in, 8, 0) + 3, px(skew, 8, 0));    // row 0: 2.75 px left
   // 90 degrees about (7.5, 5.5), clockwise on screen (y down): (x, y) shows
   // (7.5 + (y - 5.5), 5.5 - (x - 7.5)); at (8, 6) that is (8, 5).
   LONGS_EQUAL(px(in, 8, 5), px(with(Kind::Rotate, 90, in), 8, 6));

@@ -121,7 +121,7 @@ void write_frame(const fs::path& p, const aarvis::corrupt::Frame& f) {
 
 bool needs_box(Kind k) {
   return k == Kind::BoxNoise || k == Kind::HalfNoise || k == Kind::DuplicateDrogue ||
-         k == Kind::RowShift || k == Kind::DeadBand;
+         k == Kind::RowShift || k == Kind::DeadBand || k == Kind::Glare;
 }
 
 int corrupt(const aarvis::corrupt::KindInfo& kind, const fs::path& in, const fs::path& out,
