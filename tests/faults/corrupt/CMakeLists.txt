@@ -48,7 +48,8 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   #   raster-shift-held, flip-held, splice-held (30-41: HMI 3 / 5, 104, 48,
   #   40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
   #   (8 %: HMI 51 / 54, 29.5 cm), blur-heavy (radius 12 px: the new track's
-  #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3).
+  #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3);
+  #   raster-shift-acquisition (from frame 0: HMI 8 / 9, 104 cm).
   #   zoom-drift-long (0.2 % a frame over 30-89: HMI 26 / 29, 44.2 cm: the
   #   rim and centre checks are relative, the range is the scale).
   # wave10-skew (wave-10 base, 0.2 px a row over 30-89: raw 0 valid, output
@@ -57,7 +58,7 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # PL (9-24 cm) is under the bound of every measurement it fused (28-33 cm).
   list(APPEND AARVIS_CORRUPT_KNOWN_FAILING freeze freeze-long drift drift-long rotate
        raster-shift-held flip-held splice-held translate-long scale-long blur-heavy
-       zoom-drift-long wave10-skew)
+       zoom-drift-long raster-shift-acquisition wave10-skew)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -137,6 +138,8 @@ corrupt_case(zoom-drift-long zoom-drift ${_long})
 foreach(kind raster-shift flip splice)
   corrupt_case(${kind}-held ${kind} 30-41)
 endforeach()
+# A DMA offset from power-up: the first track has nothing to be checked against.
+corrupt_case(raster-shift-acquisition raster-shift 0-9,50-54,80-84)
 
 # A second base: wave-10 (4 m, the drogue pitching +-10 deg, 2 s at 60 Hz),
 # where the drogue's tilt is measured and the bounds move from frame to frame.
