@@ -347,8 +347,9 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
                                   "floor_z_m",         "unmonitored_scale",
                                   "gate_sigma",        "confirm_measurements",
                                   "max_rejections",    "min_appearance_zncc",
-                                  "rim_tolerance",     "centre_tolerance"};
-  r.only(*t, "integrity", k, 12);
+                                  "rim_tolerance",     "centre_tolerance",
+                                  "max_accel_mps2"};
+  r.only(*t, "integrity", k, 13);
   const char* tn = "integrity";
   (void)r.real(*t, tn, "alert_limit_m", 0.01, 10.0, "m", g.alert_limit_m);
   (void)r.real(*t, tn, "k", 1.0, 10.0, "(sigma multiple)", g.k);
@@ -359,6 +360,7 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
   (void)r.real(*t, tn, "gate_sigma", 1.0, 100.0, "(sigma multiple)", g.gate_sigma);
   (void)r.integer(*t, tn, "confirm_measurements", 1, 60, "measurements", g.confirm_measurements);
   (void)r.integer(*t, tn, "max_rejections", 1, 600, "measurements", g.max_rejections);
+  (void)r.real(*t, tn, "max_accel_mps2", 0.0, 1000.0, "m/s^2", g.max_accel_mps2);
   (void)r.real(*t, tn, "min_appearance_zncc", -1.0, 1.0, "(ZNCC)", g.min_appearance_zncc);
   (void)r.real(*t, tn, "rim_tolerance", 0.001, 0.5, "(share)", g.rim_tolerance);
   (void)r.real(*t, tn, "centre_tolerance", 0.001, 0.5, "(share)", g.centre_tolerance);

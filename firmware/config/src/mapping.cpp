@@ -99,6 +99,7 @@ executive::ExecutiveConfig to_executive_config(const Config& c) noexcept {
   ic.gate_sigma = c.integrity.gate_sigma;
   ic.confirm_measurements = c.integrity.confirm_measurements;
   ic.max_rejections = c.integrity.max_rejections;
+  ic.max_accel_mps2 = c.integrity.max_accel_mps2;
   return ec;
 }
 

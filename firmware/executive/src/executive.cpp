@@ -1,5 +1,7 @@
 #include "aarvis/executive/executive.hpp"
 
+#include <cmath>
+
 #include "aarvis/integrity/faults.hpp"
 
 namespace aarvis::executive {
@@ -174,6 +176,22 @@ void Executive::restart_track() noexcept {
   lost_reset_ = true;  // the work is back to detection already: Lost does not reset it again
 }
 
+bool Executive::within_reach(const Measurement& m, const Eigen::Vector3d& pl) const noexcept {
+  const integrity::IntegrityConfig& ic = config_.integrity;
+  if (!last_valid_.valid || !(ic.max_accel_mps2 > 0.0)) return true;
+  const std::int64_t since = m.exposure_ns - last_valid_.t_ns;
+  const double dt = since > 0 ? static_cast<double>(since) * 1e-9 : 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double predicted = last_valid_.position[a] + last_valid_.velocity[a] * dt;
+    const double vs = last_valid_.velocity_sigma[a] * dt;
+    const double spread = std::sqrt(last_valid_.sigma[a] * last_valid_.sigma[a] + vs * vs);
+    const double reach = ic.k * spread + last_valid_.bias[a] + pl[a] +
+                         0.5 * ic.max_accel_mps2 * dt * dt;
+    if (!(std::fabs(m.position_m[a] - predicted) <= reach)) return false;
+  }
+  return true;
+}
+
 bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexcept {
   const integrity::IntegrityConfig& ic = config_.integrity;
   // The measurement's bound. The gate judges the measurement by all of it
@@ -199,6 +217,16 @@ bool Executive::fuse_measurement(const Measurement& m, PositionReport& r) noexce
     // What comes after a refusal confirms itself again before it is
     // published (a zoomed frame window passed on its 3rd frame when the
     // gate still widened with the refused frames).
+    confirmed_ = 0;
+    return false;
+  }
+  // A track not yet confirmed (a new one, or one after a refusal) must be
+  // where the drogue can have gone since the last valid estimate (after the
+  // gate, which judges a running filter first): refused before it can start
+  // a filter on a place the drogue cannot have reached.
+  if (confirmed_ < ic.confirm_measurements && !within_reach(m, pl)) {
+    r.integrity |= integrity::kFaultInnovation;
+    ++counters_.reach_rejections;
     confirmed_ = 0;
     return false;
   }
@@ -275,6 +303,7 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
 
   if (mode_ == Mode::Standby) {
     filter_.reset();
+    last_valid_.valid = false;  // a commanded stop: the next track starts afresh
     confirmed_ = 0;
     rejections_ = 0;
     had_track_ = false;
@@ -294,6 +323,10 @@ void Executive::build_report(const Measurement& m, const CycleInput& in,
     // makes the estimate unconfirmed too.
     r.filtered_valid = !unconfirmed_in_filter_ &&
                        integrity::within_alert_limit(r.filtered_pl_m, config_.integrity);
+    if (r.filtered_valid) {
+      last_valid_ = LastValid{true,       send_ns,  e.position, e.velocity,
+                              e.sigma,    e.velocity_sigma, e.bias};
+    }
   }
   if (measured) {
     r.state = OutputState::Tracking;

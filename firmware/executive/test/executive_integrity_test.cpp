@@ -174,10 +174,60 @@ TEST(ExecutiveIntegrity, MeasurementsThatKeepFailingEndTheTrack) {
   e.step();  // the 4th in a row: back to detection, a new filter
   LONGS_EQUAL(1, rig.work.resets_);
   LONGS_EQUAL(1, e.counters().integrity_resets);
-  // A new track at the new place is confirmed again before it is valid.
+  // A new track at the new place: 2 m from the last valid estimate a few
+  // periods ago, beyond any drogue's reach: refused, never fused.
+  for (int k = 0; k < 5; ++k) {
+    const PositionReport& r = e.step().report;
+    CHECK_FALSE(r.raw_fused);
+    CHECK_FALSE(r.filtered_valid);
+    CHECK_TRUE((r.integrity & integrity::kFaultInnovation) != 0U);
+  }
+  LONGS_EQUAL(5, e.counters().reach_rejections);
+  // Without the reachability check it is confirmed again and valid.
+  Rig off;
+  off.config.integrity.max_rejections = 4;
+  off.config.integrity.max_accel_mps2 = 0.0;
+  Executive& f = off.make();
+  for (int k = 0; k < 20; ++k) f.step();
+  off.work.position_[0] += 2.0;
+  for (int k = 0; k < 4; ++k) f.step();
+  LONGS_EQUAL(1, f.counters().integrity_resets);
+  CHECK_FALSE(f.step().report.raw_valid);
+  CHECK_FALSE(f.step().report.raw_valid);
+  CHECK_TRUE(f.step().report.raw_valid);
+}
+
+// After a track ended, the next one is accepted where the drogue can be:
+// back at the old place at once (after confirmation), and at a far place
+// only once the time since the last valid estimate makes it reachable
+// (max_accel_mps2 dt^2 / 2: 2 m at 40 m/s^2 takes ~0.32 s).
+TEST(ExecutiveIntegrity, ANewTrackIsAcceptedWithinTheDroguesReach) {
+  Rig rig;
+  rig.config.integrity.max_rejections = 4;
+  Executive& e = rig.make();
+  for (int k = 0; k < 20; ++k) e.step();
+  rig.work.position_[0] += 2.0;
+  for (int k = 0; k < 4; ++k) e.step();  // refused by the gate, then the track ends
+  LONGS_EQUAL(1, e.counters().integrity_resets);
+  rig.work.position_[0] -= 2.0;  // the drogue where it was
   CHECK_FALSE(e.step().report.raw_valid);
   CHECK_FALSE(e.step().report.raw_valid);
   CHECK_TRUE(e.step().report.raw_valid);
+  LONGS_EQUAL(0, e.counters().reach_rejections);
+  // Far away for good: refused until ~0.32 s after the last valid estimate.
+  rig.work.position_[0] += 2.0;
+  for (int k = 0; k < 4; ++k) e.step();  // the gate, then the track ends
+  LONGS_EQUAL(2, e.counters().integrity_resets);
+  int reach_refused = 0;
+  bool valid = false;
+  for (int k = 0; k < 60 && !valid; ++k) {
+    const PositionReport& r = e.step().report;
+    valid = r.filtered_valid;
+    if (!r.raw_fused && (r.integrity & integrity::kFaultInnovation) != 0U) ++reach_refused;
+  }
+  CHECK_TRUE(valid);  // reachable at last: a drogue can be there
+  LONGS_EQUAL(reach_refused, static_cast<int>(e.counters().reach_rejections));
+  CHECK(reach_refused >= 10);  // the last valid estimate is ~0.32 s of reach behind
 }
 
 TEST(ExecutiveIntegrity, APipelineFaultIsNeverFused) {

@@ -8,7 +8,8 @@ bool valid_config(const IntegrityConfig& c) noexcept {
   bool ok = c.alert_limit_m > 0.0 && std::isfinite(c.alert_limit_m) && c.k >= 1.0 && c.k <= 10.0 &&
             c.gate_sigma >= 1.0 &&
             c.gate_sigma <= 100.0 && c.confirm_measurements >= 1 &&
-            c.confirm_measurements <= 60 && c.max_rejections >= 1 && c.max_rejections <= 600;
+            c.confirm_measurements <= 60 && c.max_rejections >= 1 && c.max_rejections <= 600 &&
+            c.max_accel_mps2 >= 0.0 && c.max_accel_mps2 <= 1000.0;
   for (const double f : c.floor_m) ok = ok && f >= 0.0 && f <= 10.0;
   return ok;
 }

@@ -87,6 +87,7 @@ struct IntegritySettings {
   double gate_sigma = 5.0;
   int confirm_measurements = 3;
   int max_rejections = 6;
+  double max_accel_mps2 = 40.0;
   double min_appearance_zncc = 0.5;
   double rim_tolerance = 0.05;
   double centre_tolerance = 0.05;

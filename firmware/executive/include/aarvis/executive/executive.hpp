@@ -101,6 +101,7 @@ struct ExecutiveCounters {
   std::uint32_t unconfirmed = 0;         // fused, but the track was not yet confirmed
   std::uint32_t over_alert_limit = 0;    // fused, PL above the alert limit
   std::uint32_t integrity_resets = 0;    // tracks ended by max_rejections in a row
+  std::uint32_t reach_rejections = 0;    // a new track out of reach of the last valid estimate
   std::uint32_t filter_starts = 0;       // a measurement started a new filter (DROGUE_TIME)
   DurationHistogram cycle_time{20'000};    // wake to end of publish, 20 us bins
   DurationHistogram wake_latency{2'000};   // wake minus deadline, 2 us bins (4 ms range)
@@ -165,6 +166,9 @@ class Executive {
   // frame's samples as the next frame's reference.
   FrameCondition check_image(const hal::Frame& f) noexcept;
   void build_report(const Measurement& m, const CycleInput& in, std::int64_t send_ns) noexcept;
+  // Whether a new track's measurement (its PL `pl`) lies where the drogue
+  // can have gone since the last valid estimate (IntegrityConfig::max_accel_mps2).
+  bool within_reach(const Measurement& m, const Eigen::Vector3d& pl) const noexcept;
   // Gate, fuse and bound this cycle's measurement; returns whether it was fused.
   bool fuse_measurement(const Measurement& m, PositionReport& r) noexcept;
   void restart_track() noexcept;
@@ -198,6 +202,20 @@ class Executive {
   int rejections_ = 0;       // consecutive measurements not fused while the filter runs
   bool unconfirmed_in_filter_ = false;  // the filter holds a measurement not yet confirmed
   std::int64_t last_exposure_ns_ = 0;
+  // The last valid estimate (DROGUE_POS valid), for the reachability check
+  // of the next track: a fault held long enough to end a track (a shifted
+  // raster, a spliced stream) starts a new one at a place the drogue cannot
+  // have reached (12 frames of a raster shift were published 104 cm off).
+  struct LastValid {
+    bool valid = false;
+    std::int64_t t_ns = 0;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+    Eigen::Vector3d velocity_sigma = Eigen::Vector3d::Zero();
+    Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  };
+  LastValid last_valid_{};
   std::uint32_t status_sequence_ = 0;
   std::int64_t max_cycle_since_status_ = 0;
   ExecutiveCounters counters_;

@@ -30,6 +30,13 @@ struct IntegrityConfig {
   int confirm_measurements = 3;
   // This many consecutive gate rejections end the track (back to detection).
   int max_rejections = 6;
+  // Reacquisition: a new track (after an earlier one was published valid)
+  // must lie where the drogue can have gone since the last valid estimate:
+  // within k sigma of its prediction, plus its bias, the measurement's PL
+  // and max_accel_mps2 * dt^2 / 2 on every axis. The largest relative
+  // acceleration the drogue is taken to have (the simulator's moderate
+  // turbulence peaks at 39 m/s^2 on one axis); 0 switches the check off.
+  double max_accel_mps2 = 40.0;
 };
 
 // Checks the ranges (init): false names nothing; the config loader names the key.
