@@ -21,4 +21,10 @@ add_executable(bench_detector tools/bench_detector.cpp test/synth.cpp)
 target_include_directories(bench_detector PRIVATE test)
 target_link_libraries(bench_detector PRIVATE aarvis::detector)
 aarvis_host_rules(bench_detector)
+# Every field of detect()'s result on fixed frames, floats in hex: results
+# before and after a change that must not change them (README "Checking").
+add_executable(detector_dump tools/detector_dump.cpp test/synth.cpp)
+target_include_directories(detector_dump PRIVATE test)
+target_link_libraries(detector_dump PRIVATE aarvis::detector)
+aarvis_host_rules(detector_dump)
 add_subdirectory(bench)  # OpenCV side-by-side benchmark (host only, optional)

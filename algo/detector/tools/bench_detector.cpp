@@ -1,21 +1,26 @@
 // bench_detector: detection time at 640x480 with K = 10 templates (30..400 px
 // drogues), over drogue scenes and adversarial frames. Not a test: prints
-// figures for docs/results/detector.md. Usage: bench_detector [repetitions]
+// figures for docs/results/detector.md.
+// Usage: bench_detector [repetitions [INPUT]]   (INPUT: only the inputs whose
+// name contains it, e.g. "noise" for a profile of one frame)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <vector>
 
 #include "aarvis/detector/detector.hpp"
 #include "bank.hpp"
+#include "bench_inputs.hpp"
 #include "synth.hpp"
 
 namespace synth = aarvis::detector::synth;
 using aarvis::detector::Detection;
 using aarvis::detector::Detector;
 using aarvis::detector::DetectorConfig;
+namespace bench = aarvis::detector::bench;
 
 namespace {
 double thread_cpu_ms() {
@@ -27,77 +32,12 @@ double thread_cpu_ms() {
 aarvis::imaging::FixedImage<std::uint8_t, 640, 480> g_frame;
 Detector g_det{DetectorConfig{}};
 
-struct Input {
-  const char* name;
-  void (*make)(aarvis::imaging::ImageU8);
-};
-
-void drogue(aarvis::imaging::ImageU8 f, float d, float x, float y) {
-  synth::sky(f, 165, 205);
-  synth::Drogue dr;
-  dr.cx = x;
-  dr.cy = y;
-  dr.diameter = d;
-  synth::draw_drogue(f, dr);
-  synth::noise(f, 3.0F, 7);
-}
-
-const Input kInputs[] = {
-    {"drogue 40 px", [](aarvis::imaging::ImageU8 f) { drogue(f, 40.0F, 300.0F, 200.0F); }},
-    {"drogue 120 px", [](aarvis::imaging::ImageU8 f) { drogue(f, 120.0F, 330.0F, 250.0F); }},
-    {"drogue 300 px", [](aarvis::imaging::ImageU8 f) { drogue(f, 300.0F, 320.0F, 240.0F); }},
-    {"drogue 170 px, clutter",
-     [](aarvis::imaging::ImageU8 f) {
-       synth::sky(f, 160, 200);
-       synth::clutter(f, 99, 40);
-       synth::Drogue dr;
-       dr.cx = 250.0F;
-       dr.cy = 260.0F;
-       dr.diameter = 170.0F;
-       synth::draw_drogue(f, dr);
-     }},
-    {"clutter, no drogue",
-     [](aarvis::imaging::ImageU8 f) {
-       synth::sky(f, 160, 200);
-       synth::clutter(f, 5, 60);
-     }},
-    {"uniform noise", [](aarvis::imaging::ImageU8 f) { synth::random_pixels(f, 3); }},
-    {"all black", [](aarvis::imaging::ImageU8 f) { synth::fill(f, 0); }},
-    {"all white", [](aarvis::imaging::ImageU8 f) { synth::fill(f, 255); }},
-    {"stripes 4 px", [](aarvis::imaging::ImageU8 f) { synth::stripes(f, 4); }},
-    {"stripes 12 px", [](aarvis::imaging::ImageU8 f) { synth::stripes(f, 12); }},
-    {"grid of dark discs",
-     [](aarvis::imaging::ImageU8 f) {
-       synth::fill(f, 200);
-       for (int y = 16; y < f.height(); y += 32) {
-         for (int x = 16; x < f.width(); x += 32) {
-           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 12.0F, 10);
-         }
-       }
-     }},
-    {"grid of dark rings",
-     [](aarvis::imaging::ImageU8 f) {
-       synth::fill(f, 200);
-       for (int y = 20; y < f.height(); y += 40) {
-         for (int x = 20; x < f.width(); x += 40) {
-           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 18.0F, 10);
-           synth::draw_disc(f, static_cast<float>(x), static_cast<float>(y), 13.0F, 200);
-         }
-       }
-     }},
-    {"dark checkerboard",
-     [](aarvis::imaging::ImageU8 f) {
-       for (int y = 0; y < f.height(); ++y) {
-         for (int x = 0; x < f.width(); ++x) {
-           f.at(x, y) = static_cast<std::uint8_t>(((x / 3 + y / 3) % 2) != 0 ? 20 : 200);
-         }
-       }
-     }},
-};
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int reps = argc > 1 ? static_cast<int>(std::strtol(argv[1], nullptr, 10)) : 30;
+  int reps = argc > 1 ? static_cast<int>(std::strtol(argv[1], nullptr, 10)) : 30;
+  if (reps < 1) reps = 1;
+  const char* only = argc > 2 ? argv[2] : nullptr;
   const int k = synth::add_bank(g_det, 10, 30.0F, 400.0F);
   (void)g_frame.resize(640, 480);
   std::printf("bench_detector: 640x480, K = %d templates (30..400 px), %d repetitions per input\n",
@@ -113,7 +53,8 @@ int main(int argc, char** argv) {
               "cpu med", "cpu max", "NCC MACs", "seg px", "shape px", "result");
   std::vector<double> all;
   std::vector<double> all_cpu;
-  for (const Input& in : kInputs) {
+  for (const bench::Input& in : bench::kInputs) {
+    if (only != nullptr && std::strstr(in.name, only) == nullptr) continue;
     in.make(g_frame.view());
     std::vector<double> t;
     std::vector<double> c;
@@ -136,6 +77,10 @@ int main(int argc, char** argv) {
                 static_cast<long long>(g_det.last_work().segmented_pixels),
                 static_cast<long long>(g_det.last_work().region_scan_pixels),
                 d.found ? to_string(d.method) : "none");
+  }
+  if (all.empty()) {
+    std::fprintf(stderr, "bench_detector: no input named like '%s'\n", only);
+    return 2;
   }
   std::sort(all.begin(), all.end());
   std::sort(all_cpu.begin(), all_cpu.end());
