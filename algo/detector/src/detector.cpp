@@ -52,14 +52,6 @@ void integrate(imaging::ConstImageU8 e, imaging::ImageView<S> isum,
   }
 }
 
-// Window sum from a wrapping 32-bit integral image (exact below 2^32).
-std::int64_t box(imaging::ImageView<std::uint32_t> ii, int x, int y, int w, int h) noexcept {
-  const std::uint32_t* top = ii.row(y);
-  const std::uint32_t* bot = ii.row(y + h);
-  const std::uint32_t s = bot[x + w] - bot[x] - top[x + w] + top[x];
-  return static_cast<std::int64_t>(s);
-}
-
 }  // namespace
 
 const char* to_string(Method m) noexcept {
@@ -205,11 +197,13 @@ void Detector::layout_levels(int w, int h) noexcept {
       edge_[l] = imaging::ImageU8{};
       isum_[l] = imaging::ImageView<std::uint32_t>{};
       isq_[l] = imaging::ImageView<std::uint32_t>{};
+      pair_[l] = imaging::ImageView<std::uint32_t>{};
       continue;
     }
     edge_[l] = imaging::ImageU8(edge_buf_ + e_off, lw, lh);
     isum_[l] = imaging::ImageView<std::uint32_t>(isum_buf_ + i_off, lw + 1, lh + 1);
     isq_[l] = imaging::ImageView<std::uint32_t>(isq_buf_ + i_off, lw + 1, lh + 1);
+    pair_[l] = imaging::ImageView<std::uint32_t>(pair_buf_ + e_off, lw, lh);
     e_off += lw * lh;
     i_off += (lw + 1) * (lh + 1);
     levels_ = l + 1;
@@ -303,14 +297,17 @@ float Detector::ncc_at(const Template& t, int level, int x, int y) noexcept {
   const int th = tl.height;
   const imaging::ConstImageU8 e = edge_[level];
   const std::uint8_t* tp = t.pixels + tl.offset;
-  // kernels.hpp: SIMD, exact (the template is <= 256 x 256, so the sum < 2^32).
-  const auto dot = static_cast<std::int64_t>(
-      imaging::kernels::ncc_dot(e.row(y) + x, e.stride_bytes(), tp, tw, th));
+  // kernels.hpp: SIMD, exact (the template is <= 256 x 256, so each sum <
+  // 2^32): the dot product and the window's sums in one pass, so the
+  // refinement's levels need no integral images.
+  const imaging::kernels::NccWindow win =
+      imaging::kernels::ncc_dot_sums(e.row(y) + x, e.stride_bytes(), tp, tw, th);
+  const auto dot = static_cast<std::int64_t>(win.dot);
   work_.ncc_macs += static_cast<std::int64_t>(tw) * th;
   ++work_.ncc_positions;
   const std::int64_t n = static_cast<std::int64_t>(tw) * th;
-  const std::int64_t s1 = box(isum_[level], x, y, tw, th);
-  const std::int64_t s2 = box(isq_[level], x, y, tw, th);
+  const auto s1 = static_cast<std::int64_t>(win.sum);
+  const auto s2 = static_cast<std::int64_t>(win.sum_sq);
   const double var_i = static_cast<double>(n * s2 - s1 * s1);
   const double var_t = static_cast<double>(n * tl.sum_sq - tl.sum * tl.sum);
   const double nn = static_cast<double>(n) * static_cast<double>(n);
@@ -343,26 +340,31 @@ void Detector::search_template(int k) noexcept {
   const double min_var = static_cast<double>(config_.min_edge_stddev) *
                          static_cast<double>(config_.min_edge_stddev) * static_cast<double>(n) *
                          static_cast<double>(n);
+  imaging::kernels::NccScore score;
+  score.n = n;
+  score.sum_t = c.sum;
+  score.var_t = var_t;
+  score.min_var = min_var;
+  const imaging::ImageView<std::uint32_t> pairs = pair_[lc];
+  const imaging::ImageView<std::uint32_t> isum = isum_[lc];
+  const imaging::ImageView<std::uint32_t> isq = isq_[lc];
+  const std::ptrdiff_t pair_stride =
+      pairs.stride_bytes() / static_cast<std::ptrdiff_t>(sizeof(std::uint32_t));
   for (int y = 0; y < ny; ++y) {
-    // Dot products of the template with every window of this row of
-    // positions (kernels.hpp: SIMD, bit-exact with the scalar reference).
-    // The sum is < 2^32 (template <= 256 x 256 pixels, 255 x 255 per product).
-    const std::uint32_t* acc = row_acc_;
-    imaging::kernels::ncc_dot_row(row_acc_, ec.row(y), ec.stride_bytes(), tp, c.width, c.height,
-                                  nx);
+    // One row of positions at a time (kernels.hpp: SIMD, bit-exact with the
+    // scalar references): the dot products of the template with every
+    // window from the level's pair image (each sum < 2^32: template <= 256 x
+    // 256 pixels, 255 x 255 per product), the window sums from the integral
+    // images and the scores, the same double operations as one position's.
+    imaging::kernels::ncc_dot_row_pairs(row_acc_, pairs.row(y), pair_stride, tp, c.width,
+                                        c.height, nx);
+    imaging::kernels::box_row_u32(isum.row(y), isum.row(y + c.height), c.width, row_s1_, nx);
+    imaging::kernels::box_row_u32(isq.row(y), isq.row(y + c.height), c.width, row_s2_, nx);
+    imaging::kernels::ncc_score_row(row_acc_, row_s1_, row_s2_, score, row_score_, nx);
     work_.ncc_macs += static_cast<std::int64_t>(nx) * n;
     work_.ncc_positions += nx;
     for (int x = 0; x < nx; ++x) {
-      const std::int64_t s1 = box(isum_[lc], x, y, c.width, c.height);
-      const std::int64_t s2 = box(isq_[lc], x, y, c.width, c.height);
-      const double var_i = static_cast<double>(n * s2 - s1 * s1);
-      float s = 0.0F;
-      if (var_i >= min_var && var_t >= min_var) {
-        const double num = static_cast<double>(n * static_cast<std::int64_t>(acc[x]) - c.sum * s1);
-        double v = num / std::sqrt(var_i * var_t);
-        v = v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v);
-        s = static_cast<float>(v);
-      }
+      const float s = row_score_[x];
       // cppcheck-suppress negativeIndex -- m >= 1 (clamped by the constructor), so nb == m >= 1
       if (nb == m && !(s > best[nb - 1].score)) continue;
       // Non-maximum suppression against the kept list.
@@ -681,7 +683,19 @@ Detection Detector::detect(imaging::ConstImageU8 frame) noexcept {
   (void)imaging::sobel_magnitude(grey_half_.view(), edge_[0]);
   blur_edges(edge_[0]);
   for (int l = 1; l < levels; ++l) (void)imaging::downsample_by_2(edge_[l - 1], edge_[l]);
-  for (int l = 0; l < levels; ++l) integrate(edge_[l], isum_[l], isq_[l]);
+  // The exhaustive search's levels (some template's coarse level) need the
+  // integral images and the pair image; the refinement's sums come with its
+  // dot products (ncc_at).
+  unsigned coarse_levels = 0;
+  for (int k = 0; k < count_; ++k) coarse_levels |= 1U << bank_[k].coarse;
+  for (int l = 0; l < levels; ++l) {
+    if ((coarse_levels & (1U << l)) == 0) continue;
+    integrate(edge_[l], isum_[l], isq_[l]);
+    const imaging::ImageView<std::uint32_t> p = pair_[l];
+    for (int y = 0; y < p.height(); ++y) {
+      imaging::kernels::pair_row_u8(edge_[l].row(y), p.row(y), p.width());
+    }
+  }
 
   // Template matching.
   cand_count_ = 0;

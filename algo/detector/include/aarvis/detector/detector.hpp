@@ -281,8 +281,15 @@ class Detector {
   imaging::ImageU8 edge_[kPyramidLevels];
   imaging::ImageView<std::uint32_t> isum_[kPyramidLevels];
   imaging::ImageView<std::uint32_t> isq_[kPyramidLevels];
+  // The coarse levels' edges as pixel pairs, e[x] | e[x + 1] << 16, for the
+  // exhaustive search's dot products (kernels::ncc_dot_row_pairs).
+  std::uint32_t pair_buf_[kEdgeCells] = {};
+  imaging::ImageView<std::uint32_t> pair_[kPyramidLevels];
   int levels_ = 0;
   std::uint32_t row_acc_[kHalfW] = {};  // dot products of one row of positions
+  std::uint32_t row_s1_[kHalfW] = {};   // its window sums of E and E^2
+  std::uint32_t row_s2_[kHalfW] = {};
+  float row_score_[kHalfW] = {};        // and its scores
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> labels_;
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> blur_tmp_;
   RegionTable regions_;

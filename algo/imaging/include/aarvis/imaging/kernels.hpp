@@ -63,6 +63,64 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
 std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
                       int tw, int th) noexcept;
 
+// The coarse search on a pair image (the detector's exhaustive NCC): p holds
+// an 8-bit image e as pixel pairs, p[x] = e[x] | e[x + 1] << 16 (pair_row_u8),
+// and acc[x] is ncc_dot_row's sum for the same template and windows (mod
+// 2^32): sum_{r < th, c < tw} t[r tw + c] * e[r stride + x + c]. p must cover
+// th rows (p_stride elements apart) of nx + tw - 1 pairs; the pair of a row's
+// last pixel is read with its upper half times 0. One 32-bit multiply-add per
+// two template pixels and four or eight positions; x86-64 runs it with AVX2
+// where the CPU has it (kernels::avx2()), else SSE2.
+void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
+                       const std::uint8_t* t, int tw, int th, int nx) noexcept;
+
+// Pixel pairs of one 8-bit row for ncc_dot_row_pairs: p[x] = e[x] | e[x + 1]
+// << 16 for x in [0, w - 1), p[w - 1] = e[w - 1]. 1 <= w.
+void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
+
+// NCC dot product and window sums of one window (the detector's refinement):
+// dot as ncc_dot, sum = sum e, sum_sq = sum e^2 over the tw x th window, each
+// mod 2^32 (exact for windows of <= 256 x 256 pixels).
+struct NccWindow {
+  std::uint32_t dot = 0;
+  std::uint32_t sum = 0;
+  std::uint32_t sum_sq = 0;
+};
+NccWindow ncc_dot_sums(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                       int tw, int th) noexcept;
+
+// Window sums of one row of positions from a wrapping 32-bit integral image
+// (the detector's box sums): out[x] = bot[x + w] - bot[x] - top[x + w] + top[x]
+// (mod 2^32) for x in [0, nx); top and bot are the integral's rows y and y + h,
+// read over [0, nx + w].
+void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std::uint32_t* out,
+                 int nx) noexcept;
+
+// Zero-mean NCC scores of one row of positions (the detector's coarse
+// search), for x in [0, nx), n pixels per window:
+//   var_i = n s2[x] - s1[x]^2,  num = n acc[x] - sum_t s1[x]      (integers)
+//   out[x] = var_i >= min_var && var_t >= min_var
+//            ? float(v > 1 ? 1 : (v < -1 ? -1 : v)), v = num / sqrt(var_i var_t)
+//            : 0                                                   (in double)
+// The reference forms var_i and num in int64 and converts them; the SIMD
+// path forms them in double, which is exact (so bit-exact) when every integer
+// is below 2^53: required here, as for sums of 8-bit windows of n <= 65536
+// pixels (s1, sum_t <= 255 n; s2, acc <= 65025 n).
+struct NccScore {
+  std::int64_t n = 1;
+  std::int64_t sum_t = 0;
+  double var_t = 0.0;    // n sum T^2 - sum_t^2
+  double min_var = 0.0;  // a flat window or template below this scores 0
+};
+void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std::uint32_t* s2,
+                   const NccScore& k, float* out, int nx) noexcept;
+
+// x86-64: whether the AVX2 paths run (the CPU has AVX2, checked once), and
+// for tests: use_avx2(false) runs the SSE2 paths, use_avx2(true) the AVX2
+// ones again where the CPU has them. Returns avx2(). Elsewhere always false.
+bool avx2() noexcept;
+bool use_avx2(bool on) noexcept;
+
 // One row of the integral images of E and E^2 (the detector's window sums),
 // wrapping mod 2^32: for x in [0, w),
 //   s[x + 1] = sp[x + 1] + sum_{i <= x} e[i],  q[x + 1] = qp[x + 1] + sum_{i <= x} e[i]^2;
@@ -157,6 +215,15 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
 std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
                       int tw, int th) noexcept;
+void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
+                       const std::uint8_t* t, int tw, int th, int nx) noexcept;
+void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
+NccWindow ncc_dot_sums(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                       int tw, int th) noexcept;
+void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std::uint32_t* out,
+                 int nx) noexcept;
+void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std::uint32_t* s2,
+                   const NccScore& k, float* out, int nx) noexcept;
 void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
                   std::uint32_t* s, std::uint32_t* q, int w) noexcept;
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
