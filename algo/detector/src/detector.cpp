@@ -360,6 +360,10 @@ void Detector::search_template(int k) noexcept {
                                         c.height, nx);
     imaging::kernels::box_row_u32(isum.row(y), isum.row(y + c.height), c.width, row_s1_, nx);
     imaging::kernels::box_row_u32(isq.row(y), isq.row(y + c.height), c.width, row_s2_, nx);
+    // A full list takes a position only if it beats the last kept score,
+    // which never falls: the row's scores at or below it need not be exact
+    // (kernels::kNotAbove, kernels.hpp), the list is the same.
+    score.above = nb == m ? best[m - 1].score : -1.0F;
     imaging::kernels::ncc_score_row(row_acc_, row_s1_, row_s2_, score, row_score_, nx);
     work_.ncc_macs += static_cast<std::int64_t>(nx) * n;
     work_.ncc_positions += nx;

@@ -79,6 +79,41 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
 
 }  // namespace scalar
 
+#if defined(AARVIS_KERNELS_SSE2) || defined(AARVIS_KERNELS_NEON)
+namespace {
+// The template's non-zero pixel pairs as taps: offset r p_stride + c into
+// the pair image and the weight t[c] | t[c + 1] << 16 (0 past tw), for the
+// template rows [r0, r1), at most kMaxTaps (one row has at most 128 pairs).
+// The blocks then run without a data-dependent branch (edge templates are
+// sparse, and skipping their zero pairs in the block loop mispredicted).
+constexpr int kMaxTaps = 256;
+struct Taps {
+  std::ptrdiff_t off[kMaxTaps];
+  std::uint32_t w[kMaxTaps];
+  int n = 0;
+};
+// Fills taps from row r0 on; returns the row after the last one taken.
+inline int make_taps(const std::uint8_t* t, int tw, int th, int r0, std::ptrdiff_t stride,
+                     Taps& taps) noexcept {
+  taps.n = 0;
+  const int per_row = (tw + 1) / 2;
+  int r = r0;
+  for (; r < th && taps.n + per_row <= kMaxTaps; ++r) {
+    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
+    for (int c = 0; c < tw; c += 2) {
+      const std::uint32_t wt =
+          tr[c] | (c + 1 < tw ? static_cast<std::uint32_t>(tr[c + 1]) << 16 : 0U);
+      taps.off[taps.n] = static_cast<std::ptrdiff_t>(r) * stride + c;
+      taps.w[taps.n] = wt;
+      taps.n += wt != 0 ? 1 : 0;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+#endif
+
 // ---------------------------------------------------------------- SSE2 / AVX2
 #if defined(AARVIS_KERNELS_SSE2)
 namespace {
@@ -96,68 +131,73 @@ inline __m128i ld128(const void* p) noexcept {
   return _mm_loadu_si128(static_cast<const __m128i*>(p));
 }
 
-// The weight of template pixels c and c + 1 of a row as one pair (0 past tw).
-inline std::uint32_t pair_weight(const std::uint8_t* tr, int c, int tw) noexcept {
-  return tr[c] | (c + 1 < tw ? static_cast<std::uint32_t>(tr[c + 1]) << 16 : 0U);
-}
-
 // N positions (a multiple of 4) from p (already at the first position):
 // pmaddwd of the pair lanes (both halves <= 255, so the signed product is the
-// unsigned one) with the weight pair, summed mod 2^32 in registers.
+// unsigned one) with the tap's weight pair, summed mod 2^32 in registers and
+// added to acc (add) or stored.
 template <std::size_t N>
-void pairs_block_sse2(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t stride,
-                      const std::uint8_t* t, int tw, int th) noexcept {
+void taps_block_sse2(std::uint32_t* acc, const std::uint32_t* p, const Taps& taps,
+                     bool add) noexcept {
   __m128i s[N / 4];
-  for (std::size_t j = 0; j < N / 4; ++j) s[j] = _mm_setzero_si128();
-  for (int r = 0; r < th; ++r) {
-    const std::uint32_t* pr = p + static_cast<std::ptrdiff_t>(r) * stride;
-    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
-    for (int c = 0; c < tw; c += 2) {
-      const std::uint32_t wt = pair_weight(tr, c, tw);
-      if (wt == 0) continue;  // edge templates are sparse
-      const __m128i wv = _mm_set1_epi32(static_cast<int>(wt));
-      for (std::size_t j = 0; j < N / 4; ++j)
-        s[j] = _mm_add_epi32(s[j], _mm_madd_epi16(ld128(pr + c + 4 * j), wv));
-    }
+  for (std::size_t j = 0; j < N / 4; ++j) s[j] = add ? ld128(acc + 4 * j) : _mm_setzero_si128();
+  for (int i = 0; i < taps.n; ++i) {
+    const std::uint32_t* q = p + taps.off[i];
+    const __m128i wv = _mm_set1_epi32(static_cast<int>(taps.w[i]));
+    for (std::size_t j = 0; j < N / 4; ++j)
+      s[j] = _mm_add_epi32(s[j], _mm_madd_epi16(ld128(q + 4 * j), wv));
   }
-  for (std::size_t j = 0; j < N / 4; ++j) _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 4 * j), s[j]);
+  for (std::size_t j = 0; j < N / 4; ++j)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + 4 * j), s[j]);
 }
 
 template <std::size_t N>
-__attribute__((target("avx2"))) void pairs_block_avx2(std::uint32_t* acc, const std::uint32_t* p,
-                                                       std::ptrdiff_t stride,
-                                                       const std::uint8_t* t, int tw,
-                                                       int th) noexcept {
+__attribute__((target("avx2"))) void taps_block_avx2(std::uint32_t* acc, const std::uint32_t* p,
+                                                      const Taps& taps, bool add) noexcept {
   __m256i s[N / 8];
-  for (std::size_t j = 0; j < N / 8; ++j) s[j] = _mm256_setzero_si256();
-  for (int r = 0; r < th; ++r) {
-    const std::uint32_t* pr = p + static_cast<std::ptrdiff_t>(r) * stride;
-    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
-    for (int c = 0; c < tw; c += 2) {
-      const std::uint32_t wt = pair_weight(tr, c, tw);
-      if (wt == 0) continue;
-      const __m256i wv = _mm256_set1_epi32(static_cast<int>(wt));
-      for (std::size_t j = 0; j < N / 8; ++j) {
-        const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pr + c + 8 * j));
-        s[j] = _mm256_add_epi32(s[j], _mm256_madd_epi16(v, wv));
-      }
+  for (std::size_t j = 0; j < N / 8; ++j) {
+    s[j] = add ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + 8 * j))
+               : _mm256_setzero_si256();
+  }
+  for (int i = 0; i < taps.n; ++i) {
+    const std::uint32_t* q = p + taps.off[i];
+    const __m256i wv = _mm256_set1_epi32(static_cast<int>(taps.w[i]));
+    for (std::size_t j = 0; j < N / 8; ++j) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + 8 * j));
+      s[j] = _mm256_add_epi32(s[j], _mm256_madd_epi16(v, wv));
     }
   }
   for (std::size_t j = 0; j < N / 8; ++j)
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + 8 * j), s[j]);
 }
 
-__attribute__((target("avx2"))) void ncc_dot_row_pairs_avx2(std::uint32_t* acc,
-                                                            const std::uint32_t* p,
-                                                            std::ptrdiff_t stride,
-                                                            const std::uint8_t* t, int tw, int th,
-                                                            int nx) noexcept {
+__attribute__((target("avx2"))) void taps_row_avx2(std::uint32_t* acc, const std::uint32_t* p,
+                                                    const Taps& taps, bool add,
+                                                    int nx) noexcept {
   int x = 0;
-  for (; x + 32 <= nx; x += 32) pairs_block_avx2<32>(acc + x, p + x, stride, t, tw, th);
-  for (; x + 8 <= nx; x += 8) pairs_block_avx2<8>(acc + x, p + x, stride, t, tw, th);
-  // The last < 8 positions: one block ending at nx (the positions it
-  // repeats get the same values again).
-  if (x < nx) pairs_block_avx2<8>(acc + nx - 8, p + nx - 8, stride, t, tw, th);
+  for (; x + 32 <= nx; x += 32) taps_block_avx2<32>(acc + x, p + x, taps, add);
+  for (; x + 8 <= nx; x += 8) taps_block_avx2<8>(acc + x, p + x, taps, add);
+  // The last < 8 positions: one block ending at nx. Storing, it repeats
+  // positions with the same values; adding, it must not add twice: the
+  // repeated ones are restored after it.
+  if (x < nx) {
+    std::uint32_t keep[8];
+    for (int i = 0; i < 8; ++i) keep[i] = acc[nx - 8 + i];
+    taps_block_avx2<8>(acc + nx - 8, p + nx - 8, taps, add);
+    for (int i = 0; i < 8 - (nx - x); ++i) acc[nx - 8 + i] = keep[i];
+  }
+}
+
+void taps_row_sse2(std::uint32_t* acc, const std::uint32_t* p, const Taps& taps, bool add,
+                   int nx) noexcept {
+  int x = 0;
+  for (; x + 16 <= nx; x += 16) taps_block_sse2<16>(acc + x, p + x, taps, add);
+  for (; x + 4 <= nx; x += 4) taps_block_sse2<4>(acc + x, p + x, taps, add);
+  if (x < nx) {  // as in taps_row_avx2
+    std::uint32_t keep[4];
+    for (int i = 0; i < 4; ++i) keep[i] = acc[nx - 4 + i];
+    taps_block_sse2<4>(acc + nx - 4, p + nx - 4, taps, add);
+    for (int i = 0; i < 4 - (nx - x); ++i) acc[nx - 4 + i] = keep[i];
+  }
 }
 
 inline __m128d u32_to_f64(__m128i v) noexcept {  // the low two lanes, exact
@@ -174,18 +214,22 @@ bool use_avx2(bool on) noexcept {
 
 void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
                        const std::uint8_t* t, int tw, int th, int nx) noexcept {
-  if (nx >= 8 && avx2()) {
-    ncc_dot_row_pairs_avx2(acc, p, p_stride, t, tw, th, nx);
-    return;
-  }
-  if (nx < 4) {
+  if (nx < 4 || tw <= 0 || th <= 0) {
     scalar::ncc_dot_row_pairs(acc, p, p_stride, t, tw, th, nx);
     return;
   }
-  int x = 0;
-  for (; x + 16 <= nx; x += 16) pairs_block_sse2<16>(acc + x, p + x, p_stride, t, tw, th);
-  for (; x + 4 <= nx; x += 4) pairs_block_sse2<4>(acc + x, p + x, p_stride, t, tw, th);
-  if (x < nx) pairs_block_sse2<4>(acc + nx - 4, p + nx - 4, p_stride, t, tw, th);
+  const bool wide = nx >= 8 && avx2();
+  Taps taps;
+  bool add = false;
+  for (int r = 0; r < th;) {  // chunks of template rows, each one step at least
+    r = make_taps(t, tw, th, r, p_stride, taps);
+    if (wide) {
+      taps_row_avx2(acc, p, taps, add, nx);
+    } else {
+      taps_row_sse2(acc, p, taps, add, nx);
+    }
+    add = true;
+  }
 }
 
 void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept {
@@ -283,6 +327,40 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
   const __m128d mone = _mm_set1_pd(-1.0);
   const __m128d t_ok = k.var_t >= k.min_var ? _mm_castsi128_pd(_mm_set1_epi32(-1)) : _mm_setzero_pd();
   int x = 0;
+  if (k.above >= 0.0F) {
+    // Pruning (kernels.hpp): per chunk of 64 positions, first the bits of
+    // those whose score may exceed `above` (no branch, no root, no
+    // division), then the exact score of those alone (the reference's
+    // scalar form), kNotAbove for the others.
+    const double above = static_cast<double>(k.above);
+    const __m128d a2 = _mm_set1_pd(above * above);
+    const __m128d vtm = _mm_set1_pd(k.var_t * (1.0 - 1e-9));
+    const __m128d zero = _mm_setzero_pd();
+    for (; x < nx; x += 64) {
+      const int cn = nx - x < 64 ? nx - x : 64;
+      // An odd last position has no pair: exact.
+      std::uint64_t may = (cn & 1) != 0 ? std::uint64_t{1} << (cn - 1) : 0U;
+      for (int i = 0; i + 2 <= cn; i += 2) {
+        const auto ld2 = [x, i](const std::uint32_t* q) noexcept {
+          return u32_to_f64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q + x + i)));
+        };
+        const __m128d a = ld2(s1);
+        const __m128d var_i = _mm_sub_pd(_mm_mul_pd(n, ld2(s2)), _mm_mul_pd(a, a));
+        const __m128d num = _mm_sub_pd(_mm_mul_pd(n, ld2(acc)), _mm_mul_pd(st, a));
+        const __m128d m2 = _mm_and_pd(
+            _mm_cmpgt_pd(num, zero),
+            _mm_cmpgt_pd(_mm_mul_pd(num, num), _mm_mul_pd(_mm_mul_pd(a2, var_i), vtm)));
+        may |= static_cast<std::uint64_t>(_mm_movemask_pd(m2)) << i;
+      }
+      for (int i = 0; i < cn; ++i) out[x + i] = kNotAbove;
+      while (may != 0) {  // at most 64 steps
+        const int i = __builtin_ctzll(may);
+        may &= may - 1;
+        scalar::ncc_score_row(acc + x + i, s1 + x + i, s2 + x + i, k, out + x + i, 1);
+      }
+    }
+    return;
+  }
   for (; x + 2 <= nx; x += 2) {
     const auto ld2 = [x](const std::uint32_t* q) noexcept {
       return u32_to_f64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q + x)));
@@ -306,27 +384,22 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
 // ---------------------------------------------------------------- NEON
 #elif defined(AARVIS_KERNELS_NEON)
 namespace {
-// N positions (a multiple of 4): the pair lanes as u16, times the weight pair,
-// the two products of each position added pairwise, summed mod 2^32.
+// N positions (a multiple of 4): the pair lanes as u16 times the tap's
+// weight pair, the two products of each position added pairwise, summed mod
+// 2^32 and added to acc (add) or stored.
 template <std::size_t N>
-void pairs_block_neon(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t stride,
-                      const std::uint8_t* t, int tw, int th) noexcept {
+void taps_block_neon(std::uint32_t* acc, const std::uint32_t* p, const Taps& taps,
+                     bool add) noexcept {
   uint32x4_t s[N / 4];
-  for (std::size_t j = 0; j < N / 4; ++j) s[j] = vdupq_n_u32(0);
-  for (int r = 0; r < th; ++r) {
-    const std::uint32_t* pr = p + static_cast<std::ptrdiff_t>(r) * stride;
-    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
-    for (int c = 0; c < tw; c += 2) {
-      const std::uint32_t wt =
-          tr[c] | (c + 1 < tw ? static_cast<std::uint32_t>(tr[c + 1]) << 16 : 0U);
-      if (wt == 0) continue;
-      const uint16x4_t wv = vreinterpret_u16_u32(vdup_n_u32(wt));
-      for (std::size_t j = 0; j < N / 4; ++j) {
-        const uint16x8_t v = vreinterpretq_u16_u32(vld1q_u32(pr + c + 4 * j));
-        const uint32x4_t lo = vmull_u16(vget_low_u16(v), wv);  // positions 0, 1: two products each
-        const uint32x4_t hi = vmull_u16(vget_high_u16(v), wv);
-        s[j] = vaddq_u32(s[j], vpaddq_u32(lo, hi));
-      }
+  for (std::size_t j = 0; j < N / 4; ++j) s[j] = add ? vld1q_u32(acc + 4 * j) : vdupq_n_u32(0);
+  for (int i = 0; i < taps.n; ++i) {
+    const std::uint32_t* q = p + taps.off[i];
+    const uint16x4_t wv = vreinterpret_u16_u32(vdup_n_u32(taps.w[i]));
+    for (std::size_t j = 0; j < N / 4; ++j) {
+      const uint16x8_t v = vreinterpretq_u16_u32(vld1q_u32(q + 4 * j));
+      const uint32x4_t lo = vmull_u16(vget_low_u16(v), wv);  // positions 0, 1: two products each
+      const uint32x4_t hi = vmull_u16(vget_high_u16(v), wv);
+      s[j] = vaddq_u32(s[j], vpaddq_u32(lo, hi));
     }
   }
   for (std::size_t j = 0; j < N / 4; ++j) vst1q_u32(acc + 4 * j, s[j]);
@@ -338,14 +411,25 @@ bool use_avx2(bool) noexcept { return false; }
 
 void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
                        const std::uint8_t* t, int tw, int th, int nx) noexcept {
-  if (nx < 4) {
+  if (nx < 4 || tw <= 0 || th <= 0) {
     scalar::ncc_dot_row_pairs(acc, p, p_stride, t, tw, th, nx);
     return;
   }
-  int x = 0;
-  for (; x + 16 <= nx; x += 16) pairs_block_neon<16>(acc + x, p + x, p_stride, t, tw, th);
-  for (; x + 4 <= nx; x += 4) pairs_block_neon<4>(acc + x, p + x, p_stride, t, tw, th);
-  if (x < nx) pairs_block_neon<4>(acc + nx - 4, p + nx - 4, p_stride, t, tw, th);
+  Taps taps;
+  bool add = false;
+  for (int r = 0; r < th;) {  // chunks of template rows, each one step at least
+    r = make_taps(t, tw, th, r, p_stride, taps);
+    int x = 0;
+    for (; x + 16 <= nx; x += 16) taps_block_neon<16>(acc + x, p + x, taps, add);
+    for (; x + 4 <= nx; x += 4) taps_block_neon<4>(acc + x, p + x, taps, add);
+    if (x < nx) {  // one block ending at nx; the positions it repeats restored
+      std::uint32_t keep[4];
+      for (int i = 0; i < 4; ++i) keep[i] = acc[nx - 4 + i];
+      taps_block_neon<4>(acc + nx - 4, p + nx - 4, taps, add);
+      for (int i = 0; i < 4 - (nx - x); ++i) acc[nx - 4 + i] = keep[i];
+    }
+    add = true;
+  }
 }
 
 void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept {
@@ -415,6 +499,11 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
   const float64x2_t one = vdupq_n_f64(1.0);
   const float64x2_t mone = vdupq_n_f64(-1.0);
   const uint64x2_t t_ok = vdupq_n_u64(k.var_t >= k.min_var ? ~0ULL : 0ULL);
+  const bool prune = k.above >= 0.0F;  // kernels.hpp: skip pairs provably <= above
+  const double above = static_cast<double>(k.above);
+  const float64x2_t a2 = vdupq_n_f64(above * above);
+  const float64x2_t vtm = vdupq_n_f64(k.var_t * (1.0 - 1e-9));
+  const float64x2_t zero = vdupq_n_f64(0.0);
   int x = 0;
   for (; x + 2 <= nx; x += 2) {
     const auto ld2 = [x](const std::uint32_t* q) noexcept {
@@ -424,6 +513,16 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
     // Separate multiplies and subtractions (no fused form): the reference's.
     const float64x2_t var_i = vsubq_f64(vmulq_f64(n, ld2(s2)), vmulq_f64(a, a));
     const float64x2_t num = vsubq_f64(vmulq_f64(n, ld2(acc)), vmulq_f64(st, a));
+    if (prune) {
+      const uint64x2_t may =
+          vandq_u64(vcgtq_f64(num, zero),
+                    vcgtq_f64(vmulq_f64(num, num), vmulq_f64(vmulq_f64(a2, var_i), vtm)));
+      if ((vgetq_lane_u64(may, 0) | vgetq_lane_u64(may, 1)) == 0) {
+        out[x] = kNotAbove;
+        out[x + 1] = kNotAbove;
+        continue;
+      }
+    }
     float64x2_t v = vdivq_f64(num, vsqrtq_f64(vmulq_f64(var_i, vt)));
     v = vbslq_f64(vcltq_f64(v, mone), mone, v);
     v = vbslq_f64(vcgtq_f64(v, one), one, v);

@@ -122,6 +122,7 @@ std::uint32_t g_s1[kMaxNx + 8];
 std::uint32_t g_s2[kMaxNx + 8];
 float g_out[kMaxNx + 8];
 float g_out_ref[kMaxNx + 8];
+int g_pruned = 0;  // positions written as kNotAbove by the checks with a floor
 
 // Scores of nx positions: both paths against the scalar reference and the
 // reference against the detector's former per-position expression.
@@ -140,6 +141,27 @@ void check_scores(const k::NccScore& ks, int nx) {
       s = static_cast<float>(v);
     }
     if (!same_bits(s, g_out_ref[x])) FAIL("scalar::ncc_score_row is not the detector's score");
+  }
+  if (ks.above >= 0.0F) {
+    // Only the scores above `above` are needed: each output is the exact
+    // score or kNotAbove for a score <= above.
+    int pruned = 0;
+    on_every_path([&] {
+      for (int i = 0; i < nx + 8; ++i) g_out[i] = -7.0F;
+      k::ncc_score_row(g_acc, g_s1, g_s2, ks, g_out, nx);
+      for (int x = 0; x < nx + 8; ++x) {
+        if (x < nx && same_bits(g_out[x], k::kNotAbove) && g_out_ref[x] <= ks.above) {
+          ++pruned;
+        } else if (!same_bits(g_out[x], g_out_ref[x])) {
+          std::printf("ncc_score_row above %a nx=%d x=%d: %a != %a\n",
+                      static_cast<double>(ks.above), nx, x, static_cast<double>(g_out[x]),
+                      static_cast<double>(g_out_ref[x]));
+          FAIL("ncc_score_row with a floor is neither the score nor a proven kNotAbove");
+        }
+      }
+    });
+    g_pruned += pruned;
+    return;
   }
   on_every_path([&] {
     k::ncc_score_row(g_acc, g_s1, g_s2, ks, g_out, nx);
@@ -280,6 +302,32 @@ TEST(KernelsNcc, ScoreRowIsBitExactWithTheDetectorsScore) {
   check_scores(random_windows(64, 3, 40, 0), 40);
   // The largest windows of the contract: 256 x 256 pixels.
   check_scores(random_windows(kTpl, kTpl, 9, 4), 9);
+}
+
+TEST(KernelsNcc, ScoreRowWithAFloorWritesEveryScoreAboveItExactly) {
+  g_seed = 19;
+  g_pruned = 0;
+  for (const float above : {0.0F, 0.05F, 0.2F, 0.5F, 1.0F}) {
+    for (int nx = 1; nx <= 67; ++nx) {
+      k::NccScore ks = random_windows(7, 7, nx, 5);
+      ks.above = above;
+      check_scores(ks, nx);
+    }
+  }
+  CHECK(g_pruned > 1000);  // the floor does skip positions
+  // Scores at a floor of exactly their own value: the exact ones are kept
+  // (a score equal to the floor is not above it, but is never written as
+  // kNotAbove unless proven <= it, which the check accepts either way).
+  k::NccScore ks = random_windows(10, 10, 151, 9);
+  k::scalar::ncc_score_row(g_acc, g_s1, g_s2, ks, g_out_ref, 151);
+  for (int x = 0; x < 151; x += 10) {
+    if (!(g_out_ref[x] >= 0.0F)) continue;
+    ks.above = g_out_ref[x];
+    check_scores(ks, 151);
+  }
+  // A negative floor (or NaN) prunes nothing.
+  ks.above = -0.5F;
+  check_scores(ks, 151);
 }
 
 TEST(KernelsNcc, ScoreRowKeepsTheReferencesClampFlatWindowsAndNan) {

@@ -106,11 +106,23 @@ void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std:
 // path forms them in double, which is exact (so bit-exact) when every integer
 // is below 2^53: required here, as for sums of 8-bit windows of n <= 65536
 // pixels (s1, sum_t <= 255 n; s2, acc <= 65025 n).
+//
+// With `above` >= 0 the caller needs only the scores above it (a full
+// candidate list that keeps a position only if it beats `above`): the SIMD
+// paths may then write kNotAbove instead of a score they prove <= above,
+// without its root and division, and write every other score exactly. The
+// proof: such a position has num <= 0, or num^2 <= above^2 var_i var_t (1 -
+// 1e-9) as computed, whose six roundings (< 7e-16 relative) leave the real
+// ratio below above (1 - 4e-10); the score's own three roundings (< 4e-16)
+// keep it below `above`, and float rounding is monotone. The scalar reference
+// writes every score exactly (also a valid answer).
+inline constexpr float kNotAbove = -2.0F;
 struct NccScore {
   std::int64_t n = 1;
   std::int64_t sum_t = 0;
   double var_t = 0.0;    // n sum T^2 - sum_t^2
   double min_var = 0.0;  // a flat window or template below this scores 0
+  float above = -1.0F;   // < 0 (or NaN): every score exactly
 };
 void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std::uint32_t* s2,
                    const NccScore& k, float* out, int nx) noexcept;
