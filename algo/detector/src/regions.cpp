@@ -114,6 +114,99 @@ std::uint16_t RegionTable::find(std::uint16_t a) noexcept {
 
 int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
                        const imaging::Rect& area, int threshold, LabelImage labels) noexcept {
+  // Runs of dark pixels instead of pixels: the same sets and the same
+  // provisional labels in the same order, so the same final labels, regions
+  // and overflow as label_by_pixel(). There a pixel takes a new label only
+  // if it has no labelled neighbour to the left, up-left, up or up-right,
+  // i.e. the first pixel of a run with no dark pixel above it (columns a - 1
+  // .. a + 1); every other pixel joins the sets of its labelled neighbours.
+  // Here such a run takes the new label, and each run joins the sets of the
+  // runs above that touch columns a - 1 .. b + 1 (8-adjacent). The smaller
+  // label is the root either way, so a component's root is the label of
+  // its first pixel and the final labels number components in raster order
+  // of their first pixel, as before. When the table would overflow, the
+  // per-pixel labelling runs instead (which pixels it leaves unlabelled is
+  // its own rule).
+  count_ = 0;
+  overflow_ = false;
+  area_ = intersect(area, grey.bounds());
+  image_w_ = grey.width();
+  image_h_ = grey.height();
+  if (area_.empty() || labels.width() != grey.width() || labels.height() != grey.height() ||
+      area_.width > 2 * kMaxRowRuns - 1) {
+    return label_by_pixel(grey, mask, area, threshold, labels);
+  }
+  const bool use_mask =
+      !mask.empty() && mask.width() == grey.width() && mask.height() == grey.height();
+  const int x0 = area_.x;
+  const int n = area_.width;
+  int next = 1;
+  parent_[0] = 0;
+  Run* above = runs_[0];
+  Run* cur = runs_[1];
+  int n_above = 0;
+  constexpr std::uint64_t kAllDark = 0x0101010101010101ULL;
+  for (int y = area_.y; y < area_.bottom(); ++y) {
+    const std::uint8_t* g = grey.row(y);
+    std::uint16_t* l = labels.row(y);
+    // Dark pixels of the row (kernels.hpp, SIMD), one byte each.
+    imaging::kernels::dark_flags_row(g + x0, use_mask ? mask.row(y) + x0 : nullptr, threshold,
+                                     dark_, n);
+    int n_cur = 0;
+    int j = 0;  // first run above that may touch the current run
+    int i = 0;
+    while (i < n) {
+      std::uint64_t eight = 0;
+      while (i + 8 <= n && (std::memcpy(&eight, dark_ + i, sizeof eight), eight == 0)) i += 8;
+      while (i < n && dark_[i] == 0) ++i;
+      if (i >= n) break;
+      const int a = i;
+      while (i + 8 <= n && (std::memcpy(&eight, dark_ + i, sizeof eight), eight == kAllDark)) i += 8;
+      while (i < n && dark_[i] != 0) ++i;
+      const int b = i - 1;  // the run is a .. b (area columns)
+      // Runs above touching a - 1 .. b + 1 (sorted, disjoint).
+      while (j < n_above && above[j].end < a - 1) ++j;
+      std::uint16_t best = 0;
+      if (j >= n_above || above[j].start > a + 1) {  // nothing above a - 1 .. a + 1
+        if (next >= kMaxLabels) return label_by_pixel(grey, mask, area, threshold, labels);
+        best = static_cast<std::uint16_t>(next);
+        parent_[next] = best;
+        ++next;
+      }
+      for (int k = j; k < n_above && above[k].start <= b + 1; ++k) {
+        const std::uint16_t r = find(above[k].label);
+        if (best == 0) {
+          best = r;
+        } else if (r != best) {
+          // Union: the smaller label is the root, so roots precede members.
+          if (r < best) {
+            parent_[best] = r;
+            best = r;
+          } else {
+            parent_[r] = best;
+          }
+        }
+      }
+      cur[n_cur++] = Run{a, b, best};
+    }
+    // The row's labels: 0, then each run's provisional label.
+    int x = 0;
+    for (int k = 0; k < n_cur; ++k) {
+      for (; x < cur[k].start; ++x) l[x0 + x] = 0;
+      for (; x <= cur[k].end; ++x) l[x0 + x] = cur[k].label;
+    }
+    for (; x < n; ++x) l[x0 + x] = 0;
+    Run* t = above;
+    above = cur;
+    cur = t;
+    n_above = n_cur;
+  }
+  return resolve(labels, next);
+}
+
+int RegionTable::label_by_pixel(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
+                                const imaging::Rect& area, int threshold,
+                                LabelImage labels) noexcept {
   count_ = 0;
   overflow_ = false;
   area_ = intersect(area, grey.bounds());
@@ -202,6 +295,12 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
     }
   }
 
+  return resolve(labels, next);
+}
+
+int RegionTable::resolve(LabelImage labels, int next) noexcept {
+  const int x0 = area_.x;
+  const int x1 = area_.right();
   // Resolve: consecutive final labels, roots first (a root is smaller than
   // every member of its set).
   final_[0] = 0;

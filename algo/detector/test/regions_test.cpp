@@ -365,3 +365,73 @@ TEST(Regions, LabelsAndShapesEqualTheReferenceOnRandomBlobs) {
   CHECK(shapes_checked > 150);
   CHECK(occluded_checked > 50);
 }
+
+namespace {
+FixedImage<std::uint16_t, 200, 160> g_lab_pixel;
+RegionTable g_table_pixel;
+}  // namespace
+
+// label() follows runs of dark pixels; label_by_pixel() is the former
+// per-pixel first pass. Both give the same label image, regions and
+// overflow flag on random images of every density (isolated pixels, short
+// and long runs, whole rows, beyond kMaxLabels), clipped areas and masks:
+// the detector's results cannot change with the run labelling.
+TEST(Regions, RunLabellingEqualsPixelLabelling) {
+  std::uint32_t seed = 11;
+  const auto rnd = [&](int n) {
+    seed = seed * 1664525U + 1013904223U;
+    return static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(n));
+  };
+  int overflowed = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const int kind = trial % 6;
+    const int w = kind == 5 ? 200 - rnd(20) : 1 + rnd(200);  // isolated pixels: beyond the table
+    const int h = kind == 5 ? 160 - rnd(20) : 1 + rnd(160);
+    setup_images(w, h, 200);
+    CHECK(g_lab_pixel.resize(w, h));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        int v = 200;
+        if (kind == 0) v = rnd(256);                            // noise: all run lengths
+        if (kind == 1) v = rnd(100) < 3 ? 10 : 200;             // sparse specks
+        if (kind == 2) v = (x + y) % 2 == 0 ? 10 : 200;         // checkerboard: diagonal links
+        if (kind == 3) v = (x / 2) % 2 == 0 ? 10 : 200;         // stripes
+        if (kind == 4) v = rnd(10) == 0 ? 200 : 10;             // mostly dark, long runs
+        if (kind == 5) v = (x % 2 == 0 && y % 2 == 0) ? 10 : 200;  // isolated: overflow
+        g_img.view().at(x, y) = static_cast<std::uint8_t>(v);
+      }
+    }
+    const bool masked = trial % 4 == 1;
+    if (masked)
+      for (int i = 0; i < w * h / 20 + 1; ++i) g_mask.view().at(rnd(w), rnd(h)) = 1;
+    const auto mv =
+        masked ? aarvis::imaging::ConstImageU8(g_mask.view()) : aarvis::imaging::ConstImageU8{};
+    const Rect area = trial % 3 == 0 || kind == 5
+                          ? g_img.view().bounds()
+                          : Rect{rnd(w) - 2, rnd(h) - 2, 1 + rnd(w + 4), 1 + rnd(h + 4)};
+    for (const int thr : {60, 38, 256}) {
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) g_lab.view().at(x, y) = g_lab_pixel.view().at(x, y) = 7;
+      const int n = g_table.label(g_img.view(), mv, area, thr, g_lab.view());
+      const int np = g_table_pixel.label_by_pixel(g_img.view(), mv, area, thr, g_lab_pixel.view());
+      LONGS_EQUAL(np, n);
+      CHECK(g_table_pixel.overflow() == g_table.overflow());
+      overflowed += g_table.overflow() ? 1 : 0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          LONGS_EQUAL(g_lab_pixel.view().at(x, y), g_lab.view().at(x, y));
+      for (int i = 1; i <= n; ++i) {
+        const auto& r = g_table.region(i);
+        const auto& p = g_table_pixel.region(i);
+        LONGS_EQUAL(p.area, r.area);
+        LONGS_EQUAL(p.min_x, r.min_x);
+        LONGS_EQUAL(p.max_x, r.max_x);
+        LONGS_EQUAL(p.min_y, r.min_y);
+        LONGS_EQUAL(p.max_y, r.max_y);
+        CHECK(p.sum_x == r.sum_x);
+        CHECK(p.sum_y == r.sum_y);
+      }
+    }
+  }
+  CHECK(overflowed > 0);  // the per-pixel fallback was taken too
+}

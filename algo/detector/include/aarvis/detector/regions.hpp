@@ -64,6 +64,11 @@ class RegionTable {
   // size as grey or empty. Returns the number of regions (labels 1..n).
   int label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask, const imaging::Rect& area,
             int threshold, LabelImage labels) noexcept;
+  // The same by pixels (the first pass visits every pixel; label() visits
+  // runs of dark pixels and falls back to this on overflow): the same labels,
+  // regions and overflow for every input (Regions.RunLabellingEqualsPixelLabelling).
+  int label_by_pixel(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
+                     const imaging::Rect& area, int threshold, LabelImage labels) noexcept;
 
   int count() const noexcept { return count_; }
   bool overflow() const noexcept { return overflow_; }
@@ -82,6 +87,18 @@ class RegionTable {
 
  private:
   std::uint16_t find(std::uint16_t a) noexcept;
+  // Final labels and region statistics from provisional labels 1 .. next - 1.
+  int resolve(LabelImage labels, int next) noexcept;
+
+  // Runs of dark pixels of the row above and the current row (label()).
+  struct Run {
+    std::int32_t start = 0;  // area columns, inclusive
+    std::int32_t end = 0;
+    std::uint16_t label = 0;  // provisional
+  };
+  static constexpr int kMaxRowRuns = imaging::kMaxFrameWidth / 2;  // a row has <= (w + 1) / 2
+  Run runs_[2][kMaxRowRuns] = {};
+  std::uint8_t dark_[imaging::kMaxFrameWidth] = {};
 
   static constexpr int kPointCache = 4096;  // 32 KB: a 1000-pixel-wide region's contour
   float cache_x_[kPointCache] = {};
