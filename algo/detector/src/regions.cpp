@@ -333,13 +333,30 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
         x += x + 4 <= x1 && four == 0 ? 4 : 1;
         continue;
       }
-      const std::uint16_t f = final_[l[x]];
+      const std::uint16_t p = l[x];
+      const std::uint16_t f = final_[p];
       const int start = x;
       l[x] = f;
       ++x;
-      while (x < x1 && l[x] != 0 && final_[l[x]] == f) {
-        l[x] = f;
-        ++x;
+      // label() writes each run with one provisional label: eight pixels of
+      // it (two 8-byte words equal to p p p p) take one test.
+      const std::uint64_t pp = 0x0001000100010001ULL * p;
+      const std::uint64_t ff = 0x0001000100010001ULL * f;
+      for (;;) {
+        std::uint64_t w0 = 0;
+        std::uint64_t w1 = 0;
+        while (x + 8 <= x1 && (std::memcpy(&w0, l + x, 8), std::memcpy(&w1, l + x + 4, 8),
+                               w0 == pp && w1 == pp)) {
+          std::memcpy(l + x, &ff, 8);
+          std::memcpy(l + x + 4, &ff, 8);
+          x += 8;
+        }
+        if (x < x1 && l[x] != 0 && final_[l[x]] == f) {
+          l[x] = f;
+          ++x;
+          continue;
+        }
+        break;
       }
       const int len = x - start;  // pixels start .. x - 1
       Region& r = regions_[f];

@@ -200,6 +200,53 @@ void taps_row_sse2(std::uint32_t* acc, const std::uint32_t* p, const Taps& taps,
   }
 }
 
+__attribute__((target("avx2"))) inline __m256i w16(const std::uint8_t* q) noexcept {
+  return _mm256_cvtepu8_epi16(ld128(q));  // 16 pixels as 16-bit lanes
+}
+__attribute__((target("avx2"))) inline std::uint32_t hsum256(__m256i v) noexcept {
+  __m128i h = _mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  h = _mm_add_epi32(h, _mm_shuffle_epi32(h, _MM_SHUFFLE(1, 0, 3, 2)));
+  h = _mm_add_epi32(h, _mm_shuffle_epi32(h, _MM_SHUFFLE(2, 3, 0, 1)));
+  return static_cast<std::uint32_t>(_mm_cvtsi128_si32(h));
+}
+
+// ncc_dot_sums for windows of >= 16 columns: 16 pixels per step as 16-bit
+// lanes (vpmovzxbw), the last < 16 of a row as the 16 ending at tw with the
+// lanes already counted zeroed in both the window and the template.
+__attribute__((target("avx2"))) NccWindow ncc_dot_sums_avx2(const std::uint8_t* e,
+                                                            std::ptrdiff_t e_stride,
+                                                            const std::uint8_t* t, int tw,
+                                                            int th) noexcept {
+  alignas(32) static constexpr std::uint8_t kTail16[32] = {
+      0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,
+      0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+  const __m256i one = _mm256_set1_epi16(1);
+  __m256i sd = _mm256_setzero_si256();
+  __m256i ss = _mm256_setzero_si256();
+  __m256i sq = _mm256_setzero_si256();
+  for (int r = 0; r < th; ++r) {
+    const std::uint8_t* er = e + static_cast<std::ptrdiff_t>(r) * e_stride;
+    const std::uint8_t* tr = t + static_cast<std::ptrdiff_t>(r) * tw;
+    int c = 0;
+    for (; c + 16 <= tw; c += 16) {
+      const __m256i ev = w16(er + c);
+      const __m256i tv = w16(tr + c);
+      sd = _mm256_add_epi32(sd, _mm256_madd_epi16(ev, tv));
+      ss = _mm256_add_epi32(ss, _mm256_madd_epi16(ev, one));
+      sq = _mm256_add_epi32(sq, _mm256_madd_epi16(ev, ev));
+    }
+    if (c < tw) {
+      const __m256i keep = w16(kTail16 + (tw - c));
+      const __m256i ev = _mm256_and_si256(w16(er + tw - 16), keep);
+      const __m256i tv = _mm256_and_si256(w16(tr + tw - 16), keep);
+      sd = _mm256_add_epi32(sd, _mm256_madd_epi16(ev, tv));
+      ss = _mm256_add_epi32(ss, _mm256_madd_epi16(ev, one));
+      sq = _mm256_add_epi32(sq, _mm256_madd_epi16(ev, ev));
+    }
+  }
+  return NccWindow{hsum256(sd), hsum256(ss), hsum256(sq)};
+}
+
 inline __m128d u32_to_f64(__m128i v) noexcept {  // the low two lanes, exact
   const __m128i bias = _mm_set1_epi32(static_cast<int>(0x80000000U));
   return _mm_add_pd(_mm_cvtepi32_pd(_mm_xor_si128(v, bias)), _mm_set1_pd(2147483648.0));
@@ -253,6 +300,7 @@ void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept {
 
 NccWindow ncc_dot_sums(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
                        int tw, int th) noexcept {
+  if (tw >= 16 && avx2()) return ncc_dot_sums_avx2(e, e_stride, t, tw, th);
   // 16-bit pixels: pmaddwd with the template (dot), with 1 (sum) and with
   // themselves (squares); pair sums <= 2 x 65025, added mod 2^32.
   constexpr std::uint8_t kTail[16] = {0,    0,    0,    0,    0,    0,    0,    0,

@@ -103,16 +103,19 @@ k::NccWindow check_dot_sums(int tw, int th, bool all_max) {
     }
   }
   const k::NccWindow ref = k::scalar::ncc_dot_sums(e, kStride, g_t, tw, th);
-  const k::NccWindow got = k::ncc_dot_sums(e, kStride, g_t, tw, th);
   if (ref.dot != k::scalar::ncc_dot(e, kStride, g_t, tw, th) || ref.sum != sum ||
       ref.sum_sq != sq) {
     FAIL("scalar::ncc_dot_sums is not ncc_dot plus the window sums");
   }
-  if (got.dot != ref.dot || got.sum != ref.sum || got.sum_sq != ref.sum_sq) {
-    std::printf("ncc_dot_sums tw=%d th=%d: %u %u %u != %u %u %u\n", tw, th, got.dot, got.sum,
-                got.sum_sq, ref.dot, ref.sum, ref.sum_sq);
-    FAIL("ncc_dot_sums differs from the scalar reference");
-  }
+  k::NccWindow got;
+  on_every_path([&] {
+    got = k::ncc_dot_sums(e, kStride, g_t, tw, th);
+    if (got.dot != ref.dot || got.sum != ref.sum || got.sum_sq != ref.sum_sq) {
+      std::printf("ncc_dot_sums tw=%d th=%d avx2=%d: %u %u %u != %u %u %u\n", tw, th,
+                  k::avx2() ? 1 : 0, got.dot, got.sum, got.sum_sq, ref.dot, ref.sum, ref.sum_sq);
+      FAIL("ncc_dot_sums differs from the scalar reference");
+    }
+  });
   return got;
 }
 
