@@ -356,8 +356,8 @@ void Detector::search_template(int k) noexcept {
     // window from the level's pair image (each sum < 2^32: template <= 256 x
     // 256 pixels, 255 x 255 per product), the window sums from the integral
     // images and the scores, the same double operations as one position's.
-    imaging::kernels::ncc_dot_row_pairs(row_acc_, pairs.row(y), pair_stride, tp, c.width,
-                                        c.height, nx);
+    imaging::kernels::ncc_dot_row_pairs(row_acc_, pairs.row(y), pair_stride, tp, c.width, c.height,
+                                        nx);
     imaging::kernels::box_row_u32(isum.row(y), isum.row(y + c.height), c.width, row_s1_, nx);
     imaging::kernels::box_row_u32(isq.row(y), isq.row(y + c.height), c.width, row_s2_, nx);
     // A full list takes a position only if it beats the last kept score,

@@ -161,7 +161,8 @@ int RegionTable::label(imaging::ConstImageU8 grey, imaging::ConstImageU8 mask,
       while (i < n && dark_[i] == 0) ++i;
       if (i >= n) break;
       const int a = i;
-      while (i + 8 <= n && (std::memcpy(&eight, dark_ + i, sizeof eight), eight == kAllDark)) i += 8;
+      while (i + 8 <= n && (std::memcpy(&eight, dark_ + i, sizeof eight), eight == kAllDark))
+        i += 8;
       while (i < n && dark_[i] != 0) ++i;
       const int b = i - 1;  // the run is a .. b (area columns)
       // Runs above touching a - 1 .. b + 1 (sorted, disjoint).
@@ -328,9 +329,15 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
     int x = x0;
     while (x < x1) {
       if (l[x] == 0) {
-        std::uint64_t four = 0;  // four background pixels: one test
+        // Sixteen, then four background pixels: one test.
+        std::uint64_t q[4] = {};
+        while (x + 16 <= x1 &&
+               (std::memcpy(q, l + x, sizeof q), (q[0] | q[1] | q[2] | q[3]) == 0)) {
+          x += 16;
+        }
+        std::uint64_t four = 0;
         if (x + 4 <= x1) std::memcpy(&four, l + x, sizeof four);
-        x += x + 4 <= x1 && four == 0 ? 4 : 1;
+        x += x + 4 <= x1 && four == 0 ? 4 : (x < x1 && l[x] == 0 ? 1 : 0);
         continue;
       }
       const std::uint16_t p = l[x];
@@ -345,8 +352,8 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
       for (;;) {
         std::uint64_t w0 = 0;
         std::uint64_t w1 = 0;
-        while (x + 8 <= x1 && (std::memcpy(&w0, l + x, 8), std::memcpy(&w1, l + x + 4, 8),
-                               w0 == pp && w1 == pp)) {
+        while (x + 8 <= x1 &&
+               (std::memcpy(&w0, l + x, 8), std::memcpy(&w1, l + x + 4, 8), w0 == pp && w1 == pp)) {
           std::memcpy(l + x, &ff, 8);
           std::memcpy(l + x + 4, &ff, 8);
           x += 8;

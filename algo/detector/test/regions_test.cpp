@@ -392,11 +392,11 @@ TEST(Regions, RunLabellingEqualsPixelLabelling) {
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         int v = 200;
-        if (kind == 0) v = rnd(256);                            // noise: all run lengths
-        if (kind == 1) v = rnd(100) < 3 ? 10 : 200;             // sparse specks
-        if (kind == 2) v = (x + y) % 2 == 0 ? 10 : 200;         // checkerboard: diagonal links
-        if (kind == 3) v = (x / 2) % 2 == 0 ? 10 : 200;         // stripes
-        if (kind == 4) v = rnd(10) == 0 ? 200 : 10;             // mostly dark, long runs
+        if (kind == 0) v = rnd(256);                               // noise: all run lengths
+        if (kind == 1) v = rnd(100) < 3 ? 10 : 200;                // sparse specks
+        if (kind == 2) v = (x + y) % 2 == 0 ? 10 : 200;            // checkerboard: diagonal links
+        if (kind == 3) v = (x / 2) % 2 == 0 ? 10 : 200;            // stripes
+        if (kind == 4) v = rnd(10) == 0 ? 200 : 10;                // mostly dark, long runs
         if (kind == 5) v = (x % 2 == 0 && y % 2 == 0) ? 10 : 200;  // isolated: overflow
         g_img.view().at(x, y) = static_cast<std::uint8_t>(v);
       }
@@ -418,8 +418,7 @@ TEST(Regions, RunLabellingEqualsPixelLabelling) {
       CHECK(g_table_pixel.overflow() == g_table.overflow());
       overflowed += g_table.overflow() ? 1 : 0;
       for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-          LONGS_EQUAL(g_lab_pixel.view().at(x, y), g_lab.view().at(x, y));
+        for (int x = 0; x < w; ++x) LONGS_EQUAL(g_lab_pixel.view().at(x, y), g_lab.view().at(x, y));
       for (int i = 1; i <= n; ++i) {
         const auto& r = g_table.region(i);
         const auto& p = g_table_pixel.region(i);

@@ -74,5 +74,4 @@ inline const Input kInputs[] = {
      }},
 };
 
-
 }  // namespace aarvis::detector::bench

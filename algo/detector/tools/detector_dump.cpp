@@ -54,12 +54,12 @@ struct Rng {  // deterministic, the same on every machine
 };
 
 void print(const char* tag, const char* name, const Detector& det, const Detection& d) {
-  std::printf("%s %s: found %d method %s roi %d %d %d %d centre %a %a %a occl %d rim %a best %a t%d",
-              tag, name, d.found ? 1 : 0, to_string(d.method), d.roi.x, d.roi.y, d.roi.width,
-              d.roi.height, static_cast<double>(d.centre_x), static_cast<double>(d.centre_y),
-              static_cast<double>(d.centre_radius), d.centre_occluded ? 1 : 0,
-              static_cast<double>(d.rim_coverage), static_cast<double>(d.best_score),
-              d.best_template);
+  std::printf(
+      "%s %s: found %d method %s roi %d %d %d %d centre %a %a %a occl %d rim %a best %a t%d", tag,
+      name, d.found ? 1 : 0, to_string(d.method), d.roi.x, d.roi.y, d.roi.width, d.roi.height,
+      static_cast<double>(d.centre_x), static_cast<double>(d.centre_y),
+      static_cast<double>(d.centre_radius), d.centre_occluded ? 1 : 0,
+      static_cast<double>(d.rim_coverage), static_cast<double>(d.best_score), d.best_template);
   for (int k = 0; k < d.template_count; ++k) {
     std::printf(" %a", static_cast<double>(d.template_scores[k]));
   }

@@ -152,7 +152,7 @@ void taps_block_sse2(std::uint32_t* acc, const std::uint32_t* p, const Taps& tap
 
 template <std::size_t N>
 __attribute__((target("avx2"))) void taps_block_avx2(std::uint32_t* acc, const std::uint32_t* p,
-                                                      const Taps& taps, bool add) noexcept {
+                                                     const Taps& taps, bool add) noexcept {
   __m256i s[N / 8];
   for (std::size_t j = 0; j < N / 8; ++j) {
     s[j] = add ? _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + 8 * j))
@@ -171,8 +171,7 @@ __attribute__((target("avx2"))) void taps_block_avx2(std::uint32_t* acc, const s
 }
 
 __attribute__((target("avx2"))) void taps_row_avx2(std::uint32_t* acc, const std::uint32_t* p,
-                                                    const Taps& taps, bool add,
-                                                    int nx) noexcept {
+                                                   const Taps& taps, bool add, int nx) noexcept {
   int x = 0;
   for (; x + 32 <= nx; x += 32) taps_block_avx2<32>(acc + x, p + x, taps, add);
   for (; x + 8 <= nx; x += 8) taps_block_avx2<8>(acc + x, p + x, taps, add);
@@ -218,8 +217,9 @@ __attribute__((target("avx2"))) NccWindow ncc_dot_sums_avx2(const std::uint8_t* 
                                                             const std::uint8_t* t, int tw,
                                                             int th) noexcept {
   alignas(32) static constexpr std::uint8_t kTail16[32] = {
-      0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,
-      0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+      0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,
+      0,    0,    0,    0,    0,    0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF,
+      0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
   const __m256i one = _mm256_set1_epi16(1);
   __m256i sd = _mm256_setzero_si256();
   __m256i ss = _mm256_setzero_si256();
@@ -245,6 +245,37 @@ __attribute__((target("avx2"))) NccWindow ncc_dot_sums_avx2(const std::uint8_t* 
     }
   }
   return NccWindow{hsum256(sd), hsum256(ss), hsum256(sq)};
+}
+
+// The pruned score row's bits with AVX2: four positions per step in double.
+// The window sums are below 2^31 when n <= 33025 (65025 n < 2^31), so they
+// convert as signed 32-bit integers, exactly.
+__attribute__((target("avx2"))) std::uint64_t may_bits_avx2(const std::uint32_t* acc,
+                                                            const std::uint32_t* s1,
+                                                            const std::uint32_t* s2,
+                                                            const NccScore& k, int cn) noexcept {
+  const __m256d n = _mm256_set1_pd(static_cast<double>(k.n));
+  const __m256d st = _mm256_set1_pd(static_cast<double>(k.sum_t));
+  const double above = static_cast<double>(k.above);
+  const __m256d a2 = _mm256_set1_pd(above * above);
+  const __m256d vtm = _mm256_set1_pd(k.var_t * (1.0 - 1e-9));
+  const __m256d zero = _mm256_setzero_pd();
+  std::uint64_t may = 0;
+  int i = 0;
+  for (; i + 4 <= cn; i += 4) {
+    const __m256d a = _mm256_cvtepi32_pd(ld128(s1 + i));
+    const __m256d var_i =
+        _mm256_sub_pd(_mm256_mul_pd(n, _mm256_cvtepi32_pd(ld128(s2 + i))), _mm256_mul_pd(a, a));
+    const __m256d num =
+        _mm256_sub_pd(_mm256_mul_pd(n, _mm256_cvtepi32_pd(ld128(acc + i))), _mm256_mul_pd(st, a));
+    const __m256d m4 =
+        _mm256_and_pd(_mm256_cmp_pd(num, zero, _CMP_GT_OQ),
+                      _mm256_cmp_pd(_mm256_mul_pd(num, num),
+                                    _mm256_mul_pd(_mm256_mul_pd(a2, var_i), vtm), _CMP_GT_OQ));
+    may |= static_cast<std::uint64_t>(_mm256_movemask_pd(m4)) << i;
+  }
+  for (; i < cn; ++i) may |= std::uint64_t{1} << i;  // the last < 4: exact
+  return may;
 }
 
 inline __m128d u32_to_f64(__m128i v) noexcept {  // the low two lanes, exact
@@ -373,7 +404,8 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
   const __m128d mv = _mm_set1_pd(k.min_var);
   const __m128d one = _mm_set1_pd(1.0);
   const __m128d mone = _mm_set1_pd(-1.0);
-  const __m128d t_ok = k.var_t >= k.min_var ? _mm_castsi128_pd(_mm_set1_epi32(-1)) : _mm_setzero_pd();
+  const __m128d t_ok =
+      k.var_t >= k.min_var ? _mm_castsi128_pd(_mm_set1_epi32(-1)) : _mm_setzero_pd();
   int x = 0;
   if (k.above >= 0.0F) {
     // Pruning (kernels.hpp): per chunk of 64 positions, first the bits of
@@ -384,21 +416,26 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
     const __m128d a2 = _mm_set1_pd(above * above);
     const __m128d vtm = _mm_set1_pd(k.var_t * (1.0 - 1e-9));
     const __m128d zero = _mm_setzero_pd();
+    const bool wide = k.n <= 33025 && avx2();
     for (; x < nx; x += 64) {
       const int cn = nx - x < 64 ? nx - x : 64;
       // An odd last position has no pair: exact.
       std::uint64_t may = (cn & 1) != 0 ? std::uint64_t{1} << (cn - 1) : 0U;
-      for (int i = 0; i + 2 <= cn; i += 2) {
-        const auto ld2 = [x, i](const std::uint32_t* q) noexcept {
-          return u32_to_f64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q + x + i)));
-        };
-        const __m128d a = ld2(s1);
-        const __m128d var_i = _mm_sub_pd(_mm_mul_pd(n, ld2(s2)), _mm_mul_pd(a, a));
-        const __m128d num = _mm_sub_pd(_mm_mul_pd(n, ld2(acc)), _mm_mul_pd(st, a));
-        const __m128d m2 = _mm_and_pd(
-            _mm_cmpgt_pd(num, zero),
-            _mm_cmpgt_pd(_mm_mul_pd(num, num), _mm_mul_pd(_mm_mul_pd(a2, var_i), vtm)));
-        may |= static_cast<std::uint64_t>(_mm_movemask_pd(m2)) << i;
+      if (wide) {
+        may = may_bits_avx2(acc + x, s1 + x, s2 + x, k, cn);
+      } else {
+        for (int i = 0; i + 2 <= cn; i += 2) {
+          const auto ld2 = [x, i](const std::uint32_t* q) noexcept {
+            return u32_to_f64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q + x + i)));
+          };
+          const __m128d a = ld2(s1);
+          const __m128d var_i = _mm_sub_pd(_mm_mul_pd(n, ld2(s2)), _mm_mul_pd(a, a));
+          const __m128d num = _mm_sub_pd(_mm_mul_pd(n, ld2(acc)), _mm_mul_pd(st, a));
+          const __m128d m2 = _mm_and_pd(
+              _mm_cmpgt_pd(num, zero),
+              _mm_cmpgt_pd(_mm_mul_pd(num, num), _mm_mul_pd(_mm_mul_pd(a2, var_i), vtm)));
+          may |= static_cast<std::uint64_t>(_mm_movemask_pd(m2)) << i;
+        }
       }
       for (int i = 0; i < cn; ++i) out[x + i] = kNotAbove;
       while (may != 0) {  // at most 64 steps

@@ -241,7 +241,7 @@ TEST(KernelsNcc, PairRowIsBitExactForEveryWidth) {
 
 TEST(KernelsNcc, PairDotRowEqualsNccDotRowForEveryWidthAndTemplateShape) {
   g_seed = 5;
-  const int shapes[][2] = {{1, 1}, {2, 1}, {1, 3}, {3, 3}, {5, 4}, {6, 6}, {7, 7},
+  const int shapes[][2] = {{1, 1}, {2, 1}, {1, 3},   {3, 3},   {5, 4},   {6, 6}, {7, 7},
                            {7, 9}, {8, 8}, {10, 10}, {11, 11}, {12, 10}, {15, 6}};
   for (const auto& s : shapes)
     for (int nx = 1; nx <= 75; ++nx) check_pairs(s[0], s[1], nx, false);

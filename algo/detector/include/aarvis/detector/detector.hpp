@@ -289,7 +289,7 @@ class Detector {
   std::uint32_t row_acc_[kHalfW] = {};  // dot products of one row of positions
   std::uint32_t row_s1_[kHalfW] = {};   // its window sums of E and E^2
   std::uint32_t row_s2_[kHalfW] = {};
-  float row_score_[kHalfW] = {};        // and its scores
+  float row_score_[kHalfW] = {};  // and its scores
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> labels_;
   imaging::FixedImage<std::uint16_t, kHalfW, kHalfH> blur_tmp_;
   RegionTable regions_;

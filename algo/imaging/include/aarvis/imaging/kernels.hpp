@@ -60,8 +60,8 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
 //   sum_{r < th, c < tw} t[r tw + c] * e[r e_stride + c]   (mod 2^32)
 // Reads e[r e_stride + c] for c < tw only. Exact below 2^32 (templates of
 // <= 256 x 256 pixels).
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept;
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept;
 
 // The coarse search on a pair image (the detector's exhaustive NCC): p holds
 // an 8-bit image e as pixel pairs, p[x] = e[x] | e[x + 1] << 16 (pair_row_u8),
@@ -225,8 +225,8 @@ void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_
                        int dw) noexcept;
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept;
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept;
 void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
                        const std::uint8_t* t, int tw, int th, int nx) noexcept;
 void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
