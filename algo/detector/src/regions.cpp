@@ -329,15 +329,19 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
     int x = x0;
     while (x < x1) {
       if (l[x] == 0) {
-        // Sixteen, then four background pixels: one test.
-        std::uint64_t q[4] = {};
-        while (x + 16 <= x1 &&
-               (std::memcpy(q, l + x, sizeof q), (q[0] | q[1] | q[2] | q[3]) == 0)) {
-          x += 16;
-        }
+        // Four background pixels: one test; after four, sixteen per test
+        // (short runs of background try one word only).
         std::uint64_t four = 0;
         if (x + 4 <= x1) std::memcpy(&four, l + x, sizeof four);
-        x += x + 4 <= x1 && four == 0 ? 4 : (x < x1 && l[x] == 0 ? 1 : 0);
+        if (x + 4 > x1 || four != 0) {
+          ++x;
+          continue;
+        }
+        x += 4;
+        std::uint64_t q[4] = {};
+        while (x + 16 <= x1 && (std::memcpy(q, l + x, sizeof q), (q[0] | q[1] | q[2] | q[3]) == 0)) {
+          x += 16;
+        }
         continue;
       }
       const std::uint16_t p = l[x];
@@ -345,25 +349,24 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
       const int start = x;
       l[x] = f;
       ++x;
-      // label() writes each run with one provisional label: eight pixels of
-      // it (two 8-byte words equal to p p p p) take one test.
-      const std::uint64_t pp = 0x0001000100010001ULL * p;
-      const std::uint64_t ff = 0x0001000100010001ULL * f;
-      for (;;) {
-        std::uint64_t w0 = 0;
-        std::uint64_t w1 = 0;
-        while (x + 8 <= x1 &&
-               (std::memcpy(&w0, l + x, 8), std::memcpy(&w1, l + x + 4, 8), w0 == pp && w1 == pp)) {
-          std::memcpy(l + x, &ff, 8);
-          std::memcpy(l + x + 4, &ff, 8);
-          x += 8;
+      // label() writes each run with one provisional label p: where the next
+      // pixel has it too, eight pixels of p (two words p p p p) take one test.
+      while (x < x1 && l[x] != 0) {
+        if (l[x] == p) {
+          const std::uint64_t pp = 0x0001000100010001ULL * p;
+          const std::uint64_t ff = 0x0001000100010001ULL * f;
+          std::uint64_t w[2] = {};
+          if (x + 8 <= x1 && (std::memcpy(w, l + x, sizeof w), w[0] == pp && w[1] == pp)) {
+            std::memcpy(l + x, &ff, 8);
+            std::memcpy(l + x + 4, &ff, 8);
+            x += 8;
+            continue;
+          }
+        } else if (final_[l[x]] != f) {
+          break;
         }
-        if (x < x1 && l[x] != 0 && final_[l[x]] == f) {
-          l[x] = f;
-          ++x;
-          continue;
-        }
-        break;
+        l[x] = f;
+        ++x;
       }
       const int len = x - start;  // pixels start .. x - 1
       Region& r = regions_[f];

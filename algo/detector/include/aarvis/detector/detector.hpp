@@ -32,7 +32,7 @@
 // and the frame size, never on pixel values (worst_case_macs()); segmentation
 // and region tests are O(pixels) with fixed tables. See README.md.
 //
-// Memory: every buffer is a member with fixed capacity (a Detector is ~10.4 MB:
+// Memory: every buffer is a member with fixed capacity (a Detector is ~12.2 MB:
 // create one static instance at init). detect() allocates nothing.
 #include <cstddef>
 #include <cstdint>
@@ -164,7 +164,7 @@ class Detector {
 
   // Re-configures in place (init time): applies config, empties the bank and
   // clears the probe mask. Use this, not assignment from a temporary: a
-  // Detector is ~10.4 MB and a temporary would live on the stack.
+  // Detector is ~12.2 MB and a temporary would live on the stack.
   void configure(const DetectorConfig& config) noexcept;
 
   const DetectorConfig& config() const noexcept { return config_; }

@@ -7,7 +7,11 @@
 //   kernels::scalar::f  the reference: plain loops, the definition;
 //   kernels::f          the fast path: SSE2 on x86-64 (the baseline ISA, no
 //                       run-time check needed), NEON on aarch64 (always
-//                       present on ARMv8-A), else the scalar reference.
+//                       present on ARMv8-A), else the scalar reference. A few
+//                       x86-64 kernels (said per kernel) also have an AVX2
+//                       path, compiled with a target attribute and taken
+//                       only where the CPU has AVX2 (kernels::avx2()), so
+//                       the build still runs on any x86-64.
 // The integer kernels and the warp are bit-exact: kernels::f == kernels::scalar::f for
 // every input (imaging_tests, Kernels.*, on random rows of every width
 // 1..67 and on odd and even image sizes; the aarch64 build runs the same
