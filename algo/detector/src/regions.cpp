@@ -339,7 +339,8 @@ int RegionTable::resolve(LabelImage labels, int next) noexcept {
         }
         x += 4;
         std::uint64_t q[4] = {};
-        while (x + 16 <= x1 && (std::memcpy(q, l + x, sizeof q), (q[0] | q[1] | q[2] | q[3]) == 0)) {
+        while (x + 16 <= x1 &&
+               (std::memcpy(q, l + x, sizeof q), (q[0] | q[1] | q[2] | q[3]) == 0)) {
           x += 16;
         }
         continue;

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
                 d.found ? to_string(d.method) : "none");
   }
   if (all.empty()) {
-    std::fprintf(stderr, "bench_detector: no input named like '%s'\n", only);
+    (void)std::fprintf(stderr, "bench_detector: no input named like '%s'\n", only);
     return 2;
   }
   std::sort(all.begin(), all.end());

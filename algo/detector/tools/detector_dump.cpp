@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     bool masked = false;
     scene(i, &w, &h, &masked);
     (void)g_det.set_probe_mask(masked ? g_mask.view() : aarvis::imaging::ConstImageU8{});
-    std::snprintf(name, sizeof name, "scene %d %dx%d%s", i, w, h, masked ? " probe" : "");
+    (void)std::snprintf(name, sizeof name, "scene %d %dx%d%s", i, w, h, masked ? " probe" : "");
     print("det", name, g_det, g_det.detect(g_frame.view()));
     if (i % 4 == 0) {
       (void)g_det2.set_probe_mask(masked ? g_mask.view() : aarvis::imaging::ConstImageU8{});

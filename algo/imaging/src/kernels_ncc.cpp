@@ -87,7 +87,7 @@ namespace {
 // The blocks then run without a data-dependent branch (edge templates are
 // sparse, and skipping their zero pairs in the block loop mispredicted).
 constexpr int kMaxTaps = 256;
-struct Taps {
+struct Taps {  // NOLINT(cppcoreguidelines-pro-type-member-init): read below n only
   std::ptrdiff_t off[kMaxTaps];
   std::uint32_t w[kMaxTaps];
   int n = 0;
@@ -122,7 +122,8 @@ int g_avx2_mode = -1;  // -1: as the CPU, 0: off (tests)
 bool cpu_has_avx2() noexcept {
   static const bool has = [] {
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
+    // int in GCC, bool in clang: explicit either way.
+    return static_cast<bool>(__builtin_cpu_supports("avx2"));
   }();
   return has;
 }
