@@ -470,22 +470,25 @@ void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std:
 // ---------------------------------------------------------------- NEON
 #elif defined(AARVIS_KERNELS_NEON)
 namespace {
-// N positions (a multiple of 4): the pair lanes as u16 times the tap's
-// weight pair, the two products of each position added pairwise, summed mod
-// 2^32 and added to acc (add) or stored.
+// N positions (a multiple of 8): the pairs of 8 positions de-interleaved
+// into the pixels e[x + c] and e[x + c + 1] (vld2q_u16), each times its
+// half of the tap's weight, u16 x u16 -> u32 (<= 65025) added mod 2^32, to
+// acc (add) or stored. Five instructions per 16 multiply-adds.
 template <std::size_t N>
 void taps_block_neon(std::uint32_t* acc, const std::uint32_t* p, const Taps& taps,
                      bool add) noexcept {
   uint32x4_t s[N / 4];
   for (std::size_t j = 0; j < N / 4; ++j) s[j] = add ? vld1q_u32(acc + 4 * j) : vdupq_n_u32(0);
   for (int i = 0; i < taps.n; ++i) {
-    const std::uint32_t* q = p + taps.off[i];
-    const uint16x4_t wv = vreinterpret_u16_u32(vdup_n_u32(taps.w[i]));
-    for (std::size_t j = 0; j < N / 4; ++j) {
-      const uint16x8_t v = vreinterpretq_u16_u32(vld1q_u32(q + 4 * j));
-      const uint32x4_t lo = vmull_u16(vget_low_u16(v), wv);  // positions 0, 1: two products each
-      const uint32x4_t hi = vmull_u16(vget_high_u16(v), wv);
-      s[j] = vaddq_u32(s[j], vpaddq_u32(lo, hi));
+    const auto* q = reinterpret_cast<const std::uint16_t*>(p + taps.off[i]);
+    const auto w0 = static_cast<std::uint16_t>(taps.w[i] & 0xFFFFU);
+    const auto w1 = static_cast<std::uint16_t>(taps.w[i] >> 16);
+    for (std::size_t j = 0; j < N / 8; ++j) {
+      const uint16x8x2_t v = vld2q_u16(q + 16 * j);  // val[0]: e[x + c], val[1]: e[x + c + 1]
+      s[2 * j] = vmlal_n_u16(s[2 * j], vget_low_u16(v.val[0]), w0);
+      s[2 * j + 1] = vmlal_high_n_u16(s[2 * j + 1], v.val[0], w0);
+      s[2 * j] = vmlal_n_u16(s[2 * j], vget_low_u16(v.val[1]), w1);
+      s[2 * j + 1] = vmlal_high_n_u16(s[2 * j + 1], v.val[1], w1);
     }
   }
   for (std::size_t j = 0; j < N / 4; ++j) vst1q_u32(acc + 4 * j, s[j]);
@@ -497,7 +500,7 @@ bool use_avx2(bool) noexcept { return false; }
 
 void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
                        const std::uint8_t* t, int tw, int th, int nx) noexcept {
-  if (nx < 4 || tw <= 0 || th <= 0) {
+  if (nx < 8 || tw <= 0 || th <= 0) {
     scalar::ncc_dot_row_pairs(acc, p, p_stride, t, tw, th, nx);
     return;
   }
@@ -507,12 +510,12 @@ void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_
     r = make_taps(t, tw, th, r, p_stride, taps);
     int x = 0;
     for (; x + 16 <= nx; x += 16) taps_block_neon<16>(acc + x, p + x, taps, add);
-    for (; x + 4 <= nx; x += 4) taps_block_neon<4>(acc + x, p + x, taps, add);
+    for (; x + 8 <= nx; x += 8) taps_block_neon<8>(acc + x, p + x, taps, add);
     if (x < nx) {  // one block ending at nx; the positions it repeats restored
-      std::uint32_t keep[4];
-      for (int i = 0; i < 4; ++i) keep[i] = acc[nx - 4 + i];
-      taps_block_neon<4>(acc + nx - 4, p + nx - 4, taps, add);
-      for (int i = 0; i < 4 - (nx - x); ++i) acc[nx - 4 + i] = keep[i];
+      std::uint32_t keep[8];
+      for (int i = 0; i < 8; ++i) keep[i] = acc[nx - 8 + i];
+      taps_block_neon<8>(acc + nx - 8, p + nx - 8, taps, add);
+      for (int i = 0; i < 8 - (nx - x); ++i) acc[nx - 8 + i] = keep[i];
     }
     add = true;
   }
