@@ -84,7 +84,8 @@ void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
 
 // NCC dot product and window sums of one window (the detector's refinement):
 // dot as ncc_dot, sum = sum e, sum_sq = sum e^2 over the tw x th window, each
-// mod 2^32 (exact for windows of <= 256 x 256 pixels).
+// mod 2^32 (exact for windows of <= 256 x 256 pixels). AVX2 (where the CPU
+// has it) for windows of >= 16 columns.
 struct NccWindow {
   std::uint32_t dot = 0;
   std::uint32_t sum = 0;
@@ -119,7 +120,8 @@ void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std:
 // 1e-9) as computed, whose six roundings (< 7e-16 relative) leave the real
 // ratio below above (1 - 4e-10); the score's own three roundings (< 4e-16)
 // keep it below `above`, and float rounding is monotone. The scalar reference
-// writes every score exactly (also a valid answer).
+// writes every score exactly (also a valid answer). x86-64: the bound runs
+// with AVX2 where the CPU has it (windows of <= 33025 pixels).
 inline constexpr float kNotAbove = -2.0F;
 struct NccScore {
   std::int64_t n = 1;
