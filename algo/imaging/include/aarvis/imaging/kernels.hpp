@@ -7,7 +7,11 @@
 //   kernels::scalar::f  the reference: plain loops, the definition;
 //   kernels::f          the fast path: SSE2 on x86-64 (the baseline ISA, no
 //                       run-time check needed), NEON on aarch64 (always
-//                       present on ARMv8-A), else the scalar reference.
+//                       present on ARMv8-A), else the scalar reference. A few
+//                       x86-64 kernels (said per kernel) also have an AVX2
+//                       path, compiled with a target attribute and taken
+//                       only where the CPU has AVX2 (kernels::avx2()), so
+//                       the build still runs on any x86-64.
 // The integer kernels and the warp are bit-exact: kernels::f == kernels::scalar::f for
 // every input (imaging_tests, Kernels.*, on random rows of every width
 // 1..67 and on odd and even image sizes; the aarch64 build runs the same
@@ -60,8 +64,80 @@ void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_str
 //   sum_{r < th, c < tw} t[r tw + c] * e[r e_stride + c]   (mod 2^32)
 // Reads e[r e_stride + c] for c < tw only. Exact below 2^32 (templates of
 // <= 256 x 256 pixels).
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept;
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept;
+
+// The coarse search on a pair image (the detector's exhaustive NCC): p holds
+// an 8-bit image e as pixel pairs, p[x] = e[x] | e[x + 1] << 16 (pair_row_u8),
+// and acc[x] is ncc_dot_row's sum for the same template and windows (mod
+// 2^32): sum_{r < th, c < tw} t[r tw + c] * e[r stride + x + c]. p must cover
+// th rows (p_stride elements apart) of nx + tw - 1 pairs; the pair of a row's
+// last pixel is read with its upper half times 0. One 32-bit multiply-add per
+// two template pixels and four or eight positions; x86-64 runs it with AVX2
+// where the CPU has it (kernels::avx2()), else SSE2.
+void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
+                       const std::uint8_t* t, int tw, int th, int nx) noexcept;
+
+// Pixel pairs of one 8-bit row for ncc_dot_row_pairs: p[x] = e[x] | e[x + 1]
+// << 16 for x in [0, w - 1), p[w - 1] = e[w - 1]. 1 <= w.
+void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
+
+// NCC dot product and window sums of one window (the detector's refinement):
+// dot as ncc_dot, sum = sum e, sum_sq = sum e^2 over the tw x th window, each
+// mod 2^32 (exact for windows of <= 256 x 256 pixels). AVX2 (where the CPU
+// has it) for windows of >= 16 columns.
+struct NccWindow {
+  std::uint32_t dot = 0;
+  std::uint32_t sum = 0;
+  std::uint32_t sum_sq = 0;
+};
+NccWindow ncc_dot_sums(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                       int tw, int th) noexcept;
+
+// Window sums of one row of positions from a wrapping 32-bit integral image
+// (the detector's box sums): out[x] = bot[x + w] - bot[x] - top[x + w] + top[x]
+// (mod 2^32) for x in [0, nx); top and bot are the integral's rows y and y + h,
+// read over [0, nx + w].
+void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std::uint32_t* out,
+                 int nx) noexcept;
+
+// Zero-mean NCC scores of one row of positions (the detector's coarse
+// search), for x in [0, nx), n pixels per window:
+//   var_i = n s2[x] - s1[x]^2,  num = n acc[x] - sum_t s1[x]      (integers)
+//   out[x] = var_i >= min_var && var_t >= min_var
+//            ? float(v > 1 ? 1 : (v < -1 ? -1 : v)), v = num / sqrt(var_i var_t)
+//            : 0                                                   (in double)
+// The reference forms var_i and num in int64 and converts them; the SIMD
+// path forms them in double, which is exact (so bit-exact) when every integer
+// is below 2^53: required here, as for sums of 8-bit windows of n <= 65536
+// pixels (s1, sum_t <= 255 n; s2, acc <= 65025 n).
+//
+// With `above` >= 0 the caller needs only the scores above it (a full
+// candidate list that keeps a position only if it beats `above`): the SIMD
+// paths may then write kNotAbove instead of a score they prove <= above,
+// without its root and division, and write every other score exactly. The
+// proof: such a position has num <= 0, or num^2 <= above^2 var_i var_t (1 -
+// 1e-9) as computed, whose six roundings (< 7e-16 relative) leave the real
+// ratio below above (1 - 4e-10); the score's own three roundings (< 4e-16)
+// keep it below `above`, and float rounding is monotone. The scalar reference
+// writes every score exactly (also a valid answer). x86-64: the bound runs
+// with AVX2 where the CPU has it (windows of <= 33025 pixels).
+inline constexpr float kNotAbove = -2.0F;
+struct NccScore {
+  std::int64_t n = 1;
+  std::int64_t sum_t = 0;
+  double var_t = 0.0;    // n sum T^2 - sum_t^2
+  double min_var = 0.0;  // a flat window or template below this scores 0
+  float above = -1.0F;   // < 0 (or NaN): every score exactly
+};
+void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std::uint32_t* s2,
+                   const NccScore& k, float* out, int nx) noexcept;
+
+// x86-64: whether the AVX2 paths run (the CPU has AVX2, checked once), and
+// for tests: use_avx2(false) runs the SSE2 paths, use_avx2(true) the AVX2
+// ones again where the CPU has them. Returns avx2(). Elsewhere always false.
+bool avx2() noexcept;
+bool use_avx2(bool on) noexcept;
 
 // One row of the integral images of E and E^2 (the detector's window sums),
 // wrapping mod 2^32: for x in [0, w),
@@ -155,8 +231,17 @@ void block_mean_row_u8(const std::uint8_t* src, std::ptrdiff_t stride, int log2_
                        int dw) noexcept;
 void ncc_dot_row(std::uint32_t* acc, const std::uint8_t* e, std::ptrdiff_t e_stride,
                  const std::uint8_t* t, int tw, int th, int nx) noexcept;
-std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
-                      int tw, int th) noexcept;
+std::uint32_t ncc_dot(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t, int tw,
+                      int th) noexcept;
+void ncc_dot_row_pairs(std::uint32_t* acc, const std::uint32_t* p, std::ptrdiff_t p_stride,
+                       const std::uint8_t* t, int tw, int th, int nx) noexcept;
+void pair_row_u8(const std::uint8_t* e, std::uint32_t* p, int w) noexcept;
+NccWindow ncc_dot_sums(const std::uint8_t* e, std::ptrdiff_t e_stride, const std::uint8_t* t,
+                       int tw, int th) noexcept;
+void box_row_u32(const std::uint32_t* top, const std::uint32_t* bot, int w, std::uint32_t* out,
+                 int nx) noexcept;
+void ncc_score_row(const std::uint32_t* acc, const std::uint32_t* s1, const std::uint32_t* s2,
+                   const NccScore& k, float* out, int nx) noexcept;
 void integral_row(const std::uint8_t* e, const std::uint32_t* sp, const std::uint32_t* qp,
                   std::uint32_t* s, std::uint32_t* q, int w) noexcept;
 void box3_row_u8(const std::uint8_t* s, std::uint16_t* d, int w) noexcept;
