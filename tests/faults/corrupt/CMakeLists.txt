@@ -36,28 +36,29 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # would need evidence over time. docs/faults.md has every case's figures.
   set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-half)
   # Camera and link failures (probe, 2026-12-17; figures raw / output,
-  # docs/faults.md). Slow or stuck geometry passes the innovation gate:
-  #   freeze (misleading 8 / 8, 3.4 cm: the drogue moves on, the image not),
-  #   freeze-long (31-90: HMI 23 / 26, 42.1 cm; the lead's frozen-frame check),
+  # docs/faults.md). freeze and freeze-long pass since the executive's
+  # frozen-image check (21a084f). Slow geometry passes the innovation gate:
   #   drift (misleading 8 / 10, 6.9 cm), drift-long (30-89: HMI 27 / 28,
   #   45.7 cm: 2 px a frame is a drogue speed the filter believes),
   #   rotate (2 deg: misleading 2 / 1, 2.4 cm).
   # Any plausible-looking fault held 10 frames or more: 6 gate refusals end
-  # the track, the new one has nothing to be checked against and is valid 3
-  # frames later:
-  #   raster-shift-held, flip-held, splice-held (30-41: HMI 3 / 5, 104, 48,
-  #   40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
+  # the track and a new one starts on the faulty image. Since the
+  # reachability check (9f8cd5f) it must lie within the drogue's reach of the
+  # last valid estimate: raster-shift-held (104 cm) passes; the reach of a
+  # coasted estimate covers 40-48 cm within 5 frames:
+  #   flip-held, splice-held (30-41: HMI 3 / 5, 48, 40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
   #   (8 %: HMI 51 / 54, 29.5 cm), blur-heavy (radius 12 px: the new track's
   #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3);
   #   raster-shift-acquisition (from frame 0: HMI 8 / 9, 104 cm).
   #   zoom-drift-long (0.2 % a frame over 30-89: HMI 26 / 29, 44.2 cm: the
   #   rim and centre checks are relative, the range is the scale).
-  # wave10-skew (wave-10 base, 0.2 px a row over 30-89: raw 0 valid, output
-  # HMI 8, 46.9 cm): the filter's bias term undershoots when the raw bias
-  # bound falls (223 -> 18 cm in a frame; beta then 0.8-16 cm), so the output
-  # PL (9-24 cm) is under the bound of every measurement it fused (28-33 cm).
-  list(APPEND AARVIS_CORRUPT_KNOWN_FAILING freeze freeze-long drift drift-long rotate
-       raster-shift-held flip-held splice-held translate-long scale-long blur-heavy
+  # wave10-skew (wave-10 base, 0.2 px a row over 30-89): output HMI 8
+  # (46.9 cm) while the filter's bias term undershot falling raw bounds;
+  # since the worst-case bias bound (6293c70) output HMI 0, but 1 raw
+  # measurement and 1 DROGUE_POS cycle are misleading (19.2 / 11.8 cm, under
+  # the alert limit).
+  list(APPEND AARVIS_CORRUPT_KNOWN_FAILING drift drift-long rotate
+       flip-held splice-held translate-long scale-long blur-heavy
        zoom-drift-long raster-shift-acquisition wave10-skew)
 endif()
 
