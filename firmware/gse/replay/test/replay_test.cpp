@@ -86,6 +86,24 @@ std::string copy_scenario(const std::string& name) {
   return dst;
 }
 
+// The scenario's frames 0..5 in a copy named `name` (to alter before a replay).
+std::string six_frame_copy(const std::string& name) {
+  const std::string dir = copy_scenario(name);
+  for (int k = 6; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  return dir;
+}
+
+// Options that replay `dir` quietly, without pictures, into a fresh tmp(out).
+replay::Options quiet_options(const std::string& dir, const char* out) {
+  replay::Options o;
+  o.input = dir;
+  o.out_dir = tmp(out);
+  fs::remove_all(o.out_dir);
+  o.progress = false;
+  o.pictures = false;
+  return o;
+}
+
 // A raw Y8 stream of the scenario's first n frames (their rasters).
 std::string raw_of_scenario(const char* name, int n) {
   const std::string raw = tmp(name);
@@ -464,15 +482,9 @@ TEST(Replay, AFramesFolderStartingAt000001IsRefused) {
 TEST(Replay, EveryInputFrameHasARowThatSaysWhetherItWasProcessed) {
   // Frames 0..5 of the scenario with frame 2 black: six rows, frame 2's
   // says unusable.
-  const std::string dir = copy_scenario("status_scenario");
-  for (int k = 6; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  const std::string dir = six_frame_copy("status_scenario");
   write_file(dir + "/frames/000002.pgm", "P5\n640 480\n255\n" + std::string(640 * 480, '\0'));
-  replay::Options o;
-  o.input = dir;
-  o.out_dir = tmp("status_out");
-  fs::remove_all(o.out_dir);
-  o.progress = false;
-  o.pictures = false;
+  const replay::Options o = quiet_options(dir, "status_out");
   const replay::Result res = replay::run(o);
   LONGS_EQUAL(6, res.rows.size());
   STRCMP_EQUAL(replay::kStatusUnusable, res.rows[2].status.c_str());
@@ -490,19 +502,12 @@ TEST(Replay, AFrameThatRepeatsTheLastImageIsFrozenAndNotProcessed) {
   // Frames 0..5 with frames 3 and 4 byte copies of frame 2 (a stuck sensor
   // handing out old content under new sequence numbers): their rows say
   // frozen, the summary counts them, frame 5 is processed again.
-  const std::string dir = copy_scenario("frozen_scenario");
-  for (int k = 6; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  const std::string dir = six_frame_copy("frozen_scenario");
   for (const int k : {3, 4}) {
     fs::copy_file(dir + "/frames/" + frame_file(2), dir + "/frames/" + frame_file(k),
                   fs::copy_options::overwrite_existing);
   }
-  replay::Options o;
-  o.input = dir;
-  o.out_dir = tmp("frozen_out");
-  fs::remove_all(o.out_dir);
-  o.progress = false;
-  o.pictures = false;
-  const replay::Result res = replay::run(o);
+  const replay::Result res = replay::run(quiet_options(dir, "frozen_out"));
   LONGS_EQUAL(6, res.rows.size());
   STRCMP_EQUAL(replay::kStatusProcessed, res.rows[2].status.c_str());
   STRCMP_EQUAL(replay::kStatusFrozen, res.rows[3].status.c_str());
