@@ -1,6 +1,7 @@
 # pipeline: the paper's fig. 5 joined into one cycle's work for the executive
 # (detector -> template init -> HMPMR-ICIA tracker -> pose).
-add_library(aarvis_pipeline STATIC src/drogue_pipeline.cpp src/appearance_monitor.cpp)
+add_library(aarvis_pipeline STATIC src/drogue_pipeline.cpp src/appearance_monitor.cpp
+                                   src/probe_outline_monitor.cpp)
 add_library(aarvis::pipeline ALIAS aarvis_pipeline)
 target_include_directories(aarvis_pipeline PUBLIC include)
 target_link_libraries(aarvis_pipeline PUBLIC aarvis::detector aarvis::tracker aarvis::pose
@@ -9,6 +10,8 @@ aarvis_flight_rules(aarvis_pipeline)
 
 if(AARVIS_BUILD_TESTS)
   aarvis_add_test(appearance_monitor_tests SOURCES test/appearance_monitor_test.cpp
+                  LIBS aarvis::pipeline)
+  aarvis_add_test(probe_outline_monitor_tests SOURCES test/probe_outline_monitor_test.cpp
                   LIBS aarvis::pipeline)
 endif()
 
