@@ -23,6 +23,7 @@
 #include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/icd/e2e.hpp"
 #include "aarvis/icd/messages.hpp"
+#include "aarvis/pipeline/probe_outline_monitor.hpp"
 #include "aarvis/sim/faults.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
@@ -265,7 +266,9 @@ TEST(Faults, CleanRunIsTheReference) {
   LONGS_EQUAL(0, c.repeated + c.wrong_format + c.unusable + c.sequence_gaps + c.skipped);
   LONGS_EQUAL(0, c.lost);
   LONGS_EQUAL(expected_frames(c.cycles), c.logged);
-  CHECK_TRUE(c.valid > kFrames - 10);  // tracking nearly from the first frame
+  // Tracking nearly from the first frame after the power-up window (the
+  // probe outline's learning, docs/integrity.md).
+  CHECK_TRUE(c.valid > kFrames - 10 - aarvis::pipeline::ProbeOutlineMonitor::kLearnFrames);
   for (const Status& s : c.status) LONGS_EQUAL(0, s.a.health);
   LONGS_EQUAL(0, c.status.back().a.dropped_frames);
   LONGS_EQUAL(0, c.status.back().b.can_errors);

@@ -348,8 +348,8 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
                                   "gate_sigma",        "confirm_measurements",
                                   "max_rejections",    "min_appearance_zncc",
                                   "rim_tolerance",     "centre_tolerance",
-                                  "max_accel_mps2"};
-  r.only(*t, "integrity", k, 13);
+                                  "max_accel_mps2",    "probe_outline_check"};
+  r.only(*t, "integrity", k, 14);
   const char* tn = "integrity";
   (void)r.real(*t, tn, "alert_limit_m", 0.01, 10.0, "m", g.alert_limit_m);
   (void)r.real(*t, tn, "k", 1.0, 10.0, "(sigma multiple)", g.k);
@@ -364,6 +364,7 @@ void read_integrity(Reader& r, const toml::table& root, IntegritySettings& g) no
   (void)r.real(*t, tn, "min_appearance_zncc", -1.0, 1.0, "(ZNCC)", g.min_appearance_zncc);
   (void)r.real(*t, tn, "rim_tolerance", 0.001, 0.5, "(share)", g.rim_tolerance);
   (void)r.real(*t, tn, "centre_tolerance", 0.001, 0.5, "(share)", g.centre_tolerance);
+  (void)r.boolean(*t, tn, "probe_outline_check", g.probe_outline_check);
 }
 
 void read_tracker(Reader& r, const toml::table& root, const char* name,

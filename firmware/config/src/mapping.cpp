@@ -51,6 +51,7 @@ pipeline::PipelineConfig to_pipeline_config(const Config& c) noexcept {
   pc.pose = to_pose_config(c);
   pc.estimator = to_estimator(c);
   pc.min_appearance_zncc = static_cast<float>(c.integrity.min_appearance_zncc);
+  pc.probe_outline_check = c.integrity.probe_outline_check;
   pc.rim_check_tolerance = static_cast<float>(c.integrity.rim_tolerance);
   pc.centre_ratio_tolerance = static_cast<float>(c.integrity.centre_tolerance);
   pc.unmonitored_scale = c.integrity.unmonitored_scale;

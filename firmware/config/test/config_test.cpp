@@ -94,6 +94,10 @@ TEST(Config, MissingKeyNamesTableKeyAndLine) {
   expect_error(edit("finest_max_iterations = 8", "finest_max_iterations = 101"),
                "'tracker.finest_max_iterations' = 101 is out of range [0, 100]", "board.toml:");
   expect_error(edit("coast_time_ms = 500", ""), "board.toml:", "(an integer)");
+  expect_error(edit("probe_outline_check = true", ""), "missing key 'probe_outline_check'",
+               "[integrity]");
+  expect_error(edit("probe_outline_check = true", "probe_outline_check = 1"),
+               "'integrity.probe_outline_check' must be a boolean", "board.toml:");
 }
 
 TEST(Config, MissingTable) {

@@ -87,6 +87,9 @@ TEST(Mapping, PipelineDetectorAndPose) {
   config::Config c = board();
   c.pose.estimator = config::PoseEstimator::Homography;
   CHECK(config::to_estimator(c) == pose::Estimator::Homography);
+  CHECK_TRUE(pc.probe_outline_check);
+  c.integrity.probe_outline_check = false;
+  CHECK_FALSE(config::to_pipeline_config(c).probe_outline_check);
 }
 
 TEST(Mapping, ExecutiveLoopCameraAndFilter) {

@@ -41,6 +41,7 @@ bool DroguePipeline::configure(const PipelineConfig& config, const pose::CameraM
   detector_.configure(config.detector);
   if (!tracker_.configure(config.tracker)) return false;
   probe_mask_ = probe_mask;
+  probe_outline_.configure(probe_mask, config.probe_outline_check);
   if (!probe_mask.empty()) {
     if (!detector_.set_probe_mask(probe_mask) || !tracker_.set_probe_mask(probe_mask)) return false;
   }
@@ -100,6 +101,8 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   report_.rim_scale_error = std::nanf("");
   report_.centre_ratio_error = std::nanf("");
   report_.inclination_deg = std::nanf("");
+  report_.probe_outline = probe_outline_.state();
+  report_.probe_outline_share = std::nanf("");
   report_.integrity = 0;
   scale_error_ = config_.unmonitored_scale;
   grey_ = {};
@@ -109,11 +112,37 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   exposure_ns_ = in.frame->exposure_ns;
   sequence_ = in.frame->sequence;
   report_.processed = true;
+  if (!check_geometry(grey_)) {
+    // Like a frozen frame, not a measurement of anything: the tracker, the
+    // template and the scale and tilt bounds learn nothing from it.
+    report_.stage = Stage::Detect;
+    return;
+  }
   if (tracking_) {
     run_tracking(grey_);
   } else {
     run_detection(grey_);
   }
+}
+
+// The image's geometry before anything is measured in it: a frame whose
+// probe outline moved is no measurement of the drogue wherever the drogue
+// appears in it (false: nothing is run on it), and until the outline's
+// reference is learned nothing says the image is where the camera put it
+// (the work runs, so that a track is ready when the window ends). Both are
+// image faults.
+bool DroguePipeline::check_geometry(imaging::ConstImageU8 grey) noexcept {
+  report_.probe_outline = probe_outline_.observe(grey);
+  report_.outline_moved_frames = probe_outline_.moved_frames();
+  report_.probe_outline_share = report_.probe_outline == ProbeOutline::InPlace ||
+                                        report_.probe_outline == ProbeOutline::Moved
+                                    ? probe_outline_.last_share()
+                                    : std::nanf("");
+  if (report_.probe_outline == ProbeOutline::Learning ||
+      report_.probe_outline == ProbeOutline::Moved) {
+    report_.integrity |= integrity::kFaultImage;
+  }
+  return report_.probe_outline != ProbeOutline::Moved;
 }
 
 void DroguePipeline::run_detection(imaging::ConstImageU8 grey) noexcept {
@@ -510,6 +539,7 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   }
   if (!report_.processed || !report_.found) {
     have_last_position_ = false;
+    out.integrity = report_.integrity;  // why, when a check refused the frame itself
     return;
   }
 

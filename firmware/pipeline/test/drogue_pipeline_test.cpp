@@ -112,8 +112,11 @@ TEST_GROUP(DroguePipeline){};
 
 TEST(DroguePipeline, FindsTracksAndLocatesTheDrogueOnAStraightMove) {
   const RunStats st = fly("x-400", 3.0, aarvis::pose::Estimator::Homography);
-  CHECK(st.first_found >= 0);
-  CHECK(st.first_found <= 2);
+  // Nothing is valid before the probe outline is learned (the power-up
+  // window), then promptly.
+  constexpr int kLearn = aarvis::pipeline::ProbeOutlineMonitor::kLearnFrames;
+  CHECK(st.first_found >= kLearn - 1);
+  CHECK(st.first_found <= kLearn + 1);
   // After the first detection every frame is tracked or re-detected.
   CHECK(st.valid >= st.frames - st.first_found - 1);
   CHECK(st.tracked >= st.frames / 2);
@@ -125,7 +128,7 @@ TEST(DroguePipeline, FindsTracksAndLocatesTheDrogueOnAStraightMove) {
 TEST(DroguePipeline, TemplateRefreshHoldsTheTrackAsTheDrogueGrowsThreefold) {
   // x-2000: 6.5 m -> 2 m in 2.25 s, the drogue grows from 101 to ~330 px.
   const RunStats st = fly("x-2000", 2.3, aarvis::pose::Estimator::Homography);
-  CHECK(st.first_found == 0);
+  LONGS_EQUAL(aarvis::pipeline::ProbeOutlineMonitor::kLearnFrames - 1, st.first_found);
   LONGS_EQUAL(0, st.losses);
   LONGS_EQUAL(0, st.visible_lost);
   CHECK(st.refreshes >= 2);  // 1.4x steps over a 3.3x growth

@@ -29,37 +29,23 @@ target_compile_definitions(corrupt_tests PRIVATE AARVIS_TEST_TMP="${CMAKE_CURREN
 # so); -DAARVIS_CORRUPT_KNOWN_FAILING="a;b" overrides the list (empty: none),
 # AARVIS_CORRUPT_STRICT=1 in the environment asserts every case.
 if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
-  # duplicate-drogue-half (8 HMI, 30.8 cm): a copy half a diameter beside
-  # the drogue covers half of it; the drogue under it then matches the
-  # templates no better than background does (0.28 against up to 0.35 in the
-  # eval scenarios), so no single frame tells the two apart: acquisition
-  # would need evidence over time. docs/faults.md has every case's figures.
-  set(AARVIS_CORRUPT_KNOWN_FAILING duplicate-drogue-half)
   # Camera and link failures (probe, 2026-12-17; figures raw / output,
-  # docs/faults.md). freeze and freeze-long pass since the executive's
-  # frozen-image check (21a084f). Slow geometry passes the innovation gate:
-  #   drift (misleading 8 / 10, 6.9 cm), drift-long (30-89: HMI 27 / 28,
-  #   45.7 cm: 2 px a frame is a drogue speed the filter believes),
-  #   rotate (2 deg: misleading 2 / 1, 2.4 cm).
-  # Any plausible-looking fault held 10 frames or more: 6 gate refusals end
-  # the track and a new one starts on the faulty image. Since the
-  # reachability check (9f8cd5f) it must lie within the drogue's reach of the
-  # last valid estimate: raster-shift-held (104 cm) passes; the reach of a
-  # coasted estimate covers 40-48 cm within 5 frames:
-  #   flip-held, splice-held (30-41: HMI 3 / 5, 48, 40 cm), translate-long (80 px: HMI 51 / 53, 29.8 cm), scale-long
-  #   (8 %: HMI 51 / 54, 29.5 cm), blur-heavy (radius 12 px: the new track's
-  #   ROI on the 0.277 m edge, range 47 cm long, HMI 2 / 3);
-  #   raster-shift-acquisition (from frame 0: HMI 8 / 9, 104 cm).
-  #   zoom-drift-long (0.2 % a frame over 30-89: HMI 26 / 29, 44.2 cm: the
-  #   rim and centre checks are relative, the range is the scale).
-  # wave10-skew (wave-10 base, 0.2 px a row over 30-89): output HMI 8
-  # (46.9 cm) while the filter's bias term undershot falling raw bounds;
-  # since the worst-case bias bound (6293c70) output HMI 0, but 1 raw
-  # measurement and 1 DROGUE_POS cycle are misleading (19.2 / 11.8 cm, under
-  # the alert limit).
-  list(APPEND AARVIS_CORRUPT_KNOWN_FAILING drift drift-long rotate
-       flip-held splice-held translate-long scale-long blur-heavy
-       zoom-drift-long raster-shift-acquisition wave10-skew)
+  # docs/faults.md). Since the probe outline check (the image's geometry
+  # against the probe mask, learned at power-up) drift, drift-long, rotate,
+  # flip-held, translate-long, blur-heavy and raster-shift-acquisition pass,
+  # and wave10-skew's misleading frames are refused. Left: faults the probe
+  # outline cannot see, held long enough that the reach of the last valid
+  # estimate covers them:
+  #   scale-long (8 %: HMI 51 / 53, 29.5 cm) and zoom-drift-long (0.2 % a
+  #   frame over 30-89: HMI 26 / 28, 42.1 cm): the probe points at the
+  #   image centre, so a zoom moves its sides along themselves;
+  #   splice-held (30-41: HMI 3 / 4, 40.2 cm): a frame from another time
+  #   shows the same probe.
+  # duplicate-drogue-half passes only because its corrupted acquisition
+  # frames (0-9) now fall in the power-up window, where nothing is valid:
+  # the detector's choice between the drogue and a copy over half of it
+  # (HMI 8 on frames 2-9 with the check off) is not exercised any more.
+  set(AARVIS_CORRUPT_KNOWN_FAILING scale-long zoom-drift-long splice-held)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -101,9 +87,10 @@ endfunction()
 # (u = 342-349, 396-403, 450-457 px), 25 clean frames between them.
 set(_tracked 20-24,50-54,80-84)
 # none: the control (an unaltered copy), so a failure of a case is its kind's;
-# it also asserts availability (the sensor valid on 95 % of the frames), so
-# the catalogue cannot pass by having nothing valid.
-corrupt_case(none none ${_tracked} -- --min-valid 95)
+# it also asserts availability (the sensor valid on 90 % of the frames), so
+# the catalogue cannot pass by having nothing valid. The run starts at power
+# up: its first 9 frames learn the probe outline and are not valid (7.5 %).
+corrupt_case(none none ${_tracked} -- --min-valid 90)
 foreach(kind box-noise raster-shift scale splice row-shift flip invert half-noise wrong-stride)
   corrupt_case(${kind} ${kind} ${_tracked})
 endforeach()
@@ -150,7 +137,7 @@ add_test(NAME corrupt_setup_wave10
 set_tests_properties(corrupt_setup_wave10 PROPERTIES FIXTURES_SETUP corrupt-wave10
                      LABELS "integrity;scenario" TIMEOUT 300)
 set(CORRUPT_CASE_BASE wave10)
-corrupt_case(wave10-none none ${_tracked} -- --min-valid 75)
+corrupt_case(wave10-none none ${_tracked} -- --min-valid 70)  # 74 % (the power-up window)
 # A rolling-shutter shear over 30-89: every measurement refused (protection),
 # yet fused, and DROGUE_POS published valid 46 cm off.
 corrupt_case(wave10-skew skew ${_long} --amount 0.2)

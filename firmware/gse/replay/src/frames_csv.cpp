@@ -110,6 +110,9 @@ std::vector<CsvColumn> make_columns() {
   c.push_back({"inclination_deg", [](const FrameRow& r) {
                  return num(processed(r) && std::isfinite(r.inclination_deg), r.inclination_deg);
                }});
+  c.push_back({"probe_outline", [](const FrameRow& r) {
+                 return processed(r) ? r.probe_outline : std::string();
+               }});
   return c;
 }
 

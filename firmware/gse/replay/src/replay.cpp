@@ -164,6 +164,9 @@ void observe(const executive::CycleRecord& r, void* c) {
   if (!fresh && why == nullptr) return;  // no new frame this cycle
   const pipeline::PipelineReport& pr = ctx.fw->pipeline_report();
   if (fresh && why == nullptr && !pr.processed) why = kStatusStandby;
+  if (fresh && why == nullptr && pr.probe_outline == pipeline::ProbeOutline::Moved) {
+    why = kStatusMoved;
+  }
   FrameRow row;
   row.frame = r.frame_sequence;
   row.t_s = static_cast<double>(r.frame_sequence) / ctx.rate_hz;
@@ -227,6 +230,7 @@ void observe(const executive::CycleRecord& r, void* c) {
     row.filt_pl_m[a] = r.report.filtered_pl_m[a];
   }
   row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
+  row.probe_outline = pipeline::probe_outline_name(pr.probe_outline);
   row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
   row.centre_ratio_error = static_cast<double>(pr.centre_ratio_error);
   row.inclination_deg = static_cast<double>(pr.inclination_deg);
@@ -412,6 +416,7 @@ std::string not_processed_text(const Summary& s) {
   };
   part(s.unusable, "unusable (nearly all black or saturated)");
   part(s.frozen, "frozen (the last frame's image again)");
+  part(s.moved, "moved (the probe outline is not where it was learned)");
   part(s.stale, "stale");
   part(s.standby, "in standby");
   part(s.not_delivered, "not delivered by the camera");
@@ -431,6 +436,8 @@ std::string format_summary(const Summary& s) {
   if (s.have_truth) o << " (" << s.lost_in_view << " lost while the drogue was in view)";
   if (s.processed != s.frames) o << "\nnot processed " << s.frames - s.processed << ": " << not_processed_text(s);
   o << "\ndetections " << s.detections << ", track losses " << s.track_losses << "\n";
+  o << "probe outline: " << s.probe_outline << " (frames moved " << s.moved
+    << ", refused while learning " << s.outline_learning << ")\n";
   if (s.have_truth && s.rmse_samples > 0) {
     (void)std::snprintf(b, sizeof b,
                         "RMSE raw vs truth (%u valid frames): x %.2f  y %.2f  z %.2f cm\n",
@@ -659,6 +666,7 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
       // No measurement: counted by why; loss spells are over processed frames.
       if (r.status == kStatusUnusable) ++s.unusable;
       if (r.status == kStatusFrozen) ++s.frozen;
+      if (r.status == kStatusMoved) ++s.moved;
       if (r.status == kStatusStale) ++s.stale;
       if (r.status == kStatusStandby) ++s.standby;
       if (r.status == kStatusNotDelivered) ++s.not_delivered;
@@ -666,6 +674,8 @@ void summarise(std::vector<FrameRow>& rows, const sim::TruthTable& truth, double
       continue;
     }
     ++s.processed;
+    s.probe_outline = r.probe_outline;
+    if (r.probe_outline == "learning") ++s.outline_learning;
     if (r.ran == "detect" && r.roi_valid) ++s.detections;
     if (r.ran == "track" && !r.roi_valid) ++s.track_losses;
     if (r.raw_valid) {

@@ -55,6 +55,7 @@ struct Options {
 constexpr const char* kStatusProcessed = "processed";
 constexpr const char* kStatusUnusable = "unusable";          // nearly all black or saturated
 constexpr const char* kStatusFrozen = "frozen";              // the last frame's image again
+constexpr const char* kStatusMoved = "moved";  // the probe outline moved: the image's geometry
 constexpr const char* kStatusStale = "stale";                // older than the stale-frame age
 constexpr const char* kStatusStandby = "standby";            // tracker commanded to standby
 constexpr const char* kStatusNotDelivered = "not_delivered";  // the camera never handed it out
@@ -99,6 +100,7 @@ struct FrameRow {
   double rim_scale_error = 0.0;    // NaN when not monitored
   double centre_ratio_error = 0.0; // NaN when not measured
   double inclination_deg = 0.0;    // NaN when not measured
+  std::string probe_outline;       // the image geometry check (probe_outline_name)
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};
@@ -144,6 +146,7 @@ struct Summary {
   std::uint32_t processed = 0;     // frames the pipeline processed
   std::uint32_t unusable = 0;      // rows by status, when not processed
   std::uint32_t frozen = 0;
+  std::uint32_t moved = 0;
   std::uint32_t stale = 0;
   std::uint32_t standby = 0;
   std::uint32_t not_delivered = 0;
@@ -154,6 +157,11 @@ struct Summary {
   std::uint32_t lost_in_view = 0;  // ... while the drogue was in view (truth)
   std::uint32_t detections = 0;
   std::uint32_t track_losses = 0;
+  // The probe outline check (docs/integrity.md): its state after the run,
+  // and the frames it refused as still learning (processed; the moved ones
+  // are `moved` above).
+  std::string probe_outline = "off";
+  std::uint32_t outline_learning = 0;
   bool have_truth = false;
   std::uint32_t rmse_samples = 0;
   double rmse_m[3] = {};  // raw output vs truth over valid frames (the paper's RMSE)

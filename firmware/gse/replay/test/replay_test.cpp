@@ -518,6 +518,42 @@ TEST(Replay, AFrameThatRepeatsTheLastImageIsFrozenAndNotProcessed) {
   CHECK(contains(replay::format_summary(res.summary), "2 frozen"));
 }
 
+TEST(Replay, AFrameWhoseProbeOutlineMovedSaysSoAndIsNotProcessed) {
+  // Frames 0..13, frame 12's raster 8 px to the right (a mount slip, edge
+  // column replicated): rows 0-8 are processed but refused while the probe
+  // outline is learned (power-up), frame 12 is `moved`, 13 processed again.
+  const std::string dir = copy_scenario("moved_scenario");
+  for (int k = 14; k < kFrames; ++k) fs::remove(dir + "/frames/" + frame_file(k));
+  const std::string path = dir + "/frames/" + frame_file(12);
+  std::string pgm = read_text(path);
+  const std::string header = "P5\n640 480\n255\n";
+  CHECK(pgm.compare(0, header.size(), header) == 0);
+  for (int y = 0; y < 480; ++y) {
+    char* row = &pgm[header.size() + static_cast<std::size_t>(y) * 640];
+    for (int x = 639; x >= 8; --x) row[x] = row[x - 8];
+    for (int x = 0; x < 8; ++x) row[x] = row[8];
+  }
+  write_file(path, pgm);
+  const replay::Options o = quiet_options(dir, "moved_out");
+  const replay::Result res = replay::run(o);
+  LONGS_EQUAL(14, res.rows.size());
+  for (int k = 0; k < 9; ++k) {
+    STRCMP_EQUAL(replay::kStatusProcessed, res.rows[k].status.c_str());
+    STRCMP_EQUAL("learning", res.rows[k].probe_outline.c_str());
+    CHECK_FALSE(res.rows[k].raw_valid);
+    CHECK(contains(res.rows[k].integrity, "image"));
+  }
+  STRCMP_EQUAL("in-place", res.rows[11].probe_outline.c_str());
+  STRCMP_EQUAL(replay::kStatusMoved, res.rows[12].status.c_str());
+  STRCMP_EQUAL(replay::kStatusProcessed, res.rows[13].status.c_str());
+  LONGS_EQUAL(1, res.summary.moved);
+  LONGS_EQUAL(9, res.summary.outline_learning);
+  const std::string text = replay::format_summary(res.summary);
+  CHECK_TEXT(contains(text, "probe outline: in-place (frames moved 1, refused while learning 9)"),
+             text.c_str());
+  CHECK(contains(read_text(o.out_dir + "/frames.csv"), "\n12,moved,"));
+}
+
 TEST(Replay, FramesCsvColumnsAreNamedOnceInOrder) {
   const std::vector<replay::CsvColumn> c = replay::csv_columns();
   STRCMP_EQUAL("frame", c[0].name);

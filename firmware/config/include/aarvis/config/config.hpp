@@ -78,7 +78,7 @@ struct FilterSettings {
 };
 
 // [integrity] (docs/integrity.md): the alert limit, the protection level's
-// error model and the checks' thresholds. Every key optional.
+// error model and the checks' thresholds (every key required, as elsewhere).
 struct IntegritySettings {
   double alert_limit_m = 0.25;
   double k = 5.33;                            // quantile of the integrity risk
@@ -91,6 +91,7 @@ struct IntegritySettings {
   double min_appearance_zncc = 0.5;
   double rim_tolerance = 0.05;
   double centre_tolerance = 0.05;
+  bool probe_outline_check = true;
 };
 
 struct TrackerSettings {

@@ -20,8 +20,9 @@ enum Fault : std::uint16_t {
   kFaultUnconfirmed = 1U << 4,  // a new track, not yet confirmed by consistent measurements
   kFaultProtection = 1U << 5,   // the protection level exceeds the alert limit
   kFaultCentreRatio = 1U << 6,  // the dark centre's size disagrees with the drogue model's ratio
-  kFaultImage = 1U << 7,        // the executive's image check refused the frame (black,
-                                // saturated, frozen): not processed
+  kFaultImage = 1U << 7,        // the image is no measurement: the executive's image check
+                                // refused it (black, saturated, frozen; not processed), or
+                                // the probe's outline moved or is not yet verified
   kInfoRimUnmonitored = 1U << 8,         // the rim could not be measured on this frame
   kInfoAppearanceUnmonitored = 1U << 9,  // too few template cells visible to compare
 };

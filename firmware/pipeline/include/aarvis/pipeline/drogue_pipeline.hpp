@@ -22,6 +22,7 @@
 #include "aarvis/executive/cycle_work.hpp"
 #include "aarvis/imaging/image.hpp"
 #include "aarvis/pipeline/appearance_monitor.hpp"
+#include "aarvis/pipeline/probe_outline_monitor.hpp"
 #include "aarvis/pose/pose.hpp"
 #include "aarvis/tracker/tracker.hpp"
 
@@ -129,6 +130,11 @@ struct PipelineConfig {
   // frame, 15 % per second, several times the drift the tracker showed
   // with the drogue overfilling the frame (5 % in a second).
   double scale_growth_per_frame = 0.0025;
+  // Image geometry (ProbeOutlineMonitor): the probe mask's outline must show
+  // the probe's edges where they were learned at power-up. A frame whose
+  // outline moved is an image fault and nothing runs on it; the frames
+  // before the reference is learned are image faults too (the work runs).
+  bool probe_outline_check = true;
 };
 
 // Which stage ran on a frame (the state after it is executive::VisionState:
@@ -166,6 +172,11 @@ struct PipelineReport {
   float rim_scale_error = 0.0F;  // 2 r_rim / ROI side - 1
   float centre_ratio_error = 0.0F;  // (centre radius / ROI radius) / model ratio - 1
   float inclination_deg = 0.0F;     // drogue tilt from the rim's conic (larger solution)
+  // The image's geometry (fresh frames): the probe outline's state, and the
+  // share of its edges in place on this frame (NaN when not checked).
+  ProbeOutline probe_outline = ProbeOutline::Off;
+  float probe_outline_share = 0.0F;
+  std::uint32_t outline_moved_frames = 0;  // frames whose probe outline moved
   std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 
@@ -197,6 +208,7 @@ class DroguePipeline final : public executive::CycleWork {
   // Returns a grey view of the frame: the frame itself, or its luma copied
   // out of a YUYV buffer. Empty if the frame does not fit.
   imaging::ConstImageU8 luma_view(const hal::Frame& frame) noexcept;
+  bool check_geometry(imaging::ConstImageU8 grey) noexcept;
   void run_detection(imaging::ConstImageU8 grey) noexcept;
   void run_tracking(imaging::ConstImageU8 grey) noexcept;
   void refine_roi_by_rim(imaging::ConstImageU8 grey) noexcept;
@@ -231,6 +243,7 @@ class DroguePipeline final : public executive::CycleWork {
   std::uint32_t sequence_ = 0;
   PipelineReport report_{};
   AppearanceMonitor appearance_{};
+  ProbeOutlineMonitor probe_outline_{};
   detector::DrogueModel model_{};
   detector::ModelBuilder model_builder_{};
   detector::ScaleFitter scale_fitter_{};
