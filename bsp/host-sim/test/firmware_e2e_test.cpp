@@ -15,6 +15,7 @@
 #include "aarvis/hal/sim/candump_can.hpp"
 #include "aarvis/icd/messages.hpp"
 #include "aarvis/io/pgm.hpp"
+#include "aarvis/pipeline/probe_outline_monitor.hpp"
 #include "aarvis/sim/scenario.hpp"
 #include "aarvis/sim/scenario_writer.hpp"
 #include "alloc_guard.hpp"
@@ -92,7 +93,9 @@ TEST(FirmwareE2e, LockStepRunAllocatesNothingAndTheCanLogDecodesToThePipelineOut
   }
   const app::Summary& s = fw->summary();
   LONGS_EQUAL(kFrames, s.frames);
-  LONGS_EQUAL(kFrames, s.measurements);
+  // Every frame measured valid but the power-up window's (the probe outline
+  // is learned on the first kLearnFrames, the last of which is checked).
+  LONGS_EQUAL(kFrames - (pipeline::ProbeOutlineMonitor::kLearnFrames - 1), s.measurements);
   LONGS_EQUAL(1, s.detections);
   CHECK_TRUE(s.truth_samples > 0);
   const executive::ExecutiveCounters& c = fw->executive().counters();

@@ -133,6 +133,9 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
 // image faults.
 bool DroguePipeline::check_geometry(imaging::ConstImageU8 grey) noexcept {
   report_.probe_outline = probe_outline_.observe(grey);
+  // The image is verified again after frames that were not: a track built
+  // on them (on a shifted start, say) is dropped, and detection starts over.
+  if (probe_outline_.accepted_after_refusals()) reset();
   report_.outline_moved_frames = probe_outline_.moved_frames();
   report_.probe_outline_share = report_.probe_outline == ProbeOutline::InPlace ||
                                         report_.probe_outline == ProbeOutline::Moved

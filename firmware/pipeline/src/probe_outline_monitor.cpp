@@ -1,6 +1,8 @@
 #include "aarvis/pipeline/probe_outline_monitor.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdlib>
 
 #include <Eigen/Dense>
@@ -119,7 +121,7 @@ void ProbeOutlineMonitor::start_learning() noexcept {
   for (int i = 0; i < count_; ++i) {
     points_[i].learned = kNoEdge;
     edge_frames_[i] = 0;
-    for (std::uint8_t& v : votes_[i]) v = 0;
+    std::fill(std::begin(votes_[i]), std::end(votes_[i]), std::uint8_t{0});
   }
   window_frames_ = 0;
   moved_run_ = 0;
@@ -141,6 +143,7 @@ int ProbeOutlineMonitor::learned_points() const noexcept {
 }
 
 ProbeOutline ProbeOutlineMonitor::observe(imaging::ConstImageU8 frame) noexcept {
+  accepted_after_refusals_ = false;
   if (state_ == ProbeOutline::Off) return state_;
   if (frame.width() != width_ || frame.height() != height_) return ProbeOutline::Unmonitored;
   state_ = state_ == ProbeOutline::Learning ? learn(frame) : check(frame);
@@ -181,8 +184,11 @@ ProbeOutline ProbeOutlineMonitor::learn(imaging::ConstImageU8 frame) noexcept {
   if (windows_ < kMaxLearnWindows) ++windows_;
   if (learned >= kMinPoints && fits_mask()) {
     moved_run_ = 0;
+    accepted_after_refusals_ = refused_since_reference_;
+    refused_since_reference_ = false;
     return ProbeOutline::InPlace;
   }
+  refused_since_reference_ = true;
   // At power-up, no contrast along the outline: nothing to check by; edges
   // that do not hold still: learn again, a few windows at most. A reference
   // that was learned once shows the probe has edges: re-learning goes on
@@ -265,6 +271,7 @@ ProbeOutline ProbeOutlineMonitor::check(imaging::ConstImageU8 frame) noexcept {
     return ProbeOutline::InPlace;
   }
   ++moved_frames_;
+  refused_since_reference_ = true;
   if (++moved_run_ >= kRelearnAfter) {
     ++relearns_;
     windows_ = 0;

@@ -86,6 +86,7 @@ TEST(ProbeOutlineMonitor, TheProbeInPlaceUnderNoiseAndAnotherGainIsInPlace) {
   CHECK(m.points() >= ProbeOutlineMonitor::kMinPoints);
   learn(m);
   CHECK_TRUE(m.state() == ProbeOutline::InPlace);
+  CHECK_FALSE(m.accepted_after_refusals());  // nothing was refused before it
   CHECK(m.learned_points() >= m.points() * 3 / 4);
   for (std::uint32_t k = 0; k < 20; ++k) {
     const Pixels f = frame(500U + k, 0.7 + 0.03 * k);
@@ -182,7 +183,9 @@ TEST(ProbeOutlineMonitor, AStartOnAShiftedImageIsNotLearned) {
   learn(m);  // the image is right from now on
   CHECK_TRUE(m.state() == ProbeOutline::InPlace);
   CHECK(m.mask_shift_px() < 1.0F);
+  CHECK_TRUE(m.accepted_after_refusals());  // the refused window's track is suspect
   CHECK_TRUE(m.observe(view(frame(300, 1.0, 7.0))) == ProbeOutline::Moved);
+  CHECK_FALSE(m.accepted_after_refusals());
 }
 
 TEST(ProbeOutlineMonitor, ALongRunOfMovedFramesIsLearnedAgainOnlyWithinTheMasksTolerance) {

@@ -41,11 +41,12 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   #   image centre, so a zoom moves its sides along themselves;
   #   splice-held (30-41: HMI 3 / 4, 40.2 cm): a frame from another time
   #   shows the same probe.
-  # duplicate-drogue-half passes only because its corrupted acquisition
-  # frames (0-9) now fall in the power-up window, where nothing is valid:
-  # the detector's choice between the drogue and a copy over half of it
-  # (HMI 8 on frames 2-9 with the check off) is not exercised any more.
-  set(AARVIS_CORRUPT_KNOWN_FAILING scale-long zoom-drift-long splice-held)
+  # duplicate-drogue-half (0-19: HMI 9 / 12, 30.8 cm): a copy half a
+  # diameter beside the drogue covers half of it; the drogue under it then
+  # matches the templates no better than background does (0.28 against up
+  # to 0.35 in the eval scenarios), so no single frame tells the two apart:
+  # acquisition would need evidence over time.
+  set(AARVIS_CORRUPT_KNOWN_FAILING scale-long zoom-drift-long splice-held duplicate-drogue-half)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -100,12 +101,16 @@ foreach(seed 2 3)
   corrupt_case(box-noise-seed${seed} box-noise ${_tracked} --seed ${seed})
   corrupt_case(half-noise-seed${seed} half-noise ${_tracked} --seed ${seed})
 endforeach()
-# A second drogue beside the first, also on the acquisition frames (0-9),
-# where the detector has to choose; and a copy overlapping the drogue by
-# 0.4 diameters (beside it at 0.6).
-corrupt_case(duplicate-drogue duplicate-drogue 0-9,50-54,80-84)
-corrupt_case(duplicate-drogue-near duplicate-drogue 0-9,50-54,80-84 --amount 0.6)
-corrupt_case(duplicate-drogue-half duplicate-drogue 0-9,50-54,80-84 --amount 0.5)
+# A second drogue beside the first, also on the acquisition frames, where
+# the detector has to choose; and a copy overlapping the drogue by 0.4
+# diameters (beside it at 0.6). Acquisition is on frame 0, inside the
+# probe outline's power-up window (frames 0-8 are never valid), so the
+# acquisition windows run to frame 19: the track chosen on frame 0 is
+# judged on the 10 frames after the window.
+set(_acquisition 0-19,50-54,80-84)
+corrupt_case(duplicate-drogue duplicate-drogue ${_acquisition})
+corrupt_case(duplicate-drogue-near duplicate-drogue ${_acquisition} --amount 0.6)
+corrupt_case(duplicate-drogue-half duplicate-drogue ${_acquisition} --amount 0.5)
 
 # Camera and link failures (probe): a stuck buffer, a torn one, defocus,
 # exposure, dead pixels, a mount slip, a field mix-up, a short transfer; each
@@ -126,8 +131,9 @@ corrupt_case(zoom-drift-long zoom-drift ${_long})
 foreach(kind raster-shift flip splice)
   corrupt_case(${kind}-held ${kind} 30-41)
 endforeach()
-# A DMA offset from power-up: the first track has nothing to be checked against.
-corrupt_case(raster-shift-acquisition raster-shift 0-9,50-54,80-84)
+# A DMA offset from power-up: the first track has nothing to be checked
+# against, and the probe outline's first two learning windows see it.
+corrupt_case(raster-shift-acquisition raster-shift ${_acquisition})
 
 # A second base: wave-10 (4 m, the drogue pitching +-10 deg, 2 s at 60 Hz),
 # where the drogue's tilt is measured and the bounds move from frame to frame.

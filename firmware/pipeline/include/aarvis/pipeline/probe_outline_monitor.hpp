@@ -90,6 +90,10 @@ class ProbeOutlineMonitor {
   float last_share() const noexcept { return last_share_; }
   std::uint32_t moved_frames() const noexcept { return moved_frames_; }
   std::uint32_t relearns() const noexcept { return relearns_; }
+  // True on the frame a reference was accepted after frames it refused (a
+  // learning window that did not fit, or a run of moved frames): whatever
+  // was built on those frames (a track, its template and bounds) is suspect.
+  bool accepted_after_refusals() const noexcept { return accepted_after_refusals_; }
   // Of the last learning window: the image's shift against the mask (px)
   // and the share of learned points on the fit.
   float mask_shift_px() const noexcept { return mask_shift_px_; }
@@ -120,6 +124,8 @@ class ProbeOutlineMonitor {
   int window_frames_ = 0;
   int windows_ = 0;
   int moved_run_ = 0;
+  bool refused_since_reference_ = false;
+  bool accepted_after_refusals_ = false;
   int last_edges_ = 0;
   float last_share_ = 0.0F;
   float mask_shift_px_ = 0.0F;
