@@ -256,17 +256,14 @@ ProbeOutline ProbeOutlineMonitor::check(imaging::ConstImageU8 frame) noexcept {
     int near = step[at];
     if (at > 0 && step[at - 1] > near) near = step[at - 1];
     if (at + 1 < kSteps && step[at + 1] > near) near = step[at + 1];
-    if (near >= kMinStep && 2 * near >= value) ++in_place;
+    if (near >= kMinStep && kMaxStrongerBy * near >= value) ++in_place;
   }
   last_edges_ = edges;
-  last_share_ = edges > 0 ? static_cast<float>(in_place) / static_cast<float>(edges) : 0.0F;
-  // Moved: the edges that show are mostly elsewhere, or most of the learned
-  // outline shows no edge in place at all (the probe went out of its
-  // windows, or the frame has no probe: a blank or foreign image).
-  const bool elsewhere =
-      edges >= kMinPoints && static_cast<float>(in_place) < kMinShare * static_cast<float>(edges);
-  const bool absent = static_cast<float>(in_place) < kMinPresent * static_cast<float>(learned);
-  if (!elsewhere && !absent) {
+  last_share_ = learned > 0 ? static_cast<float>(in_place) / static_cast<float>(learned) : 0.0F;
+  // Moved: under kMinShare of the learned outline shows its edge in place
+  // (the probe went elsewhere, or the frame has no probe: a blank or
+  // foreign image, a defocused one).
+  if (static_cast<float>(in_place) >= kMinShare * static_cast<float>(learned)) {
     moved_run_ = 0;
     return ProbeOutline::InPlace;
   }

@@ -29,15 +29,14 @@
 // probe has no contrast at its mask's outline: the monitor turns Off (the
 // check cannot run; the pipeline reports it). Inconsistent windows repeat,
 // kMaxLearnWindows at most, then Off too.
-// Check: a learned point with an edge is in place when the strongest step
-// within one pixel of its learned offset reaches kMinStep and half its
-// window's strongest step (the drogue's rim or ribs behind the probe's tip
-// may be stronger, not elsewhere). Moved: at least kMinPoints points have an
-// edge and under kMinShare of them are in place (the outline is elsewhere),
-// or under kMinPresent of all learned points are in place (the probe left
-// its windows, or the frame shows no probe: blank, mid-grey, foreign).
-// On the eval approaches (21 656 frames, every design) the lowest shares
-// were 0.64 and 0.64 (docs/integrity.md).
+// Check: a learned point is in place when the strongest step within one
+// pixel of its learned offset reaches kMinStep and a third of its window's
+// strongest step (the drogue's rim or ribs behind the probe may be
+// stronger). Moved: under kMinShare of the learned points are in place
+// (the probe went elsewhere, or the frame shows no probe: blank, mid-grey,
+// foreign, defocused). Clean runs stayed at 0.65 or more (the closest:
+// the drogue's canopy around the probe at contact); the moved images of
+// the corrupt catalogue at 0.44 or less (docs/integrity.md).
 // Re-learning: kRelearnAfter Moved frames in a row (with no InPlace between)
 // restart learning: a start on a corrupt image, or a camera that moved on its
 // mount, would otherwise refuse every later frame. A fault held that long is
@@ -68,8 +67,8 @@ class ProbeOutlineMonitor {
   static constexpr int kLearnAgree = 7;
   static constexpr int kMaxLearnWindows = 6;
   static constexpr int kMinPoints = 24;
+  static constexpr int kMaxStrongerBy = 3;  // another edge this many times stronger: not in place
   static constexpr float kMinShare = 0.5F;
-  static constexpr float kMinPresent = 0.35F;
   static constexpr int kRelearnAfter = 120;  // 2 s at 60 Hz
   static constexpr float kMaxMaskShift = 5.0F;    // px: a mask drawn unevenly (the simulator's: 3.4)
   static constexpr float kMaxFitResidual = 2.0F;  // px
@@ -85,7 +84,8 @@ class ProbeOutlineMonitor {
   ProbeOutline state() const noexcept { return state_; }
   int points() const noexcept { return count_; }
   int learned_points() const noexcept;
-  // Of the last check: learned points with an edge, and of them the share in place.
+  // Of the last check: learned points with an edge anywhere in their window,
+  // and the share of the learned points in place.
   int last_edges() const noexcept { return last_edges_; }
   float last_share() const noexcept { return last_share_; }
   std::uint32_t moved_frames() const noexcept { return moved_frames_; }
