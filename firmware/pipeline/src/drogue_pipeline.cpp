@@ -136,7 +136,6 @@ bool DroguePipeline::check_geometry(imaging::ConstImageU8 grey) noexcept {
   // The image is verified again after frames that were not: a track built
   // on them (on a shifted start, say) is dropped, and detection starts over.
   if (probe_outline_.accepted_after_refusals()) reset();
-  report_.outline_moved_frames = probe_outline_.moved_frames();
   report_.probe_outline_share = report_.probe_outline == ProbeOutline::InPlace ||
                                         report_.probe_outline == ProbeOutline::Moved
                                     ? probe_outline_.last_share()

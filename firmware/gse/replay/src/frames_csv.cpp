@@ -113,6 +113,10 @@ std::vector<CsvColumn> make_columns() {
   c.push_back({"probe_outline", [](const FrameRow& r) {
                  return processed(r) ? r.probe_outline : std::string();
                }});
+  c.push_back({"probe_outline_share", [](const FrameRow& r) {
+                 return num(processed(r) && std::isfinite(r.probe_outline_share),
+                            r.probe_outline_share);
+               }});
   return c;
 }
 

@@ -231,6 +231,7 @@ void observe(const executive::CycleRecord& r, void* c) {
   }
   row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
   row.probe_outline = pipeline::probe_outline_name(pr.probe_outline);
+  row.probe_outline_share = static_cast<double>(pr.probe_outline_share);
   row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
   row.centre_ratio_error = static_cast<double>(pr.centre_ratio_error);
   row.inclination_deg = static_cast<double>(pr.inclination_deg);

@@ -101,6 +101,7 @@ struct FrameRow {
   double centre_ratio_error = 0.0; // NaN when not measured
   double inclination_deg = 0.0;    // NaN when not measured
   std::string probe_outline;       // the image geometry check (probe_outline_name)
+  double probe_outline_share = 0.0;  // its share of points in place; NaN when not checked
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};

@@ -2,6 +2,7 @@
 // bad inputs, the report with all its pictures.
 #include <sys/stat.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -544,6 +545,8 @@ TEST(Replay, AFrameWhoseProbeOutlineMovedSaysSoAndIsNotProcessed) {
     CHECK(contains(res.rows[k].integrity, "image"));
   }
   STRCMP_EQUAL("in-place", res.rows[11].probe_outline.c_str());
+  CHECK(res.rows[11].probe_outline_share >= 0.5);  // the share the check judged
+  CHECK(std::isnan(res.rows[3].probe_outline_share));  // not checked while learning
   STRCMP_EQUAL(replay::kStatusMoved, res.rows[12].status.c_str());
   STRCMP_EQUAL(replay::kStatusProcessed, res.rows[13].status.c_str());
   LONGS_EQUAL(1, res.summary.moved);

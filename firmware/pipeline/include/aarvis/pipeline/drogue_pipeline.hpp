@@ -173,10 +173,10 @@ struct PipelineReport {
   float centre_ratio_error = 0.0F;  // (centre radius / ROI radius) / model ratio - 1
   float inclination_deg = 0.0F;     // drogue tilt from the rim's conic (larger solution)
   // The image's geometry (fresh frames): the probe outline's state, and the
-  // share of its edges in place on this frame (NaN when not checked).
+  // share of its learned points in place on this frame (NaN when not
+  // checked; Moved under ProbeOutlineMonitor::kMinShare).
   ProbeOutline probe_outline = ProbeOutline::Off;
   float probe_outline_share = 0.0F;
-  std::uint32_t outline_moved_frames = 0;  // frames whose probe outline moved
   std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 
