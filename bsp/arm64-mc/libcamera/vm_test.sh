@@ -96,7 +96,7 @@ unusable=$(sed -n 's/.*unusable images \([0-9]*\),.*/\1/p' "$log" | tail -1)
 # vimc's test pattern is the same image on every frame: the executive's
 # frozen-image check refuses all but the first (FrameCondition::Frozen), so
 # frames delivered = fresh + frozen.
-frozen=$(sed -n 's/.*frozen images \([0-9]*\)).*/\1/p' "$log" | tail -1)
+frozen=$(sed -n 's/.*frozen images \([0-9]*\),.*/\1/p' "$log" | tail -1)
 errors=$(sed -n 's/^camera: frames .* errors \([0-9]*\),.*/\1/p' "$log" | tail -1)
 sent=$(sed -n 's/^CAN frames sent \([0-9]*\), send failures \([0-9]*\).*/\1 \2/p' "$log" | tail -1)
 [ "${cycles:-0}" -gt 0 ] || die "no summary (cycles)"

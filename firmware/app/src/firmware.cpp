@@ -330,9 +330,10 @@ void Firmware::print_summary() const noexcept {
               c.cycles, c.fresh_frames, c.stale_frames, c.repeated_frames, c.missing_frames,
               m.devices->camera.counters().stale_skipped);
   std::printf(
-      "camera faults %u (wrong format %u, unusable images %u, frozen images %u); "
-      "sequence gaps %u\n",
-      c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.frozen_frames, c.sequence_gaps);
+      "camera faults %u (wrong format %u, unusable images %u, frozen images %u, moved images "
+      "%u); sequence gaps %u\n",
+      c.camera_faults, c.wrong_format_frames, c.unusable_frames, c.frozen_frames, c.moved_images,
+      c.sequence_gaps);
   std::printf(
       "measurements %u   detections %u   track losses %u   coasting cycles %u   "
       "lost cycles %u\n",

@@ -420,6 +420,10 @@ const CycleRecord& Executive::step() noexcept {
   const std::int64_t t_det = clock_.now_ns();
   if (mode_ == Mode::Track) work_.estimate_pose(m);
   const std::int64_t t_pose = clock_.now_ns();
+  if (cond == FrameCondition::Fresh && m.image_moved) {  // the camera's image moved
+    ++counters_.moved_images;
+    camera_fault_since_status_ = true;
+  }
   if (held) camera_.release(frame);
   if (cond != FrameCondition::Fresh) m.valid = false;  // never publish an unprocessed frame
 

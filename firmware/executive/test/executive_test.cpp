@@ -283,6 +283,34 @@ TEST(Executive, FrozenImagesAreRefusedCountedAndLatchedUntilTheImageMovesAgain) 
   CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);  // cleared: recovered
 }
 
+// The work's own image check (the probe outline): a moved image is a camera
+// or mount fault, latched in STATUS like a frozen one, and counted apart.
+TEST(Executive, ImagesTheWorkFoundMovedAreCountedAndLatchedAsACameraFault) {
+  Rig rig;
+  rig.config.status_period_cycles = 4;
+  Executive& e = rig.make();
+  for (int i = 0; i < 4; ++i) CHECK_TRUE(e.step().report.state == OutputState::Tracking);
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);
+  rig.work.image_moved_ = true;
+  rig.work.integrity_ = aarvis::integrity::kFaultImage;
+  for (int i = 0; i < 2; ++i) {
+    const CycleRecord& r = e.step();
+    CHECK_TRUE(r.frame == FrameCondition::Fresh);  // the executive's own checks pass it
+    CHECK_FALSE(r.measurement.valid);
+    CHECK_TRUE((r.report.integrity & aarvis::integrity::kFaultImage) != 0);
+  }
+  rig.work.image_moved_ = false;
+  rig.work.integrity_ = 0;
+  for (int i = 0; i < 2; ++i) (void)e.step();  // cycle 8: STATUS
+  LONGS_EQUAL(2, e.counters().moved_images);
+  LONGS_EQUAL(0, e.counters().frozen_frames);
+  LONGS_EQUAL(0, e.counters().camera_faults);  // the driver said Ok every time
+  CHECK_EQUAL(kHealthCameraFault, rig.link.status_.health & kHealthCameraFault);
+  LONGS_EQUAL(0, rig.link.status_.dropped_frames);  // processed, not dropped
+  for (int i = 0; i < 4; ++i) (void)e.step();
+  CHECK_EQUAL(0, rig.link.status_.health & kHealthCameraFault);  // cleared: in place again
+}
+
 TEST(Executive, FrozenNeedsEnoughUnclippedSamplesAndCanBeSwitchedOff) {
   Rig rig;
   Executive& e = rig.make();

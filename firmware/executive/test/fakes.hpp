@@ -119,6 +119,7 @@ class ScriptedWork final : public CycleWork {
     out = Measurement{};
     out.state = VisionState::Tracking;
     if (!fresh_) return;
+    out.image_moved = image_moved_;
     out.valid = true;
     out.position_m = position_;
     out.sigma_m = sigma_;
@@ -145,6 +146,7 @@ class ScriptedWork final : public CycleWork {
   Eigen::Vector3d sigma_{0.01, 0.01, 0.05};
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
   std::uint16_t integrity_ = 0;
+  bool image_moved_ = false;
 };
 
 // Records each kick's virtual time, how many DROGUE_POS the link had sent

@@ -525,6 +525,7 @@ void DroguePipeline::estimate_pose(executive::Measurement& out) noexcept {
   out.state = state();
   out.exposure_ns = exposure_ns_;
   out.frame_sequence = sequence_;
+  out.image_moved = report_.processed && report_.probe_outline == ProbeOutline::Moved;
   if (report_.stage == Stage::Track) {
     const tracker::TrackResult& t = report_.track;
     out.criteria.mae = static_cast<double>(t.mae_coarse);

@@ -164,9 +164,9 @@ void observe(const executive::CycleRecord& r, void* c) {
   if (!fresh && why == nullptr) return;  // no new frame this cycle
   const pipeline::PipelineReport& pr = ctx.fw->pipeline_report();
   if (fresh && why == nullptr && !pr.processed) why = kStatusStandby;
-  if (fresh && why == nullptr && pr.probe_outline == pipeline::ProbeOutline::Moved) {
-    why = kStatusMoved;
-  }
+  // The work's verdict on the image (the probe outline moved), as the
+  // executive got it: it latched CameraFault in STATUS for it.
+  if (fresh && why == nullptr && r.measurement.image_moved) why = kStatusMoved;
   FrameRow row;
   row.frame = r.frame_sequence;
   row.t_s = static_cast<double>(r.frame_sequence) / ctx.rate_hz;

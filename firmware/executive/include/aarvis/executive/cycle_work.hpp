@@ -58,6 +58,11 @@ struct Measurement {
   // monitor puts on the position's bias, per probe axis [m].
   std::uint16_t integrity = 0;
   Eigen::Vector3d bias_m = Eigen::Vector3d::Zero();
+  // The work found this frame's image off where the camera puts it (the
+  // probe's outline moved: a shifted raster, a slipped mount, a mirrored or
+  // defocused image). Not a measurement, and a camera fault: the executive
+  // latches STATUS CameraFault for it, as for a frozen image.
+  bool image_moved = false;
 };
 
 class CycleWork {

@@ -87,6 +87,7 @@ struct ExecutiveCounters {
   std::uint32_t wrong_format_frames = 0;  // frames refused by the executive's format check
   std::uint32_t unusable_frames = 0;      // black or saturated frames (image check)
   std::uint32_t frozen_frames = 0;        // new sequence, the last frame's image (image check)
+  std::uint32_t moved_images = 0;         // fresh frames the work found moved (image_moved)
   std::uint32_t sequence_gaps = 0;        // frames never handed out: sum of sequence gaps
   std::uint32_t measurements = 0;         // valid pose measurements
   std::uint32_t detections = 0;           // Detecting -> Tracking transitions

@@ -60,7 +60,8 @@ struct PositionReport {
 // Health bits of STATUS.
 enum HealthBit : std::uint16_t {
   kHealthCameraFault = 1U << 0,  // a camera fault since the last STATUS: status not Ok,
-                                 // a frame of the wrong format, or an unusable image
+                                 // a frame of the wrong format, an unusable or frozen
+                                 // image, or one the work found moved
   kHealthStaleFrames = 1U << 1,  // a stale or repeated frame since the last STATUS
   // A cycle ended after the next deadline (so >= 1 period was skipped)
   // since the last STATUS: STATUS_A CycleOverrun.
