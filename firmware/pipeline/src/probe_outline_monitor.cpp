@@ -33,14 +33,6 @@ bool is_boundary(imaging::ConstImageU8 m, int x, int y) noexcept {
   return false;
 }
 
-// A point's edge is where it is looked for: a step of kMinStep there, and
-// no step of its window kMaxStrongerBy times stronger (the drogue's rim or
-// ribs behind the probe may be stronger; much stronger is another edge).
-bool edge_there(int near, int strongest) noexcept {
-  return near >= ProbeOutlineMonitor::kMinStep &&
-         ProbeOutlineMonitor::kMaxStrongerBy * near >= strongest;
-}
-
 // Index of the strongest step (first of equals), and its value.
 int strongest(const int* step, int* value) noexcept {
   int best = 0;
@@ -71,10 +63,6 @@ void ProbeOutlineMonitor::configure(imaging::ConstImageU8 probe_mask, bool enabl
   relearns_ = 0;
   last_edges_ = 0;
   last_share_ = 0.0F;
-  last_zoom_ = 0.0F;
-  last_zoom_gain_ = 0.0F;
-  zoom_count_ = 0;
-  zoomed_ = false;
   width_ = probe_mask.width();
   height_ = probe_mask.height();
   if (!enabled || probe_mask.empty()) return;
@@ -137,7 +125,6 @@ void ProbeOutlineMonitor::start_learning() noexcept {
   }
   window_frames_ = 0;
   moved_run_ = 0;
-  zoomed_ = false;
   state_ = ProbeOutline::Learning;
 }
 
@@ -196,7 +183,6 @@ ProbeOutline ProbeOutlineMonitor::learn(imaging::ConstImageU8 frame) noexcept {
   }
   if (windows_ < kMaxLearnWindows) ++windows_;
   if (learned >= kMinPoints && fits_mask()) {
-    set_zoom_points();
     moved_run_ = 0;
     accepted_after_refusals_ = refused_since_reference_;
     refused_since_reference_ = false;
@@ -264,46 +250,20 @@ ProbeOutline ProbeOutlineMonitor::check(imaging::ConstImageU8 frame) noexcept {
     steps(frame, p, step);
     int value = 0;
     (void)strongest(step, &value);
-    strongest_[i] = static_cast<std::uint8_t>(std::min(value, 255));
-    in_place_[i] = false;
     if (value < kMinStep) continue;
     ++edges;
     const int at = p.learned + kReach;
     int near = step[at];
     if (at > 0 && step[at - 1] > near) near = step[at - 1];
     if (at + 1 < kSteps && step[at + 1] > near) near = step[at + 1];
-    in_place_[i] = edge_there(near, value);
-    in_place += in_place_[i] ? 1 : 0;
+    if (near >= kMinStep && kMaxStrongerBy * near >= value) ++in_place;
   }
   last_edges_ = edges;
   last_share_ = learned > 0 ? static_cast<float>(in_place) / static_cast<float>(learned) : 0.0F;
-  // The zoom vote: the smallest |z| of equals, in steps out from 0.
-  const int grid = static_cast<int>(std::lround(kZoomSearch / kZoomGrid));
-  int best = 0;
-  float zoom = 0.0F;
-  // Zooms under kMaxZoom cannot make it Moved: not voted.
-  const int first = static_cast<int>(std::lround(kMaxZoom / kZoomGrid));
-  for (int k = first; k <= grid; ++k) {
-    for (int sign = -1; sign <= 1; sign += 2) {
-      const float z = static_cast<float>(sign * k) * kZoomGrid;
-      const int g = zoom_gain(frame, z);
-      if (g > best) {
-        best = g;
-        zoom = z;
-      }
-    }
-  }
-  last_zoom_ = zoom;
-  last_zoom_gain_ = learned > 0 ? static_cast<float>(best) / static_cast<float>(learned) : 0.0F;
-  // Hysteresis: a zoom found on the last frame needs half the gain to hold
-  // (a zoom held still loses a few points to the drogue behind the tip).
-  const float need = zoomed_ ? 0.5F * kMinZoomGain : kMinZoomGain;
-  const bool zoomed = zoom != 0.0F && last_zoom_gain_ >= need;
-  zoomed_ = zoomed;
   // Moved: under kMinShare of the learned outline shows its edge in place
   // (the probe went elsewhere, or the frame has no probe: a blank or
-  // foreign image, a defocused one), or the outline is zoomed.
-  if (!zoomed && static_cast<float>(in_place) >= kMinShare * static_cast<float>(learned)) {
+  // foreign image, a defocused one).
+  if (static_cast<float>(in_place) >= kMinShare * static_cast<float>(learned)) {
     moved_run_ = 0;
     return ProbeOutline::InPlace;
   }
@@ -316,67 +276,6 @@ ProbeOutline ProbeOutlineMonitor::check(imaging::ConstImageU8 frame) noexcept {
     return ProbeOutline::Learning;
   }
   return ProbeOutline::Moved;
-}
-
-// The gain of a zoom z over in place: each learned edge point q (the
-// boundary point plus its learned offset along its normal n) mapped to
-// c + (1 + z) (q - c), c the image centre, and judged in place there as
-// check() does at z = 0 (a step of kMinStep within one step of it along n,
-// a third of the point's strongest): +1 if in place there and not at z = 0,
-// -1 the other way. Only points that z moves kMinZoomShift steps or more
-// along n count: nearer, in place at both is noise. A point whose test
-// leaves the image does not count (a zoom moves the bottom of the probe's
-// shaft off the image).
-void ProbeOutlineMonitor::set_zoom_points() noexcept {
-  const float cx = 0.5F * static_cast<float>(width_ - 1);
-  const float cy = 0.5F * static_cast<float>(height_ - 1);
-  zoom_count_ = 0;
-  for (int i = 0; i < count_; ++i) {
-    const Point& p = points_[i];
-    if (p.learned == kNoEdge) continue;
-    ZoomPoint& z = zoom_points_[zoom_count_];
-    z.point = static_cast<std::int16_t>(i);
-    z.qx = static_cast<float>(p.x + p.learned * p.dx) - cx;
-    z.qy = static_cast<float>(p.y + p.learned * p.dy) - cy;
-    z.lever = (z.qx * static_cast<float>(p.dx) + z.qy * static_cast<float>(p.dy)) /
-              static_cast<float>(p.dx * p.dx + p.dy * p.dy);
-    // Never moved kMinZoomShift within the search: not a zoom point.
-    if (std::fabs(z.lever) * kZoomSearch >= kMinZoomShift) ++zoom_count_;
-  }
-}
-
-int ProbeOutlineMonitor::zoom_gain(imaging::ConstImageU8 frame, float zoom) const noexcept {
-  const float cx = 0.5F * static_cast<float>(width_ - 1);
-  const float cy = 0.5F * static_cast<float>(height_ - 1);
-  const float scale = 1.0F + zoom;
-  int gain = 0;
-  for (int k = 0; k < zoom_count_; ++k) {
-    const ZoomPoint& z = zoom_points_[k];
-    if (std::fabs(zoom * z.lever) < kMinZoomShift) continue;
-    const int i = z.point;
-    const Point& p = points_[i];
-    if (strongest_[i] < kMinStep) continue;
-    // Nearest pixel (x, y >= 0 after the bounds check below).
-    const int x = static_cast<int>(std::floor(cx + scale * z.qx + 0.5F));
-    const int y = static_cast<int>(std::floor(cy + scale * z.qy + 0.5F));
-    const int x0 = x - 2 * p.dx;
-    const int y0 = y - 2 * p.dy;
-    const int x1 = x + 2 * p.dx;
-    const int y1 = y + 2 * p.dy;
-    if (std::min({x0, x1, y0, y1}) < 0 || std::max(x0, x1) >= width_ ||
-        std::max(y0, y1) >= height_) {
-      continue;
-    }
-    int near = 0;
-    for (int s = -1; s <= 1; ++s) {
-      const int a = frame.at(x + (s + 1) * p.dx, y + (s + 1) * p.dy);
-      const int b = frame.at(x + (s - 1) * p.dx, y + (s - 1) * p.dy);
-      near = std::max(near, std::abs(a - b));
-    }
-    const bool there = edge_there(near, strongest_[i]);
-    gain += (there ? 1 : 0) - (in_place_[i] ? 1 : 0);
-  }
-  return gain;
 }
 
 }  // namespace aarvis::pipeline

@@ -17,12 +17,7 @@ constexpr int kW = 200;
 constexpr int kH = 160;
 using Pixels = std::vector<std::uint8_t>;
 
-// The probe's shape: a capsule whose tip is at the image centre, or (for
-// the zoom) a sector of the image centre whose sides are lines through it
-// and whose tip is an arc 60 px out: the simulator's probe points at the
-// centre the same way, its sides on lines through it.
-enum class Shape { Capsule, Sector };
-// Distance of (x, y) to the capsule's axis: a segment from the bottom edge
+// Distance of (x, y) to the probe's axis: a segment from the bottom edge
 // (150, 170) up and left to its tip (100, 80).
 double axis_distance(double x, double y) {
   const double ax = 150.0;
@@ -37,43 +32,29 @@ double axis_distance(double x, double y) {
 }
 
 // The probe's mask, `grow` pixels wider than the probe (a loose mask).
-// How far (x, y) lies inside the probe (px; negative outside).
-double inside(double x, double y, Shape shape) {
-  if (shape == Shape::Capsule) return 20.0 - axis_distance(x, y);
-  const double cx = 0.5 * (kW - 1);
-  const double cy = 0.5 * (kH - 1);
-  const double r = std::hypot(x - cx, y - cy);
-  const double angle = std::atan2(y - cy, x - cx) - std::atan2(1.0, 1.3);  // towards bottom right
-  return std::fmin(r - 60.0, r * (0.2 - std::fabs(angle)));
-}
-
-Pixels mask(double grow = 0.0, Shape shape = Shape::Capsule) {
+Pixels mask(double grow = 0.0) {
   Pixels m(static_cast<std::size_t>(kW * kH));
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
-      m[static_cast<std::size_t>(y * kW + x)] = inside(x, y, shape) >= -grow ? 255 : 0;
+      m[static_cast<std::size_t>(y * kW + x)] = axis_distance(x, y) <= 20.0 + grow ? 255 : 0;
     }
   }
   return m;
 }
 
 // A frame: a textured background, the probe brighter (shaded), noise, a
-// gain; the scene seen through an image shifted by (sx, sy), or mirrored,
-// or zoomed by 1 + zoom about the image centre.
+// gain; the scene seen through an image shifted by (sx, sy), or mirrored.
 Pixels frame(std::uint32_t seed, double gain, double sx = 0.0, double sy = 0.0,
-             bool mirror = false, double zoom = 0.0, Shape shape = Shape::Capsule) {
+             bool mirror = false) {
   Pixels px(static_cast<std::size_t>(kW * kH));
   std::uint32_t s = seed;
-  const double cx = 0.5 * (kW - 1);
-  const double cy = 0.5 * (kH - 1);
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
-      // Where this pixel looks in the scene.
-      const double wx = cx + ((mirror ? kW - 1 - x : x) - cx) / (1.0 + zoom) - sx;
-      const double wy = cy + (y - cy) / (1.0 + zoom) - sy;
-      const double d = inside(wx, wy, shape);
+      const double wx = (mirror ? kW - 1 - x : x) - sx;  // where this pixel looks in the scene
+      const double wy = y - sy;
+      const double d = axis_distance(wx, wy);
       double v = 70.0 + 25.0 * std::sin(wx * 0.11) * std::cos(wy * 0.07);
-      if (d >= 0.0) v = 160.0 + 1.5 * std::fmin(d, 20.0);
+      if (d <= 20.0) v = 190.0 - 1.5 * d;
       s = s * 1664525U + 1013904223U;
       v = gain * v + static_cast<double>(s >> 29) - 3.5;  // +-4 grey levels of noise
       px[static_cast<std::size_t>(y * kW + x)] =
@@ -86,10 +67,9 @@ Pixels frame(std::uint32_t seed, double gain, double sx = 0.0, double sy = 0.0,
 ConstImageU8 view(const Pixels& px) { return ConstImageU8(px.data(), kW, kH, kW); }
 
 // Learning frames: Learning until the window is full, then InPlace.
-void learn(ProbeOutlineMonitor& m, double sx = 0.0, Shape shape = Shape::Capsule) {
+void learn(ProbeOutlineMonitor& m, double sx = 0.0) {
   for (int k = 0; k < ProbeOutlineMonitor::kLearnFrames; ++k) {
-    const Pixels f =
-        frame(100U + static_cast<std::uint32_t>(k), 0.9 + 0.02 * k, sx, 0.0, false, 0.0, shape);
+    const Pixels f = frame(100U + static_cast<std::uint32_t>(k), 0.9 + 0.02 * k, sx);
     const ProbeOutline s = m.observe(view(f));
     if (k + 1 < ProbeOutlineMonitor::kLearnFrames) CHECK_TRUE(s == ProbeOutline::Learning);
   }
@@ -231,36 +211,4 @@ TEST(ProbeOutlineMonitor, ALongRunOfMovedFramesIsLearnedAgainOnlyWithinTheMasksT
     CHECK_TRUE(s == ProbeOutline::Moved || s == ProbeOutline::Learning);
   }
   CHECK_TRUE(m.state() == ProbeOutline::Learning);
-}
-
-// A zoom about the image centre moves a probe that points at the centre
-// along its own sides: only the cap moves off its place, so the share in
-// place stays high. The zoom vote sees it.
-TEST(ProbeOutlineMonitor, AZoomAboutTheImageCentreHasMovedThoughItsSidesStayInPlace) {
-  const Pixels mk = mask(0.0, Shape::Sector);
-  ProbeOutlineMonitor m;
-  m.configure(view(mk));
-  learn(m, 0.0, Shape::Sector);
-  CHECK_TRUE(m.state() == ProbeOutline::InPlace);
-  for (std::uint32_t k = 0; k < 5; ++k) {  // clean: no zoom gains over in place
-    CHECK_TRUE(m.observe(view(frame(600U + k, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
-               ProbeOutline::InPlace);
-    CHECK(m.last_zoom_gain() < ProbeOutlineMonitor::kMinZoomGain);
-  }
-  const ProbeOutline zoomed = m.observe(view(frame(610, 1.0, 0.0, 0.0, false, 0.08, Shape::Sector)));
-  CHECK(m.last_share() >= ProbeOutlineMonitor::kMinShare);  // the share alone passes it
-  CHECK_TRUE(zoomed == ProbeOutline::Moved);
-  // The smallest zoom of equal gain: within a step of one pixel of the tip, so it may read low.
-  CHECK(m.last_zoom() >= 0.04F && m.last_zoom() <= 0.10F);
-  CHECK(m.last_zoom_gain() >= ProbeOutlineMonitor::kMinZoomGain);
-  CHECK_TRUE(m.observe(view(frame(614, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
-             ProbeOutline::InPlace);  // back, and the hysteresis ends
-  const ProbeOutline out = m.observe(view(frame(611, 1.0, 0.0, 0.0, false, -0.08, Shape::Sector)));
-  CHECK_TRUE(out == ProbeOutline::Moved);  // zoomed out
-  CHECK(m.last_zoom() <= -0.04F && m.last_zoom() >= -0.10F);
-  // A zoom under kMaxZoom is in place.
-  CHECK_TRUE(m.observe(view(frame(612, 1.0, 0.0, 0.0, false, 0.005, Shape::Sector))) ==
-             ProbeOutline::InPlace);
-  CHECK_TRUE(m.observe(view(frame(613, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
-             ProbeOutline::InPlace);
 }

@@ -33,12 +33,12 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # docs/faults.md). Since the probe outline check (the image's geometry
   # against the probe mask, learned at power-up) drift, drift-long, rotate,
   # flip-held, translate-long, blur-heavy and raster-shift-acquisition pass,
-  # and wave10-skew's misleading frames are refused; since its zoom vote
-  # (the learned edges mapped about the image centre) scale-long too.
-  # Left: faults the probe outline does not see in time, held long enough
-  # that the reach of the last valid estimate covers them:
-  #   zoom-drift-long (0.2 % a frame over 30-89): seen from 3.8 % (frame
-  #   48); HMI 26 -> 0 but misleading 1 raw / 5 output before (13.2 cm);
+  # and wave10-skew's misleading frames are refused. Left: faults the probe
+  # outline cannot see, held long enough that the reach of the last valid
+  # estimate covers them:
+  #   scale-long (8 %: HMI 51 / 53, 29.5 cm) and zoom-drift-long (0.2 % a
+  #   frame over 30-89: HMI 26 / 28, 42.1 cm): the probe points at the
+  #   image centre, so a zoom moves its sides along themselves;
   #   splice-held (30-41: HMI 3 / 4, 40.2 cm): a frame from another time
   #   shows the same probe.
   # duplicate-drogue-half (0-19: HMI 9 / 12, 30.8 cm): a copy half a
@@ -46,7 +46,7 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # matches the templates no better than background does (0.28 against up
   # to 0.35 in the eval scenarios), so no single frame tells the two apart:
   # acquisition would need evidence over time.
-  set(AARVIS_CORRUPT_KNOWN_FAILING zoom-drift-long splice-held duplicate-drogue-half)
+  set(AARVIS_CORRUPT_KNOWN_FAILING scale-long zoom-drift-long splice-held duplicate-drogue-half)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))

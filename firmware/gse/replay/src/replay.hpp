@@ -102,8 +102,6 @@ struct FrameRow {
   double inclination_deg = 0.0;    // NaN when not measured
   std::string probe_outline;       // the image geometry check (probe_outline_name)
   double probe_outline_share = 0.0;  // its share of points in place; NaN when not checked
-  double probe_outline_zoom = 0.0;       // the zoom its points support best; NaN when not checked
-  double probe_outline_zoom_gain = 0.0;  // and that zoom's gain over in place (share)
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};

@@ -177,12 +177,6 @@ struct PipelineReport {
   // checked; Moved under ProbeOutlineMonitor::kMinShare).
   ProbeOutline probe_outline = ProbeOutline::Off;
   float probe_outline_share = 0.0F;
-  // and the zoom about the image centre its points support best (fraction;
-  // 0 if none beats in place; NaN when not checked), with its gain over in
-  // place (Moved at |zoom| >= ProbeOutlineMonitor::kMaxZoom with a gain of
-  // kMinZoomGain).
-  float probe_outline_zoom = 0.0F;
-  float probe_outline_zoom_gain = 0.0F;
   std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 

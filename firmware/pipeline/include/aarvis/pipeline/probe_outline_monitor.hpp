@@ -37,28 +37,11 @@
 // foreign, defocused). Clean runs stayed at 0.65 or more (the closest:
 // the drogue's canopy around the probe at contact); the moved images of
 // the corrupt catalogue at 0.44 or less (docs/integrity.md).
-// Zoom: an image scaled about its centre (an ISP crop or scaler set wrong, a
-// zoom ring that slipped) scales the drogue, so the range, while a probe
-// pointing at the centre keeps most of its outline in place: its sides lie
-// on lines through the centre, which a zoom maps onto themselves (8 % kept
-// 0.75 of the points in place in tests/faults/corrupt scale-long). So the
-// check also votes a zoom z on a kZoomGrid grid, kMaxZoom <= |z| <=
-// kZoomSearch: each learned edge point q mapped to c + (1 + z)(q - c), c
-// the image centre, is judged in place there by the same rule; it gains +1
-// when in place there and not at z = 0, -1 the other way, and counts only
-// if z moves it kMinZoomShift steps along its normal (nearer, being in
-// place at both is noise) and keeps it in the image. Moved when the best
-// gain reaches kMinZoomGain of the learned points (half that on the frame
-// after a zoomed one). Clean runs stayed at 0.011, the 8 % zoom at
-// 0.03-0.07; zooms that move no point kMinZoomShift (under ~3 % for our
-// probe's tip, 60-70 px from the centre) are not seen.
 // Re-learning: kRelearnAfter Moved frames in a row (with no InPlace between)
 // restart learning: a start on a corrupt image, or a camera that moved on its
 // mount, would otherwise refuse every later frame. A fault held that long is
 // accepted after it (docs/integrity.md states the exposure).
-// Bounded: kMaxPoints x (2 kReach + 3) samples per frame, and the zoom vote's
-// 44 zooms x kMaxPoints x 6 samples at most (~220 000 instructions measured);
-// no heap.
+// Bounded: kMaxPoints x (2 kReach + 3) samples per frame, no heap.
 #include <cstdint>
 
 #include "aarvis/imaging/image.hpp"
@@ -90,11 +73,6 @@ class ProbeOutlineMonitor {
   static constexpr float kMaxMaskShift = 5.0F;    // px: a mask drawn unevenly (the simulator's: 3.4)
   static constexpr float kMaxFitResidual = 2.0F;  // px
   static constexpr float kMinFitShare = 0.6F;
-  static constexpr float kZoomSearch = 0.12F;
-  static constexpr float kZoomGrid = 0.005F;
-  static constexpr float kMaxZoom = 0.015F;
-  static constexpr float kMinZoomGain = 0.025F;
-  static constexpr float kMinZoomShift = 2.0F;  // steps: a point this zoom moves
 
   // The mask's boundary points (nonzero = probe). An empty mask, one with
   // fewer than kMinPoints usable boundary points, or enabled = false leaves
@@ -110,11 +88,6 @@ class ProbeOutlineMonitor {
   // and the share of the learned points in place.
   int last_edges() const noexcept { return last_edges_; }
   float last_share() const noexcept { return last_share_; }
-  // Of the last check: the zoom about the image centre that the most
-  // learned points support (0 if none beats in place), and its gain over
-  // in place (a share of the learned points).
-  float last_zoom() const noexcept { return last_zoom_; }
-  float last_zoom_gain() const noexcept { return last_zoom_gain_; }
   std::uint32_t moved_frames() const noexcept { return moved_frames_; }
   std::uint32_t relearns() const noexcept { return relearns_; }
   // True on the frame a reference was accepted after frames it refused (a
@@ -134,34 +107,16 @@ class ProbeOutlineMonitor {
     std::int8_t dy = 0;
     std::int8_t learned = -128;  // learned edge offset, -128: not learned
   };
-  // A learned point a zoom can move (set with the reference): its edge q
-  // relative to the image centre, and the steps along its normal that a
-  // unit zoom moves it, (q - c) . n / |n|^2.
-  struct ZoomPoint {
-    std::int16_t point = 0;
-    float qx = 0.0F;
-    float qy = 0.0F;
-    float lever = 0.0F;
-  };
   // Steps of point p along its normal, s = -kReach..kReach.
   static void steps(imaging::ConstImageU8 frame, const Point& p, int* out) noexcept;
   void start_learning() noexcept;
   ProbeOutline learn(imaging::ConstImageU8 frame) noexcept;
   bool fits_mask() noexcept;
   ProbeOutline check(imaging::ConstImageU8 frame) noexcept;
-  // Learned points a zoom z about the image centre puts in place, less
-  // those it takes out of place (of the points it moves kMinZoomShift).
-  int zoom_gain(imaging::ConstImageU8 frame, float zoom) const noexcept;
-  void set_zoom_points() noexcept;
 
   Point points_[kMaxPoints];
   std::uint8_t votes_[kMaxPoints][2 * kReach + 1] = {};
   std::uint8_t edge_frames_[kMaxPoints] = {};  // frames of this window with an edge
-  std::uint8_t strongest_[kMaxPoints] = {};    // check: the strongest step of each window
-  bool in_place_[kMaxPoints] = {};             // check: in place at z = 0
-  bool zoomed_ = false;                        // the last check found the image zoomed
-  ZoomPoint zoom_points_[kMaxPoints];
-  int zoom_count_ = 0;
   int count_ = 0;
   int width_ = 0;
   int height_ = 0;
@@ -173,8 +128,6 @@ class ProbeOutlineMonitor {
   bool accepted_after_refusals_ = false;
   int last_edges_ = 0;
   float last_share_ = 0.0F;
-  float last_zoom_ = 0.0F;
-  float last_zoom_gain_ = 0.0F;
   float mask_shift_px_ = 0.0F;
   float mask_fit_share_ = 0.0F;
   std::uint32_t moved_frames_ = 0;
