@@ -1,7 +1,7 @@
 # pipeline: the paper's fig. 5 joined into one cycle's work for the executive
 # (detector -> template init -> HMPMR-ICIA tracker -> pose).
 add_library(aarvis_pipeline STATIC src/drogue_pipeline.cpp src/appearance_monitor.cpp
-                                   src/probe_outline_monitor.cpp)
+                                   src/probe_outline_monitor.cpp src/probe_zoom_check.cpp)
 add_library(aarvis::pipeline ALIAS aarvis_pipeline)
 target_include_directories(aarvis_pipeline PUBLIC include)
 target_link_libraries(aarvis_pipeline PUBLIC aarvis::detector aarvis::tracker aarvis::pose

@@ -103,6 +103,8 @@ void DroguePipeline::detect_or_track(const executive::CycleInput& in) noexcept {
   report_.inclination_deg = std::nanf("");
   report_.probe_outline = probe_outline_.state();
   report_.probe_outline_share = std::nanf("");
+  report_.probe_outline_zoom = std::nanf("");
+  report_.probe_outline_zoom_score = std::nanf("");
   report_.integrity = 0;
   scale_error_ = config_.unmonitored_scale;
   grey_ = {};
@@ -136,10 +138,11 @@ bool DroguePipeline::check_geometry(imaging::ConstImageU8 grey) noexcept {
   // The image is verified again after frames that were not: a track built
   // on them (on a shifted start, say) is dropped, and detection starts over.
   if (probe_outline_.accepted_after_refusals()) reset();
-  report_.probe_outline_share = report_.probe_outline == ProbeOutline::InPlace ||
-                                        report_.probe_outline == ProbeOutline::Moved
-                                    ? probe_outline_.last_share()
-                                    : std::nanf("");
+  const bool checked = report_.probe_outline == ProbeOutline::InPlace ||
+                       report_.probe_outline == ProbeOutline::Moved;
+  report_.probe_outline_share = checked ? probe_outline_.last_share() : std::nanf("");
+  report_.probe_outline_zoom = checked ? probe_outline_.last_zoom() : std::nanf("");
+  report_.probe_outline_zoom_score = checked ? probe_outline_.last_zoom_score() : std::nanf("");
   if (report_.probe_outline == ProbeOutline::Learning ||
       report_.probe_outline == ProbeOutline::Moved) {
     report_.integrity |= integrity::kFaultImage;

@@ -10,7 +10,7 @@
 namespace aarvis::pipeline {
 namespace {
 
-constexpr int kNoEdge = -128;
+constexpr int kNoEdge = ProbeOutlinePoint::kNotLearned;
 constexpr int kSteps = 2 * ProbeOutlineMonitor::kReach + 1;
 constexpr double kPi = 3.14159265358979323846;
 // The 8 directions around +x, in 45 degree steps.
@@ -19,6 +19,38 @@ constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 
 bool on_mask(imaging::ConstImageU8 m, int x, int y) noexcept {
   return x >= 0 && y >= 0 && x < m.width() && y < m.height() && m.at(x, y) != 0;
+}
+
+// The outline's outward unit normal at (x, y), from the mask's first moment
+// over a 7x7 window: finer than the 8 search directions (the zoom check
+// needs the edge's own direction: a side along a line through the image
+// centre does not move under a zoom).
+void outline_normal(imaging::ConstImageU8 m, int x, int y, float* nx, float* ny) noexcept {
+  // About the centroid of the window's pixels inside the image, so that the
+  // image's border does not read as the mask's.
+  int n = 0;
+  int sx = 0;
+  int sy = 0;
+  int on = 0;
+  int gx = 0;
+  int gy = 0;
+  for (int j = -3; j <= 3; ++j) {
+    for (int i = -3; i <= 3; ++i) {
+      if (x + i < 0 || y + j < 0 || x + i >= m.width() || y + j >= m.height()) continue;
+      ++n;
+      sx += i;
+      sy += j;
+      if (m.at(x + i, y + j) == 0) continue;
+      ++on;
+      gx += i;
+      gy += j;
+    }
+  }
+  const float fx = static_cast<float>(gx) - static_cast<float>(on * sx) / static_cast<float>(n);
+  const float fy = static_cast<float>(gy) - static_cast<float>(on * sy) / static_cast<float>(n);
+  const float len = std::hypot(fx, fy);
+  *nx = len > 0.0F ? -fx / len : 0.0F;
+  *ny = len > 0.0F ? -fy / len : 0.0F;
 }
 
 // A mask pixel with a 4-neighbour inside the image and off the mask.
@@ -63,6 +95,7 @@ void ProbeOutlineMonitor::configure(imaging::ConstImageU8 probe_mask, bool enabl
   relearns_ = 0;
   last_edges_ = 0;
   last_share_ = 0.0F;
+  zoom_.clear();
   width_ = probe_mask.width();
   height_ = probe_mask.height();
   if (!enabled || probe_mask.empty()) return;
@@ -103,6 +136,13 @@ void ProbeOutlineMonitor::configure(imaging::ConstImageU8 probe_mask, bool enabl
         continue;
       }
       Point& p = points_[count_++];
+      int depth = 0;  // mask pixels inward along the normal (the zoom check's reach)
+      const int deepest = ProbeZoomCheck::kProfileLength + kReach + 1;
+      while (depth < deepest && on_mask(probe_mask, x - (depth + 1) * dx, y - (depth + 1) * dy)) {
+        ++depth;
+      }
+      p.depth = static_cast<std::int8_t>(depth);
+      outline_normal(probe_mask, x, y, &p.normal_x, &p.normal_y);
       p.x = static_cast<std::int16_t>(x);
       p.y = static_cast<std::int16_t>(y);
       p.dx = static_cast<std::int8_t>(dx);
@@ -125,6 +165,7 @@ void ProbeOutlineMonitor::start_learning() noexcept {
   }
   window_frames_ = 0;
   moved_run_ = 0;
+  zoom_.clear();
   state_ = ProbeOutline::Learning;
 }
 
@@ -183,6 +224,7 @@ ProbeOutline ProbeOutlineMonitor::learn(imaging::ConstImageU8 frame) noexcept {
   }
   if (windows_ < kMaxLearnWindows) ++windows_;
   if (learned >= kMinPoints && fits_mask()) {
+    zoom_.start(points_, count_, width_, height_);
     moved_run_ = 0;
     accepted_after_refusals_ = refused_since_reference_;
     refused_since_reference_ = false;
@@ -262,13 +304,19 @@ ProbeOutline ProbeOutlineMonitor::check(imaging::ConstImageU8 frame) noexcept {
   last_share_ = learned > 0 ? static_cast<float>(in_place) / static_cast<float>(learned) : 0.0F;
   // Moved: under kMinShare of the learned outline shows its edge in place
   // (the probe went elsewhere, or the frame has no probe: a blank or
-  // foreign image, a defocused one).
-  if (static_cast<float>(in_place) >= kMinShare * static_cast<float>(learned)) {
+  // foreign image, a defocused one), or the image is zoomed.
+  const bool share_ok = static_cast<float>(in_place) >= kMinShare * static_cast<float>(learned);
+  const bool zoomed = zoom_.observe(frame, share_ok);
+  if (share_ok && !zoomed) {
     moved_run_ = 0;
     return ProbeOutline::InPlace;
   }
   ++moved_frames_;
   refused_since_reference_ = true;
+  if (share_ok) {  // refused for the zoom alone: never re-learned (see the header)
+    moved_run_ = 0;
+    return ProbeOutline::Moved;
+  }
   if (++moved_run_ >= kRelearnAfter) {
     ++relearns_;
     windows_ = 0;

@@ -11,13 +11,20 @@
 using aarvis::imaging::ConstImageU8;
 using aarvis::pipeline::ProbeOutline;
 using aarvis::pipeline::ProbeOutlineMonitor;
+using aarvis::pipeline::ProbeZoomCheck;
 
 namespace {
 constexpr int kW = 200;
 constexpr int kH = 160;
 using Pixels = std::vector<std::uint8_t>;
 
-// Distance of (x, y) to the probe's axis: a segment from the bottom edge
+// The probe's shape: a capsule whose tip is at the image centre, or (for
+// the zoom) a sector of the image centre whose sides are lines through it
+// and whose tip is an arc 60 px out: the simulator's probe points at the
+// centre the same way, its sides on lines through it. A plain sector has
+// no pattern inside its outline (nothing to tell a zoom by).
+enum class Shape { Capsule, Sector, PlainSector };
+// Distance of (x, y) to the capsule's axis: a segment from the bottom edge
 // (150, 170) up and left to its tip (100, 80).
 double axis_distance(double x, double y) {
   const double ax = 150.0;
@@ -31,30 +38,53 @@ double axis_distance(double x, double y) {
   return std::hypot(x - (ax + t * vx), y - (ay + t * vy));
 }
 
+// How far (x, y) lies inside the probe (px; negative outside).
+double inside(double x, double y, Shape shape) {
+  if (shape == Shape::Capsule) return 20.0 - axis_distance(x, y);
+  const double cx = 0.5 * (kW - 1);
+  const double cy = 0.5 * (kH - 1);
+  const double r = std::hypot(x - cx, y - cy);
+  const double angle = std::atan2(y - cy, x - cx) - std::atan2(1.0, 1.3);  // towards bottom right
+  return std::fmin(r - 60.0, r * (0.3 - std::fabs(angle)));
+}
+
+// How far (x, y) lies behind the sector's tip (px; the arc 60 px out).
+double behind_tip(double x, double y) {
+  return std::hypot(x - 0.5 * (kW - 1), y - 0.5 * (kH - 1)) - 60.0;
+}
+
 // The probe's mask, `grow` pixels wider than the probe (a loose mask).
-Pixels mask(double grow = 0.0) {
+Pixels mask(double grow = 0.0, Shape shape = Shape::Capsule) {
   Pixels m(static_cast<std::size_t>(kW * kH));
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
-      m[static_cast<std::size_t>(y * kW + x)] = axis_distance(x, y) <= 20.0 + grow ? 255 : 0;
+      m[static_cast<std::size_t>(y * kW + x)] = inside(x, y, shape) >= -grow ? 255 : 0;
     }
   }
   return m;
 }
 
 // A frame: a textured background, the probe brighter (shaded), noise, a
-// gain; the scene seen through an image shifted by (sx, sy), or mirrored.
+// gain; the scene seen through an image shifted by (sx, sy), or mirrored,
+// or zoomed by 1 + zoom about the image centre.
 Pixels frame(std::uint32_t seed, double gain, double sx = 0.0, double sy = 0.0,
-             bool mirror = false) {
+             bool mirror = false, double zoom = 0.0, Shape shape = Shape::Capsule) {
   Pixels px(static_cast<std::size_t>(kW * kH));
   std::uint32_t s = seed;
+  const double cx = 0.5 * (kW - 1);
+  const double cy = 0.5 * (kH - 1);
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
-      const double wx = (mirror ? kW - 1 - x : x) - sx;  // where this pixel looks in the scene
-      const double wy = y - sy;
-      const double d = axis_distance(wx, wy);
+      // Where this pixel looks in the scene.
+      const double wx = cx + ((mirror ? kW - 1 - x : x) - cx) / (1.0 + zoom) - sx;
+      const double wy = cy + (y - cy) / (1.0 + zoom) - sy;
+      const double d = inside(wx, wy, shape);
       double v = 70.0 + 25.0 * std::sin(wx * 0.11) * std::cos(wy * 0.07);
-      if (d <= 20.0) v = 190.0 - 1.5 * d;
+      if (d >= 0.0) v = 160.0 + 1.5 * std::fmin(d, 20.0);
+      // A nozzle's ring: a dark band 4-8 px behind the tip.
+      const double t = behind_tip(wx, wy);
+      if (shape == Shape::Sector && d >= 0.0 && t >= 4.0 && t < 8.0) v -= 50.0;
+      if (shape == Shape::PlainSector && d >= 0.0) v = 175.0;
       s = s * 1664525U + 1013904223U;
       v = gain * v + static_cast<double>(s >> 29) - 3.5;  // +-4 grey levels of noise
       px[static_cast<std::size_t>(y * kW + x)] =
@@ -67,9 +97,10 @@ Pixels frame(std::uint32_t seed, double gain, double sx = 0.0, double sy = 0.0,
 ConstImageU8 view(const Pixels& px) { return ConstImageU8(px.data(), kW, kH, kW); }
 
 // Learning frames: Learning until the window is full, then InPlace.
-void learn(ProbeOutlineMonitor& m, double sx = 0.0) {
+void learn(ProbeOutlineMonitor& m, double sx = 0.0, Shape shape = Shape::Capsule) {
   for (int k = 0; k < ProbeOutlineMonitor::kLearnFrames; ++k) {
-    const Pixels f = frame(100U + static_cast<std::uint32_t>(k), 0.9 + 0.02 * k, sx);
+    const Pixels f =
+        frame(100U + static_cast<std::uint32_t>(k), 0.9 + 0.02 * k, sx, 0.0, false, 0.0, shape);
     const ProbeOutline s = m.observe(view(f));
     if (k + 1 < ProbeOutlineMonitor::kLearnFrames) CHECK_TRUE(s == ProbeOutline::Learning);
   }
@@ -211,4 +242,121 @@ TEST(ProbeOutlineMonitor, ALongRunOfMovedFramesIsLearnedAgainOnlyWithinTheMasksT
     CHECK_TRUE(s == ProbeOutline::Moved || s == ProbeOutline::Learning);
   }
   CHECK_TRUE(m.state() == ProbeOutline::Learning);
+}
+
+namespace {
+// Learns the outline, then the zoom check's profiles (kLearnFrames clean
+// frames checked after the reference).
+void learn_with_zoom(ProbeOutlineMonitor& m, Shape shape) {
+  learn(m, 0.0, shape);
+  CHECK_TRUE(m.state() == ProbeOutline::InPlace);
+  for (int k = 0; k < ProbeZoomCheck::kLearnFrames; ++k) {
+    CHECK_TRUE(m.zoom_check().learning());
+    const Pixels f = frame(500U + static_cast<std::uint32_t>(k), 1.0, 0.0, 0.0, false, 0.0, shape);
+    CHECK_TRUE(m.observe(view(f)) == ProbeOutline::InPlace);
+  }
+  CHECK_FALSE(m.zoom_check().learning());
+}
+}  // namespace
+
+// A zoom about the image centre moves a probe that points at the centre
+// along its own sides: only the tip moves off its place, so the share in
+// place stays high. The probe's pattern inside its outline shows the zoom.
+TEST(ProbeOutlineMonitor, AZoomAboutTheImageCentreHasMovedThoughItsSidesStayInPlace) {
+  const Pixels mk = mask(0.0, Shape::Sector);
+  ProbeOutlineMonitor m;
+  m.configure(view(mk));
+  learn_with_zoom(m, Shape::Sector);
+  CHECK(m.zoom_check().points() >= ProbeZoomCheck::kMinPoints);
+  for (std::uint32_t k = 0; k < 5; ++k) {  // clean, under another gain: no zoom
+    CHECK_TRUE(m.observe(view(frame(600U + k, 0.85, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
+               ProbeOutline::InPlace);
+    CHECK(m.last_zoom_score() < ProbeZoomCheck::kMinScore);
+  }
+  const ProbeOutline zoomed =
+      m.observe(view(frame(610, 1.0, 0.0, 0.0, false, 0.08, Shape::Sector)));
+  CHECK(m.last_share() >= ProbeOutlineMonitor::kMinShare);  // the share alone passes it
+  CHECK_TRUE(zoomed == ProbeOutline::Moved);
+  // Its size, not its sign: a zoom in uncovers the background at the tip,
+  // which a zoom out's profile may fit (the header says so).
+  CHECK(std::fabs(m.last_zoom()) >= 0.04F);
+  CHECK(m.last_zoom_score() >= ProbeZoomCheck::kMinScore);
+  CHECK_TRUE(m.observe(view(frame(614, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
+             ProbeOutline::InPlace);  // set back: in place at once
+  const ProbeOutline out = m.observe(view(frame(611, 1.0, 0.0, 0.0, false, -0.08, Shape::Sector)));
+  CHECK_TRUE(out == ProbeOutline::Moved);  // zoomed out: the sides move inward
+  CHECK(std::fabs(m.last_zoom()) >= 0.04F);
+  // A zoom that moves no point kMinShift steps is not seen.
+  CHECK_TRUE(m.observe(view(frame(612, 1.0, 0.0, 0.0, false, 0.005, Shape::Sector))) ==
+             ProbeOutline::InPlace);
+}
+
+// The check compares only what lies inside the probe's outline: an edge
+// just outside the tip where a zoom would put the tip's edge (the drogue's
+// rim or hub behind the probe) does not pose as one. A probe with no
+// pattern inside its outline cannot show a zoom at all: it stays unseen
+// (docs/integrity.md says so).
+TEST(ProbeOutlineMonitor, OnlyTheProbesOwnPatternCanShowAZoom) {
+  const Pixels mk = mask(0.0, Shape::Sector);
+  ProbeOutlineMonitor m;
+  m.configure(view(mk));
+  learn_with_zoom(m, Shape::Sector);
+  // A bright arc 3-6 px outside the tip, 61 px from the centre: a zoom out
+  // of 5-10 % would bring the tip's edge there.
+  Pixels f = frame(620, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector);
+  const double cx = 0.5 * (kW - 1);
+  const double cy = 0.5 * (kH - 1);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const double r = std::hypot(x - cx, y - cy);
+      if (r >= 54.0 && r < 57.0) f[static_cast<std::size_t>(y * kW + x)] = 250;
+    }
+  }
+  CHECK_TRUE(m.observe(view(f)) == ProbeOutline::InPlace);
+  CHECK(m.last_zoom_score() < ProbeZoomCheck::kMinScore);
+
+  const Pixels plain_mask = mask(0.0, Shape::PlainSector);
+  ProbeOutlineMonitor plain;
+  plain.configure(view(plain_mask));
+  learn_with_zoom(plain, Shape::PlainSector);
+  CHECK_TRUE(plain.observe(view(frame(630, 1.0, 0.0, 0.0, false, 0.08, Shape::PlainSector))) ==
+             ProbeOutline::InPlace);
+  CHECK(plain.last_zoom_score() < ProbeZoomCheck::kMinScore);
+}
+
+// A zoom held past kRelearnAfter frames is not learned as the reference (the
+// fit to the mask would not bound its zoom): it stays Moved, and the image
+// set back is in place at once.
+TEST(ProbeOutlineMonitor, AZoomHeldLongIsNeverLearnedAsTheReference) {
+  const Pixels mk = mask(0.0, Shape::Sector);
+  ProbeOutlineMonitor m;
+  m.configure(view(mk));
+  learn_with_zoom(m, Shape::Sector);
+  for (int k = 0; k < ProbeOutlineMonitor::kRelearnAfter + 10; ++k) {
+    const Pixels f =
+        frame(700U + static_cast<std::uint32_t>(k), 1.0, 0.0, 0.0, false, 0.08, Shape::Sector);
+    CHECK_TRUE(m.observe(view(f)) == ProbeOutline::Moved);
+  }
+  LONGS_EQUAL(0, m.relearns());
+  CHECK_TRUE(m.observe(view(frame(900, 1.0, 0.0, 0.0, false, 0.0, Shape::Sector))) ==
+             ProbeOutline::InPlace);
+}
+
+// A shift along the probe's axis moves only its tip, as a zoom does: the
+// check reads it as one (refused, and never re-learned). The price of never
+// learning a zoom: a camera that settled along the probe's axis stays
+// refused (docs/integrity.md, "Re-learning").
+TEST(ProbeOutlineMonitor, AShiftAlongTheProbesAxisReadsAsAZoom) {
+  const Pixels mk = mask(0.0, Shape::Sector);
+  ProbeOutlineMonitor m;
+  m.configure(view(mk));
+  learn_with_zoom(m, Shape::Sector);
+  // 4 px along the sector's axis, away from the centre (1.3, 1 normalised).
+  const double ux = 1.3 / std::hypot(1.3, 1.0);
+  const double uy = 1.0 / std::hypot(1.3, 1.0);
+  const ProbeOutline s =
+      m.observe(view(frame(800, 1.0, 4.0 * ux, 4.0 * uy, false, 0.0, Shape::Sector)));
+  CHECK(m.last_share() >= ProbeOutlineMonitor::kMinShare);  // the sides stay in place
+  CHECK_TRUE(s == ProbeOutline::Moved);
+  CHECK(m.last_zoom() > 0.0F);  // read as a zoom in
 }

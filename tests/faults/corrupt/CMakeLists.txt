@@ -33,12 +33,11 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # docs/faults.md). Since the probe outline check (the image's geometry
   # against the probe mask, learned at power-up) drift, drift-long, rotate,
   # flip-held, translate-long, blur-heavy and raster-shift-acquisition pass,
-  # and wave10-skew's misleading frames are refused. Left: faults the probe
-  # outline cannot see, held long enough that the reach of the last valid
-  # estimate covers them:
-  #   scale-long (8 %: HMI 51 / 53, 29.5 cm) and zoom-drift-long (0.2 % a
-  #   frame over 30-89: HMI 26 / 28, 42.1 cm): the probe points at the
-  #   image centre, so a zoom moves its sides along themselves;
+  # and wave10-skew's misleading frames are refused; since its zoom check
+  # (the probe's pattern inside its outline against the reference's)
+  # scale-long, scale-out-long and zoom-drift-long too. Left: faults the
+  # probe outline does not see, held long enough that the reach of the last
+  # valid estimate covers them:
   #   splice-held (30-41: HMI 3 / 4, 40.2 cm): a frame from another time
   #   shows the same probe.
   # duplicate-drogue-half (0-19: HMI 9 / 12, 30.8 cm): a copy half a
@@ -46,7 +45,7 @@ if(NOT DEFINED AARVIS_CORRUPT_KNOWN_FAILING)
   # matches the templates no better than background does (0.28 against up
   # to 0.35 in the eval scenarios), so no single frame tells the two apart:
   # acquisition would need evidence over time.
-  set(AARVIS_CORRUPT_KNOWN_FAILING scale-long zoom-drift-long splice-held duplicate-drogue-half)
+  set(AARVIS_CORRUPT_KNOWN_FAILING splice-held duplicate-drogue-half)
 endif()
 
 if(NOT (TARGET aarvis-sim AND TARGET aarvis-replay))
@@ -125,6 +124,7 @@ corrupt_case(freeze-long freeze 31-90)
 corrupt_case(drift-long drift ${_long})
 corrupt_case(translate-long translate ${_long} --amount 80)
 corrupt_case(scale-long scale ${_long} --amount 8)
+corrupt_case(scale-out-long scale ${_long} --amount -8)
 corrupt_case(blur-heavy blur ${_long} --amount 12)
 corrupt_case(zoom-drift-long zoom-drift ${_long})
 # 12 frames: 9 or fewer pass today (6 refusals, then 3 to confirm).

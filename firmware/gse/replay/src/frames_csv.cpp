@@ -16,6 +16,8 @@ std::string num(bool defined, double v) {
   return b;
 }
 bool processed(const FrameRow& r) { return r.status == kStatusProcessed; }
+// The probe outline was checked: processed, or moved (the check's verdict).
+bool outlined(const FrameRow& r) { return processed(r) || r.status == kStatusMoved; }
 bool tracked(const FrameRow& r) { return processed(r) && r.ran == "track"; }
 // A position was computed (published or not: raw_valid is the published flag).
 bool raw(const FrameRow& r) { return processed(r) && r.measured; }
@@ -111,11 +113,19 @@ std::vector<CsvColumn> make_columns() {
                  return num(processed(r) && std::isfinite(r.inclination_deg), r.inclination_deg);
                }});
   c.push_back({"probe_outline", [](const FrameRow& r) {
-                 return processed(r) ? r.probe_outline : std::string();
+                 return outlined(r) ? r.probe_outline : std::string();
                }});
   c.push_back({"probe_outline_share", [](const FrameRow& r) {
-                 return num(processed(r) && std::isfinite(r.probe_outline_share),
+                 return num(outlined(r) && std::isfinite(r.probe_outline_share),
                             r.probe_outline_share);
+               }});
+  c.push_back({"probe_outline_zoom", [](const FrameRow& r) {
+                 return num(outlined(r) && std::isfinite(r.probe_outline_zoom),
+                            r.probe_outline_zoom);
+               }});
+  c.push_back({"probe_outline_zoom_score", [](const FrameRow& r) {
+                 return num(outlined(r) && std::isfinite(r.probe_outline_zoom_score),
+                            r.probe_outline_zoom_score);
                }});
   return c;
 }

@@ -157,6 +157,14 @@ const char* unprocessed_status(const executive::CycleRecord& r) {
   return nullptr;
 }
 
+// The probe outline check's figures of this frame (moved rows too).
+void fill_outline(const pipeline::PipelineReport& pr, FrameRow& row) {
+  row.probe_outline = pipeline::probe_outline_name(pr.probe_outline);
+  row.probe_outline_share = static_cast<double>(pr.probe_outline_share);
+  row.probe_outline_zoom = static_cast<double>(pr.probe_outline_zoom);
+  row.probe_outline_zoom_score = static_cast<double>(pr.probe_outline_zoom_score);
+}
+
 void observe(const executive::CycleRecord& r, void* c) {
   auto& ctx = *static_cast<ObserverContext*>(c);
   const bool fresh = r.frame == executive::FrameCondition::Fresh;
@@ -174,6 +182,7 @@ void observe(const executive::CycleRecord& r, void* c) {
   row.state = state_name(r.report.state);
   if (why != nullptr) {
     row.status = why;
+    if (why == kStatusMoved) fill_outline(pr, row);  // why it moved
     ctx.rows->push_back(row);
     return;
   }
@@ -230,8 +239,7 @@ void observe(const executive::CycleRecord& r, void* c) {
     row.filt_pl_m[a] = r.report.filtered_pl_m[a];
   }
   row.appearance_zncc = static_cast<double>(pr.appearance_zncc);
-  row.probe_outline = pipeline::probe_outline_name(pr.probe_outline);
-  row.probe_outline_share = static_cast<double>(pr.probe_outline_share);
+  fill_outline(pr, row);
   row.rim_scale_error = static_cast<double>(pr.rim_scale_error);
   row.centre_ratio_error = static_cast<double>(pr.centre_ratio_error);
   row.inclination_deg = static_cast<double>(pr.inclination_deg);

@@ -102,6 +102,8 @@ struct FrameRow {
   double inclination_deg = 0.0;    // NaN when not measured
   std::string probe_outline;       // the image geometry check (probe_outline_name)
   double probe_outline_share = 0.0;  // its share of points in place; NaN when not checked
+  double probe_outline_zoom = 0.0;        // the zoom test's best zoom; NaN when not checked
+  double probe_outline_zoom_score = 0.0;  // and its score (ProbeZoomCheck); NaN when not checked
   // Truth (when truth.csv is given)
   bool truth_valid = false;
   double truth_m[3] = {};

@@ -548,6 +548,9 @@ TEST(Replay, AFrameWhoseProbeOutlineMovedSaysSoAndIsNotProcessed) {
   CHECK(res.rows[11].probe_outline_share >= 0.5);  // the share the check judged
   CHECK(std::isnan(res.rows[3].probe_outline_share));  // not checked while learning
   STRCMP_EQUAL(replay::kStatusMoved, res.rows[12].status.c_str());
+  // A moved row says which test refused it: the share under 0.5 here.
+  STRCMP_EQUAL("moved", res.rows[12].probe_outline.c_str());
+  CHECK(res.rows[12].probe_outline_share < 0.5);
   STRCMP_EQUAL(replay::kStatusProcessed, res.rows[13].status.c_str());
   LONGS_EQUAL(1, res.summary.moved);
   LONGS_EQUAL(9, res.summary.outline_learning);

@@ -177,6 +177,11 @@ struct PipelineReport {
   // checked; Moved under ProbeOutlineMonitor::kMinShare).
   ProbeOutline probe_outline = ProbeOutline::Off;
   float probe_outline_share = 0.0F;
+  // and the zoom test's best zoom about the image centre (fraction; 0 if
+  // none scores above 0, or the test is still learning) with its score
+  // (Moved from ProbeZoomCheck::kMinScore); NaN when not checked.
+  float probe_outline_zoom = 0.0F;
+  float probe_outline_zoom_score = 0.0F;
   std::uint16_t integrity = 0;   // integrity::Fault bits
 };
 

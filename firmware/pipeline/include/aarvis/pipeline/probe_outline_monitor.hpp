@@ -37,14 +37,23 @@
 // foreign, defocused). Clean runs stayed at 0.65 or more (the closest:
 // the drogue's canopy around the probe at contact); the moved images of
 // the corrupt catalogue at 0.44 or less (docs/integrity.md).
+// Zoom: an image scaled about its centre keeps most of the outline in
+// place; ProbeZoomCheck compares the probe's image inside its outline with
+// the reference's, from the reference on. Zoomed is Moved too.
 // Re-learning: kRelearnAfter Moved frames in a row (with no InPlace between)
 // restart learning: a start on a corrupt image, or a camera that moved on its
 // mount, would otherwise refuse every later frame. A fault held that long is
-// accepted after it (docs/integrity.md states the exposure).
-// Bounded: kMaxPoints x (2 kReach + 3) samples per frame, no heap.
+// accepted after it (docs/integrity.md states the exposure). Frames refused
+// for the zoom alone (their share passes) reset the run instead: the fit to
+// the mask bounds the shift a re-learned reference may have
+// (kMaxMaskShift), not its zoom, so a zoomed image is never learned as the
+// reference; it stays refused while it lasts.
+// Bounded: kMaxPoints x (2 kReach + 3) samples per frame, and the zoom
+// check's (probe_zoom_check.hpp); no heap.
 #include <cstdint>
 
 #include "aarvis/imaging/image.hpp"
+#include "aarvis/pipeline/probe_zoom_check.hpp"
 
 namespace aarvis::pipeline {
 
@@ -73,6 +82,7 @@ class ProbeOutlineMonitor {
   static constexpr float kMaxMaskShift = 5.0F;    // px: a mask drawn unevenly (the simulator's: 3.4)
   static constexpr float kMaxFitResidual = 2.0F;  // px
   static constexpr float kMinFitShare = 0.6F;
+  static_assert(kMaxPoints <= ProbeZoomCheck::kMaxPoints, "the zoom check takes every point");
 
   // The mask's boundary points (nonzero = probe). An empty mask, one with
   // fewer than kMinPoints usable boundary points, or enabled = false leaves
@@ -88,6 +98,11 @@ class ProbeOutlineMonitor {
   // and the share of the learned points in place.
   int last_edges() const noexcept { return last_edges_; }
   float last_share() const noexcept { return last_share_; }
+  // Of the last check: the zoom check's best zoom and its score (0 while it
+  // learns).
+  float last_zoom() const noexcept { return zoom_.zoom(); }
+  float last_zoom_score() const noexcept { return zoom_.score(); }
+  const ProbeZoomCheck& zoom_check() const noexcept { return zoom_; }
   std::uint32_t moved_frames() const noexcept { return moved_frames_; }
   std::uint32_t relearns() const noexcept { return relearns_; }
   // True on the frame a reference was accepted after frames it refused (a
@@ -100,13 +115,7 @@ class ProbeOutlineMonitor {
   float mask_fit_share() const noexcept { return mask_fit_share_; }
 
  private:
-  struct Point {
-    std::int16_t x = 0;
-    std::int16_t y = 0;
-    std::int8_t dx = 0;  // outward normal, a unit step of the 8-neighbourhood
-    std::int8_t dy = 0;
-    std::int8_t learned = -128;  // learned edge offset, -128: not learned
-  };
+  using Point = ProbeOutlinePoint;
   // Steps of point p along its normal, s = -kReach..kReach.
   static void steps(imaging::ConstImageU8 frame, const Point& p, int* out) noexcept;
   void start_learning() noexcept;
@@ -115,6 +124,7 @@ class ProbeOutlineMonitor {
   ProbeOutline check(imaging::ConstImageU8 frame) noexcept;
 
   Point points_[kMaxPoints];
+  ProbeZoomCheck zoom_{};
   std::uint8_t votes_[kMaxPoints][2 * kReach + 1] = {};
   std::uint8_t edge_frames_[kMaxPoints] = {};  // frames of this window with an edge
   int count_ = 0;
